@@ -1,0 +1,96 @@
+# uavloc — decentralized drone-swarm target localization with recurrent PPO over DDS.
+cmake_minimum_required(VERSION 3.22)
+project(uavloc LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Portable by default (PERF_NOTES: a machine of the same kind may differ); opt in
+# to the host's ISA (AVX2/FMA/AVX-512 on the EPYC here) for speed.
+option(UAVLOC_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(UAVLOC_WITH_DDS "Build the Fast DDS and Cyclone DDS bus backends" ON)
+# Developers working on one part can compile only some unit tests (regex on file name).
+set(UAVLOC_TEST_FILTER ".*" CACHE STRING "Regex of tests/*_test.cc files to build")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# Warnings as errors for project code only (generated code is compiled without).
+set(UAVLOC_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter)
+set(UAVLOC_OPT -O3)
+if(UAVLOC_NATIVE)
+  list(APPEND UAVLOC_OPT -march=native)
+endif()
+
+function(uavloc_target_defaults t)
+  target_compile_options(${t} PRIVATE ${UAVLOC_WARNINGS} ${UAVLOC_OPT})
+  target_include_directories(${t} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+endfunction()
+
+# --- protobuf messages (config, checkpoint, scenario suites) ---
+file(GLOB UAVLOC_PROTOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/common/proto/*.proto)
+set(PROTO_OUT ${PROJECT_BINARY_DIR}/common/proto)
+file(MAKE_DIRECTORY ${PROTO_OUT})
+set(PROTO_SRCS)
+foreach(p ${UAVLOC_PROTOS})
+  get_filename_component(n ${p} NAME_WE)
+  list(APPEND PROTO_SRCS ${PROTO_OUT}/${n}.pb.cc)
+  add_custom_command(
+    OUTPUT ${PROTO_OUT}/${n}.pb.cc ${PROTO_OUT}/${n}.pb.h
+    COMMAND protobuf::protoc --proto_path=${PROJECT_SOURCE_DIR} --cpp_out=${PROJECT_BINARY_DIR} ${p}
+    DEPENDS ${p} protobuf::protoc)
+endforeach()
+add_library(uavloc_proto STATIC ${PROTO_SRCS})
+target_include_directories(uavloc_proto PUBLIC ${PROJECT_BINARY_DIR})
+target_link_libraries(uavloc_proto PUBLIC protobuf::libprotobuf)
+target_compile_options(uavloc_proto PRIVATE -O2)
+
+# --- plain libraries: no DDS header in any of them ---
+# Files are globbed so that adding a source needs no CMake edit; node files
+# (*_node.cc) wire a library to the bus and live in uavloc_nodes.
+macro(uavloc_library name dir)
+  file(GLOB ${name}_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cc)
+  list(FILTER ${name}_SRCS EXCLUDE REGEX ".*_node\\.cc$")
+  add_library(${name} STATIC ${${name}_SRCS})
+  uavloc_target_defaults(${name})
+endmacro()
+
+uavloc_library(uavloc_common common)
+target_link_libraries(uavloc_common PUBLIC uavloc_proto Eigen3::Eigen PNG::PNG Threads::Threads)
+
+# Neural network and PPO maths (Eigen only).
+uavloc_library(uavloc_nn common/nn)
+target_link_libraries(uavloc_nn PUBLIC uavloc_proto Eigen3::Eigen)
+
+uavloc_library(uavloc_world world)
+target_link_libraries(uavloc_world PUBLIC uavloc_common)
+
+uavloc_library(uavloc_agent agent)
+target_link_libraries(uavloc_agent PUBLIC uavloc_nn uavloc_common)
+
+uavloc_library(uavloc_trainer trainer)
+target_link_libraries(uavloc_trainer PUBLIC uavloc_agent uavloc_world uavloc_common)
+
+# --- the bus: interface + in-process backend, vendor backends when enabled ---
+add_subdirectory(common/bus)
+
+# --- nodes and the one command-line front end ---
+file(GLOB NODE_SRCS CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/world/*_node.cc ${PROJECT_SOURCE_DIR}/agent/*_node.cc
+  ${PROJECT_SOURCE_DIR}/trainer/*_node.cc)
+file(GLOB CLI_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
+add_executable(uavloc ${NODE_SRCS} ${CLI_SRCS})
+uavloc_target_defaults(uavloc)
+target_link_libraries(uavloc PRIVATE uavloc_trainer uavloc_bus)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

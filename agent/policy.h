@@ -1,0 +1,38 @@
+// The one policy interface: baselines (random, frontier, belief, oracle) and the
+// learned recurrent policy all decide through it, batched over envs x drones.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "common/grid.h"
+#include "common/map_replica.h"
+#include "common/proto/config.pb.h"
+#include "common/sensor.h"
+
+namespace uavloc {
+
+// What one drone may decide from. Row e * drones + d of a batch.
+struct DroneContext {
+  const SensorReading* reading = nullptr;  // current reading (never null)
+  const MapReplica* replica = nullptr;     // the drone's own replica (never null)
+  std::span<const float> obs;              // observation, ObsDim() floats
+  bool episode_start = false;              // first decision of an episode: reset memory
+  const Scenario* privileged = nullptr;    // ground truth, only the oracle reads it
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual std::string name() const = 0;
+  // actions.size() == ctx.size() == envs * drones. Inactive drones' actions are ignored.
+  virtual void Act(int envs, int drones, std::span<const DroneContext> ctx,
+                   std::span<int> actions) = 0;
+};
+
+// "random", "frontier", "belief" or "oracle"; nullptr for another name.
+std::unique_ptr<Policy> MakeBaselinePolicy(const std::string& name, const proto::EnvConfig& env,
+                                           uint64_t seed);
+
+}  // namespace uavloc

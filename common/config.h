@@ -1,0 +1,25 @@
+// Loading experiment configs: a text-format proto::Config file plus
+// `--set a.b=value` overrides, then range validation. Every error names the
+// file, line and field and the allowed values (std::invalid_argument).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/proto/config.pb.h"
+
+namespace uavloc {
+
+// Parses `path` (empty = all defaults), applies `overrides` ("a.b=value", in
+// order), validates. Throws std::invalid_argument.
+proto::Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+// Applies one "a.b=value" override (no validation).
+void ApplyOverride(proto::Config* config, const std::string& assignment);
+// Throws std::invalid_argument naming `source` and the field when out of range.
+void ValidateConfig(const proto::Config& config, const std::string& source);
+// Text format of the fully resolved config (defaults made explicit).
+std::string ResolvedConfigText(const proto::Config& config);
+// Helpers for the derived values.
+bool NeighbourInputs(const proto::Config& config);  // drones > 1 or env.neighbour_inputs
+
+}  // namespace uavloc

@@ -1,0 +1,15 @@
+// Subcommands of the one front end, build/uavloc. Each returns the exit code;
+// setup errors are thrown and turned into one clear line by main().
+#pragma once
+
+namespace uavloc::cli {
+
+int RunEval(int argc, char** argv);     // tools/cmd_eval.cc
+int RunRender(int argc, char** argv);   // tools/cmd_render.cc
+int RunTrain(int argc, char** argv);    // tools/cmd_train.cc
+int RunWorld(int argc, char** argv);    // tools/cmd_nodes.cc
+int RunAgent(int argc, char** argv);    // tools/cmd_nodes.cc
+int RunTrainer(int argc, char** argv);  // tools/cmd_nodes.cc
+int RunGenSuites(int argc, char** argv);  // tools/cmd_eval.cc: regenerate world/suites
+
+}  // namespace uavloc::cli

@@ -1,0 +1,54 @@
+// B independent environments of N drones stepped together (DESIGN §1), env i
+// seeded seed + i, auto-reset. Step() does not allocate.
+// After Step(): Final(e, d) is the reading that ends the step (done / rewards);
+// if the episode ended, env e has already been reset and Current(e, d) is the
+// first reading of the new episode (otherwise Current == Final).
+#pragma once
+
+#include <memory>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "world/scenario_source.h"
+#include "world/world.h"
+
+namespace uavloc {
+
+struct EpisodeSummary {
+  int env = 0;
+  int64_t episode = 0;
+  bool success = false;
+  int steps = 0;
+  int crashes = 0;
+  std::string layout;
+};
+
+class VecWorld {
+ public:
+  VecWorld(const proto::EnvConfig& env, int envs, int drones, uint64_t seed,
+           std::unique_ptr<ScenarioSource> source);
+  void ResetAll();
+  // actions[e * drones + d].
+  void Step(std::span<const int> actions);
+
+  int envs() const { return int(worlds_.size()); }
+  int drones() const { return drones_; }
+  const SensorReading& Final(int e, int d) const { return final_[e * drones_ + d]; }
+  const SensorReading& Current(int e, int d) const { return worlds_[e].readings()[d]; }
+  const World& world(int e) const { return worlds_[e]; }
+  // Episodes finished by the last Step().
+  const std::vector<EpisodeSummary>& finished() const { return finished_; }
+
+ private:
+  void ResetEnv(int e);
+  int drones_;
+  std::unique_ptr<ScenarioSource> source_;
+  std::vector<World> worlds_;
+  std::vector<std::mt19937_64> rngs_;
+  std::vector<int64_t> episode_;
+  std::vector<SensorReading> final_;
+  std::vector<EpisodeSummary> finished_;
+};
+
+}  // namespace uavloc

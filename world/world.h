@@ -1,0 +1,53 @@
+// Ground truth for one environment of N drones (DESIGN §2): applies actions,
+// resolves crashes in ascending drone id, measures signal, detects success and
+// produces each drone's SensorReading. Knows nothing about learned maps.
+// Step() does not allocate. Not thread-safe.
+#pragma once
+
+#include <random>
+#include <span>
+#include <vector>
+
+#include "common/grid.h"
+#include "common/proto/config.pb.h"
+#include "common/sensor.h"
+
+namespace uavloc {
+
+class World {
+ public:
+  explicit World(const proto::EnvConfig& env);
+
+  // Starts an episode on `scenario` with its first `drones` starts
+  // (throws std::invalid_argument if it has fewer). Fills readings().
+  void Reset(const Scenario& scenario, int drones, int64_t episode);
+  // One swarm step; actions[d] in [0, 8) for active drones (ignored for
+  // inactive ones). Invalid action values count as a crash. Fills readings().
+  void Step(std::span<const int> actions);
+
+  const std::vector<SensorReading>& readings() const { return readings_; }
+  const Scenario& scenario() const { return *scenario_; }
+  int drones() const { return drones_; }
+  int step() const { return step_; }
+  bool done() const { return done_; }
+  bool success() const { return success_; }
+  const std::vector<Cell>& positions() const { return pos_; }
+  const std::vector<uint8_t>& active() const { return active_; }
+  int crashes() const { return crashes_; }
+  // Optional noise source for SignalConfig.noise_std (seeded by the owner).
+  void SetRng(std::mt19937_64* rng) { rng_ = rng; }
+
+ private:
+  void Sense();
+  proto::EnvConfig env_;
+  const Scenario* scenario_ = nullptr;
+  int drones_ = 0, step_ = 0, crashes_ = 0;
+  int64_t episode_ = 0;
+  bool done_ = false, success_ = false;
+  std::vector<Cell> pos_;
+  std::vector<uint8_t> active_;
+  std::vector<SensorReading> readings_;
+  std::mt19937_64* rng_ = nullptr;
+};
+
+}  // namespace uavloc
