@@ -17,6 +17,9 @@ proto::Config LoadConfig(const std::string& path, const std::vector<std::string>
 void ApplyOverride(proto::Config* config, const std::string& assignment);
 // Throws std::invalid_argument naming `source` and the field when out of range.
 void ValidateConfig(const proto::Config& config, const std::string& source);
+// Same, pointing at the line of `text` (the file's contents) that sets the field.
+void ValidateConfigText(const proto::Config& config, const std::string& source,
+                        const std::string& text);
 // Text format of the fully resolved config (defaults made explicit).
 std::string ResolvedConfigText(const proto::Config& config);
 // Helpers for the derived values.

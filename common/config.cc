@@ -1,0 +1,236 @@
+#include "common/config.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+
+namespace uavloc {
+namespace {
+
+namespace pb = google::protobuf;
+
+// Collects the first parse error as "file:line:col: message" (1-based).
+class FirstError : public pb::io::ErrorCollector {
+ public:
+  explicit FirstError(std::string source) : source_(std::move(source)) {}
+  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
+    if (!error_.empty()) return;
+    error_ = source_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
+             message;
+  }
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string source_;
+  std::string error_;
+};
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot open config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string FieldList(const pb::Descriptor* d) {
+  std::string out;
+  for (int i = 0; i < d->field_count(); ++i) out += (i ? ", " : "") + d->field(i)->name();
+  return out;
+}
+
+// A range rule on one field path; `ok` sees the resolved value.
+struct Rule {
+  const char* path;
+  std::function<bool(const proto::Config&)> ok;
+  const char* allowed;
+};
+
+const std::vector<Rule>& Rules() {
+  using C = proto::Config;
+  static const std::vector<Rule> rules = {
+      {"env.max_steps", [](const C& c) { return c.env().max_steps() >= 1 && c.env().max_steps() <= 100000; }, "1..100000"},
+      {"env.paper_switch_every", [](const C& c) { return c.env().paper_switch_every() >= 1; }, ">= 1"},
+      {"env.train_min_rows", [](const C& c) { return c.env().train_min_rows() >= 8 && c.env().train_min_rows() <= c.env().train_max_rows(); }, "8..env.train_max_rows"},
+      {"env.train_max_rows", [](const C& c) { return c.env().train_max_rows() <= 512; }, "<= 512"},
+      {"env.train_min_cols", [](const C& c) { return c.env().train_min_cols() >= 8 && c.env().train_min_cols() <= c.env().train_max_cols(); }, "8..env.train_max_cols"},
+      {"env.train_max_cols", [](const C& c) { return c.env().train_max_cols() <= 512; }, "<= 512"},
+      {"env.train_layout_pool", [](const C& c) { return c.env().train_layout_pool() >= 1 && c.env().train_layout_pool() <= 100000; }, "1..100000"},
+      {"env.signal.weak_radius", [](const C& c) { return c.env().signal().weak_radius() > 0; }, "> 0"},
+      {"env.signal.noise_std", [](const C& c) { return c.env().signal().noise_std() >= 0 && c.env().signal().noise_std() <= 1; }, "0..1"},
+      {"env.detection.near_range", [](const C& c) { return c.env().detection().near_range() >= 0; }, ">= 0"},
+      {"env.detection.los_range", [](const C& c) { return c.env().detection().los_range() >= 0; }, ">= 0"},
+      {"env.map_delta_drop", [](const C& c) { return c.env().map_delta_drop() >= 0 && c.env().map_delta_drop() <= 1; }, "0..1"},
+      {"env.map_delta_delay", [](const C& c) { return c.env().map_delta_delay() >= 0 && c.env().map_delta_delay() <= 1000; }, "0..1000"},
+      {"env.map_full_sync_every", [](const C& c) { return c.env().map_full_sync_every() >= 1; }, ">= 1"},
+      {"env.train_suite", [](const C& c) { return c.env().train_suite() == proto::TRAIN || c.env().train_suite() == proto::PAPER_TRAIN; }, "TRAIN or PAPER_TRAIN"},
+      {"learner.total_env_steps", [](const C& c) { return c.learner().total_env_steps() >= 0; }, ">= 0"},
+      {"learner.rollout_steps", [](const C& c) { return c.learner().rollout_steps() >= 1 && c.learner().rollout_steps() <= 100000; }, "1..100000"},
+      {"learner.seq_len", [](const C& c) { return c.learner().seq_len() >= 1 && c.learner().seq_len() <= c.learner().rollout_steps() && c.learner().rollout_steps() % c.learner().seq_len() == 0; }, "1..learner.rollout_steps and dividing it"},
+      {"learner.epochs", [](const C& c) { return c.learner().epochs() >= 1 && c.learner().epochs() <= 100; }, "1..100"},
+      {"learner.minibatches", [](const C& c) { return c.learner().minibatches() >= 1; }, ">= 1 (and at most the number of sequences per rollout)"},
+      {"learner.gamma", [](const C& c) { return c.learner().gamma() > 0 && c.learner().gamma() <= 1; }, "(0, 1]"},
+      {"learner.gae_lambda", [](const C& c) { return c.learner().gae_lambda() >= 0 && c.learner().gae_lambda() <= 1; }, "[0, 1]"},
+      {"learner.clip", [](const C& c) { return c.learner().clip() > 0 && c.learner().clip() < 1; }, "(0, 1)"},
+      {"learner.value_coef", [](const C& c) { return c.learner().value_coef() >= 0; }, ">= 0"},
+      {"learner.entropy_coef", [](const C& c) { return c.learner().entropy_coef() >= 0; }, ">= 0"},
+      {"learner.learning_rate", [](const C& c) { return c.learner().learning_rate() > 0 && c.learner().learning_rate() < 1; }, "(0, 1)"},
+      {"learner.adam_eps", [](const C& c) { return c.learner().adam_eps() > 0; }, "> 0"},
+      {"learner.max_grad_norm", [](const C& c) { return c.learner().max_grad_norm() > 0; }, "> 0"},
+      {"learner.lstm_hidden", [](const C& c) { return c.learner().lstm_hidden() >= 1 && c.learner().lstm_hidden() <= 4096; }, "1..4096"},
+      {"learner.head_hidden", [](const C& c) { return c.learner().head_hidden() >= 1 && c.learner().head_hidden() <= 4096; }, "1..4096"},
+      {"learner.clip_value", [](const C& c) { return c.learner().clip_value() >= 0; }, ">= 0 (0 = off)"},
+      {"learner.threads", [](const C& c) { return c.learner().threads() >= 1 && c.learner().threads() <= 64; }, "1..64"},
+      {"eval.every_env_steps", [](const C& c) { return c.eval().every_env_steps() >= 0; }, ">= 0"},
+      {"eval.suite", [](const C& c) { return c.eval().suite() == proto::TEST || c.eval().suite() == proto::TEST_LARGE || c.eval().suite() == proto::PAPER_TRAIN; }, "TEST, TEST_LARGE or PAPER_TRAIN"},
+      {"eval.max_scenarios", [](const C& c) { return c.eval().max_scenarios() >= 0; }, ">= 0"},
+      {"topology.vendor", [](const C& c) { return c.topology().vendor() != proto::VENDOR_UNSET; }, "INPROC, FASTDDS or CYCLONEDDS"},
+      {"topology.worlds", [](const C& c) { return c.topology().worlds() >= 1 && c.topology().worlds() <= 64; }, "1..64"},
+      {"topology.drones_per_world", [](const C& c) { return c.topology().drones_per_world() >= 1 && c.topology().drones_per_world() <= 8; }, "1..8"},
+      {"topology.envs_per_world", [](const C& c) { return c.topology().envs_per_world() >= 1 && c.topology().envs_per_world() <= 4096; }, "1..4096"},
+      {"topology.domain_id", [](const C& c) { return c.topology().domain_id() >= 0 && c.topology().domain_id() <= 232; }, "0..232"},
+      {"topology.round_quorum", [](const C& c) { return c.topology().round_quorum() > 0 && c.topology().round_quorum() <= 1; }, "(0, 1]"},
+      {"topology.round_timeout_ms", [](const C& c) { return c.topology().round_timeout_ms() >= 1; }, ">= 1"},
+      {"topology.heartbeat_ms", [](const C& c) { return c.topology().heartbeat_ms() >= 1; }, ">= 1"},
+      {"topology.member_timeout_ms", [](const C& c) { return c.topology().member_timeout_ms() > c.topology().heartbeat_ms(); }, "> topology.heartbeat_ms"},
+      {"logging.run_dir", [](const C& c) { return !c.logging().run_dir().empty(); }, "a non-empty path"},
+      {"logging.progress_every_ms", [](const C& c) { return c.logging().progress_every_ms() >= 1; }, ">= 1"},
+      {"logging.checkpoint_every_env_steps", [](const C& c) { return c.logging().checkpoint_every_env_steps() >= 0; }, ">= 0"},
+  };
+  return rules;
+}
+
+}  // namespace
+
+void ApplyOverride(proto::Config* config, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("--set '" + assignment + "': expected field.path=value");
+  const std::string path = assignment.substr(0, eq);
+  std::string value = assignment.substr(eq + 1);
+  pb::Message* msg = config;
+  std::stringstream parts(path);
+  std::string name;
+  std::vector<std::string> names;
+  while (std::getline(parts, name, '.')) names.push_back(name);
+  for (size_t i = 0; i < names.size(); ++i) {
+    const pb::Descriptor* d = msg->GetDescriptor();
+    const pb::FieldDescriptor* f = d->FindFieldByName(names[i]);
+    if (!f)
+      throw std::invalid_argument("--set " + path + ": no field '" + names[i] + "' in " +
+                                  d->name() + " (fields: " + FieldList(d) + ")");
+    if (f->is_repeated())
+      throw std::invalid_argument("--set " + path + ": repeated fields cannot be overridden");
+    const bool last = i + 1 == names.size();
+    if (f->type() == pb::FieldDescriptor::TYPE_MESSAGE) {
+      if (last) throw std::invalid_argument("--set " + path + ": is a message; name one of its fields (" + FieldList(f->message_type()) + ")");
+      msg = msg->GetReflection()->MutableMessage(msg, f);
+      continue;
+    }
+    if (!last) throw std::invalid_argument("--set " + path + ": '" + names[i] + "' is not a message");
+    if (f->type() == pb::FieldDescriptor::TYPE_ENUM) {
+      std::transform(value.begin(), value.end(), value.begin(), ::toupper);
+      if (!f->enum_type()->FindValueByName(value)) {
+        std::string allowed;
+        for (int k = 1; k < f->enum_type()->value_count(); ++k)
+          allowed += (k > 1 ? ", " : "") + f->enum_type()->value(k)->name();
+        throw std::invalid_argument("--set " + path + "=" + assignment.substr(eq + 1) +
+                                    ": allowed values are " + allowed);
+      }
+    } else if (f->type() == pb::FieldDescriptor::TYPE_STRING) {
+      std::string quoted = "\"";
+      for (char ch : value) quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+      value = quoted + "\"";
+    }
+    if (!pb::TextFormat::ParseFieldValueFromString(value, f, msg))
+      throw std::invalid_argument("--set " + path + "=" + assignment.substr(eq + 1) +
+                                  ": not a valid " + f->type_name() + " value");
+  }
+}
+
+// "file:line" of the last line of `text` that sets the leaf of `path`, else "file".
+static std::string Locate(const std::string& source, const std::string& text, const std::string& path) {
+  const std::string leaf = path.substr(path.rfind('.') + 1);
+  std::stringstream lines(text);
+  std::string line;
+  int n = 0, found = 0;
+  while (std::getline(lines, line)) {
+    ++n;
+    const auto at = line.find(leaf);
+    if (at == std::string::npos || (at > 0 && (std::isalnum(line[at - 1]) || line[at - 1] == '_')))
+      continue;
+    const auto rest = line.find_first_not_of(" \t", at + leaf.size());
+    if (rest != std::string::npos && line[rest] == ':') found = n;
+  }
+  return found ? source + ":" + std::to_string(found) : source;
+}
+
+void ValidateConfig(const proto::Config& c, const std::string& source) {
+  ValidateConfigText(c, source, "");
+}
+
+void ValidateConfigText(const proto::Config& c, const std::string& source, const std::string& text) {
+  for (const Rule& r : Rules()) {
+    if (!r.ok(c))
+      throw std::invalid_argument(Locate(source, text, r.path) + ": field " + r.path +
+                                  " out of range (allowed: " + r.allowed + ")");
+  }
+  const int seqs_per_rollout = c.topology().envs_per_world() * c.topology().drones_per_world() *
+                               (c.learner().rollout_steps() / c.learner().seq_len());
+  if (c.learner().minibatches() > seqs_per_rollout)
+    throw std::invalid_argument(source + ": field learner.minibatches = " +
+                                std::to_string(c.learner().minibatches()) + " exceeds the " +
+                                std::to_string(seqs_per_rollout) + " sequences of one rollout");
+}
+
+proto::Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides) {
+  proto::Config config;
+  std::string text;
+  if (!path.empty()) {
+    text = ReadFile(path);
+    pb::TextFormat::Parser parser;
+    FirstError errors(path);
+    parser.RecordErrorsTo(&errors);
+    if (!parser.ParseFromString(text, &config))
+      throw std::invalid_argument(errors.error().empty() ? path + ": parse error" : errors.error());
+  }
+  for (const auto& o : overrides) ApplyOverride(&config, o);
+  ValidateConfigText(config, path.empty() ? "<defaults>" : path, text);
+  return config;
+}
+
+std::string ResolvedConfigText(const proto::Config& config) {
+  // Make every default explicit so a run directory records what actually ran.
+  proto::Config full = config;
+  std::function<void(pb::Message*)> fill = [&](pb::Message* m) {
+    const pb::Reflection* r = m->GetReflection();
+    const pb::Descriptor* d = m->GetDescriptor();
+    for (int i = 0; i < d->field_count(); ++i) {
+      const pb::FieldDescriptor* f = d->field(i);
+      if (f->is_repeated()) continue;
+      if (f->type() == pb::FieldDescriptor::TYPE_MESSAGE) {
+        fill(r->MutableMessage(m, f));
+      } else if (!r->HasField(*m, f)) {
+        std::string v;
+        pb::TextFormat::PrintFieldValueToString(*m, f, -1, &v);
+        pb::TextFormat::ParseFieldValueFromString(v, f, m);
+      }
+    }
+  };
+  fill(&full);
+  std::string out;
+  pb::TextFormat::PrintToString(full, &out);
+  return out;
+}
+
+bool NeighbourInputs(const proto::Config& config) {
+  return config.topology().drones_per_world() > 1 || config.env().neighbour_inputs();
+}
+
+}  // namespace uavloc

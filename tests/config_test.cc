@@ -1,0 +1,92 @@
+#include "common/config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace uavloc {
+namespace {
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ErrorOf(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  try {
+    LoadConfig(path, overrides);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsMatchDesign) {
+  const proto::Config c = LoadConfig("");
+  EXPECT_EQ(c.env().max_steps(), 1000);
+  EXPECT_FLOAT_EQ(c.env().signal().weak_radius(), 6.f);
+  EXPECT_FLOAT_EQ(c.env().reward().crash(), -50.f);
+  EXPECT_FLOAT_EQ(c.env().reward().success(), 1000.f);
+  EXPECT_FLOAT_EQ(c.learner().gamma(), 0.99f);
+  EXPECT_FLOAT_EQ(c.learner().gae_lambda(), 0.95f);
+  EXPECT_EQ(c.learner().lstm_hidden(), 256);
+  EXPECT_EQ(c.topology().vendor(), proto::INPROC);
+}
+
+TEST(Config, OverridesSetNestedFieldsAndEnums) {
+  // GIVEN a file and overrides, WHEN loaded, THEN the overrides win.
+  const auto path = WriteTemp("ok.textproto", "seed: 7\nlearner { epochs: 3 }\n");
+  const proto::Config c = LoadConfig(path, {"topology.vendor=cyclonedds", "learner.epochs=5",
+                                            "logging.run_dir=/tmp/x y", "seed=9"});
+  EXPECT_EQ(c.topology().vendor(), proto::CYCLONEDDS);
+  EXPECT_EQ(c.learner().epochs(), 5);
+  EXPECT_EQ(c.logging().run_dir(), "/tmp/x y");
+  EXPECT_EQ(c.seed(), 9u);
+}
+
+TEST(Config, ErrorsNameFileLineAndField) {
+  struct Case {
+    const char* text;
+    std::vector<std::string> overrides;
+    const char* expect;  // substring of the error
+  };
+  const Case cases[] = {
+      {"learner { epochz: 3 }\n", {}, "bad.textproto:1:"},
+      {"learner { epochz: 3 }\n", {}, "epochz"},
+      {"seed: 1\nlearner {\n  gamma: 1.5\n}\n", {}, "bad.textproto:3: field learner.gamma"},
+      {"topology { vendor: ZMQ }\n", {}, "ZMQ"},
+      {"", {"topology.vendor=zmq"}, "allowed values are INPROC, FASTDDS, CYCLONEDDS"},
+      {"", {"learner.nope=1"}, "no field 'nope' in LearnerConfig"},
+      {"", {"learner.epochs=abc"}, "not a valid int32"},
+      {"", {"learner"}, "expected field.path=value"},
+      {"", {"topology.drones_per_world=9"}, "topology.drones_per_world out of range (allowed: 1..8)"},
+      {"", {"learner.seq_len=33"}, "learner.seq_len"},
+      {"", {"topology.domain_id=300"}, "0..232"},
+  };
+  for (const Case& c : cases) {
+    const auto path = WriteTemp("bad.textproto", c.text);
+    const std::string err = ErrorOf(path, c.overrides);
+    EXPECT_NE(err.find(c.expect), std::string::npos) << "text: " << c.text << "\nerror: " << err;
+  }
+  EXPECT_NE(ErrorOf("/nonexistent/x.textproto").find("cannot open"), std::string::npos);
+}
+
+TEST(Config, ShippedConfigsLoad) {
+  for (const char* name : {"single", "two_drones"}) {
+    const std::string path = std::string(UAVLOC_SOURCE_DIR) + "/deploy/configs/" + name + ".textproto";
+    EXPECT_NO_THROW(LoadConfig(path)) << path;
+  }
+}
+
+TEST(Config, ResolvedTextRoundTrips) {
+  const proto::Config c = LoadConfig("", {"learner.epochs=7"});
+  const std::string text = ResolvedConfigText(c);
+  EXPECT_NE(text.find("max_steps: 1000"), std::string::npos);
+  const auto path = WriteTemp("resolved.textproto", text);
+  EXPECT_EQ(LoadConfig(path).learner().epochs(), 7);
+}
+
+}  // namespace
+}  // namespace uavloc
