@@ -24,7 +24,8 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
 # Warnings as errors for project code only (generated code is compiled without).
-set(UAVLOC_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation at -O3 (GCC bug 105329).
+set(UAVLOC_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter -Wno-restrict)
 set(UAVLOC_OPT -O3)
 if(UAVLOC_NATIVE)
   list(APPEND UAVLOC_OPT -march=native)
@@ -76,6 +77,8 @@ target_link_libraries(uavloc_nn PUBLIC uavloc_proto Eigen3::Eigen)
 
 uavloc_library(uavloc_world world)
 target_link_libraries(uavloc_world PUBLIC uavloc_common)
+# world/suites.cc falls back to the source tree's world/suites (SuitesDir()).
+target_compile_definitions(uavloc_world PRIVATE UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 uavloc_library(uavloc_agent agent)
 target_link_libraries(uavloc_agent PUBLIC uavloc_nn uavloc_common)

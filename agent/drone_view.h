@@ -28,9 +28,12 @@ class DroneView {
   void OnReset(const SensorReading& first, int drones, int self);
   // Reward of the step that produced `r` (DESIGN §2 table), then records the visit.
   // Finder (r.localized && r.success): exactly reward.success; other active
-  // drones on a success step: their step reward + reward.success.
+  // drones on a success step: their step reward + reward.success. A crash pays
+  // reward.crash only (nothing recorded); a drone already out pays 0.
   float OnStep(const SensorReading& r);
-  // Writes ObsDim() floats.
+  // Writes obs_dim() floats to out[0..obs_dim()) (nothing if out is shorter).
+  // Layout: [0,8) obstacle flags, [8,16) replica state of each neighbour / 4
+  // (off map = obstacle = 0.25), [16] signal, [17,21) quadrant flags NE NW SW SE.
   void Observe(const SensorReading& r, std::span<float> out) const;
 
   int obs_dim() const { return obs_dim_; }

@@ -32,21 +32,30 @@ class MapReplica {
  public:
   MapReplica() = default;
   // Clears the replica for a new episode on a rows x cols map with `drones` drones.
-  // `self` is the owning drone (whose own vectors it records).
+  // `self` is the owning drone (whose own vectors it records). Reuses its
+  // buffers (no allocation when the size does not grow). Throws
+  // std::invalid_argument unless rows, cols in 1..kMaxMapSide (map_io.h),
+  // 1 <= drones <= kMaxDrones and 0 <= self < drones.
+  static constexpr int kMaxDrones = 255;
   void Reset(int rows, int cols, int drones, int self, int64_t episode);
 
-  // Records the owner's own visit to `c` (+1) and the obstacles its detection
-  // sensor reports around `c` (reading.obstacle, in action order; out-of-map
-  // directions are not recorded as cells).
+  // Records the owner's own visit to `c` (+1, saturating at 65535) and the
+  // obstacles its detection sensor reports around `c` (reading.obstacle, in
+  // action order; out-of-map directions are not recorded as cells). Cells off
+  // the map are ignored.
   void RecordVisit(Cell c);
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
 
-  // Merges a delta (any drone, including our own echo). Returns false and
-  // changes nothing if it is malformed (drone/cell out of range) or stale.
+  // Merges a delta (any drone, including our own echo) by per-(drone, cell)
+  // maximum. Returns false and changes nothing if it is malformed (drone or a
+  // cell index out of range, cell/visits sizes differ) or of another episode.
+  // O(delta size); never allocates.
   bool Merge(const MapDelta& delta);
 
   // The owner's cells changed since the last call (absolute values), or its
-  // whole state when `full`. Clears the change set.
+  // whole state when `full`. Clears the change set. `out`'s vectors are
+  // overwritten and keep their capacity (reuse one MapDelta to avoid allocating).
+  // Cells whose only change is a sensed obstacle appear in `obstacle` only.
   void TakeDelta(MapDelta* out, bool full);
 
   CellState State(Cell c) const;  // out of map -> kObstacle
@@ -60,6 +69,9 @@ class MapReplica {
 
   // Equality of the visible map (used by CRDT property tests).
   bool SameState(const MapReplica& other) const;
+  // Equality of every drone's vectors (stronger than SameState; ignores self
+  // and the change set).
+  bool SameContents(const MapReplica& other) const;
 
  private:
   int rows_ = 0, cols_ = 0, drones_ = 0, self_ = 0;
@@ -67,7 +79,7 @@ class MapReplica {
   std::vector<uint16_t> visits_;     // [drone * cells + cell]
   std::vector<uint8_t> obstacle_;    // [drone * cells + cell]
   std::vector<uint32_t> total_;      // sum over drones of visits_, kept incrementally
-  std::vector<uint8_t> any_obstacle_;  // count of drones that sensed an obstacle (bounded by drones)
+  std::vector<uint8_t> any_obstacle_;  // 1 if any drone sensed an obstacle (bits never clear)
   std::vector<int32_t> dirty_;       // owner's changed cells since TakeDelta
   std::vector<uint8_t> dirty_flag_;
 };

@@ -26,13 +26,24 @@ int Search(const Grid& grid, std::span<const Cell> sources, BfsScratch* s,
     s->dist[i] = 0;
     s->queue[tail++] = i;
   }
+  const uint8_t* obstacle = grid.raw().data();
+  const int rows = grid.rows(), cols = grid.cols();
   while (head < tail) {
     const int i = s->queue[head++];
     if (goal && (*goal)[i]) return s->dist[i];
-    const Cell c = grid.CellAt(i);
+    const int r = i / cols, c = i % cols;
+    // Obstacle flags of the 8 neighbours in action order (off the map = obstacle);
+    // then the Grid::MoveCrashes rule: a diagonal a is blocked by its own cell or
+    // by both orthogonal cells a - 1 and a + 1 (NE: N and E, ...).
+    bool blocked[kNumActions];
     for (int a = 0; a < kNumActions; ++a) {
-      if (grid.MoveCrashes(c, a)) continue;
-      const int j = grid.Index(Moved(c, a));
+      const int nr = r + kMoveRow[a], nc = c + kMoveCol[a];
+      blocked[a] = nr < 0 || nr >= rows || nc < 0 || nc >= cols || obstacle[nr * cols + nc];
+    }
+    for (int a = 0; a < kNumActions; ++a) {
+      if (blocked[a]) continue;
+      if (IsDiagonal(a) && blocked[a - 1] && blocked[(a + 1) % kNumActions]) continue;
+      const int j = i + kMoveRow[a] * cols + kMoveCol[a];
       if (s->dist[j] >= 0) continue;
       s->dist[j] = s->dist[i] + 1;
       s->queue[tail++] = j;

@@ -1,5 +1,8 @@
 // B independent environments of N drones stepped together (DESIGN §1), env i
-// seeded seed + i, auto-reset. Step() does not allocate.
+// seeded seed + i, auto-reset. Step() does not allocate on steps where no
+// episode ends; an ending episode costs its summary (the layout string, free
+// within the small-string buffer) and whatever ScenarioSource::Next does.
+// Call ResetAll() once before the first Step(). Not thread-safe.
 // After Step(): Final(e, d) is the reading that ends the step (done / rewards);
 // if the episode ended, env e has already been reset and Current(e, d) is the
 // first reading of the new episode (otherwise Current == Final).
@@ -26,10 +29,11 @@ struct EpisodeSummary {
 
 class VecWorld {
  public:
+  // Throws std::invalid_argument for envs < 1, drones < 1 or no source.
   VecWorld(const proto::EnvConfig& env, int envs, int drones, uint64_t seed,
            std::unique_ptr<ScenarioSource> source);
   void ResetAll();
-  // actions[e * drones + d].
+  // actions[e * drones + d]; a missing or invalid action crashes that drone.
   void Step(std::span<const int> actions);
 
   int envs() const { return int(worlds_.size()); }
@@ -37,7 +41,7 @@ class VecWorld {
   const SensorReading& Final(int e, int d) const { return final_[e * drones_ + d]; }
   const SensorReading& Current(int e, int d) const { return worlds_[e].readings()[d]; }
   const World& world(int e) const { return worlds_[e]; }
-  // Episodes finished by the last Step().
+  // Episodes finished by the last Step() (ascending env), cleared by ResetAll().
   const std::vector<EpisodeSummary>& finished() const { return finished_; }
 
  private:

@@ -18,11 +18,19 @@ class World {
  public:
   explicit World(const proto::EnvConfig& env);
 
-  // Starts an episode on `scenario` with its first `drones` starts
-  // (throws std::invalid_argument if it has fewer). Fills readings().
+  // Starts an episode on `scenario` with its first `drones` starts (throws
+  // std::invalid_argument if it has fewer, or a start is off the map, on an
+  // obstacle or shared). `scenario` must outlive the episode. Fills readings()
+  // (step 0; no success check at the start).
   void Reset(const Scenario& scenario, int drones, int64_t episode);
   // One swarm step; actions[d] in [0, 8) for active drones (ignored for
-  // inactive ones). Invalid action values count as a crash. Fills readings().
+  // inactive ones). Invalid or missing action values count as a crash. Moves
+  // are applied in ascending drone id: moving into an obstacle, off the map,
+  // diagonally between two obstacles, or into the cell an active drone holds
+  // at that moment crashes (the drone stays where it was and is out for the
+  // episode). Then every drone is sensed; success if any active drone
+  // Localizes the target; done on success, when no drone flies, or truncated at
+  // env.max_steps. Does nothing once done() (call Reset). Fills readings().
   void Step(std::span<const int> actions);
 
   const std::vector<SensorReading>& readings() const { return readings_; }

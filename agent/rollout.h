@@ -1,0 +1,69 @@
+// Rollout storage for recurrent PPO (Pleines et al. 2022, "Generalization,
+// Mayhems and Limits in Recurrent Proximal Policy Optimization"): T steps x R
+// rows (one row per env and drone), the recurrent state at the start of every
+// sequence of L steps, GAE with time-limit bootstrapping, and the gathering of
+// shuffled sequences into minibatches. All buffers are allocated once.
+//
+// Row semantics at step t: `valid` = the drone was flying when it decided (a
+// crashed drone's later steps are padding, masked from every loss and from the
+// advantage statistics); `terminal` = the step ended the drone's episode for
+// real (crash, success, no drone left) so nothing is bootstrapped; `truncated`
+// = the time limit ended it, so the return is bootstrapped from
+// `bootstrap_value` = V(final observation), not treated as terminal.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "common/nn/network.h"
+#include "common/nn/ppo_loss.h"
+
+namespace uavloc {
+
+class Rollout {
+ public:
+  Rollout(int steps, int rows, int seq_len, int obs_dim, const nn::NetConfig& net);
+
+  int steps() const { return steps_; }
+  int rows() const { return rows_; }
+  int seq_len() const { return seq_len_; }
+  int sequences() const { return rows_ * (steps_ / seq_len_); }
+  int64_t valid_samples() const;
+
+  // Per step t: pointers into row-major storage (row t * rows + r).
+  float* obs(int t) { return obs_.data() + size_t(t) * rows_ * obs_dim_; }
+  int32_t* action(int t) { return action_.data() + size_t(t) * rows_; }
+  float* logp(int t) { return logp_.data() + size_t(t) * rows_; }
+  float* value(int t) { return value_.data() + size_t(t) * rows_; }
+  float* reward(int t) { return reward_.data() + size_t(t) * rows_; }
+  uint8_t* valid(int t) { return valid_.data() + size_t(t) * rows_; }
+  uint8_t* episode_start(int t) { return start_.data() + size_t(t) * rows_; }
+  uint8_t* terminal(int t) { return terminal_.data() + size_t(t) * rows_; }
+  uint8_t* truncated(int t) { return truncated_.data() + size_t(t) * rows_; }
+  float* bootstrap_value(int t) { return bootstrap_.data() + size_t(t) * rows_; }
+  // Recurrent state entering step t, stored when t is a sequence start.
+  void StoreState(int t, const nn::RecurrentState& state);
+
+  // GAE(gamma, lambda); `last_value[r]` = V of the observation after the rollout.
+  void ComputeAdvantages(const float* last_value, float gamma, float lambda);
+  const std::vector<float>& advantages() const { return adv_; }
+  const std::vector<float>& returns() const { return ret_; }
+
+  // Sequence ids 0..sequences()-1 shuffled by `rng` (sequence = chunk * rows + row).
+  void Shuffle(std::mt19937_64& rng, std::vector<int32_t>* order) const;
+  // Fills `batch` (time-major, row t * n + i) with the sequences order[begin, end).
+  void Gather(const std::vector<int32_t>& order, int begin, int end, nn::SequenceBatch* batch) const;
+
+ private:
+  int steps_, rows_, seq_len_, obs_dim_;
+  nn::NetConfig net_;
+  std::vector<float> obs_, logp_, value_, reward_, bootstrap_, adv_, ret_;
+  std::vector<int32_t> action_;
+  std::vector<uint8_t> valid_, start_, terminal_, truncated_;
+  // [chunk][state component] matrices, rows x hidden.
+  std::vector<nn::RecurrentState> chunk_state_;
+};
+
+}  // namespace uavloc

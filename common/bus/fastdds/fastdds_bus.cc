@@ -1,0 +1,300 @@
+// Fast DDS 2.9 backend of the bus (bus.h). One DomainParticipant per Bus with
+// one Publisher and one Subscriber; one Topic per topics.h entry, created on
+// first use. QoS comes from topics.h on top of the XML defaults
+// (deploy/dds/fastdds_profile.xml, loaded before any default QoS is read).
+// Listeners only bump the bus Notifier; all reads happen in the caller's thread.
+// Vendor return codes become BusError in FromVendor() only; conversions live in
+// fastdds_convert.h only.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+
+#include "common/bus/backends.h"
+#include "common/bus/dds_config.h"
+#include "common/bus/fastdds/fastdds_convert.h"
+#include "common/bus/notifier.h"
+
+namespace uavloc::bus {
+namespace fastdds_backend {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+// The one mapping of Fast DDS return codes to project errors.
+BusError FromVendor(const ReturnCode_t& rc) {
+  switch (rc()) {
+    case ReturnCode_t::RETCODE_OK: return BusError::kOk;
+    case ReturnCode_t::RETCODE_UNSUPPORTED: return BusError::kUnsupported;
+    case ReturnCode_t::RETCODE_BAD_PARAMETER: return BusError::kBadParameter;
+    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET: return BusError::kPreconditionNotMet;
+    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES: return BusError::kOutOfResources;
+    case ReturnCode_t::RETCODE_NOT_ENABLED: return BusError::kNotEnabled;
+    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY: return BusError::kImmutablePolicy;
+    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY: return BusError::kInconsistentPolicy;
+    case ReturnCode_t::RETCODE_ALREADY_DELETED: return BusError::kAlreadyDeleted;
+    case ReturnCode_t::RETCODE_TIMEOUT: return BusError::kTimeout;
+    case ReturnCode_t::RETCODE_NO_DATA: return BusError::kNoData;
+    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION: return BusError::kIllegalOperation;
+    default: return BusError::kError;
+  }
+}
+
+[[noreturn]] void Fail(const std::string& what) { throw std::runtime_error("Fast DDS: " + what); }
+
+// Hostile bytes must not escape as exceptions from deserialisation (fastcdr
+// throws BadParamException for e.g. a boolean byte of 7, which the generated
+// code does not catch): such a sample is dropped by Fast DDS instead.
+template <class Base>
+class SafeType final : public Base {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return Base::deserialize(payload, data);
+    } catch (...) {
+      return false;
+    }
+  }
+};
+
+// Loads the XML profiles once per process, before any default QoS is read
+// (DDS_NOTES: otherwise the XML is silently ignored).
+void LoadProfilesOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dds::DomainParticipantFactory* f = dds::DomainParticipantFactory::get_instance();
+    if (!EnvSet("FASTRTPS_DEFAULT_PROFILES_FILE")) {
+      const std::string path = FindDdsConfigFile("fastdds_profile.xml");
+      if (path.empty()) {
+        std::fprintf(stderr, "uavloc bus: deploy/dds/fastdds_profile.xml not found; Fast DDS "
+                     "defaults (small socket buffers and SHM segment) are slow for 1 MB samples\n");
+      } else if (FromVendor(f->load_XML_profiles_file(path)) != BusError::kOk) {
+        std::fprintf(stderr, "uavloc bus: Fast DDS could not load %s; using its defaults\n", path.c_str());
+      }
+    }
+    f->load_profiles();  // reads FASTRTPS_DEFAULT_PROFILES_FILE when set
+  });
+}
+
+template <class Q>
+void ApplyQos(const TopicSpec& spec, Q* q) {
+  const QosProfile& p = spec.qos;
+  const bool keyed = spec.kind == MsgKind::kObservation || spec.kind == MsgKind::kAction ||
+                     spec.kind == MsgKind::kMapDelta || spec.kind == MsgKind::kGradient ||
+                     spec.kind == MsgKind::kMember;
+  q->reliability().kind = p.reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS
+                                                                 : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q->durability().kind = p.durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                    : dds::VOLATILE_DURABILITY_QOS;
+  q->history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q->history().depth = p.depth;
+  // Room for every (world, drone) instance; the default of 10 instances is too few.
+  const int instances = keyed ? 1024 : 1;
+  q->resource_limits().max_instances = instances;
+  q->resource_limits().max_samples_per_instance = p.depth;
+  q->resource_limits().max_samples = p.depth * instances;
+  q->resource_limits().allocated_samples = std::min(p.depth * instances, 64);
+}
+
+class WriterListener final : public dds::DataWriterListener {
+ public:
+  explicit WriterListener(std::shared_ptr<Notifier> n) : notifier_(std::move(n)) {}
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    matched.store(s.current_count);
+    notifier_->Notify();
+  }
+  std::atomic<int> matched{0};
+
+ private:
+  std::shared_ptr<Notifier> notifier_;
+};
+
+class ReaderListener final : public dds::DataReaderListener {
+ public:
+  explicit ReaderListener(std::shared_ptr<Notifier> n) : notifier_(std::move(n)) {}
+  void on_data_available(dds::DataReader*) override { notifier_->Notify(); }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    matched.store(s.current_count);
+    notifier_->Notify();
+  }
+  std::atomic<int> matched{0};
+
+ private:
+  std::shared_ptr<Notifier> notifier_;
+};
+
+// The participant and what hangs off it; shared by the Bus and its endpoints,
+// so it dies (and joins Fast DDS's participant threads) with the last of them.
+// Listeners live here too: a callback still running while an endpoint is
+// deleted must not touch a freed listener.
+struct Core {
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::mutex mu;  // guards everything below and entity creation / deletion
+  std::array<dds::Topic*, kNumTopics> topics{};
+  std::vector<std::unique_ptr<WriterListener>> writer_listeners;
+  std::vector<std::unique_ptr<ReaderListener>> reader_listeners;
+
+  ~Core() {
+    if (participant == nullptr) return;
+    participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  // Called with mu held.
+  template <class T>
+  dds::Topic* TopicFor(const TopicSpec& spec) {
+    dds::Topic*& topic = topics[static_cast<int>(spec.topic)];
+    if (topic != nullptr) return topic;
+    dds::TypeSupport type(new SafeType<typename Traits<T>::PubSub>());
+    if (FromVendor(type.register_type(participant)) != BusError::kOk)
+      Fail(std::string("register_type ") + spec.type_name + " failed");
+    topic = participant->create_topic(spec.name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (topic == nullptr) Fail(std::string("create_topic ") + spec.name + " failed");
+    return topic;
+  }
+};
+
+template <class T>
+class FastWriter final : public TopicWriter<T> {
+ public:
+  FastWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core)
+      : TopicWriter<T>(spec, notifier), core_(std::move(core)) {
+    std::lock_guard<std::mutex> lock(core_->mu);
+    dds::Topic* topic = core_->TopicFor<T>(spec);
+    dds::DataWriterQos qos = core_->publisher->get_default_datawriter_qos();
+    ApplyQos(spec, &qos);
+    qos.reliability().max_blocking_time = {1, 0};  // a stuck reliable write fails after 1 s
+    core_->writer_listeners.push_back(std::make_unique<WriterListener>(notifier));
+    listener_ = core_->writer_listeners.back().get();
+    writer_ = core_->publisher->create_datawriter(topic, qos, listener_,
+                                                  dds::StatusMask::publication_matched());
+    if (writer_ == nullptr) Fail(std::string("create_datawriter on ") + spec.name + " failed");
+  }
+  ~FastWriter() override {
+    std::lock_guard<std::mutex> lock(core_->mu);
+    core_->publisher->delete_datawriter(writer_);
+  }
+
+  bool WriteUnchecked(const T& msg) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Traits<T>::ToWire(msg, &wire_);
+    const BusError e = FromVendor(writer_->write(&wire_, dds::HANDLE_NIL));
+    if (e == BusError::kOk) return true;
+    if (this->failed_.fetch_add(1) == 0)
+      std::fprintf(stderr, "uavloc bus: Fast DDS write on %s failed: %s (further failures counted)\n",
+                   this->spec_.name, BusErrorName(e));
+    return false;
+  }
+  int Matched() const override { return listener_->matched.load(); }
+
+ private:
+  std::shared_ptr<Core> core_;
+  WriterListener* listener_ = nullptr;
+  dds::DataWriter* writer_ = nullptr;
+  std::mutex mu_;                  // guards wire_
+  typename Traits<T>::Wire wire_;  // reused: no allocation once warmed up
+};
+
+template <class T>
+class FastReader final : public TopicReader<T> {
+ public:
+  FastReader(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core)
+      : TopicReader<T>(spec, notifier), core_(std::move(core)), where_(std::string("fastdds reader ") + spec.name) {
+    std::lock_guard<std::mutex> lock(core_->mu);
+    dds::Topic* topic = core_->TopicFor<T>(spec);
+    dds::DataReaderQos qos = core_->subscriber->get_default_datareader_qos();
+    ApplyQos(spec, &qos);
+    core_->reader_listeners.push_back(std::make_unique<ReaderListener>(notifier));
+    listener_ = core_->reader_listeners.back().get();
+    reader_ = core_->subscriber->create_datareader(
+        topic, qos, listener_, dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+    if (reader_ == nullptr) Fail(std::string("create_datareader on ") + spec.name + " failed");
+  }
+  ~FastReader() override {
+    std::lock_guard<std::mutex> lock(core_->mu);
+    core_->subscriber->delete_datareader(reader_);
+  }
+
+  bool HasData() const override { return reader_->get_unread_count() > 0; }
+  int Matched() const override { return listener_->matched.load(); }
+
+  int Take(std::vector<T>* out, int max) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    int n = 0;
+    dds::SampleInfo info;
+    while (n < max) {
+      if (FromVendor(reader_->take_next_sample(&wire_, &info)) != BusError::kOk) break;
+      if (!info.valid_data) continue;  // dispose / unregister notices carry no sample
+      if (int(out->size()) <= n) out->resize(size_t(n) + 1);
+      Traits<T>::FromWire(wire_, &(*out)[size_t(n)]);
+      if (this->Accept((*out)[size_t(n)], where_.c_str())) ++n;
+    }
+    out->resize(size_t(n));
+    return n;
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  std::string where_;
+  ReaderListener* listener_ = nullptr;
+  dds::DataReader* reader_ = nullptr;
+  std::mutex mu_;                  // guards wire_
+  typename Traits<T>::Wire wire_;  // reused: no allocation once warmed up
+};
+
+class FastBus final : public Bus {
+ public:
+  FastBus(int domain_id, const std::string& name)
+      : Bus(proto::FASTDDS, domain_id, name), core_(std::make_shared<Core>()) {
+    LoadProfilesOnce();
+    dds::DomainParticipantFactory* f = dds::DomainParticipantFactory::get_instance();
+    dds::DomainParticipantQos qos = f->get_default_participant_qos();
+    qos.name(name);
+    core_->participant = f->create_participant(domain_id, qos);
+    if (core_->participant == nullptr)
+      Fail("create_participant(domain " + std::to_string(domain_id) + ", '" + name + "') failed");
+    core_->publisher = core_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    core_->subscriber = core_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    if (core_->publisher == nullptr || core_->subscriber == nullptr) Fail("create_publisher/subscriber failed");
+  }
+
+ protected:
+  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec) override {
+    return VisitKind(spec.kind, [&]<class T>(Tag<T>) -> std::unique_ptr<Endpoint> {
+      return std::make_unique<FastWriter<T>>(spec, notifier(), core_);
+    });
+  }
+  std::unique_ptr<Endpoint> NewReader(const TopicSpec& spec) override {
+    return VisitKind(spec.kind, [&]<class T>(Tag<T>) -> std::unique_ptr<Endpoint> {
+      return std::make_unique<FastReader<T>>(spec, notifier(), core_);
+    });
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+};
+
+}  // namespace
+}  // namespace fastdds_backend
+
+std::unique_ptr<Bus> MakeFastDdsBus(int domain_id, const std::string& name) {
+  return std::make_unique<fastdds_backend::FastBus>(domain_id, name);
+}
+
+}  // namespace uavloc::bus

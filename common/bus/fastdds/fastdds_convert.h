@@ -1,0 +1,247 @@
+// Fast DDS backend: the one place where project messages (messages.h) and the
+// fastddsgen types of idl/uavloc.idl (namespace uavloc::wire) are converted.
+// Traits<T> names the generated type and its PubSubType and converts both ways.
+// Conversions reuse the destination's vectors (no allocation once warmed up)
+// and copy values verbatim: range checks are Validate()'s job, after FromWire.
+// Included only by fastdds_bus.cc.
+#pragma once
+
+#include "common/bus/messages.h"
+#include "uavlocPubSubTypes.h"
+
+namespace uavloc::bus::fastdds_backend {
+
+namespace w = ::uavloc::wire;
+
+inline void ToWire(const SensorReading& r, w::SensorReading* o) {
+  o->row(r.position.row);
+  o->col(r.position.col);
+  for (int i = 0; i < kNumActions; ++i) o->obstacle()[size_t(i)] = r.obstacle[size_t(i)];
+  o->signal(r.signal);
+  for (int i = 0; i < kNumQuadrants; ++i) o->neighbour()[size_t(i)] = r.neighbour[size_t(i)];
+  o->active(r.active);
+  o->crashed(r.crashed);
+  o->localized(r.localized);
+  o->success(r.success);
+  o->truncated(r.truncated);
+  o->done(r.done);
+  o->step(r.step);
+  o->episode(r.episode);
+  o->map_rows(r.map_rows);
+  o->map_cols(r.map_cols);
+}
+
+inline void FromWire(const w::SensorReading& i, SensorReading* r) {
+  r->position = {i.row(), i.col()};
+  for (int k = 0; k < kNumActions; ++k) r->obstacle[size_t(k)] = i.obstacle()[size_t(k)];
+  r->signal = i.signal();
+  for (int k = 0; k < kNumQuadrants; ++k) r->neighbour[size_t(k)] = i.neighbour()[size_t(k)];
+  r->active = i.active();
+  r->crashed = i.crashed();
+  r->localized = i.localized();
+  r->success = i.success();
+  r->truncated = i.truncated();
+  r->done = i.done();
+  r->step = i.step();
+  r->episode = i.episode();
+  r->map_rows = i.map_rows();
+  r->map_cols = i.map_cols();
+}
+
+template <class T>
+struct Traits;
+
+template <>
+struct Traits<ObservationMsg> {
+  using Wire = w::Observation;
+  using PubSub = w::ObservationPubSubType;
+  static void ToWire(const ObservationMsg& m, Wire* o) {
+    o->world_id(m.world_id);
+    o->drone_id(m.drone_id);
+    o->tick(m.tick);
+    o->reading().resize(m.reading.size());
+    for (size_t e = 0; e < m.reading.size(); ++e) fastdds_backend::ToWire(m.reading[e], &o->reading()[e]);
+    o->reset().resize(m.reset.size());
+    for (size_t k = 0; k < m.reset.size(); ++k) {
+      o->reset()[k].env(m.reset[k].env);
+      fastdds_backend::ToWire(m.reset[k].reading, &o->reset()[k].reading());
+    }
+  }
+  static void FromWire(const Wire& i, ObservationMsg* m) {
+    m->world_id = i.world_id();
+    m->drone_id = i.drone_id();
+    m->tick = i.tick();
+    m->reading.resize(i.reading().size());
+    for (size_t e = 0; e < m->reading.size(); ++e) fastdds_backend::FromWire(i.reading()[e], &m->reading[e]);
+    m->reset.resize(i.reset().size());
+    for (size_t k = 0; k < m->reset.size(); ++k) {
+      m->reset[k].env = i.reset()[k].env();
+      fastdds_backend::FromWire(i.reset()[k].reading(), &m->reset[k].reading);
+    }
+  }
+};
+
+template <>
+struct Traits<ActionMsg> {
+  using Wire = w::Action;
+  using PubSub = w::ActionPubSubType;
+  static void ToWire(const ActionMsg& m, Wire* o) {
+    o->world_id(m.world_id);
+    o->drone_id(m.drone_id);
+    o->tick(m.tick);
+    o->actions() = m.actions;
+  }
+  static void FromWire(const Wire& i, ActionMsg* m) {
+    m->world_id = i.world_id();
+    m->drone_id = i.drone_id();
+    m->tick = i.tick();
+    m->actions = i.actions();
+  }
+};
+
+template <>
+struct Traits<MapDeltaMsg> {
+  using Wire = w::MapDelta;
+  using PubSub = w::MapDeltaPubSubType;
+  static void ToWire(const MapDeltaMsg& m, Wire* o) {
+    o->world_id(m.world_id);
+    o->drone_id(m.drone_id);
+    o->tick(m.tick);
+    o->env().resize(m.env.size());
+    for (size_t k = 0; k < m.env.size(); ++k) {
+      w::EnvMapDelta& d = o->env()[k];
+      d.env(m.env[k].env);
+      d.episode(m.env[k].delta.episode);
+      d.cell() = m.env[k].delta.cell;
+      d.visits() = m.env[k].delta.visits;
+      d.obstacle() = m.env[k].delta.obstacle;
+    }
+  }
+  static void FromWire(const Wire& i, MapDeltaMsg* m) {
+    m->world_id = i.world_id();
+    m->drone_id = i.drone_id();
+    m->tick = i.tick();
+    m->env.resize(i.env().size());
+    for (size_t k = 0; k < m->env.size(); ++k) {
+      const w::EnvMapDelta& d = i.env()[k];
+      m->env[k].env = d.env();
+      m->env[k].delta.drone = i.drone_id();
+      m->env[k].delta.episode = d.episode();
+      m->env[k].delta.cell = d.cell();
+      m->env[k].delta.visits = d.visits();
+      m->env[k].delta.obstacle = d.obstacle();
+    }
+  }
+};
+
+template <>
+struct Traits<GradientMsg> {
+  using Wire = w::Gradient;
+  using PubSub = w::GradientPubSubType;
+  static void ToWire(const GradientMsg& m, Wire* o) {
+    o->agent_id(m.agent_id);
+    o->world_id(m.world_id);
+    o->drone_id(m.drone_id);
+    o->policy_version(m.policy_version);
+    o->round(m.round);
+    o->samples(m.samples);
+    o->grad() = m.grad;
+    w::RolloutStats& s = o->stats();
+    s.policy_loss(m.stats.policy_loss);
+    s.value_loss(m.stats.value_loss);
+    s.entropy(m.stats.entropy);
+    s.approx_kl(m.stats.approx_kl);
+    s.clip_fraction(m.stats.clip_fraction);
+    s.explained_variance(m.stats.explained_variance);
+    s.grad_norm(m.stats.grad_norm);
+    s.mean_reward(m.stats.mean_reward);
+    s.episodes(m.stats.episodes);
+  }
+  static void FromWire(const Wire& i, GradientMsg* m) {
+    m->agent_id = i.agent_id();
+    m->world_id = i.world_id();
+    m->drone_id = i.drone_id();
+    m->policy_version = i.policy_version();
+    m->round = i.round();
+    m->samples = i.samples();
+    m->grad = i.grad();
+    const w::RolloutStats& s = i.stats();
+    m->stats = {s.policy_loss(), s.value_loss(), s.entropy(), s.approx_kl(), s.clip_fraction(),
+                s.explained_variance(), s.grad_norm(), s.mean_reward(), s.episodes()};
+  }
+};
+
+template <>
+struct Traits<PolicyWeightsMsg> {
+  using Wire = w::PolicyWeights;
+  using PubSub = w::PolicyWeightsPubSubType;
+  static void ToWire(const PolicyWeightsMsg& m, Wire* o) {
+    o->version(m.version);
+    o->round(m.round);
+    o->env_steps(m.env_steps);
+    o->params() = m.params;
+  }
+  static void FromWire(const Wire& i, PolicyWeightsMsg* m) {
+    m->version = i.version();
+    m->round = i.round();
+    m->env_steps = i.env_steps();
+    m->params = i.params();
+  }
+};
+
+template <>
+struct Traits<EpisodeStatsMsg> {
+  using Wire = w::EpisodeStats;
+  using PubSub = w::EpisodeStatsPubSubType;
+  static void ToWire(const EpisodeStatsMsg& m, Wire* o) {
+    o->world_id(m.world_id);
+    o->env(m.env);
+    o->drone_id(m.drone_id);
+    o->episode(m.episode);
+    o->success(m.success);
+    o->steps(m.steps);
+    o->crashes(m.crashes);
+    o->episode_return(m.episode_return);
+  }
+  static void FromWire(const Wire& i, EpisodeStatsMsg* m) {
+    *m = {i.world_id(), i.env(), i.drone_id(), i.episode(), i.success(), i.steps(), i.crashes(),
+          i.episode_return()};
+  }
+};
+
+template <>
+struct Traits<MemberMsg> {
+  using Wire = w::Member;
+  using PubSub = w::MemberPubSubType;
+  static void ToWire(const MemberMsg& m, Wire* o) {
+    o->role(static_cast<w::MemberRole>(m.role));
+    o->id(m.id);
+    o->world_id(m.world_id);
+    o->drone_id(m.drone_id);
+    o->heartbeat(m.heartbeat);
+    o->state(static_cast<w::MemberState>(m.state));
+    o->policy_version(m.policy_version);
+  }
+  static void FromWire(const Wire& i, MemberMsg* m) {
+    // Out-of-range enum values survive the cast (fixed underlying type) and
+    // are rejected by Validate().
+    *m = {static_cast<MemberRole>(int32_t(i.role())), i.id(), i.world_id(), i.drone_id(),
+          i.heartbeat(), static_cast<MemberState>(int32_t(i.state())), i.policy_version()};
+  }
+};
+
+template <>
+struct Traits<ControlMsg> {
+  using Wire = w::Control;
+  using PubSub = w::ControlPubSubType;
+  static void ToWire(const ControlMsg& m, Wire* o) {
+    o->seq(m.seq);
+    o->command(static_cast<w::ControlCommand>(m.command));
+    o->argument(m.argument);
+  }
+  static void FromWire(const Wire& i, ControlMsg* m) {
+    *m = {i.seq(), static_cast<ControlCommand>(int32_t(i.command())), i.argument()};
+  }
+};
+
+}  // namespace uavloc::bus::fastdds_backend

@@ -1,0 +1,246 @@
+#include "common/bus/validate.h"
+
+#include <array>
+#include <atomic>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "common/map_io.h"
+#include "common/map_replica.h"
+
+namespace uavloc::bus {
+
+static_assert(kMaxMapSide == ::uavloc::kMaxMapSide, "keep in step with map_io.h");
+static_assert(kMaxDrones == MapReplica::kMaxDrones, "keep in step with map_replica.h");
+
+namespace {
+
+// Writes "<field> = <value> (allowed <allowed>)" to *why (if wanted); false.
+template <class V>
+bool Bad(std::string* why, const char* field, const V& value, const char* allowed) {
+  if (why != nullptr) {
+    std::ostringstream os;
+    if constexpr (std::is_integral_v<V>) {
+      os << field << " = " << +value << " (allowed " << allowed << ")";
+    } else {
+      os << field << " = " << value << " (allowed " << allowed << ")";
+    }
+    *why = os.str();
+  }
+  return false;
+}
+
+// Prefixes the reason of a failed element check with "seq[i]." (only on failure).
+bool In(std::string* why, const char* seq, size_t i) {
+  if (why != nullptr) *why = std::string(seq) + "[" + std::to_string(i) + "]." + *why;
+  return false;
+}
+
+// "<seq>[i] = <value> (allowed <allowed>)".
+template <class V>
+bool BadAt(std::string* why, const char* seq, size_t i, const V& value, const char* allowed) {
+  if (why == nullptr) return false;
+  const std::string field = std::string(seq) + "[" + std::to_string(i) + "]";
+  return Bad(why, field.c_str(), value, allowed);
+}
+
+bool Finite(float x) { return std::fabs(x) <= FLT_MAX; }  // false for NaN and inf
+
+// Index of the first non-finite value, or -1. The fast path is one branch-free,
+// vectorisable pass (a 16M-float gradient is checked in a few milliseconds).
+int64_t FirstNonFinite(const std::vector<float>& v) {
+  bool bad = false;
+  for (float x : v) bad |= !Finite(x);
+  if (!bad) return -1;
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!Finite(v[i])) return int64_t(i);
+  return -1;
+}
+
+bool CheckIds(int32_t world_id, int32_t drone_id, int64_t tick, std::string* why) {
+  if (world_id < 0 || world_id >= kMaxWorlds) return Bad(why, "world_id", world_id, "[0, 1024)");
+  if (drone_id < 0 || drone_id >= kMaxDrones) return Bad(why, "drone_id", drone_id, "[0, 255)");
+  if (tick < 0) return Bad(why, "tick", tick, ">= 0");
+  return true;
+}
+
+bool CheckFlags(const uint8_t* f, int n, const char* field, std::string* why) {
+  for (int i = 0; i < n; ++i)
+    if (f[i] > 1) return Bad(why, field, f[i], "0 or 1");
+  return true;
+}
+
+bool CheckCells(const std::vector<int32_t>& cells, const char* field, std::string* why) {
+  if (cells.size() > size_t(kMaxCells)) return Bad(why, field, cells.size(), "<= 2^20 entries");
+  for (int32_t c : cells)
+    if (c < 0 || c >= kMaxCells) return Bad(why, field, c, "[0, 2^20)");
+  return true;
+}
+
+bool CheckParams(const std::vector<float>& v, const char* field, std::string* why) {
+  if (v.empty() || int64_t(v.size()) > kMaxParams) return Bad(why, field, v.size(), "[1, 16M] floats");
+  int64_t i = FirstNonFinite(v);
+  if (i >= 0) return BadAt(why, field, size_t(i), v[size_t(i)], "finite");
+  return true;
+}
+
+}  // namespace
+
+bool Validate(const SensorReading& r, std::string* why) {
+  if (r.map_rows < 1 || r.map_rows > kMaxMapSide) return Bad(why, "map_rows", r.map_rows, "[1, 1024]");
+  if (r.map_cols < 1 || r.map_cols > kMaxMapSide) return Bad(why, "map_cols", r.map_cols, "[1, 1024]");
+  // A crashed drone may report the cell it crashed into, one step off the map.
+  const int lo = r.active ? 0 : -1;
+  if (r.position.row < lo || r.position.row > r.map_rows - 1 + (r.active ? 0 : 1))
+    return Bad(why, "row", r.position.row, r.active ? "[0, map_rows)" : "[-1, map_rows]");
+  if (r.position.col < lo || r.position.col > r.map_cols - 1 + (r.active ? 0 : 1))
+    return Bad(why, "col", r.position.col, r.active ? "[0, map_cols)" : "[-1, map_cols]");
+  if (!CheckFlags(r.obstacle.data(), kNumActions, "obstacle", why)) return false;
+  if (!CheckFlags(r.neighbour.data(), kNumQuadrants, "neighbour", why)) return false;
+  if (!Finite(r.signal) || r.signal < 0.f || r.signal > 1.f) return Bad(why, "signal", r.signal, "[0, 1]");
+  if (r.crashed && r.active) return Bad(why, "crashed", 1, "0 while active");
+  if ((r.success || r.truncated) && !r.done) return Bad(why, "done", 0, "1 when success or truncated");
+  if (r.step < 0 || r.step > kMaxEpisodeSteps) return Bad(why, "step", r.step, "[0, 2^24]");
+  if (r.episode < 0) return Bad(why, "episode", r.episode, ">= 0");
+  return true;
+}
+
+bool Validate(const ObservationMsg& m, std::string* why) {
+  if (!CheckIds(m.world_id, m.drone_id, m.tick, why)) return false;
+  const size_t envs = m.reading.size();
+  if (envs < 1 || envs > size_t(kMaxEnvs)) return Bad(why, "reading", envs, "[1, 4096] entries");
+  size_t done = 0;
+  for (size_t e = 0; e < envs; ++e) {
+    if (!Validate(m.reading[e], why)) return In(why, "reading", e);
+    done += m.reading[e].done ? 1 : 0;
+  }
+  if (m.reset.size() != done) return Bad(why, "reset", m.reset.size(), "one entry per done env");
+  int32_t prev = -1;
+  for (size_t i = 0; i < m.reset.size(); ++i) {
+    const EnvReset& r = m.reset[i];
+    if (r.env <= prev || r.env >= int32_t(envs)) {
+      Bad(why, "env", r.env, "ascending in [0, B)");
+      return In(why, "reset", i);
+    }
+    if (!m.reading[r.env].done) return Bad(why, "reset.env", r.env, "an env whose reading is done");
+    if (!Validate(r.reading, why)) {
+      if (why != nullptr) *why = "reading." + *why;
+      return In(why, "reset", i);
+    }
+    if (r.reading.done || r.reading.step != 0 || r.reading.episode <= m.reading[r.env].episode) {
+      Bad(why, "reading.step", r.reading.step,
+          "a fresh episode: step 0, not done, episode after the one that ended");
+      return In(why, "reset", i);
+    }
+    prev = r.env;
+  }
+  return true;
+}
+
+bool Validate(const ActionMsg& m, std::string* why) {
+  if (!CheckIds(m.world_id, m.drone_id, m.tick, why)) return false;
+  if (m.actions.empty() || m.actions.size() > size_t(kMaxEnvs))
+    return Bad(why, "actions", m.actions.size(), "[1, 4096] entries");
+  for (size_t e = 0; e < m.actions.size(); ++e)
+    if (m.actions[e] >= kNumActions) return BadAt(why, "actions", e, m.actions[e], "[0, 8)");
+  return true;
+}
+
+bool Validate(const MapDeltaMsg& m, std::string* why) {
+  if (!CheckIds(m.world_id, m.drone_id, m.tick, why)) return false;
+  if (m.env.size() > size_t(kMaxEnvs)) return Bad(why, "env", m.env.size(), "<= 4096 entries");
+  int32_t prev = -1;
+  for (size_t i = 0; i < m.env.size(); ++i) {
+    const EnvMapDelta& d = m.env[i];
+    bool ok = true;
+    if (d.env <= prev || d.env >= kMaxEnvs) ok = Bad(why, "env", d.env, "ascending in [0, 4096)");
+    else if (d.delta.drone != m.drone_id) ok = Bad(why, "drone", d.delta.drone, "== drone_id");
+    else if (d.delta.episode < 0) ok = Bad(why, "episode", d.delta.episode, ">= 0");
+    else if (d.delta.visits.size() != d.delta.cell.size())
+      ok = Bad(why, "visits", d.delta.visits.size(), "as many entries as cell");
+    else ok = CheckCells(d.delta.cell, "cell", why) && CheckCells(d.delta.obstacle, "obstacle", why);
+    if (!ok) return In(why, "env", i);
+    prev = d.env;
+  }
+  return true;
+}
+
+bool Validate(const GradientMsg& m, std::string* why) {
+  if (m.agent_id < 0 || m.agent_id >= kMaxAgents) return Bad(why, "agent_id", m.agent_id, "[0, 1024 * 255)");
+  if (!CheckIds(m.world_id, m.drone_id, 0, why)) return false;
+  if (m.policy_version < 0) return Bad(why, "policy_version", m.policy_version, ">= 0");
+  if (m.round < 0) return Bad(why, "round", m.round, ">= 0");
+  if (m.samples <= 0) return Bad(why, "samples", m.samples, "> 0");
+  if (!CheckParams(m.grad, "grad", why)) return false;
+  const RolloutStats& s = m.stats;
+  for (float x : {s.policy_loss, s.value_loss, s.entropy, s.approx_kl, s.clip_fraction,
+                  s.explained_variance, s.grad_norm, s.mean_reward})
+    if (!Finite(x)) return Bad(why, "stats", x, "finite values");
+  if (s.clip_fraction < 0.f || s.clip_fraction > 1.f)
+    return Bad(why, "stats.clip_fraction", s.clip_fraction, "[0, 1]");
+  if (s.episodes < 0) return Bad(why, "stats.episodes", s.episodes, ">= 0");
+  return true;
+}
+
+bool Validate(const PolicyWeightsMsg& m, std::string* why) {
+  if (m.version < 0) return Bad(why, "version", m.version, ">= 0");
+  if (m.round < 0) return Bad(why, "round", m.round, ">= 0");
+  if (m.env_steps < 0) return Bad(why, "env_steps", m.env_steps, ">= 0");
+  return CheckParams(m.params, "params", why);
+}
+
+bool Validate(const EpisodeStatsMsg& m, std::string* why) {
+  if (m.world_id < 0 || m.world_id >= kMaxWorlds) return Bad(why, "world_id", m.world_id, "[0, 1024)");
+  if (m.env < 0 || m.env >= kMaxEnvs) return Bad(why, "env", m.env, "[0, 4096)");
+  if (m.drone_id < -1 || m.drone_id >= kMaxDrones) return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
+  if (m.episode < 0) return Bad(why, "episode", m.episode, ">= 0");
+  if (m.steps < 0 || m.steps > kMaxEpisodeSteps) return Bad(why, "steps", m.steps, "[0, 2^24]");
+  if (m.crashes < 0 || m.crashes > kMaxDrones) return Bad(why, "crashes", m.crashes, "[0, 255]");
+  if (!Finite(m.episode_return)) return Bad(why, "episode_return", m.episode_return, "finite");
+  return true;
+}
+
+bool Validate(const MemberMsg& m, std::string* why) {
+  const int32_t role = static_cast<int32_t>(m.role), state = static_cast<int32_t>(m.state);
+  if (role < 0 || role >= kNumMemberRoles) return Bad(why, "role", role, "WORLD, AGENT, TRAINER");
+  if (m.id < 0 || m.id >= kMaxAgents) return Bad(why, "id", m.id, "[0, 1024 * 255)");
+  if (m.world_id < -1 || m.world_id >= kMaxWorlds) return Bad(why, "world_id", m.world_id, "[-1, 1024)");
+  if (m.drone_id < -1 || m.drone_id >= kMaxDrones) return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
+  if (m.heartbeat < 0) return Bad(why, "heartbeat", m.heartbeat, ">= 0");
+  if (state < 0 || state >= kNumMemberStates)
+    return Bad(why, "state", state, "JOINING, READY, RUNNING, LEAVING");
+  if (m.policy_version < -1) return Bad(why, "policy_version", m.policy_version, ">= -1");
+  return true;
+}
+
+bool Validate(const ControlMsg& m, std::string* why) {
+  const int32_t command = static_cast<int32_t>(m.command);
+  if (m.seq < 0) return Bad(why, "seq", m.seq, ">= 0");
+  if (command < 0 || command >= kNumControlCommands)
+    return Bad(why, "command", command, "START, STOP, PAUSE, EVAL, CHECKPOINT");
+  return true;
+}
+
+namespace {
+std::array<std::atomic<int64_t>, kNumMsgKinds> g_invalid{};
+std::array<std::atomic<bool>, kNumMsgKinds> g_logged{};
+}  // namespace
+
+void RecordInvalid(MsgKind kind, const char* where, const std::string& why) {
+  const int k = static_cast<int>(kind);
+  g_invalid[k].fetch_add(1, std::memory_order_relaxed);
+  if (!g_logged[k].exchange(true)) {
+    std::fprintf(stderr,
+                 "uavloc bus: dropped an invalid %s at %s: %s (further invalid %s samples are "
+                 "counted, not logged)\n",
+                 MsgKindName(kind), where, why.c_str(), MsgKindName(kind));
+  }
+}
+
+int64_t InvalidCount(MsgKind kind) {
+  return g_invalid[static_cast<int>(kind)].load(std::memory_order_relaxed);
+}
+
+}  // namespace uavloc::bus

@@ -1,0 +1,174 @@
+// The map replica CRDT (contract in map_replica.h; DESIGN §4). Each drone's
+// vectors only grow (visit counts are monotone, obstacle bits never clear), so
+// the per-(drone, cell) maximum is a join-semilattice merge: idempotent,
+// commutative and associative (Shapiro et al. 2011, "Conflict-free Replicated
+// Data Types", state-based G-Counter). total_ and any_obstacle_ are kept in
+// step with every change so the visible state is O(1) per cell.
+#include "common/map_replica.h"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "common/map_io.h"
+
+namespace uavloc {
+
+void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode) {
+  if (rows < 1 || rows > kMaxMapSide || cols < 1 || cols > kMaxMapSide) {
+    throw std::invalid_argument("MapReplica::Reset: map size " + std::to_string(rows) + "x" +
+                                std::to_string(cols) + " is out of range; expected 1.." +
+                                std::to_string(kMaxMapSide) + " per side");
+  }
+  if (drones < 1 || drones > kMaxDrones || self < 0 || self >= drones) {
+    throw std::invalid_argument("MapReplica::Reset: drones " + std::to_string(drones) +
+                                ", self " + std::to_string(self) + "; expected 1 <= drones <= " +
+                                std::to_string(kMaxDrones) + " and 0 <= self < drones");
+  }
+  rows_ = rows;
+  cols_ = cols;
+  drones_ = drones;
+  self_ = self;
+  episode_ = episode;
+  const size_t cells = size_t(rows) * size_t(cols);
+  visits_.assign(cells * size_t(drones), 0);
+  obstacle_.assign(cells * size_t(drones), 0);
+  total_.assign(cells, 0);
+  any_obstacle_.assign(cells, 0);
+  dirty_flag_.assign(cells, 0);
+  dirty_.clear();
+  dirty_.reserve(cells);
+}
+
+void MapReplica::RecordVisit(Cell c) {
+  if (c.row < 0 || c.row >= rows_ || c.col < 0 || c.col >= cols_) return;
+  const int idx = c.row * cols_ + c.col;
+  uint16_t& v = visits_[size_t(self_) * total_.size() + size_t(idx)];
+  if (v == std::numeric_limits<uint16_t>::max()) return;
+  ++v;
+  ++total_[size_t(idx)];
+  if (!dirty_flag_[size_t(idx)]) {
+    dirty_flag_[size_t(idx)] = 1;
+    dirty_.push_back(idx);  // capacity reserved in Reset: no allocation
+  }
+}
+
+void MapReplica::RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle) {
+  const size_t base = size_t(self_) * total_.size();
+  for (int a = 0; a < kNumActions; ++a) {
+    if (!obstacle[size_t(a)]) continue;
+    const Cell n = Moved(c, a);
+    if (n.row < 0 || n.row >= rows_ || n.col < 0 || n.col >= cols_) continue;
+    const int idx = n.row * cols_ + n.col;
+    uint8_t& o = obstacle_[base + size_t(idx)];
+    if (o) continue;
+    o = 1;
+    any_obstacle_[size_t(idx)] = 1;
+    if (!dirty_flag_[size_t(idx)]) {
+      dirty_flag_[size_t(idx)] = 1;
+      dirty_.push_back(idx);
+    }
+  }
+}
+
+bool MapReplica::Merge(const MapDelta& delta) {
+  const int64_t cells = int64_t(total_.size());
+  if (delta.episode != episode_ || delta.drone < 0 || delta.drone >= drones_ ||
+      delta.cell.size() != delta.visits.size()) {
+    return false;
+  }
+  auto bad = [cells](int32_t i) { return i < 0 || int64_t(i) >= cells; };
+  if (std::any_of(delta.cell.begin(), delta.cell.end(), bad) ||
+      std::any_of(delta.obstacle.begin(), delta.obstacle.end(), bad)) {
+    return false;
+  }
+  const size_t base = size_t(delta.drone) * size_t(cells);
+  const bool own = delta.drone == self_;
+  auto touch = [&](int32_t idx) {
+    if (own && !dirty_flag_[size_t(idx)]) {
+      dirty_flag_[size_t(idx)] = 1;
+      dirty_.push_back(idx);
+    }
+  };
+  for (size_t i = 0; i < delta.cell.size(); ++i) {
+    const int32_t idx = delta.cell[i];
+    uint16_t& v = visits_[base + size_t(idx)];
+    if (delta.visits[i] <= v) continue;
+    total_[size_t(idx)] += uint32_t(delta.visits[i] - v);
+    v = delta.visits[i];
+    touch(idx);
+  }
+  for (const int32_t idx : delta.obstacle) {
+    uint8_t& o = obstacle_[base + size_t(idx)];
+    if (o) continue;
+    o = 1;
+    any_obstacle_[size_t(idx)] = 1;
+    touch(idx);
+  }
+  return true;
+}
+
+void MapReplica::TakeDelta(MapDelta* out, bool full) {
+  out->drone = self_;
+  out->episode = episode_;
+  out->cell.clear();
+  out->visits.clear();
+  out->obstacle.clear();
+  const size_t base = size_t(self_) * total_.size();
+  auto emit = [&](int32_t idx) {
+    const uint16_t v = visits_[base + size_t(idx)];
+    if (v > 0) {
+      out->cell.push_back(idx);
+      out->visits.push_back(v);
+    }
+    if (obstacle_[base + size_t(idx)]) out->obstacle.push_back(idx);
+  };
+  if (full) {
+    for (int32_t idx = 0; idx < int32_t(total_.size()); ++idx) emit(idx);
+  } else {
+    for (const int32_t idx : dirty_) emit(idx);
+  }
+  for (const int32_t idx : dirty_) dirty_flag_[size_t(idx)] = 0;
+  dirty_.clear();
+}
+
+CellState MapReplica::StateAt(int index) const {
+  if (any_obstacle_[size_t(index)]) return kObstacle;
+  switch (total_[size_t(index)]) {
+    case 0:
+      return kUnknown;
+    case 1:
+      return kVisited1;
+    case 2:
+      return kVisited2;
+    default:
+      return kVisited3;
+  }
+}
+
+CellState MapReplica::State(Cell c) const {
+  if (c.row < 0 || c.row >= rows_ || c.col < 0 || c.col >= cols_) return kObstacle;
+  return StateAt(c.row * cols_ + c.col);
+}
+
+int MapReplica::TotalVisits(Cell c) const {
+  if (c.row < 0 || c.row >= rows_ || c.col < 0 || c.col >= cols_) return 0;
+  return int(total_[size_t(c.row * cols_ + c.col)]);
+}
+
+bool MapReplica::SameState(const MapReplica& other) const {
+  if (rows_ != other.rows_ || cols_ != other.cols_) return false;
+  for (int i = 0; i < rows_ * cols_; ++i) {
+    if (StateAt(i) != other.StateAt(i)) return false;
+  }
+  return true;
+}
+
+bool MapReplica::SameContents(const MapReplica& other) const {
+  return rows_ == other.rows_ && cols_ == other.cols_ && drones_ == other.drones_ &&
+         episode_ == other.episode_ && visits_ == other.visits_ && obstacle_ == other.obstacle_ &&
+         total_ == other.total_ && any_obstacle_ == other.any_obstacle_;
+}
+
+}  // namespace uavloc

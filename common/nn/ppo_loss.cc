@@ -1,0 +1,217 @@
+#include "common/nn/ppo_loss.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "common/nn/categorical.h"
+
+namespace uavloc::nn {
+namespace {
+
+void RequireShape(const char* field, Eigen::Index rows, Eigen::Index cols, Eigen::Index want_rows,
+                  Eigen::Index want_cols) {
+  if (rows != want_rows || cols != want_cols) {
+    throw std::invalid_argument(std::string("SequenceBatch.") + field + " is " +
+                                std::to_string(rows) + " x " + std::to_string(cols) +
+                                ", expected " + std::to_string(want_rows) + " x " +
+                                std::to_string(want_cols));
+  }
+}
+
+template <typename S>
+void ValidateBatch(const NetConfig& config, const SequenceBatchT<S>& b) {
+  if (b.n_seq < 1 || b.seq_len < 1) {
+    throw std::invalid_argument("SequenceBatch: n_seq = " + std::to_string(b.n_seq) +
+                                ", seq_len = " + std::to_string(b.seq_len) + ": both must be >= 1");
+  }
+  const Eigen::Index n = b.rows(), hidden = config.lstm_hidden;
+  RequireShape("obs", b.obs.rows(), b.obs.cols(), n, config.obs_dim);
+  RequireShape("mask", b.mask.rows(), 1, n, 1);
+  RequireShape("actions", b.actions.rows(), 1, n, 1);
+  RequireShape("old_logp", b.old_logp.rows(), 1, n, 1);
+  RequireShape("old_values", b.old_values.rows(), 1, n, 1);
+  RequireShape("advantages", b.advantages.rows(), 1, n, 1);
+  RequireShape("returns", b.returns.rows(), 1, n, 1);
+  if (!config.recurrent) return;
+  RequireShape("episode_start", b.episode_start.rows(), 1, n, 1);
+  RequireShape("h0", b.h0.rows(), b.h0.cols(), b.n_seq, hidden);
+  RequireShape("c0", b.c0.rows(), b.c0.cols(), b.n_seq, hidden);
+  if (!config.separate_critic_lstm) return;
+  RequireShape("critic_h0", b.critic_h0.rows(), b.critic_h0.cols(), b.n_seq, hidden);
+  RequireShape("critic_c0", b.critic_c0.rows(), b.critic_c0.cols(), b.n_seq, hidden);
+}
+
+// The scalar part of the loss: per-sample coefficients of logp, entropy and
+// value in dLoss (the masked mean is folded into them) and the statistics.
+template <typename S>
+LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, PpoWorkspaceT<S>* ws) {
+  const Eigen::Index n = b.rows(), num_actions = ws->logp.cols();
+  LossStats st;
+  double adv_mean = 0, adv_m2 = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (b.mask(i) == S(0)) continue;
+    ++st.n_valid;
+    adv_mean += b.advantages(i);
+  }
+  EnsureShape(&ws->g_logp, n, 1);
+  EnsureShape(&ws->g_entropy, n, 1);
+  EnsureShape(&ws->dvalues, n, 1);
+  ws->g_logp.setZero();
+  ws->g_entropy.setZero();
+  ws->dvalues.setZero();
+  if (st.n_valid == 0) return st;
+  adv_mean /= st.n_valid;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (b.mask(i) != S(0)) adv_m2 += (b.advantages(i) - adv_mean) * (b.advantages(i) - adv_mean);
+  }
+  // torch's unbiased std, as sb3; a single sample is left unnormalised.
+  const bool normalize = hp.normalize_advantage && st.n_valid > 1;
+  const double adv_scale = normalize ? 1.0 / (std::sqrt(adv_m2 / (st.n_valid - 1)) + 1e-8) : 1.0;
+  const double adv_shift = normalize ? adv_mean : 0.0;
+  const S w = S(1) / S(st.n_valid);
+  const S clip = S(hp.clip), cv = S(hp.clip_value);
+  double pl = 0, vl = 0, ent = 0, kl = 0, clipped = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (b.mask(i) == S(0)) continue;
+    const int a = b.actions(i);
+    if (a < 0 || a >= num_actions) {
+      throw std::invalid_argument("SequenceBatch.actions[" + std::to_string(i) + "] = " +
+                                  std::to_string(a) + ": must be in [0, " +
+                                  std::to_string(num_actions) + ") for a valid sample");
+    }
+    const S adv = S((b.advantages(i) - adv_shift) * adv_scale);
+    const S log_ratio = ws->logp(i, a) - b.old_logp(i);
+    const S ratio = std::exp(log_ratio);
+    const S s1 = ratio * adv, s2 = std::clamp(ratio, S(1) - clip, S(1) + clip) * adv;
+    pl -= std::min(s1, s2);
+    // d(-min)/dlogp: the unclipped branch carries the gradient r A; the clipped
+    // branch is constant in the parameters.
+    ws->g_logp(i) = s1 <= s2 ? -w * s1 : S(0);
+    clipped += std::abs(ratio - S(1)) > clip ? 1 : 0;
+    kl += (ratio - S(1)) - log_ratio;
+    ent += ws->entropy(i);
+    ws->g_entropy(i) = -S(hp.entropy_coef) * w;
+    const S v = ws->critic.output()(i, 0);
+    S v_pred = v, dv_pred = S(1);
+    if (cv > S(0)) {
+      const S d = v - b.old_values(i);
+      if (d > cv || d < -cv) dv_pred = S(0);
+      v_pred = b.old_values(i) + std::clamp(d, -cv, cv);
+    }
+    const S err = v_pred - b.returns(i);
+    vl += double(err) * err;
+    ws->dvalues(i, 0) = S(hp.value_coef) * S(2) * err * dv_pred * w;
+  }
+  const double inv = 1.0 / st.n_valid;
+  st.policy_loss = pl * inv;
+  st.value_loss = vl * inv;
+  st.entropy = ent * inv;
+  st.approx_kl = kl * inv;
+  st.clip_fraction = clipped * inv;
+  st.loss = st.policy_loss + hp.value_coef * st.value_loss - hp.entropy_coef * st.entropy;
+  return st;
+}
+
+}  // namespace
+
+template <typename S>
+void SequenceBatchT<S>::Resize(const NetConfig& config, int n, int len) {
+  n_seq = n;
+  seq_len = len;
+  const int r = n * len, hidden = config.recurrent ? config.lstm_hidden : 0;
+  const int critic = config.separate_critic_lstm ? config.lstm_hidden : 0;
+  obs.setZero(r, config.obs_dim);
+  mask.setZero(r);
+  episode_start.setZero(r);
+  h0.setZero(n, hidden);
+  c0.setZero(n, hidden);
+  critic_h0.setZero(n, critic);
+  critic_c0.setZero(n, critic);
+  actions.setZero(r);
+  old_logp.setZero(r);
+  old_values.setZero(r);
+  advantages.setZero(r);
+  returns.setZero(r);
+}
+
+PpoHyper PpoHyperFromProto(const proto::LearnerConfig& learner) {
+  PpoHyper h;
+  h.clip = learner.clip();
+  h.value_coef = learner.value_coef();
+  h.entropy_coef = learner.entropy_coef();
+  h.normalize_advantage = learner.normalize_advantage();
+  h.clip_value = learner.clip_value();
+  return h;
+}
+
+template <typename S>
+void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& b, PpoWorkspaceT<S>* ws) {
+  const NetConfig& config = net.config();
+  ValidateBatch(config, b);
+  const S* p = net.params();
+  if (!config.recurrent) {
+    ws->actor.Forward(net.HeadAt(p, false), b.obs);
+    ws->critic.Forward(net.HeadAt(p, true), b.obs);
+    return;
+  }
+  ws->lstm.Forward(net.LstmAt(p, false), b.obs, b.n_seq, b.seq_len, b.episode_start, b.h0, b.c0);
+  ws->actor.Forward(net.HeadAt(p, false), ws->lstm.output());
+  if (config.separate_critic_lstm) {
+    ws->critic_lstm.Forward(net.LstmAt(p, true), b.obs, b.n_seq, b.seq_len, b.episode_start,
+                            b.critic_h0, b.critic_c0);
+    ws->critic.Forward(net.HeadAt(p, true), ws->critic_lstm.output());
+  } else {
+    ws->critic.Forward(net.HeadAt(p, true), ws->lstm.output());
+  }
+}
+
+template <typename S>
+LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
+                             const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out) {
+  ForwardSequences(net, b, ws);
+  LogSoftmax<S>(ws->logits(), &ws->logp, &ws->row_scratch);
+  Entropy<S>(ws->logp, &ws->entropy);
+  const LossStats stats = PpoLossTerms(b, hyper, ws);
+  if (stats.n_valid == 0) {
+    Eigen::Map<VecX<S>>(grad_out, net.num_params()).setZero();
+    return stats;
+  }
+  CategoricalBackward<S>(ws->logp, b.actions, ws->entropy, ws->g_logp, ws->g_entropy,
+                         &ws->dlogits);
+
+  const NetConfig& config = net.config();
+  const S* p = net.params();
+  const auto actor_w = net.HeadAt(p, false), critic_w = net.HeadAt(p, true);
+  const auto actor_g = net.HeadAt(grad_out, false), critic_g = net.HeadAt(grad_out, true);
+  if (!config.recurrent) {
+    ws->actor.Backward(actor_w, b.obs, ws->dlogits, actor_g, nullptr, false);
+    ws->critic.Backward(critic_w, b.obs, ws->dvalues, critic_g, nullptr, false);
+    return stats;
+  }
+  ws->actor.Backward(actor_w, ws->lstm.output(), ws->dlogits, actor_g, &ws->dh, false);
+  if (config.separate_critic_lstm) {
+    ws->critic.Backward(critic_w, ws->critic_lstm.output(), ws->dvalues, critic_g,
+                        &ws->dh_critic, false);
+    ws->critic_lstm.Backward(net.LstmAt(p, true), b.obs, &ws->dh_critic,
+                             net.LstmAt(grad_out, true));
+  } else {
+    // Shared trunk: the value loss trains the LSTM too.
+    ws->critic.Backward(critic_w, ws->lstm.output(), ws->dvalues, critic_g, &ws->dh, true);
+  }
+  ws->lstm.Backward(net.LstmAt(p, false), b.obs, &ws->dh, net.LstmAt(grad_out, false));
+  return stats;
+}
+
+#define UAVLOC_INSTANTIATE(S)                                                               \
+  template struct SequenceBatchT<S>;                                                        \
+  template void ForwardSequences<S>(const NetworkT<S>&, const SequenceBatchT<S>&,           \
+                                    PpoWorkspaceT<S>*);                                     \
+  template LossStats ComputePpoGradient<S>(const NetworkT<S>&, const SequenceBatchT<S>&,    \
+                                           const PpoHyper&, PpoWorkspaceT<S>*, S*);
+UAVLOC_INSTANTIATE(float)
+UAVLOC_INSTANTIATE(double)
+#undef UAVLOC_INSTANTIATE
+
+}  // namespace uavloc::nn

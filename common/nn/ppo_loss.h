@@ -1,0 +1,83 @@
+// The PPO loss and its gradient on a minibatch of sequences (Schulman et al.
+// 2017, "Proximal Policy Optimization Algorithms"; recurrent as Pleines et al.
+// 2022: truncated BPTT over sequences, hidden state stored at sequence start,
+// reset at episode boundaries). THE function that both the in-process trainer
+// and a distributed agent call; the optimiser step is separate (adam.h).
+//
+//   loss = -mean(min(r A, clip(r, 1-e, 1+e) A)) + value_coef * mean((V' - R)^2)
+//          - entropy_coef * mean(H)
+// with r = exp(logp - old_logp), A normalised per minibatch (mean 0, unbiased
+// std 1, over valid samples only), V' = V or, with clip_value > 0, sb3's clipped
+// old_V + clamp(V - old_V, -clip_value, clip_value); every mean runs over the
+// valid (mask != 0) samples only.
+// Thread safety: reentrant; each thread needs its own workspace.
+#pragma once
+
+#include "common/nn/network.h"
+
+namespace uavloc::nn {
+
+// A minibatch of n_seq sequences of seq_len steps, time-major: row t*n_seq + s.
+template <typename S>
+struct SequenceBatchT {
+  int n_seq = 0, seq_len = 0;
+  MatX<S> obs;           // rows x obs_dim
+  VecX<S> mask;          // 1 valid, 0 padding or a crashed drone's sample
+  VecX<S> episode_start; // 1: zero the hidden state BEFORE this step
+  MatX<S> h0, c0;        // n_seq x H: state before step 0 (recurrent only)
+  MatX<S> critic_h0, critic_c0;  // n_seq x H, separate_critic_lstm only
+  Eigen::VectorXi actions;        // in [0, actions) where mask != 0; any value elsewhere
+  VecX<S> old_logp, old_values, advantages, returns;
+  int rows() const { return n_seq * seq_len; }
+  // Shapes every field for `config` (zero-filled); keeps buffers of equal size.
+  void Resize(const NetConfig& config, int n_seq, int seq_len);
+};
+
+struct PpoHyper {
+  float clip = 0.2f;          // policy ratio clip range e
+  float value_coef = 0.5f;
+  float entropy_coef = 0.01f;
+  bool normalize_advantage = true;
+  float clip_value = 0.0f;    // 0 = no value clipping
+};
+PpoHyper PpoHyperFromProto(const proto::LearnerConfig& learner);
+
+// Means over the valid samples of the minibatch (all 0 when n_valid == 0).
+struct LossStats {
+  double loss = 0, policy_loss = 0, value_loss = 0, entropy = 0;
+  double approx_kl = 0;      // mean((r - 1) - log r)
+  double clip_fraction = 0;  // share of samples with |r - 1| > clip
+  int n_valid = 0;
+};
+
+// Buffers of one forward + backward pass, sized at the first call and reused.
+template <typename S>
+struct PpoWorkspaceT {
+  LstmSequence<S> lstm, critic_lstm;
+  MlpHead<S> actor, critic;
+  MatX<S> logp, dlogits, dvalues, dh, dh_critic;
+  VecX<S> entropy, g_logp, g_entropy, row_scratch;
+  // Forward results (after ForwardSequences / ComputePpoGradient).
+  const MatX<S>& logits() const { return actor.output(); }  // rows x actions
+  auto values() const { return critic.output().col(0); }    // rows
+};
+
+using SequenceBatch = SequenceBatchT<float>;
+using PpoWorkspace = PpoWorkspaceT<float>;
+
+// Forward pass only: fills ws->logits() and ws->values().
+// Throws std::invalid_argument naming the field whose shape does not match.
+template <typename S>
+void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& batch,
+                      PpoWorkspaceT<S>* ws);
+
+// Loss, statistics and dLoss/dparams, written (not added) into grad_out
+// (num_params values, the layout of net.params()); all zero when no sample is
+// valid. No allocation after the first call with the same shapes.
+// Throws std::invalid_argument on mismatched shapes or an out-of-range action
+// of a valid sample (grad_out untouched then).
+template <typename S>
+LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& batch,
+                             const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out);
+
+}  // namespace uavloc::nn

@@ -1,0 +1,115 @@
+// Helpers shared by the bus tests: valid sample messages, per-test DDS domain
+// ids, blocking takes with a deadline and a thread counter.
+#pragma once
+
+#include <dirent.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <vector>
+
+#include "common/bus/bus.h"
+
+namespace uavloc::bus::testing {
+
+// A domain id in [1, 200], different for each call in this process and
+// (usually) from other test processes running in parallel (ctest -j), so DDS
+// tests do not cross-talk.
+inline int FreshDomain() {
+  static std::atomic<int> calls{0};
+  const int n = calls.fetch_add(1);
+  return 1 + int((uint32_t(getpid()) * 2654435761u + uint32_t(n) * 7919u) % 200u);
+}
+
+inline SensorReading Reading(int env, int64_t episode, float signal) {
+  SensorReading r;
+  r.position = {env % 5, 2};
+  r.obstacle = {1, 0, 0, 0, 0, 0, 0, 1};
+  r.signal = signal;
+  r.step = 3;
+  r.episode = episode;
+  r.map_rows = 20;
+  r.map_cols = 30;
+  return r;
+}
+
+// B readings whose signal encodes (drone, tick) so that mixed-up samples show.
+inline ObservationMsg Observation(int world, int drone, int64_t tick, int envs) {
+  ObservationMsg m;
+  m.world_id = world;
+  m.drone_id = drone;
+  m.tick = tick;
+  for (int e = 0; e < envs; ++e) m.reading.push_back(Reading(e, 7, float(drone) * 0.1f + float(e % 10) * 0.01f));
+  if (envs > 1) {  // env 1 just ended: done, with the first reading of the next episode
+    m.reading[1].done = m.reading[1].success = true;
+    EnvReset r{1, Reading(1, 8, 0.5f)};
+    r.reading.step = 0;
+    m.reset.push_back(r);
+  }
+  return m;
+}
+
+inline ActionMsg Action(int world, int drone, int64_t tick, int envs) {
+  ActionMsg a;
+  a.world_id = world;
+  a.drone_id = drone;
+  a.tick = tick;
+  for (int e = 0; e < envs; ++e) a.actions.push_back(uint8_t((e + tick) % kNumActions));
+  return a;
+}
+
+inline PolicyWeightsMsg Weights(int64_t version, size_t floats) {
+  PolicyWeightsMsg w;
+  w.version = version;
+  w.round = version;
+  w.env_steps = version * 1000;
+  w.params.resize(floats);
+  for (size_t i = 0; i < floats; ++i) w.params[i] = float(version) + float(i % 997) * 1e-3f;
+  return w;
+}
+
+inline MapDeltaMsg MapDeltas(int world, int drone, int64_t tick) {
+  MapDeltaMsg m;
+  m.world_id = world;
+  m.drone_id = drone;
+  m.tick = tick;
+  for (int e : {0, 3}) {
+    EnvMapDelta d;
+    d.env = e;
+    d.delta.drone = drone;
+    d.delta.episode = 2;
+    d.delta.cell = {5, 6, 7};
+    d.delta.visits = {1, 2, uint16_t(3 + e)};
+    d.delta.obstacle = {40};
+    m.env.push_back(d);
+  }
+  return m;
+}
+
+// Takes until `n` samples arrived in total (appended to *all) or `timeout`.
+template <class T>
+bool TakeAtLeast(TopicReader<T>* r, size_t n, std::vector<T>* all, Millis timeout = Millis(8000)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::vector<T> got;
+  while (all->size() < n) {
+    const auto left = std::chrono::duration_cast<Millis>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0 || !r->WaitAny(left)) break;
+    r->Take(&got, 64);
+    all->insert(all->end(), got.begin(), got.end());
+  }
+  return all->size() >= n;
+}
+
+// Threads of this process now (entries of /proc/self/task).
+inline int ThreadCount() {
+  int n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (dirent* e = readdir(d))
+      if (e->d_name[0] != '.') ++n;
+    closedir(d);
+  }
+  return n;
+}
+
+}  // namespace uavloc::bus::testing

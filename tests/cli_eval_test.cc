@@ -1,0 +1,106 @@
+// `uavloc eval` and `uavloc render` end to end: runs the built binary (next to
+// the test binary's directory: build/uavloc for build/tests/uavloc_tests) and
+// checks its output and exit codes. Skipped when the binary is not built.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace uavloc {
+namespace {
+
+std::string Binary() {
+  const auto self = std::filesystem::read_symlink("/proc/self/exe");
+  return (self.parent_path().parent_path() / "uavloc").string();
+}
+
+struct Run {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+Run Uavloc(const std::string& args) {
+  Run r;
+  const std::string cmd = Binary() + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+#define SKIP_WITHOUT_BINARY()                                                    \
+  if (!std::filesystem::exists(Binary())) GTEST_SKIP() << Binary() << " not built"
+
+// GIVEN the test suite WHEN `eval --json` runs the belief baseline on 3
+// scenarios THEN it exits 0 and prints one JSON object with the fixed keys.
+TEST(CliEval, JsonHasTheFixedKeys) {
+  SKIP_WITHOUT_BINARY();
+  const Run r = Uavloc("eval --policy belief --maps test --limit 3 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.front(), '{') << r.out;
+  for (const char* key : {"\"episodes\":3", "\"successes\":", "\"success_rate\":", "\"avg_steps\":",
+                          "\"wilson_low\":", "\"wilson_high\":", "\"steps_over_oracle\":",
+                          "\"crashes_per_episode\":", "\"redundancy\":", "\"per_layout\":",
+                          "\"policy\":\"belief\"", "\"drones\":1"}) {
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  }
+}
+
+// GIVEN the table output WHEN two drones run the oracle THEN the table names
+// the policy, the drone count and a per-layout breakdown.
+TEST(CliEval, TablePrintsPolicyAndLayouts) {
+  SKIP_WITHOUT_BINARY();
+  const Run r = Uavloc("eval --policy oracle --maps test --limit 2 --drones 2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("oracle"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("per layout"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wilson 95%"), std::string::npos) << r.out;
+}
+
+// GIVEN bad arguments WHEN eval or render runs THEN it exits non-zero with
+// one message naming the flag (and the allowed values).
+TEST(CliEval, BadArgumentsNameTheFlag) {
+  SKIP_WITHOUT_BINARY();
+  struct {
+    const char* args;
+    const char* expect;
+  } cases[] = {
+      {"eval --policy nope --maps test", "random, frontier, belief, oracle"},
+      {"eval --policy belief --maps no_such_suite", "--maps"},
+      {"eval --policy belief --maps test --drones 0", "--drones"},
+      {"eval --maps test", "--policy"},
+      {"render --maps test --scenario 100000 --out x.png", "--scenario"},
+      {"render --maps test --out x.gif", "--out"},
+  };
+  for (const auto& c : cases) {
+    const Run r = Uavloc(c.args);
+    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << " -> " << r.out;
+  }
+}
+
+// GIVEN a scenario WHEN `render` writes a PNG and an SVG THEN both files exist.
+TEST(CliEval, RenderWritesPictures) {
+  SKIP_WITHOUT_BINARY();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("uavloc_cli_render_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"a.png", "a.svg"}) {
+    const std::string out = (dir / name).string();
+    const Run r = Uavloc("render --maps test --scenario 0 --policy frontier --out " + out);
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_GT(std::filesystem::file_size(out), 100u) << name;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavloc

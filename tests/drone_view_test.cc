@@ -1,0 +1,149 @@
+// Reward and observation of one drone (agent/drone_view.h, DESIGN §2 table).
+#include "agent/drone_view.h"
+
+#include <gtest/gtest.h>
+
+#include "common/map_io.h"
+#include "world/world.h"
+
+namespace uavloc {
+namespace {
+
+// A reading on a 5x5 map at `pos`, flying, nothing around.
+SensorReading At(Cell pos, float signal = 0.f) {
+  SensorReading r;
+  r.position = pos;
+  r.signal = signal;
+  r.map_rows = 5;
+  r.map_cols = 5;
+  r.step = 1;
+  return r;
+}
+
+TEST(DroneView, RewardTable) {
+  const proto::EnvConfig env;  // DESIGN §2 defaults
+  struct Case {
+    const char* row;
+    int prior_visits;  // visits of the destination before the move
+    SensorReading r;
+    float reward;
+  };
+  auto with = [](SensorReading r, auto f) {
+    f(r);
+    return r;
+  };
+  const Cell c{2, 2};
+  const Case cases[] = {
+      {"state 0, no signal: +2", 0, At(c), 2.f},
+      {"state 0 + 250 s", 0, At(c, 0.5f), 2.f + 125.f},
+      {"state 2 (visited once): 0", 1, At(c, 0.5f), 0.f},
+      {"state 3 (twice): -1", 2, At(c, 0.5f), -1.f},
+      {"state 4 (three times): -4", 3, At(c), -4.f},
+      {"state 4 (many): -4", 7, At(c), -4.f},
+      {"crash only -50", 0, with(At(c, 0.9f), [](auto& r) {
+         r.crashed = true;
+         r.active = false;
+         r.neighbour[0] = 1;
+       }), -50.f},
+      {"already out: 0", 0, with(At(c), [](auto& r) { r.active = false; }), 0.f},
+      {"neighbour: -2", 0, with(At(c), [](auto& r) { r.neighbour[2] = 1; }), 0.f},
+      {"two neighbours: -2 once", 2, with(At(c), [](auto& r) { r.neighbour = {1, 0, 0, 1}; }),
+       -3.f},
+      {"finder: exactly +1000", 0, with(At(c, 0.8f), [](auto& r) {
+         r.success = r.localized = r.done = true;
+         r.neighbour[1] = 1;
+       }), 1000.f},
+      {"other active drone on success: step reward + 1000", 0,
+       with(At(c, 0.2f), [](auto& r) { r.success = r.done = true; }), 2.f + 50.f + 1000.f},
+      {"other drone revisiting on success", 3, with(At(c), [](auto& r) {
+         r.success = r.done = true;
+         r.neighbour[3] = 1;
+       }), -4.f - 2.f + 1000.f},
+      {"truncated: just the step reward", 1, with(At(c), [](auto& r) {
+         r.truncated = r.done = true;
+       }), 0.f},
+  };
+  for (const Case& k : cases) {
+    // GIVEN the destination visited `prior_visits` times in the replica
+    DroneView v(env, true);
+    v.OnReset(At({0, 0}), 2, 0);
+    for (int i = 0; i < k.prior_visits; ++i) v.replica().RecordVisit(c);
+    // WHEN the step's reading arrives THEN the reward is the table's
+    EXPECT_FLOAT_EQ(v.OnStep(k.r), k.reward) << k.row;
+    // and a flying drone's visit is recorded after the reward, a crashed one's not
+    const bool flew = k.r.active && !k.r.crashed;
+    EXPECT_EQ(v.replica().TotalVisits(c), k.prior_visits + (flew ? 1 : 0)) << k.row;
+  }
+}
+
+TEST(DroneView, RevisitsPayLessEachTime) {
+  DroneView v(proto::EnvConfig{}, false);
+  v.OnReset(At({2, 2}), 1, 0);  // the start counts as one visit
+  const float expect[] = {0.f, -1.f, -4.f, -4.f};
+  for (float e : expect) EXPECT_FLOAT_EQ(v.OnStep(At({2, 2}, 0.4f)), e);
+  EXPECT_FLOAT_EQ(v.OnStep(At({2, 3}, 0.4f)), 2.f + 100.f);
+}
+
+TEST(DroneView, ObservationSlots) {
+  // GIVEN a world where drone 0 at (1,1) has a wall N of it, drone 1 two cells E
+  Scenario s;
+  s.name = s.layout = "obs";
+  s.grid = ParseLayoutRows({"#####", ".....", ".#...", ".....", "....."}, "obs");
+  s.target = {1, 4};
+  s.starts = {{1, 1}, {1, 3}};
+  World w(proto::EnvConfig{});
+  w.Reset(s, 2, 0);
+  DroneView v(proto::EnvConfig{}, true);
+  const SensorReading& r = w.readings()[0];
+  v.OnReset(r, 2, 0);
+  // drone 1's visits arrive through the shared map: (1,2) twice, (2,2) three times
+  MapReplica peer;
+  peer.Reset(5, 5, 2, 1, 0);
+  peer.RecordVisit({1, 2});
+  peer.RecordVisit({1, 2});
+  peer.RecordVisit({2, 2});
+  peer.RecordVisit({2, 2});
+  peer.RecordVisit({2, 2});
+  MapDelta d;
+  peer.TakeDelta(&d, true);
+  ASSERT_TRUE(v.replica().Merge(d));
+  std::vector<float> obs(21, -9.f);
+  v.Observe(r, obs);
+  // THEN: obstacles N NE E SE S SW W NW; states / 4 in the same order; signal; quadrants
+  const float q = 0.25f;
+  const float expect[21] = {
+      1, 1, 0, 0, 1, 0, 0, 1,                    // N, NE, NW are wall; S (2,1) is '#'
+      1 * q, 1 * q, 3 * q, 4 * q, 1 * q, 0, 0, 1 * q,  // E (1,2) visited twice, SE (2,2) 3x
+      float(1.0 - 3.0 / 6.0),                    // d = 3 to (1,4)
+      0, 0, 0, 1};                               // drone 1 at dx = 2, dy = 0: SE
+  for (int i = 0; i < 21; ++i) EXPECT_FLOAT_EQ(obs[size_t(i)], expect[i]) << "slot " << i;
+  // Without neighbour inputs only the first 17 slots are written.
+  DroneView solo(proto::EnvConfig{}, false);
+  solo.OnReset(r, 2, 0);
+  std::vector<float> o17(21, -9.f);
+  solo.Observe(r, o17);
+  EXPECT_EQ(solo.obs_dim(), 17);
+  EXPECT_FLOAT_EQ(o17[16], expect[16]);
+  EXPECT_FLOAT_EQ(o17[17], -9.f);
+  EXPECT_FLOAT_EQ(o17[10], 0.f);  // E: unknown in its own replica
+}
+
+TEST(DroneView, ResetCountsStartAndSensing) {
+  Scenario s;
+  s.name = s.layout = "r";
+  s.grid = ParseLayoutRows({"...", ".#.", "..."}, "r");
+  s.target = {2, 2};
+  s.starts = {{0, 0}};
+  World w(proto::EnvConfig{});
+  w.Reset(s, 1, 4);
+  DroneView v(proto::EnvConfig{}, false);
+  v.OnReset(w.readings()[0], 1, 0);
+  EXPECT_EQ(v.replica().State({0, 0}), kVisited1);
+  EXPECT_EQ(v.replica().State({1, 1}), kObstacle);
+  EXPECT_EQ(v.replica().State({0, 1}), kUnknown);
+  EXPECT_EQ(v.replica().episode(), 4);
+  EXPECT_EQ(v.replica().rows(), 3);
+}
+
+}  // namespace
+}  // namespace uavloc

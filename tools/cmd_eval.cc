@@ -1,0 +1,150 @@
+// `uavloc eval` (DESIGN §5): runs a baseline or a learned policy on a map suite
+// and prints the paper's table plus a per-layout breakdown, or one JSON object.
+//   uavloc eval --policy P --maps M... [--drones N] [--json] [--config F]
+//               [--set k=v]... [--placements K] [--seed S] [--limit K]
+//               [--render-dir D]
+// Also `uavloc gen-suites --out DIR` (regenerates the checked-in test suites),
+// which tools/commands.h places here. The helpers below (config, maps, policy
+// from the command line) are shared with tools/cmd_render.cc.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+#include <stdexcept>
+
+#include "agent/baselines.h"
+#include "agent/learned_policy.h"
+#include "common/config.h"
+#include "common/render.h"
+#include "common/suite_io.h"
+#include "tools/commands.h"
+#include "trainer/evaluate.h"
+#include "trainer/report.h"
+#include "world/suites.h"
+
+namespace uavloc::cli {
+
+inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle";
+
+// A baseline by name, else a checkpoint / exported policy file.
+std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
+                                      uint64_t seed) {
+  if (auto p = MakeBaselinePolicy(spec, env, seed)) return p;
+  if (!std::filesystem::is_regular_file(spec)) {
+    throw std::invalid_argument("--policy '" + spec + "': expected one of " + kBaselineNames +
+                                ", or a checkpoint / policy file (no such file)");
+  }
+  return LoadLearnedPolicy(spec, env);
+}
+
+// The scenarios of --maps with at least `drones` starts each.
+std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones,
+                                  int placements, uint64_t seed) {
+  SuiteOptions opt;
+  opt.placements = placements;
+  opt.drones = std::max(drones, kSuiteStarts);
+  opt.min_starts = drones;
+  opt.seed = seed;
+  std::vector<Scenario> scenarios;
+  try {
+    scenarios = LoadSuite(maps, opt);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--maps: ") + e.what() +
+                                " (expected a suite name: test, test-large, paper-train; a "
+                                "directory; or .map / .csv / .textproto files)");
+  }
+  if (scenarios.empty()) throw std::invalid_argument("--maps: no scenario found");
+  for (const Scenario& s : scenarios) {
+    if (int(s.starts.size()) < drones) {
+      throw std::invalid_argument("--drones " + std::to_string(drones) + ": scenario '" + s.name +
+                                  "' has only " + std::to_string(s.starts.size()) + " starts");
+    }
+  }
+  return scenarios;
+}
+
+// Renders episode results of `report` (record_paths) as DIR/<scenario>.png.
+void RenderEpisodes(const std::string& dir, const std::vector<Scenario>& scenarios,
+                    const EvalReport& report, const proto::EnvConfig& env) {
+  std::filesystem::create_directories(dir);
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    EpisodeDrawing d;
+    d.scenario = &scenarios[i];
+    d.paths = report.episodes[i].paths;
+    d.radii = {env.signal().strong_radius(), env.signal().moderate_radius(),
+               env.signal().weak_radius()};
+    RenderEpisode((std::filesystem::path(dir) / (scenarios[i].name + ".png")).string(), d);
+  }
+}
+
+int RunEval(int argc, char** argv) {
+  CLI::App app("Evaluate a policy on a map suite (paper metrics).", "uavloc eval");
+  std::string policy_spec, config_path, render_dir;
+  std::vector<std::string> maps, sets;
+  int drones = 0, placements = 10, limit = 0;
+  int64_t seed = -1;
+  bool json = false;
+  app.add_option("--policy", policy_spec,
+                 std::string("baseline (") + kBaselineNames + ") or checkpoint / policy file")
+      ->required();
+  app.add_option("--maps", maps, "suite name (test, test-large, paper-train), directory or map files")
+      ->required();
+  app.add_option("--drones", drones, "drones per env (default: config topology.drones_per_world)")
+      ->check(CLI::Range(1, 32));
+  app.add_flag("--json", json, "print one JSON object instead of the table");
+  app.add_option("--config", config_path, "experiment config (text-format proto)");
+  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
+  app.add_option("--placements", placements, "placements per bare .map file")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--seed", seed, "seed of the policy and of placements (default: config seed)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--limit", limit, "evaluate only the first K scenarios (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--render-dir", render_dir, "also write each episode as DIR/<scenario>.png");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  const proto::Config config = LoadConfig(config_path, sets);
+  if (drones == 0) drones = std::max(1, config.topology().drones_per_world());
+  const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
+  std::vector<Scenario> scenarios = LoadCliMaps(maps, drones, placements, s);
+  if (limit > 0 && size_t(limit) < scenarios.size()) scenarios.resize(size_t(limit));
+  auto policy = MakeCliPolicy(policy_spec, config.env(), s);
+  const EvalReport report = Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty());
+  if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, report, config.env());
+
+  std::string maps_joined;
+  for (const auto& m : maps) maps_joined += (maps_joined.empty() ? "" : ",") + m;
+  if (json) {
+    std::cout << EvalReportJson(report, maps_joined) << "\n";
+  } else {
+    std::cout << "maps: " << maps_joined << "\n"
+              << FormatEvalTable({report}) << "\nper layout:\n"
+              << FormatLayoutTable(report);
+  }
+  return 0;
+}
+
+int RunGenSuites(int argc, char** argv) {
+  CLI::App app("Regenerate the checked-in test suites (world/suites/*.textproto).",
+               "uavloc gen-suites");
+  std::string out = "world/suites";
+  app.add_option("--out", out, "directory to write test.textproto and test_large.textproto");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  std::filesystem::create_directories(out);
+  for (const SuiteSpec* spec : {&TestSuiteSpec(), &TestLargeSuiteSpec()}) {
+    const std::string path = (std::filesystem::path(out) / spec->file).string();
+    SaveSuiteFile(path, GenerateSuitePb(*spec), SuiteHeader(*spec));
+    std::cout << "wrote " << path << "\n";
+  }
+  return 0;
+}
+
+}  // namespace uavloc::cli

@@ -1,0 +1,110 @@
+// `uavloc render`: runs one episode of a policy on one scenario and draws it
+// (common/render.h: replica states like the paper's Figure 1, paths, starts,
+// target and signal radii) as PNG or SVG.
+//   uavloc render --maps M... --scenario NAME|INDEX --policy P [--drones N]
+//                 --out FILE.png|FILE.svg [--config F] [--set k=v]...
+//                 [--placements K] [--seed S]
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <stdexcept>
+
+#include "common/config.h"
+#include "common/render.h"
+#include "tools/commands.h"
+#include "trainer/evaluate.h"
+
+namespace uavloc::cli {
+
+// Shared with `uavloc eval` (defined in tools/cmd_eval.cc).
+std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
+                                      uint64_t seed);
+std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones,
+                                  int placements, uint64_t seed);
+
+namespace {
+
+// --scenario: an exact scenario name, else a 0-based index.
+size_t PickScenario(const std::vector<Scenario>& scenarios, const std::string& which) {
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    if (scenarios[i].name == which) return i;
+  }
+  size_t pos = 0;
+  long index = -1;
+  try {
+    index = std::stol(which, &pos);
+  } catch (const std::exception&) {
+    pos = 0;
+  }
+  if (pos != which.size() || index < 0 || size_t(index) >= scenarios.size()) {
+    throw std::invalid_argument("--scenario '" + which + "': expected a scenario name (e.g. '" +
+                                scenarios.front().name + "') or an index 0.." +
+                                std::to_string(scenarios.size() - 1));
+  }
+  return size_t(index);
+}
+
+bool HasPictureExtension(const std::string& path) {
+  auto ends = [&](const char* ext) {
+    const std::string e(ext);
+    if (path.size() < e.size()) return false;
+    std::string tail = path.substr(path.size() - e.size());
+    for (char& c : tail) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return tail == e;
+  };
+  return ends(".png") || ends(".svg");
+}
+
+}  // namespace
+
+int RunRender(int argc, char** argv) {
+  CLI::App app("Draw one episode of a policy on one scenario (PNG or SVG).", "uavloc render");
+  std::string policy_spec = "belief", scenario = "0", out, config_path;
+  std::vector<std::string> maps, sets;
+  int drones = 0, placements = 10;
+  int64_t seed = -1;
+  app.add_option("--maps", maps, "suite name (test, test-large, paper-train), directory or map files")
+      ->required();
+  app.add_option("--scenario", scenario, "scenario name or 0-based index (default 0)");
+  app.add_option("--policy", policy_spec,
+                 "baseline (random, frontier, belief, oracle) or checkpoint / policy file");
+  app.add_option("--drones", drones, "drones (default: config topology.drones_per_world)")
+      ->check(CLI::Range(1, 32));
+  app.add_option("--out", out, "output picture, .png or .svg")->required();
+  app.add_option("--config", config_path, "experiment config (text-format proto)");
+  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
+  app.add_option("--placements", placements, "placements per bare .map file")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--seed", seed, "seed of the policy and of placements (default: config seed)")
+      ->check(CLI::NonNegativeNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!HasPictureExtension(out)) {
+    throw std::invalid_argument("--out '" + out + "': expected a file ending in .png or .svg");
+  }
+  const proto::Config config = LoadConfig(config_path, sets);
+  if (drones == 0) drones = std::max(1, config.topology().drones_per_world());
+  const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
+  const std::vector<Scenario> all = LoadCliMaps(maps, drones, placements, s);
+  const std::vector<Scenario> one = {all[PickScenario(all, scenario)]};
+  auto policy = MakeCliPolicy(policy_spec, config.env(), s);
+  const EvalReport report = Evaluate(*policy, one, drones, config.env(), /*record_paths=*/true);
+  const EpisodeResult& r = report.episodes.front();
+
+  EpisodeDrawing d;
+  d.scenario = &one.front();
+  d.paths = r.paths;
+  d.radii = {config.env().signal().strong_radius(), config.env().signal().moderate_radius(),
+             config.env().signal().weak_radius()};
+  d.title = r.scenario + ": " + report.policy + ", " + std::to_string(drones) + " drone" +
+            (drones > 1 ? "s" : "") + ", " + (r.success ? "localized" : "not localized") +
+            " in " + std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
+  RenderEpisode(out, d);
+  std::cout << d.title << " -> " << out << "\n";
+  return 0;
+}
+
+}  // namespace uavloc::cli

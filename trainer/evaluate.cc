@@ -1,0 +1,228 @@
+// Evaluation (contract in trainer/evaluate.h). One env per scenario, all stepped
+// as one batch so a learned policy runs batched; no auto-reset. Each drone has a
+// DroneView (replica, observation, reward bookkeeping) and its MapDeltas reach
+// its env peers directly: env.share_map() switches the exchange, a delta is
+// lost with probability env.map_delta_drop() (seeded per env), arrives
+// env.map_delta_delay() steps late, and every env.map_full_sync_every() steps a
+// drone sends its whole state (anti-entropy; DESIGN §4). Metrics follow the
+// paper: success rate over scenarios, average steps over successful episodes;
+// plus a Wilson 95% interval, steps / oracle, crashes and redundancy.
+#include "trainer/evaluate.h"
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <stdexcept>
+
+#include "agent/drone_view.h"
+#include "common/shortest_path.h"
+#include "world/world.h"
+
+namespace uavloc {
+namespace {
+
+// Evaluation is deterministic: env e draws signal noise and delta drops from
+// a generator seeded kEvalSeed + e (the policy is seeded by its creator).
+constexpr uint64_t kEvalSeed = 0x5eed0e7a1ULL;
+
+// MapDelta delivery for one env: direct merge, drop and delay.
+class DeltaExchange {
+ public:
+  DeltaExchange(const proto::EnvConfig& env, int drones)
+      : env_(env), drones_(drones), slots_(std::max(1, env.map_delta_delay() + 1)) {
+    out_.resize(drones);
+    pending_.resize(size_t(slots_) * drones);
+    to_.assign(size_t(slots_) * drones * drones, 0);
+  }
+  // After every drone's OnStep of step `step` (0 = the reset).
+  void Exchange(int step, std::span<DroneView> views, std::mt19937_64& rng) {
+    if (!env_.share_map() || drones_ < 2) return;
+    const int delay = env_.map_delta_delay();
+    const int every = env_.map_full_sync_every();
+    const bool full = step == 0 || (every > 0 && step % every == 0);
+    std::uniform_real_distribution<double> u(0, 1);
+    if (delay > 0) {  // deliver what was sent `delay` steps ago
+      const int slot = (step + 1) % slots_;
+      for (int d = 0; d < drones_; ++d) {
+        for (int p = 0; p < drones_; ++p) {
+          uint8_t& flag = to_[(size_t(slot) * drones_ + d) * drones_ + p];
+          if (flag) views[p].replica().Merge(pending_[size_t(slot) * drones_ + d]);
+          flag = 0;
+        }
+      }
+    }
+    for (int d = 0; d < drones_; ++d) {
+      views[d].replica().TakeDelta(&out_[d], full);
+      for (int p = 0; p < drones_; ++p) {
+        if (p == d || u(rng) < env_.map_delta_drop()) continue;
+        if (delay == 0) {
+          views[p].replica().Merge(out_[d]);
+        } else {
+          const size_t slot = size_t(step % slots_);
+          pending_[slot * drones_ + d] = out_[d];
+          to_[(slot * drones_ + d) * drones_ + p] = 1;
+        }
+      }
+    }
+  }
+
+ private:
+  const proto::EnvConfig& env_;
+  int drones_, slots_;
+  std::vector<MapDelta> out_, pending_;  // pending_[slot * drones + sender]
+  std::vector<uint8_t> to_;              // [(slot * drones + sender) * drones + recipient]
+};
+
+}  // namespace
+
+EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int drones,
+                    const proto::EnvConfig& env, bool record_paths) {
+  if (drones < 1) throw std::invalid_argument("Evaluate: drones must be >= 1");
+  const int envs = int(scenarios.size());
+  const int rows = envs * drones;
+  const bool neighbour = drones > 1 || env.neighbour_inputs();
+  const int obs_dim = ObsDim(neighbour);
+
+  std::vector<World> worlds(envs, World(env));
+  std::vector<DroneView> views(size_t(rows), DroneView(env, neighbour));
+  std::vector<std::mt19937_64> rngs;
+  std::vector<DeltaExchange> exchange;
+  rngs.reserve(size_t(envs));
+  exchange.reserve(size_t(envs));
+  std::vector<std::vector<uint8_t>> visited(envs);  // ground truth, any drone
+  std::vector<int64_t> revisits(size_t(envs), 0), moves(size_t(envs), 0);
+  EvalReport report;
+  report.policy = policy.name();
+  report.drones = drones;
+  report.episodes.resize(size_t(envs));
+  for (int e = 0; e < envs; ++e) {
+    rngs.emplace_back(kEvalSeed + uint64_t(e));
+    exchange.emplace_back(env, drones);
+  }
+
+  std::vector<float> obs(size_t(rows) * obs_dim);
+  std::vector<DroneContext> ctx(rows);
+  std::vector<int> actions(size_t(rows), 0);
+  auto observe = [&](int e) {
+    for (int d = 0; d < drones; ++d) {
+      const int i = e * drones + d;
+      views[i].Observe(worlds[e].readings()[d], std::span(obs).subspan(size_t(i) * obs_dim, obs_dim));
+    }
+  };
+  for (int e = 0; e < envs; ++e) {
+    const Scenario& s = scenarios[size_t(e)];
+    worlds[e].SetRng(&rngs[e]);
+    worlds[e].Reset(s, drones, 0);
+    visited[e].assign(size_t(s.grid.size()), 0);
+    EpisodeResult& res = report.episodes[size_t(e)];
+    res.scenario = s.name;
+    res.layout = s.layout;
+    res.oracle = OracleSteps(s, drones, env.detection());
+    if (record_paths) res.paths.assign(size_t(drones), {});
+    for (int d = 0; d < drones; ++d) {
+      const SensorReading& r = worlds[e].readings()[d];
+      views[e * drones + d].OnReset(r, drones, d);
+      visited[e][s.grid.Index(r.position)] = 1;
+      if (record_paths) res.paths[d].push_back(r.position);
+    }
+    exchange[e].Exchange(0, std::span(views).subspan(size_t(e) * drones, drones), rngs[e]);
+    observe(e);
+  }
+
+  int running = envs;
+  for (int step = 0; running > 0; ++step) {
+    for (int e = 0; e < envs; ++e) {
+      for (int d = 0; d < drones; ++d) {
+        const int i = e * drones + d;
+        ctx[i] = {&worlds[e].readings()[d], &views[i].replica(),
+                  std::span<const float>(obs).subspan(size_t(i) * obs_dim, obs_dim), step == 0,
+                  &scenarios[size_t(e)]};
+      }
+    }
+    policy.Act(envs, drones, ctx, actions);
+    for (int e = 0; e < envs; ++e) {
+      World& w = worlds[e];
+      if (w.done()) continue;
+      const Grid& g = scenarios[size_t(e)].grid;
+      w.Step(std::span<const int>(actions).subspan(size_t(e) * drones, drones));
+      EpisodeResult& res = report.episodes[size_t(e)];
+      for (int d = 0; d < drones; ++d) {
+        const SensorReading& r = w.readings()[d];
+        views[e * drones + d].OnStep(r);
+        if (!r.active) continue;  // crashed now or earlier: no move made
+        uint8_t& v = visited[e][g.Index(r.position)];
+        revisits[e] += v;
+        v = 1;
+        ++moves[e];
+        if (record_paths) res.paths[d].push_back(r.position);
+      }
+      exchange[e].Exchange(w.step(), std::span(views).subspan(size_t(e) * drones, drones),
+                           rngs[e]);
+      observe(e);
+      if (w.done()) {
+        --running;
+        res.success = w.success();
+        res.steps = w.step();
+        res.crashes = w.crashes();
+        res.redundancy = moves[e] > 0 ? double(revisits[e]) / double(moves[e]) : 0.0;
+      }
+    }
+  }
+  report.overall = Summarize(report.episodes);
+  std::map<std::string, std::vector<EpisodeResult>> by_layout;  // scalars only, no paths
+  for (const EpisodeResult& r : report.episodes) {
+    EpisodeResult& c = by_layout[r.layout].emplace_back();
+    c.success = r.success;
+    c.steps = r.steps;
+    c.oracle = r.oracle;
+    c.crashes = r.crashes;
+    c.redundancy = r.redundancy;
+  }
+  for (auto& [layout, list] : by_layout) report.per_layout.emplace_back(layout, Summarize(list));
+  return report;
+}
+
+EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
+  EvalSummary s;
+  s.episodes = int(episodes.size());
+  double steps = 0, ratio = 0, crashes = 0, redundancy = 0;
+  int ratios = 0;
+  for (const EpisodeResult& r : episodes) {
+    crashes += r.crashes;
+    redundancy += r.redundancy;
+    if (!r.success) continue;
+    ++s.successes;
+    steps += r.steps;
+    if (r.oracle > 0) {
+      ratio += double(r.steps) / r.oracle;
+      ++ratios;
+    }
+  }
+  if (s.episodes > 0) {
+    s.success_rate = double(s.successes) / s.episodes;
+    s.crashes_per_episode = crashes / s.episodes;
+    s.redundancy = redundancy / s.episodes;
+  }
+  if (s.successes > 0) s.avg_steps = steps / s.successes;
+  if (ratios > 0) s.steps_over_oracle = ratio / ratios;
+  WilsonInterval(s.successes, s.episodes, &s.wilson_low, &s.wilson_high);
+  return s;
+}
+
+void WilsonInterval(int successes, int n, double* low, double* high) {
+  // E. B. Wilson (1927), score interval at 95% (z = 1.96); [0, 1] without data.
+  if (n <= 0) {
+    *low = 0;
+    *high = 1;
+    return;
+  }
+  constexpr double z = 1.96;
+  const double p = double(successes) / n, z2 = z * z;
+  const double denom = 1 + z2 / n;
+  const double center = (p + z2 / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / denom;
+  *low = std::max(0.0, center - half);
+  *high = std::min(1.0, center + half);
+}
+
+}  // namespace uavloc

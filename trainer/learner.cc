@@ -1,0 +1,50 @@
+#include "trainer/learner.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "common/nn/serialize.h"
+
+namespace uavloc {
+
+Learner::Learner(const proto::Config& config, int obs_dim)
+    : config_(config),
+      net_(nn::NetConfigFromProto(config.learner(), obs_dim)),
+      adam_(net_.num_params(), nn::AdamOptions{0.9f, 0.999f, config.learner().adam_eps()}) {
+  std::mt19937_64 init_rng(config.seed() ^ 0x1a2b3c4d5e6fULL);
+  net_.Init(&init_rng);
+}
+
+float Learner::LearningRate(int64_t env_steps) const {
+  const float lr = config_.learner().learning_rate();
+  if (!config_.learner().lr_linear_decay() || config_.learner().total_env_steps() <= 0) return lr;
+  const double left = 1.0 - double(env_steps) / double(config_.learner().total_env_steps());
+  return float(lr * std::max(0.0, left));
+}
+
+double Learner::Apply(float* grad, int64_t env_steps) {
+  const double norm = nn::ClipGradNorm(grad, net_.num_params(), config_.learner().max_grad_norm());
+  adam_.Step(net_.params(), grad, LearningRate(env_steps));
+  ++version_;
+  return norm;
+}
+
+void Learner::Save(proto::Checkpoint* ckpt) const {
+  proto::PolicyPb* policy = ckpt->mutable_policy();
+  *policy->mutable_config() = config_;
+  nn::ParamsToProto(net_, policy);
+  policy->set_version(version_);
+  nn::AdamToProto(adam_, ckpt->mutable_adam());
+}
+
+void Learner::Load(const proto::Checkpoint& ckpt, const std::string& source) {
+  try {
+    nn::ParamsFromProto(ckpt.policy(), &net_);
+    nn::AdamFromProto(ckpt.adam(), &adam_);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
+  version_ = ckpt.policy().version();
+}
+
+}  // namespace uavloc

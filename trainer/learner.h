@@ -1,0 +1,42 @@
+// The optimiser side of PPO, shared by the in-process trainer and the DDS
+// trainer process: global gradient-norm clipping, Adam, learning-rate schedule
+// and the policy version counter. The gradient itself is computed elsewhere
+// (nn::ComputePpoGradient, inside the agent) — this boundary is what lets the
+// distributed runtime send gradients instead of samples.
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+#include "common/nn/adam.h"
+#include "common/nn/network.h"
+#include "common/proto/checkpoint.pb.h"
+#include "common/proto/config.pb.h"
+
+namespace uavloc {
+
+class Learner {
+ public:
+  Learner(const proto::Config& config, int obs_dim);
+
+  nn::Network& network() { return net_; }
+  const nn::Network& network() const { return net_; }
+  int64_t version() const { return version_; }  // optimiser steps taken
+
+  // Clips `grad` (num_params floats) in place to learner.max_grad_norm, takes
+  // one Adam step with the scheduled learning rate. Returns the norm before clipping.
+  double Apply(float* grad, int64_t env_steps);
+  float LearningRate(int64_t env_steps) const;
+
+  // Full optimiser state <-> checkpoint (network, Adam, version).
+  void Save(proto::Checkpoint* ckpt) const;
+  void Load(const proto::Checkpoint& ckpt, const std::string& source);
+
+ private:
+  proto::Config config_;
+  nn::Network net_;
+  nn::Adam adam_;
+  int64_t version_ = 0;
+};
+
+}  // namespace uavloc

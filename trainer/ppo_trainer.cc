@@ -1,0 +1,239 @@
+#include "trainer/ppo_trainer.h"
+
+#include <Eigen/Core>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "agent/learned_policy.h"
+#include "common/config.h"
+#include "common/nn/ppo_loss.h"
+#include "common/proto_io.h"
+#include "common/render.h"
+#include "world/suites.h"
+
+namespace uavloc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+int Envs(const proto::Config& c) { return c.topology().worlds() * c.topology().envs_per_world(); }
+
+std::string RngBytes(const std::mt19937_64& rng) {
+  std::ostringstream out;
+  out << rng;
+  return out.str();
+}
+
+// Explained variance of the value predictions over the valid samples.
+double ExplainedVariance(const Rollout& r, int64_t n_total, const float* values, const uint8_t* valid) {
+  double n = 0, sy = 0, syy = 0, sd = 0, sdd = 0;
+  for (int64_t i = 0; i < n_total; ++i) {
+    if (!valid[i]) continue;
+    const double y = r.returns()[i], d = y - values[i];
+    n += 1, sy += y, syy += y * y, sd += d, sdd += d * d;
+  }
+  if (n < 2) return 0;
+  const double var_y = syy / n - (sy / n) * (sy / n), var_d = sdd / n - (sd / n) * (sd / n);
+  return var_y > 1e-12 ? 1.0 - var_d / var_y : 0.0;
+}
+
+}  // namespace
+
+PpoTrainer::PpoTrainer(const proto::Config& config, const std::string& resume_dir)
+    : config_(config),
+      envs_(Envs(config)),
+      learner_(config, ObsDim(NeighbourInputs(config))),
+      rollout_(config.learner().rollout_steps(), envs_ * config.topology().drones_per_world(),
+               config.learner().seq_len(), ObsDim(NeighbourInputs(config)),
+               learner_.network().config()),
+      rng_(config.seed()) {
+  const int64_t per_rollout = int64_t(config.learner().rollout_steps()) * envs_;
+  const int64_t every = config.logging().checkpoint_every_env_steps();
+  segment_steps_ = every > 0 ? std::max<int64_t>(1, (every + per_rollout - 1) / per_rollout) * per_rollout
+                             : INT64_MAX;
+  Eigen::setNbThreads(config.learner().threads());
+  grad_.assign(size_t(learner_.network().num_params()), 0.f);
+  eval_scenarios_ = LoadSuite(config.eval().suite());
+  if (config.eval().max_scenarios() > 0 && int(eval_scenarios_.size()) > config.eval().max_scenarios())
+    eval_scenarios_.resize(size_t(config.eval().max_scenarios()));
+  next_eval_ = config.eval().every_env_steps();
+  log_ = std::make_unique<RunLog>(config, resume_dir);
+  if (!resume_dir.empty()) LoadCheckpoint(resume_dir + "/checkpoint.pb");
+}
+
+void PpoTrainer::StartSegment() {
+  const uint64_t segment = segment_steps_ == INT64_MAX ? 0 : uint64_t(env_steps_ / segment_steps_);
+  // Worlds of segment k are seeded from (seed, k): a resumed run rebuilds them identically.
+  const uint64_t world_seed = config_.seed() * 1000003ULL + segment * 7777777ULL + 17;
+  collector_ = std::make_unique<SwarmCollector>(config_, envs_, world_seed);
+  collector_->ResetState(learner_.network().config());
+  collector_->scaler().stats() = return_stats_;
+}
+
+UpdateStats PpoTrainer::Update() {
+  UpdateStats out;
+  if (!collector_ || (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ == 0)) StartSegment();
+  auto t0 = Clock::now();
+  CollectStats cs;
+  env_steps_ += collector_->Collect(learner_.network(), rng_, &rollout_, &cs);
+  return_stats_ = collector_->scaler().stats();
+  episodes_ += cs.episodes;
+  if (cs.episodes > 0) {
+    // ~100-episode exponential window for the progress line.
+    const double w = std::min(1.0, cs.episodes / 100.0);
+    recent_success_ = (1 - w) * recent_success_ + w * double(cs.successes) / cs.episodes;
+    recent_return_ = (1 - w) * recent_return_ + w * cs.return_sum / cs.episodes;
+  }
+  out.seconds_collect = Seconds(t0);
+
+  t0 = Clock::now();
+  const auto& L = config_.learner();
+  const nn::PpoHyper hyper = nn::PpoHyperFromProto(L);
+  const int mb = L.minibatches(), n_seq = rollout_.sequences();
+  int n_stats = 0;
+  for (int epoch = 0; epoch < L.epochs(); ++epoch) {
+    rollout_.Shuffle(rng_, &order_);
+    for (int m = 0; m < mb; ++m) {
+      const int begin = int(int64_t(n_seq) * m / mb), end = int(int64_t(n_seq) * (m + 1) / mb);
+      rollout_.Gather(order_, begin, end, &batch_);
+      const nn::LossStats s =
+          nn::ComputePpoGradient(learner_.network(), batch_, hyper, &ws_, grad_.data());
+      out.grad_norm += learner_.Apply(grad_.data(), env_steps_);
+      out.loss.loss += s.loss, out.loss.policy_loss += s.policy_loss;
+      out.loss.value_loss += s.value_loss, out.loss.entropy += s.entropy;
+      out.loss.approx_kl += s.approx_kl, out.loss.clip_fraction += s.clip_fraction;
+      out.loss.n_valid += s.n_valid;
+      ++n_stats;
+    }
+  }
+  const double k = 1.0 / std::max(1, n_stats);
+  out.loss.loss *= k, out.loss.policy_loss *= k, out.loss.value_loss *= k, out.loss.entropy *= k;
+  out.loss.approx_kl *= k, out.loss.clip_fraction *= k, out.grad_norm *= k;
+  const int64_t n = int64_t(rollout_.steps()) * rollout_.rows();
+  out.explained_variance =
+      ExplainedVariance(rollout_, n, rollout_.value(0), rollout_.valid(0));
+  out.seconds_optimise = Seconds(t0);
+  ++updates_;
+
+  log_->Metrics({{"env_steps", double(env_steps_)},
+                 {"updates", double(updates_)},
+                 {"episodes", double(episodes_)},
+                 {"charts/success_rate", recent_success_},
+                 {"charts/episodic_return", recent_return_},
+                 {"charts/episode_length", cs.episodes ? cs.length_sum / cs.episodes : 0.0},
+                 {"charts/learning_rate", learner_.LearningRate(env_steps_)},
+                 {"losses/loss", out.loss.loss},
+                 {"losses/policy_loss", out.loss.policy_loss},
+                 {"losses/value_loss", out.loss.value_loss},
+                 {"losses/entropy", out.loss.entropy},
+                 {"losses/approx_kl", out.loss.approx_kl},
+                 {"losses/clip_fraction", out.loss.clip_fraction},
+                 {"losses/explained_variance", out.explained_variance},
+                 {"losses/grad_norm", out.grad_norm},
+                 {"perf/collect_s", out.seconds_collect},
+                 {"perf/optimise_s", out.seconds_optimise},
+                 {"perf/steps_per_s",
+                  double(rollout_.steps()) * envs_ / (out.seconds_collect + out.seconds_optimise)}});
+  return out;
+}
+
+EvalSummary PpoTrainer::EvaluateNow() {
+  if (eval_scenarios_.empty()) return {};
+  auto policy = MakeLearnedPolicy(learner_.network(), config_.eval().deterministic(),
+                                  config_.seed(), "learned");
+  const EvalReport r = Evaluate(*policy, eval_scenarios_, config_.topology().drones_per_world(),
+                                config_.env());
+  const EvalSummary& s = r.overall;
+  log_->Eval({{"env_steps", double(env_steps_)},
+              {"success_rate", s.success_rate},
+              {"avg_steps", s.avg_steps},
+              {"wilson_low", s.wilson_low},
+              {"wilson_high", s.wilson_high},
+              {"steps_over_oracle", s.steps_over_oracle},
+              {"crashes_per_episode", s.crashes_per_episode}});
+  WriteLearningCurve();
+  if (!config_.logging().quiet())
+    std::cerr << "eval @ " << env_steps_ << " steps: success " << 100 * s.success_rate
+              << "%  avg steps " << s.avg_steps << "  steps/oracle " << s.steps_over_oracle
+              << std::endl;
+  return s;
+}
+
+void PpoTrainer::WriteLearningCurve() const {
+  const auto cols = ReadCsvColumns(log_->dir() + "/eval.csv");
+  if (!cols.count("env_steps") || cols.at("env_steps").empty()) return;
+  const auto& x = cols.at("env_steps");
+  std::vector<double> success;
+  for (double v : cols.at("success_rate")) success.push_back(100 * v);
+  WriteLineChartSvg(log_->dir() + "/success_rate.svg", "Success rate on the test suite (%)",
+                    "environment steps", {{"success %", x, success}}, "%");
+  WriteLineChartSvg(log_->dir() + "/avg_steps.svg", "Average steps of successful episodes",
+                    "environment steps", {{"avg steps", x, cols.at("avg_steps")}}, "steps");
+}
+
+void PpoTrainer::SaveCheckpoint(const std::string& path) const {
+  proto::Checkpoint ckpt;
+  learner_.Save(&ckpt);
+  ckpt.mutable_policy()->set_env_steps(env_steps_);
+  ckpt.set_env_steps(env_steps_);
+  ckpt.set_updates(updates_);
+  ckpt.set_episodes(episodes_);
+  ckpt.set_rng_state(RngBytes(rng_));
+  ckpt.set_return_running_mean(return_stats_.mean);
+  ckpt.set_return_running_var(return_stats_.var);
+  ckpt.set_return_running_count(return_stats_.count);
+  ckpt.set_next_eval_env_steps(next_eval_);
+  WriteProtoAtomic(path, ckpt);
+}
+
+void PpoTrainer::LoadCheckpoint(const std::string& path) {
+  proto::Checkpoint ckpt;
+  ReadProto(path, &ckpt);
+  learner_.Load(ckpt, path);
+  env_steps_ = ckpt.env_steps();
+  updates_ = ckpt.updates();
+  episodes_ = ckpt.episodes();
+  std::istringstream in(ckpt.rng_state());
+  in >> rng_;
+  if (!in) throw std::invalid_argument(path + ": bad rng_state");
+  return_stats_ = {ckpt.return_running_mean(), ckpt.return_running_var(), ckpt.return_running_count()};
+  next_eval_ = ckpt.next_eval_env_steps();
+  if (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ != 0)
+    throw std::invalid_argument(path + ": checkpoint at " + std::to_string(env_steps_) +
+                                " steps is not at a segment boundary of this config "
+                                "(logging.checkpoint_every_env_steps changed?)");
+  collector_.reset();
+}
+
+std::string PpoTrainer::Run() {
+  const int64_t total = config_.learner().total_env_steps();
+  const std::string ckpt = log_->dir() + "/checkpoint.pb";
+  if (!config_.logging().quiet())
+    std::cerr << "training " << config_.experiment() << " -> " << log_->dir() << " ("
+              << learner_.network().num_params() << " parameters, " << envs_ << " envs x "
+              << config_.topology().drones_per_world() << " drones)" << std::endl;
+  while (env_steps_ < total) {
+    Update();
+    log_->Progress(env_steps_, total, recent_success_, recent_return_);
+    if (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ == 0) SaveCheckpoint(ckpt);
+    if (next_eval_ > 0 && env_steps_ >= next_eval_) {
+      EvaluateNow();
+      while (next_eval_ <= env_steps_) next_eval_ += config_.eval().every_env_steps();
+    }
+  }
+  log_->Progress(env_steps_, total, recent_success_, recent_return_, /*force=*/true);
+  SaveCheckpoint(ckpt);
+  // Weights only: what deployment and `uavloc eval --policy` need.
+  proto::Checkpoint full;
+  learner_.Save(&full);
+  full.mutable_policy()->set_env_steps(env_steps_);
+  const std::string policy = log_->dir() + "/policy.pb";
+  WriteProtoAtomic(policy, full.policy());
+  if (!config_.logging().quiet()) std::cerr << "policy written to " << policy << std::endl;
+  return policy;
+}
+
+}  // namespace uavloc

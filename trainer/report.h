@@ -1,0 +1,32 @@
+// Printing evaluation results (trainer/evaluate.h): the paper's table as text
+// and one JSON object for scripts (`uavloc eval --json`, DESIGN §5).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "trainer/evaluate.h"
+
+namespace uavloc {
+
+// One row per report: policy, drones, episodes, success %, Wilson 95% interval
+// (in %), avg steps (successful episodes only, the paper's definition),
+// steps / oracle, crashes / episode, redundancy. Columns are aligned.
+std::string FormatEvalTable(const std::vector<EvalReport>& reports);
+// The per-layout breakdown of one report, same columns with layout first.
+std::string FormatLayoutTable(const EvalReport& report);
+
+// {"policy", "drones", "maps", "episodes", "successes", "success_rate",
+//  "avg_steps", "wilson_low", "wilson_high", "steps_over_oracle",
+//  "crashes_per_episode", "redundancy", "per_layout": {layout: {same summary
+//  keys}}, and with `with_episodes` "episode_results": [{"scenario", "layout",
+//  "success", "steps", "oracle", "crashes", "redundancy"}]}. One line, no
+//  trailing newline. Rates are fractions in [0, 1]; non-finite numbers -> null.
+std::string EvalReportJson(const EvalReport& report, const std::string& maps = "",
+                           bool with_episodes = false);
+std::string EvalSummaryJson(const EvalSummary& summary);
+
+// JSON string literal of `s` (quotes, backslashes and control characters escaped).
+std::string JsonString(const std::string& s);
+
+}  // namespace uavloc

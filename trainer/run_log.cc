@@ -1,0 +1,113 @@
+#include "trainer/run_log.h"
+
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/config.h"
+
+namespace uavloc {
+namespace fs = std::filesystem;
+
+namespace {
+const char* SuiteName(proto::MapSuite s) {
+  switch (s) {
+    case proto::PAPER_TRAIN: return "paper-train";
+    case proto::TEST: return "test";
+    case proto::TEST_LARGE: return "test-large";
+    default: return "train";
+  }
+}
+
+std::string Duration(double seconds) {
+  if (!(seconds >= 0) || seconds > 1e7) return "--:--";
+  char buf[32];
+  const int s = int(seconds);
+  std::snprintf(buf, sizeof buf, "%d:%02d:%02d", s / 3600, s / 60 % 60, s % 60);
+  return buf;
+}
+}  // namespace
+
+RunLog::RunLog(const proto::Config& config, const std::string& resume_dir) : config_(config) {
+  if (!resume_dir.empty()) {
+    dir_ = resume_dir;
+    if (!fs::is_directory(dir_)) throw std::invalid_argument(dir_ + ": run directory not found");
+  } else {
+    std::string name = config.logging().run_name();
+    if (name.empty())
+      name = std::string(SuiteName(config.env().train_suite())) + "__" + config.experiment() +
+             "__" + std::to_string(config.seed()) + "__" + std::to_string(std::time(nullptr));
+    dir_ = (fs::path(config.logging().run_dir()) / name).string();
+    fs::create_directories(dir_);
+  }
+  std::ofstream(dir_ + "/config.textproto") << ResolvedConfigText(config);
+  const auto mode = resume_dir.empty() ? std::ios::trunc : std::ios::app;
+  metrics_header_ = !resume_dir.empty() && fs::exists(dir_ + "/metrics.csv");
+  eval_header_ = !resume_dir.empty() && fs::exists(dir_ + "/eval.csv");
+  metrics_.open(dir_ + "/metrics.csv", std::ios::out | mode);
+  eval_.open(dir_ + "/eval.csv", std::ios::out | mode);
+  if (!metrics_ || !eval_) throw std::runtime_error(dir_ + ": cannot write metrics files");
+  start_ = last_print_ = std::chrono::steady_clock::now();
+}
+
+void RunLog::Append(std::ofstream& out, bool* has_header,
+                    const std::vector<std::pair<std::string, double>>& row) {
+  if (!*has_header) {
+    for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i].first;
+    out << "\n";
+    *has_header = true;
+  }
+  for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i].second;
+  out << "\n";
+  out.flush();
+}
+
+void RunLog::Metrics(const std::vector<std::pair<std::string, double>>& row) {
+  Append(metrics_, &metrics_header_, row);
+}
+void RunLog::Eval(const std::vector<std::pair<std::string, double>>& row) {
+  Append(eval_, &eval_header_, row);
+}
+
+void RunLog::Progress(int64_t env_steps, int64_t total, double success_rate, double mean_return,
+                      bool force) {
+  if (config_.logging().quiet()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (start_steps_ < 0) start_steps_ = env_steps;
+  const double since_print = std::chrono::duration<double, std::milli>(now - last_print_).count();
+  if (!force && since_print < config_.logging().progress_every_ms()) return;
+  last_print_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? double(env_steps - start_steps_) / elapsed : 0;
+  const double eta = rate > 0 ? double(total - env_steps) / rate : -1;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "steps %lld/%lld (%.1f%%)  %.0f steps/s  success %.1f%%  return %.1f  "
+                "elapsed %s  ETA %s",
+                (long long)env_steps, (long long)total, total ? 100.0 * env_steps / total : 100.0,
+                rate, 100 * success_rate, mean_return, Duration(elapsed).c_str(),
+                Duration(eta).c_str());
+  std::cerr << buf << std::endl;
+}
+
+std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& path) {
+  std::ifstream in(path);
+  std::map<std::string, std::vector<double>> cols;
+  std::string line;
+  std::vector<std::string> names;
+  if (!std::getline(in, line)) return cols;
+  std::stringstream header(line);
+  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    size_t i = 0;
+    for (std::string v; std::getline(row, v, ',') && i < names.size(); ++i)
+      cols[names[i]].push_back(std::strtod(v.c_str(), nullptr));
+  }
+  return cols;
+}
+
+}  // namespace uavloc

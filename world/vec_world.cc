@@ -1,0 +1,72 @@
+// B environments stepped together with auto-reset (contract in vec_world.h).
+#include "world/vec_world.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace uavloc {
+
+VecWorld::VecWorld(const proto::EnvConfig& env, int envs, int drones, uint64_t seed,
+                   std::unique_ptr<ScenarioSource> source)
+    : drones_(drones), source_(std::move(source)) {
+  if (envs < 1 || drones < 1) {
+    throw std::invalid_argument("VecWorld: envs " + std::to_string(envs) + ", drones " +
+                                std::to_string(drones) + "; expected both >= 1");
+  }
+  if (!source_) throw std::invalid_argument("VecWorld: no scenario source");
+  // Seeds are seed + env id (envpool's convention, STYLE.md). The rngs are
+  // created before the worlds point at them and never reallocate.
+  rngs_.reserve(size_t(envs));
+  for (int e = 0; e < envs; ++e) rngs_.emplace_back(seed + uint64_t(e));
+  worlds_.reserve(size_t(envs));
+  for (int e = 0; e < envs; ++e) {
+    worlds_.emplace_back(env);
+    worlds_.back().SetRng(&rngs_[size_t(e)]);
+  }
+  episode_.assign(size_t(envs), 0);
+  final_.assign(size_t(envs) * size_t(drones), SensorReading{});
+  finished_.reserve(size_t(envs));
+}
+
+void VecWorld::ResetEnv(int e) {
+  const Scenario& s = source_->Next(e, drones_, rngs_[size_t(e)]);
+  worlds_[size_t(e)].Reset(s, drones_, episode_[size_t(e)]++);
+}
+
+void VecWorld::ResetAll() {
+  finished_.clear();
+  for (int e = 0; e < envs(); ++e) {
+    ResetEnv(e);
+    const std::vector<SensorReading>& r = worlds_[size_t(e)].readings();
+    std::copy(r.begin(), r.end(), final_.begin() + ptrdiff_t(e) * drones_);
+  }
+}
+
+void VecWorld::Step(std::span<const int> actions) {
+  finished_.clear();
+  for (int e = 0; e < envs(); ++e) {
+    World& w = worlds_[size_t(e)];
+    const size_t first = size_t(e) * size_t(drones_);
+    // A short action span makes the missing drones crash (World's rule for
+    // invalid actions) rather than read out of bounds.
+    const std::span<const int> mine =
+        first < actions.size() ? actions.subspan(first, std::min(actions.size() - first,
+                                                                 size_t(drones_)))
+                               : std::span<const int>();
+    w.Step(mine);
+    const std::vector<SensorReading>& r = w.readings();
+    std::copy(r.begin(), r.end(), final_.begin() + ptrdiff_t(first));
+    if (!w.done()) continue;
+    EpisodeSummary& s = finished_.emplace_back();  // capacity envs: no reallocation
+    s.env = e;
+    s.episode = r.front().episode;
+    s.success = w.success();
+    s.steps = w.step();
+    s.crashes = w.crashes();
+    s.layout = w.scenario().layout;  // allocates only past the small-string buffer
+    ResetEnv(e);
+  }
+}
+
+}  // namespace uavloc

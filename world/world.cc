@@ -1,0 +1,145 @@
+// The ground-truth simulator of one environment (contract in world.h; rules in
+// DESIGN §2, after the authors' simulator leonfdo/Single_Multi_drone).
+#include "world/world.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "common/signal.h"
+
+namespace uavloc {
+
+World::World(const proto::EnvConfig& env) : env_(env) {}
+
+void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
+  const std::string who = "World::Reset(" + scenario.name + ")";
+  if (drones < 1 || size_t(drones) > scenario.starts.size()) {
+    throw std::invalid_argument(who + ": " + std::to_string(drones) + " drones but the scenario has " +
+                                std::to_string(scenario.starts.size()) +
+                                " starts; expected 1 <= drones <= starts");
+  }
+  const Grid& g = scenario.grid;
+  if (g.size() <= 0 || !g.InBounds(scenario.target)) {
+    throw std::invalid_argument(who + ": target is outside the map (or the map is empty)");
+  }
+  for (int d = 0; d < drones; ++d) {
+    const Cell s = scenario.starts[size_t(d)];
+    if (g.IsObstacle(s)) {
+      throw std::invalid_argument(who + ": start " + std::to_string(d) +
+                                  " is off the map or on an obstacle");
+    }
+    for (int e = 0; e < d; ++e) {
+      if (scenario.starts[size_t(e)] == s) {
+        throw std::invalid_argument(who + ": starts " + std::to_string(e) + " and " +
+                                    std::to_string(d) + " share a cell");
+      }
+    }
+  }
+  scenario_ = &scenario;
+  drones_ = drones;
+  step_ = 0;
+  crashes_ = 0;
+  episode_ = episode;
+  done_ = false;
+  success_ = false;
+  pos_.assign(scenario.starts.begin(), scenario.starts.begin() + drones);
+  active_.assign(size_t(drones), 1);
+  readings_.assign(size_t(drones), SensorReading{});
+  // The start needs no success check: episodes are decided by moves, and
+  // generated starts lie outside the weak radius anyway (DESIGN §2).
+  Sense();
+}
+
+void World::Step(std::span<const int> actions) {
+  if (done_ || scenario_ == nullptr) return;  // contract: call Reset after done
+  const Grid& g = scenario_->grid;
+  for (SensorReading& r : readings_) {
+    r.crashed = r.localized = r.success = r.truncated = r.done = false;
+  }
+  for (int d = 0; d < drones_; ++d) {
+    if (!active_[size_t(d)]) continue;
+    const int a = size_t(d) < actions.size() ? actions[size_t(d)] : -1;
+    bool crash = a < 0 || a >= kNumActions || g.MoveCrashes(pos_[size_t(d)], a);
+    const Cell to = crash ? pos_[size_t(d)] : Moved(pos_[size_t(d)], a);
+    // Drones with a lower id have already moved; higher ids are where they were.
+    for (int e = 0; e < drones_ && !crash; ++e) {
+      crash = e != d && active_[size_t(e)] && pos_[size_t(e)] == to;
+    }
+    if (crash) {
+      active_[size_t(d)] = 0;
+      readings_[size_t(d)].crashed = true;
+      ++crashes_;
+    } else {
+      pos_[size_t(d)] = to;
+    }
+  }
+  ++step_;
+  Sense();
+
+  const proto::DetectionConfig& det = env_.detection();
+  bool any_active = false;
+  for (int d = 0; d < drones_; ++d) {
+    if (!active_[size_t(d)]) continue;
+    any_active = true;
+    if (Localizes(g, pos_[size_t(d)], scenario_->target, det)) {
+      readings_[size_t(d)].localized = true;
+      success_ = true;
+    }
+  }
+  const bool truncated = !success_ && any_active && step_ >= env_.max_steps();
+  done_ = success_ || !any_active || truncated;
+  for (SensorReading& r : readings_) {
+    r.success = success_;
+    r.truncated = truncated;
+    r.done = done_;
+  }
+}
+
+void World::Sense() {
+  const Grid& g = scenario_->grid;
+  const proto::SignalConfig& sig = env_.signal();
+  const float radius = env_.reward().proximity_radius();
+  const float radius2 = radius * radius;
+  const float noise_std = sig.noise_std();
+  for (int d = 0; d < drones_; ++d) {
+    SensorReading& r = readings_[size_t(d)];
+    const Cell p = pos_[size_t(d)];
+    r.position = p;
+    r.active = active_[size_t(d)] != 0;
+    r.step = step_;
+    r.episode = episode_;
+    r.map_rows = g.rows();
+    r.map_cols = g.cols();
+    for (int a = 0; a < kNumActions; ++a) r.obstacle[size_t(a)] = g.IsObstacle(Moved(p, a));
+
+    const double dist = Distance(p, scenario_->target);
+    float s = sig.quantize() ? QuantizedStrength(SignalSection(dist, sig))
+                             : SignalStrength(dist, sig);
+    if (noise_std > 0.f && rng_ != nullptr && r.active) {
+      std::normal_distribution<float> noise(0.f, noise_std);  // no allocation
+      s = std::clamp(s + noise(*rng_), 0.f, 1.f);
+    }
+    r.signal = s;
+
+    r.neighbour.fill(0);
+    for (int e = 0; e < drones_; ++e) {
+      if (e == d || !active_[size_t(e)]) continue;
+      const int dx = pos_[size_t(e)].col - p.col;
+      const int dy = pos_[size_t(e)].row - p.row;
+      if (float(dx * dx + dy * dy) > radius2) continue;
+      // Quadrants as the authors' code (y grows south); each other drone sets one flag.
+      if (dx >= 0 && dy < 0) {
+        r.neighbour[0] = 1;  // NE
+      } else if (dx < 0 && dy <= 0) {
+        r.neighbour[1] = 1;  // NW
+      } else if (dx <= 0 && dy > 0) {
+        r.neighbour[2] = 1;  // SW
+      } else if (dx > 0 && dy >= 0) {
+        r.neighbour[3] = 1;  // SE
+      }
+    }
+  }
+}
+
+}  // namespace uavloc
