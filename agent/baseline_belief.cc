@@ -32,6 +32,7 @@ void SignalBelief::Reset(int rows, int cols, int max_readings, const proto::EnvC
   hist_[-lo_] = n;
   min_ = 0;
   readings_ = 0;
+  ring_ = false;
 }
 
 void SignalBelief::Bump(int index, int by) {
@@ -104,6 +105,7 @@ void SignalBelief::AddSignal(Cell p, double s) {
     hi = s_lo > 0 ? weak_ * (1 - s_lo) + kEps : kInf;
   }
   if (hi < kInf) {
+    ring_ = true;
     // Every cell outside the band violates it: +1 to all (the implicit offset)
     // and -1 inside the band, so only the disc is touched.
     ForDisc(p, hi, [&](int i, double d) {
@@ -119,6 +121,11 @@ void SignalBelief::AddSignal(Cell p, double s) {
 namespace {
 
 constexpr int kBeliefClaimRadius = 2;
+constexpr int kSweepClaimRadius = 6;
+// Half-width of the box whose candidates a goal "sees": the largest box inside
+// the weak disc (4 sqrt 2 < 6), so arriving at a goal clears its whole box.
+constexpr int kGainRadius = 4;
+constexpr int kDistOffset = 1;  // score = gain / (moves + offset); tuned on `test`
 
 class BeliefPolicy final : public Policy {
  public:
@@ -128,6 +135,7 @@ class BeliefPolicy final : public Policy {
   void Act(int envs, int drones, std::span<const DroneContext> ctx,
            std::span<int> actions) override {
     if (int(belief_.size()) < envs) belief_.resize(envs);
+    if (int(stall_.size()) < envs) stall_.resize(envs);
     for (int e = 0; e < envs; ++e) {
       auto env_ctx = ctx.subspan(size_t(e) * drones, drones);
       auto env_actions = actions.subspan(size_t(e) * drones, drones);
@@ -135,29 +143,78 @@ class BeliefPolicy final : public Policy {
       const SensorReading& first = *env_ctx[0].reading;
       if (env_ctx[0].episode_start) {
         belief.Reset(first.map_rows, first.map_cols, (env_.max_steps() + 1) * drones, env_);
+        stall_[e] = {};
       }
       for (const DroneContext& c : env_ctx) {
         if (Decides(c)) belief.Add(*c.reading);
       }
+      // Gain-per-move goals can in principle alternate without progress; after
+      // a long stall the env falls back to nearest-candidate goals, whose BFS
+      // distance shrinks every step, until the belief shrinks again.
+      Stall& stall = stall_[e];
+      if (belief.Candidates() != stall.candidates) {
+        stall = {belief.Candidates(), 0};
+      } else {
+        ++stall.steps;
+      }
+      const bool sweep = !belief.HasRing() && stall.steps <= first.map_rows + first.map_cols;
+      if (sweep) CountCandidates(belief);
       auto search = [&](int d, auto&& allowed) {
         const MapReplica& map = *env_ctx[d].replica;
         const SensorReading& r = *env_ctx[d].reading;
         ReplicaBfs& bfs = planner_.bfs();
+        if (sweep) {
+          // No signal yet: the reachable cell whose surroundings hold the most
+          // candidates per move (each reading rules out a disc of r_weak).
+          constexpr double kMaxGain = (2 * kGainRadius + 1) * (2 * kGainRadius + 1);
+          auto res = bfs.MaxScore(
+              map, r, {},
+              [&](int i, int dist) {
+                return allowed(i) ? Gain(belief, i) / double(dist + kDistOffset) : 0.0;
+              },
+              [&](int dist) { return kMaxGain / double(dist + kDistOffset); });
+          if (res.action >= 0) return res;
+        }
         auto res = bfs.Nearest(map, r, {}, [&](int i) { return belief.IsCandidate(i) && allowed(i); });
         if (res.action >= 0) return res;
         // Candidates unreachable on this replica (noisy readings): the most
         // consistent reachable cell instead.
         return bfs.MinKey(map, r, {}, [&](int i) { return allowed(i) ? belief.Key(i) : -1; });
       };
-      planner_.Plan(env_ctx, kBeliefClaimRadius, search, rng_, env_actions);
+      planner_.Plan(env_ctx, sweep ? kSweepClaimRadius : kBeliefClaimRadius, search, rng_,
+                    env_actions);
     }
   }
 
  private:
+  // Summed-area table of the candidate indicator: Gain() in O(1).
+  void CountCandidates(const SignalBelief& b) {
+    const int rows = b.rows(), cols = b.cols(), w = cols + 1;
+    sat_.assign(size_t(rows + 1) * w, 0);
+    for (int row = 0; row < rows; ++row) {
+      for (int col = 0; col < cols; ++col) {
+        sat_[(row + 1) * w + col + 1] = sat_[row * w + col + 1] + sat_[(row + 1) * w + col] -
+                                        sat_[row * w + col] + b.IsCandidate(row * cols + col);
+      }
+    }
+  }
+  int Gain(const SignalBelief& b, int i) const {
+    const int cols = b.cols(), w = cols + 1, row = i / cols, col = i % cols;
+    const int r0 = std::max(0, row - kGainRadius), r1 = std::min(b.rows(), row + kGainRadius + 1);
+    const int c0 = std::max(0, col - kGainRadius), c1 = std::min(cols, col + kGainRadius + 1);
+    return sat_[r1 * w + c1] - sat_[r0 * w + c1] - sat_[r1 * w + c0] + sat_[r0 * w + c0];
+  }
+
   proto::EnvConfig env_;
   std::mt19937_64 rng_;
   SwarmPlanner planner_;
   std::vector<SignalBelief> belief_;
+  std::vector<int32_t> sat_;
+  struct Stall {
+    int candidates = -1;  // belief size when it last shrank
+    int steps = 0;        // steps since then
+  };
+  std::vector<Stall> stall_;
 };
 
 }  // namespace

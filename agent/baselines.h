@@ -54,15 +54,23 @@ class ReplicaBfs {
   template <class Key>
   Result MinKey(const MapReplica& map, const SensorReading& r, std::span<const Cell> blocked,
                 Key&& key);
-
- private:
-  // Expands the BFS; visit(index, dist, first_action) returns true to stop.
+  // Over every reachable cell, the one of largest score(index, dist) > 0
+  // (first found on ties); action -1 when no score is positive. The search
+  // stops once bound(dist), an upper bound of any score at that distance (non-
+  // increasing in dist), cannot beat the best found.
+  template <class Score, class Bound>
+  Result MaxScore(const MapReplica& map, const SensorReading& r, std::span<const Cell> blocked,
+                  Score&& score, Bound&& bound);
+  // Expands the BFS in order of distance; visit(index, dist, first_action)
+  // returns true to stop.
   template <class Visit>
   void Run(const MapReplica& map, const SensorReading& r, std::span<const Cell> blocked,
            Visit&& visit);
+
+ private:
   std::vector<uint32_t> stamp_;
   std::vector<int32_t> queue_;
-  std::vector<int16_t> dist_;
+  std::vector<int32_t> dist_;
   std::vector<int8_t> first_;
   uint32_t gen_ = 0;
 };
@@ -125,6 +133,11 @@ class SignalBelief {
   int Candidates() const { return hist_[min_ - lo_]; }
   // Violations of a cell not ruled out (-1 when ruled out).
   int Key(int index) const { return out_[index] ? -1 : delta_[index] - min_; }
+  // True once a reading bounded the distance from above (s > 0): the target
+  // is then near a known ring rather than anywhere unexplored.
+  bool HasRing() const { return ring_; }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
 
  private:
   void Bump(int index, int by);
@@ -135,7 +148,7 @@ class SignalBelief {
   void ForDisc(Cell p, double radius, F&& f);
   int rows_ = 0, cols_ = 0;
   double weak_ = 6, strong_ = 1, moderate_ = 3, near_ = 1.5, tol_ = 1e-4;
-  bool quantize_ = false;
+  bool quantize_ = false, ring_ = false;
   std::vector<int32_t> delta_;
   std::vector<uint8_t> out_;
   std::vector<int32_t> hist_;  // count of cells not ruled out per delta level
@@ -229,6 +242,21 @@ ReplicaBfs::Result ReplicaBfs::MinKey(const MapReplica& map, const SensorReading
     best = k;
     res = {a, i, d};
     return k == 0;  // BFS order: nothing later is both as good and nearer
+  });
+  return res;
+}
+
+template <class Score, class Bound>
+ReplicaBfs::Result ReplicaBfs::MaxScore(const MapReplica& map, const SensorReading& r,
+                                        std::span<const Cell> blocked, Score&& score,
+                                        Bound&& bound) {
+  Result res;
+  double best = 0;
+  Run(map, r, blocked, [&](int i, int d, int a) {
+    if (best > 0 && bound(d) <= best) return true;
+    const double v = score(i, d);
+    if (v > best) best = v, res = {a, i, d};
+    return false;
   });
   return res;
 }

@@ -1,8 +1,9 @@
 // Simulator throughput: World::Step + DroneView reward and observation (and,
 // with several drones, the in-process MapDelta exchange) on a 32x32 room map,
-// random actions that avoid sensed obstacles. Reports drone-steps per second
-// and heap allocations per swarm step (counted by replacing operator new in
-// this binary only). Target: >= 5 M drone-steps/s on one core for one drone.
+// random actions that avoid sensed obstacles; and VecWorld::Step over 64 envs.
+// Reports drone-steps per second (CPU time) and heap allocations per swarm
+// step (counted by replacing operator new in this binary only).
+// Target: >= 5 M drone-steps/s on one core for one drone.
 //   build-*/bench/bench_sim [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
@@ -13,6 +14,7 @@
 
 #include "agent/drone_view.h"
 #include "common/map_io.h"
+#include "world/vec_world.h"
 #include "world/world.h"
 
 namespace {
@@ -39,8 +41,9 @@ Scenario RoomMap() {
   std::vector<std::string> rows(32, std::string(32, '.'));
   for (int i = 0; i < 32; ++i) {
     for (int j = 0; j < 32; ++j) {
-      const bool wall = i == 0 || j == 0 || i == 31 || j == 31 || (i % 8 == 0 && j % 8 != 3 &&
-                        j % 8 != 4) || (j % 8 == 0 && i % 8 != 3 && i % 8 != 4);
+      const bool wall = i == 0 || j == 0 || i == 31 || j == 31 ||
+                        (i % 8 == 0 && j % 8 != 3 && j % 8 != 4) ||
+                        (j % 8 == 0 && i % 8 != 3 && i % 8 != 4);
       if (wall) rows[size_t(i)][size_t(j)] = '#';
     }
   }
@@ -78,6 +81,7 @@ int SafeAction(const SensorReading& r, FastRng& rng) {
 }
 
 void BM_SimStep(benchmark::State& state) {
+  const int64_t setup_before = g_allocs.load();
   const int drones = int(state.range(0));
   const Scenario scenario = RoomMap();
   proto::EnvConfig env;
@@ -93,16 +97,21 @@ void BM_SimStep(benchmark::State& state) {
   int64_t episode = 0;
   auto reset = [&] {
     world.Reset(scenario, drones, episode++);
-    for (int d = 0; d < drones; ++d) views[size_t(d)].OnReset(world.readings()[size_t(d)], drones, d);
+    for (int d = 0; d < drones; ++d)
+      views[size_t(d)].OnReset(world.readings()[size_t(d)], drones, d);
   };
   reset();
+  // Proves the counting operator new is live (setup does allocate).
+  state.counters["setup_allocs"] = double(g_allocs.load() - setup_before);
   float reward_sum = 0;
   int64_t steps = 0, episodes = 0, allocs_in_loop = 0;
   for (auto _ : state) {
     const int64_t before = g_allocs.load(std::memory_order_relaxed);
-    for (int d = 0; d < drones; ++d) actions[size_t(d)] = SafeAction(world.readings()[size_t(d)], rng);
+    for (int d = 0; d < drones; ++d)
+      actions[size_t(d)] = SafeAction(world.readings()[size_t(d)], rng);
     world.Step(actions);
-    for (int d = 0; d < drones; ++d) reward_sum += views[size_t(d)].OnStep(world.readings()[size_t(d)]);
+    for (int d = 0; d < drones; ++d)
+      reward_sum += views[size_t(d)].OnStep(world.readings()[size_t(d)]);
     if (drones > 1) {  // every drone's changes reach every other replica
       for (int d = 0; d < drones; ++d) {
         views[size_t(d)].replica().TakeDelta(&delta, false);
@@ -130,6 +139,42 @@ void BM_SimStep(benchmark::State& state) {
   state.counters["steps/episode"] = double(steps) / double(std::max<int64_t>(episodes, 1));
 }
 BENCHMARK(BM_SimStep)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->MinTime(0.5);
+
+// The same scenario for every episode (a generated source is measured elsewhere).
+class FixedSource : public ScenarioSource {
+ public:
+  const Scenario& Next(int, int, std::mt19937_64&) override { return scenario_; }
+
+ private:
+  Scenario scenario_ = RoomMap();
+};
+
+// VecWorld over 64 envs (the default B), simulator only, auto-reset included.
+void BM_VecWorldStep(benchmark::State& state) {
+  const int drones = int(state.range(0)), envs = 64;
+  VecWorld vw(proto::EnvConfig{}, envs, drones, 1, std::make_unique<FixedSource>());
+  vw.ResetAll();
+  std::vector<int> actions(size_t(envs) * size_t(drones));
+  FastRng rng;
+  int64_t steps = 0, allocs = 0, finished = 0;
+  for (auto _ : state) {
+    for (int e = 0; e < envs; ++e) {
+      for (int d = 0; d < drones; ++d) {
+        actions[size_t(e * drones + d)] = SafeAction(vw.Current(e, d), rng);
+      }
+    }
+    const int64_t before = g_allocs.load(std::memory_order_relaxed);
+    vw.Step(actions);
+    allocs += g_allocs.load(std::memory_order_relaxed) - before;
+    finished += int64_t(vw.finished().size());
+    ++steps;
+  }
+  state.counters["drone_steps/s"] =
+      benchmark::Counter(double(steps) * envs * drones, benchmark::Counter::kIsRate);
+  state.counters["allocs/step"] = double(allocs) / double(std::max<int64_t>(steps, 1));
+  state.counters["episodes"] = double(finished);
+}
+BENCHMARK(BM_VecWorldStep)->Arg(1)->Arg(4)->MinTime(0.5);
 
 }  // namespace
 }  // namespace uavloc

@@ -142,18 +142,18 @@ Scenario ParseMovingAiMap(const std::string& text, const std::string& source,
   for (int r = 0; r < height; ++r) {
     const size_t li = row0 + size_t(r);
     if (li >= lines.size()) {
-      Fail(source, li + 1, 1,
-           "file ends after " + std::to_string(r) + " map rows; expected " +
-               std::to_string(height));
+      Fail(
+          source, li + 1, 1,
+          "file ends after " + std::to_string(r) + " map rows; expected " + std::to_string(height));
     }
     const std::string_view row = lines[li];
     for (int c = 0; c < width && c < int(row.size()); ++c) {
       const char ch = row[size_t(c)];
       const auto u = static_cast<unsigned char>(ch);
       if (u < 0x21 || u > 0x7e) {
-        Fail(source, li + 1, size_t(c) + 1,
-             "expected a map char ('.', 'G', 'S' free, other printable obstacle), got " +
-                 Shown(ch));
+        Fail(
+            source, li + 1, size_t(c) + 1,
+            "expected a map char ('.', 'G', 'S' free, other printable obstacle), got " + Shown(ch));
       }
       s.grid.SetObstacle({r, c}, !(ch == '.' || ch == 'G' || ch == 'S'));
     }
@@ -165,8 +165,7 @@ Scenario ParseMovingAiMap(const std::string& text, const std::string& source,
   }
   for (size_t li = row0 + size_t(height); li < lines.size(); ++li) {
     if (!Trim(lines[li]).empty()) {
-      Fail(source, li + 1, 1,
-           "expected end of file after " + std::to_string(height) + " map rows");
+      Fail(source, li + 1, 1, "expected end of file after " + std::to_string(height) + " map rows");
     }
   }
   ValidateGrid(s.grid, source);
@@ -198,16 +197,20 @@ Scenario ParseCsvMap(const std::string& text, const std::string& source, const s
   for (int r = 0; r < rows; ++r) {
     const std::string_view line = lines[size_t(r)];
     const size_t ln = size_t(r) + 1;
-    if (Trim(line).empty()) Fail(source, ln, 1, "empty row; expected " + std::to_string(cols) + " fields");
+    if (Trim(line).empty()) {
+      Fail(source, ln, 1, "empty row; expected " + std::to_string(cols) + " fields");
+    }
     size_t pos = 0;
     int c = 0;
     for (;; ++c) {
-      const size_t comma = line.find_first_of(kCsvSeparators, pos);
-      const std::string_view raw = line.substr(pos, comma == std::string_view::npos ? comma : comma - pos);
+      const size_t sep = line.find_first_of(kCsvSeparators, pos);
+      const std::string_view raw =
+          line.substr(pos, sep == std::string_view::npos ? sep : sep - pos);
       const std::string_view field = Trim(raw);
       const size_t col = pos + size_t(field.data() - raw.data()) + 1;
       if (c >= cols) {
-        Fail(source, ln, pos + 1, "expected " + std::to_string(cols) + " fields (as line 1), got more");
+        Fail(source, ln, pos + 1,
+             "expected " + std::to_string(cols) + " fields (as line 1), got more");
       }
       const char ch = field.size() == 1 ? field[0] : '\0';
       if (ch != '0' && ch != '1' && ch != '*' && ch != '+') {
@@ -229,12 +232,13 @@ Scenario ParseCsvMap(const std::string& text, const std::string& source, const s
       } else if (ch == '+') {
         s.starts.push_back(cell);
       }
-      if (comma == std::string_view::npos) break;
-      pos = comma + 1;
+      if (sep == std::string_view::npos) break;
+      pos = sep + 1;
     }
     if (c + 1 != cols) {
-      Fail(source, ln, line.size() + 1,
-           "expected " + std::to_string(cols) + " fields (as line 1), got " + std::to_string(c + 1));
+      Fail(
+          source, ln, line.size() + 1,
+          "expected " + std::to_string(cols) + " fields (as line 1), got " + std::to_string(c + 1));
     }
   }
   if (rows < kMinMapSide) {
@@ -274,7 +278,8 @@ std::vector<Scenario> LoadMapDir(const std::string& dir) {
   std::sort(files.begin(), files.end());
   std::vector<Scenario> out;
   out.reserve(files.size());
-  for (const std::string& f : files) out.push_back(LoadMapFile((std::filesystem::path(dir) / f).string()));
+  for (const std::string& f : files)
+    out.push_back(LoadMapFile((std::filesystem::path(dir) / f).string()));
   return out;
 }
 

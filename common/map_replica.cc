@@ -22,9 +22,9 @@ void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode
                                 std::to_string(kMaxMapSide) + " per side");
   }
   if (drones < 1 || drones > kMaxDrones || self < 0 || self >= drones) {
-    throw std::invalid_argument("MapReplica::Reset: drones " + std::to_string(drones) +
-                                ", self " + std::to_string(self) + "; expected 1 <= drones <= " +
-                                std::to_string(kMaxDrones) + " and 0 <= self < drones");
+    throw std::invalid_argument(
+        "MapReplica::Reset: drones " + std::to_string(drones) + ", self " + std::to_string(self) +
+        "; expected 1 <= drones <= " + std::to_string(kMaxDrones) + " and 0 <= self < drones");
   }
   rows_ = rows;
   cols_ = cols;

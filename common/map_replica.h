@@ -17,15 +17,21 @@
 
 namespace uavloc {
 
-enum CellState : uint8_t { kUnknown = 0, kObstacle = 1, kVisited1 = 2, kVisited2 = 3, kVisited3 = 4 };
+enum CellState : uint8_t {
+  kUnknown = 0,
+  kObstacle = 1,
+  kVisited1 = 2,
+  kVisited2 = 3,
+  kVisited3 = 4
+};
 
 // Absolute state of some cells of one drone's vectors (not increments).
 struct MapDelta {
   int32_t drone = 0;
-  int64_t episode = 0;             // replicas drop deltas of another episode
-  std::vector<int32_t> cell;       // cell indices (row * cols + col)
-  std::vector<uint16_t> visits;    // V[drone][cell[i]], absolute
-  std::vector<int32_t> obstacle;   // cells where drone sensed an obstacle (absolute set member)
+  int64_t episode = 0;            // replicas drop deltas of another episode
+  std::vector<int32_t> cell;      // cell indices (row * cols + col)
+  std::vector<uint16_t> visits;   // V[drone][cell[i]], absolute
+  std::vector<int32_t> obstacle;  // cells where drone sensed an obstacle (absolute set member)
 };
 
 class MapReplica {
@@ -76,11 +82,11 @@ class MapReplica {
  private:
   int rows_ = 0, cols_ = 0, drones_ = 0, self_ = 0;
   int64_t episode_ = 0;
-  std::vector<uint16_t> visits_;     // [drone * cells + cell]
-  std::vector<uint8_t> obstacle_;    // [drone * cells + cell]
-  std::vector<uint32_t> total_;      // sum over drones of visits_, kept incrementally
+  std::vector<uint16_t> visits_;       // [drone * cells + cell]
+  std::vector<uint8_t> obstacle_;      // [drone * cells + cell]
+  std::vector<uint32_t> total_;        // sum over drones of visits_, kept incrementally
   std::vector<uint8_t> any_obstacle_;  // 1 if any drone sensed an obstacle (bits never clear)
-  std::vector<int32_t> dirty_;       // owner's changed cells since TakeDelta
+  std::vector<int32_t> dirty_;         // owner's changed cells since TakeDelta
   std::vector<uint8_t> dirty_flag_;
 };
 

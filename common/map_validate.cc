@@ -62,7 +62,8 @@ void ValidateScenario(const Scenario& scenario, const std::string& source) {
 }
 
 Grid ParseLayoutRows(const std::vector<std::string>& rows, const std::string& source) {
-  if (rows.empty()) Fail(source, "layout has no rows; expected rows of '.' (free) and '#' (obstacle)");
+  if (rows.empty())
+    Fail(source, "layout has no rows; expected rows of '.' (free) and '#' (obstacle)");
   if (rows.size() > size_t(kMaxMapSide) || rows[0].size() > size_t(kMaxMapSide)) {
     Fail(source, "layout is larger than " + std::to_string(kMaxMapSide) + " cells per side");
   }

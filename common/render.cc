@@ -157,6 +157,12 @@ std::vector<uint8_t> StatesFromPaths(const Grid& grid, const std::vector<std::ve
   return states;
 }
 
+namespace {
+// Ground-truth walls no drone has sensed: drawn a shade darker than unknown
+// free cells, so the floor plan stays readable while the replica is not.
+constexpr Rgb kHiddenWall{168, 168, 168};
+}  // namespace
+
 Rgb StateColour(uint8_t state) {
   switch (state) {
     case kObstacle: return {25, 25, 25};
@@ -166,6 +172,8 @@ Rgb StateColour(uint8_t state) {
     default: return {222, 222, 222};         // unknown: light grey
   }
 }
+
+Rgb HiddenWallColour() { return kHiddenWall; }
 
 Rgb DroneColour(int drone) {
   static constexpr Rgb kColours[] = {{30, 90, 220}, {150, 40, 200}, {0, 150, 160},
@@ -180,6 +188,11 @@ constexpr Rgb kTargetRed{215, 20, 30};
 Rgb RadiusColour(size_t i) {
   static constexpr Rgb kColours[] = {{215, 20, 30}, {235, 90, 20}, {240, 150, 30}};
   return kColours[std::min(i, std::size(kColours) - 1)];
+}
+
+Rgb CellColour(const Grid& g, const std::vector<uint8_t>& states, int i) {
+  const uint8_t st = states[size_t(i)];
+  return st == kUnknown && g.IsObstacle(g.CellAt(i)) ? kHiddenWall : StateColour(st);
 }
 
 int CellPx(const EpisodeDrawing& d) {
@@ -226,7 +239,7 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
   for (int i = 0; i < g.size(); ++i) {
     const Cell c = g.CellAt(i);
     const int x = margin + c.col * px, y = margin + c.row * px;
-    img.FillRect(x, y, x + px, y + px, StateColour(states[size_t(i)]));
+    img.FillRect(x, y, x + px, y + px, CellColour(g, states, i));
   }
   if (px >= 8) {  // thin cell borders
     for (int r = 0; r <= g.rows(); ++r) img.FillRect(margin, margin + r * px, margin + g.cols() * px, margin + r * px + 1, {170, 170, 170});
@@ -315,7 +328,7 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   for (int i = 0; i < g.size(); ++i) {
     const Cell c = g.CellAt(i);
     o << "<rect x=\"" << margin + c.col * px << "\" y=\"" << top + c.row * px << "\" width=\"" << px
-      << "\" height=\"" << px << "\" fill=\"" << Hex(StateColour(states[size_t(i)])) << "\"/>\n";
+      << "\" height=\"" << px << "\" fill=\"" << Hex(CellColour(g, states, i)) << "\"/>\n";
   }
   o << "</g>\n";
   auto cx = [&](Cell c) { return Num(margin + (c.col + 0.5) * px); };
@@ -349,6 +362,7 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   };
   key(StateColour(kUnknown), "unknown");
   key(StateColour(kObstacle), "obstacle");
+  key(kHiddenWall, "wall (not sensed)");
   key(StateColour(kVisited1), "visited 1");
   key(StateColour(kVisited2), "visited 2");
   key(StateColour(kVisited3), "visited 3+");

@@ -3,7 +3,8 @@
 //     as PNG through libpng's simplified API (no fonts: PNGs carry no text).
 //   * RenderEpisode: the grid coloured by map-replica state like the paper's
 //     Figure 1 (unknown light grey, obstacle black, visited once / twice / >= 3
-//     times yellow / green / pink), each drone's path as a coloured polyline,
+//     times yellow / green / pink; walls no drone sensed in a darker grey so the
+//     floor plan stays readable), each drone's path as a coloured polyline,
 //     its start as a dot, the target as a red star and the signal section radii
 //     (strong 1, moderate 3, weak 6 cells) as circles around it. PNG or SVG by
 //     the file extension; the SVG adds a text legend.
@@ -68,8 +69,9 @@ void RenderEpisode(const std::string& path, const EpisodeDrawing& drawing);
 Image RenderEpisodeImage(const EpisodeDrawing& drawing);
 std::string RenderEpisodeSvg(const EpisodeDrawing& drawing);
 
-// Colour of a replica state in both formats, and of drone d's path.
+// Colour of a replica state in both formats, of an unsensed wall, and of drone d's path.
 Rgb StateColour(uint8_t state);
+Rgb HiddenWallColour();
 Rgb DroneColour(int drone);
 
 struct ChartSeries {

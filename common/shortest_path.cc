@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -11,11 +12,12 @@
 namespace uavloc {
 namespace {
 
-// Seeds the queue with the free sources, then expands. When `goal` is given,
-// stops at the first dequeued cell with goal[index] != 0 and returns its
-// distance (-1 if none is reached); otherwise returns the number of reached cells.
+// Seeds the queue with the free sources, then expands cells closer than
+// `max_dist`. When `goal` is given, stops at the first dequeued cell with
+// goal[index] != 0 and returns its distance (-1 if none is reached); otherwise
+// returns the number of reached cells.
 int Search(const Grid& grid, std::span<const Cell> sources, BfsScratch* s,
-           const std::vector<uint8_t>* goal) {
+           const std::vector<uint8_t>* goal, int max_dist = std::numeric_limits<int>::max()) {
   s->dist.assign(size_t(grid.size()), -1);
   s->queue.resize(size_t(grid.size()));
   size_t head = 0, tail = 0;
@@ -31,6 +33,7 @@ int Search(const Grid& grid, std::span<const Cell> sources, BfsScratch* s,
   while (head < tail) {
     const int i = s->queue[head++];
     if (goal && (*goal)[i]) return s->dist[i];
+    if (s->dist[i] >= max_dist) continue;
     const int r = i / cols, c = i % cols;
     // Obstacle flags of the 8 neighbours in action order (off the map = obstacle);
     // then the Grid::MoveCrashes rule: a diagonal a is blocked by its own cell or
@@ -81,6 +84,11 @@ std::vector<int> BfsDistances(const Grid& grid, std::span<const Cell> sources) {
 
 int BfsDistances(const Grid& grid, std::span<const Cell> sources, BfsScratch* scratch) {
   return Search(grid, sources, scratch, nullptr);
+}
+
+int BfsDistancesWithin(const Grid& grid, std::span<const Cell> sources, int max_dist,
+                       BfsScratch* scratch) {
+  return Search(grid, sources, scratch, nullptr, max_dist);
 }
 
 int ReachableCount(const Grid& grid, Cell from, BfsScratch* scratch) {

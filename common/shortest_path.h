@@ -21,8 +21,8 @@ namespace uavloc {
 
 // Reusable buffers of one breadth-first search.
 struct BfsScratch {
-  std::vector<int> dist;   // per cell index: moves from the nearest source, -1 unreachable
-  std::vector<int> queue;  // cell indices in visiting order
+  std::vector<int> dist;      // per cell index: moves from the nearest source, -1 unreachable
+  std::vector<int> queue;     // cell indices in visiting order
   std::vector<uint8_t> mark;  // per cell index, used by OracleSteps (localizing cells)
 };
 
@@ -34,6 +34,10 @@ std::vector<int> BfsDistances(const Grid& grid, std::span<const Cell> sources);
 // As above into scratch->dist (resized to grid.size()); returns the number of
 // reachable cells (sources included).
 int BfsDistances(const Grid& grid, std::span<const Cell> sources, BfsScratch* scratch);
+// Bounded: only cells at most `max_dist` moves away get a distance (the rest
+// -1); returns their number. scratch->queue[0, n) lists them in BFS order.
+int BfsDistancesWithin(const Grid& grid, std::span<const Cell> sources, int max_dist,
+                       BfsScratch* scratch);
 
 // Number of free cells reachable from `from` by legal moves (the size of its
 // connected free region). Under the move rules this equals 4-connectivity.

@@ -97,15 +97,16 @@ Grid CheckLayout(const proto::LayoutPb& l, int i, const std::string& source, con
   for (int r = 0; r < l.row_size(); ++r) {
     const std::string& row = l.row(r);
     if (int(row.size()) != l.cols()) {
-      throw std::invalid_argument(At(source, lt, proto::LayoutPb::descriptor(), "row", r) + what + " row " +
-                                  std::to_string(r + 1) + " has " + std::to_string(row.size()) +
-                                  " chars; cols says " + std::to_string(l.cols()));
+      throw std::invalid_argument(At(source, lt, proto::LayoutPb::descriptor(), "row", r) + what +
+                                  " row " + std::to_string(r + 1) + " has " +
+                                  std::to_string(row.size()) + " chars; cols says " +
+                                  std::to_string(l.cols()));
     }
     for (size_t c = 0; c < row.size(); ++c) {
       if (row[c] == '.' || row[c] == '#') continue;
-      throw std::invalid_argument(AtRowChar(source, lt, r, int(row.size()), int(c)) + what + " row " +
-                                  std::to_string(r + 1) + " column " + std::to_string(c + 1) +
-                                  ": got '" + std::string(1, row[c]) +
+      throw std::invalid_argument(AtRowChar(source, lt, r, int(row.size()), int(c)) + what +
+                                  " row " + std::to_string(r + 1) + " column " +
+                                  std::to_string(c + 1) + ": got '" + std::string(1, row[c]) +
                                   "'; expected '.' (free) or '#' (obstacle)");
     }
   }
@@ -211,9 +212,12 @@ std::vector<Scenario> ParseSuite(const std::string& text, const std::string& sou
     Scenario s;
     s.layout = layout.name;
     s.name = layout.name + "_p" + std::to_string(per_layout[size_t(it->second)]++);
-    s.target = CheckCell(pl.target(), At(source, pt, proto::PlacementPb::descriptor(), "target", -1), what + " target", layout);
+    s.target =
+        CheckCell(pl.target(), At(source, pt, proto::PlacementPb::descriptor(), "target", -1),
+                  what + " target", layout);
     for (int k = 0; k < pl.start_size(); ++k) {
-      s.starts.push_back(CheckCell(pl.start(k), At(source, pt, proto::PlacementPb::descriptor(), "start", k),
+      s.starts.push_back(CheckCell(pl.start(k),
+                                   At(source, pt, proto::PlacementPb::descriptor(), "start", k),
                                    what + " start " + std::to_string(k), layout));
     }
     s.grid = layout.grid;
@@ -247,8 +251,8 @@ proto::SuitePb MakeSuitePb(const std::string& name, uint64_t generator_seed,
       for (const std::string& row : FormatLayoutRows(s.grid)) l->add_row(row);
     } else if (it->second->rows() != s.grid.rows() || it->second->cols() != s.grid.cols() ||
                it->second->raw() != s.grid.raw()) {
-      throw std::invalid_argument("MakeSuitePb: scenario '" + s.name + "' has layout '" +
-                                  s.layout + "' but a different grid than its first scenario");
+      throw std::invalid_argument("MakeSuitePb: scenario '" + s.name + "' has layout '" + s.layout +
+                                  "' but a different grid than its first scenario");
     }
     proto::PlacementPb* p = suite.add_placement();
     p->set_layout(s.layout);

@@ -37,7 +37,6 @@ proto::SuitePb MakeSuitePb(const std::string& name, uint64_t generator_seed,
 // layout row and one line per placement (diff-friendly, stable across runs).
 std::string FormatSuite(const proto::SuitePb& suite, const std::string& header);
 // Writes FormatSuite atomically (temp file + rename). Throws std::runtime_error.
-void SaveSuiteFile(const std::string& path, const proto::SuitePb& suite,
-                   const std::string& header);
+void SaveSuiteFile(const std::string& path, const proto::SuitePb& suite, const std::string& header);
 
 }  // namespace uavloc

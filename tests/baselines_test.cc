@@ -184,7 +184,9 @@ TEST(Baselines, NeverCrashAndSearchersSucceed) {
     const EvalReport rep = Evaluate(*policy, maps, c.drones, SmallEnv());
     for (const EpisodeResult& e : rep.episodes) {
       EXPECT_EQ(e.crashes, 0) << c.policy << " x" << c.drones << " on " << e.scenario;
-      if (c.must_succeed) EXPECT_TRUE(e.success) << c.policy << " x" << c.drones << " on " << e.scenario;
+      if (c.must_succeed) {
+        EXPECT_TRUE(e.success) << c.policy << " x" << c.drones << " on " << e.scenario;
+      }
     }
   }
   EXPECT_EQ(MakeBaselinePolicy("nope", SmallEnv(), 1), nullptr);

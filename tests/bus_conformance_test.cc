@@ -3,6 +3,7 @@
 // its own DDS domain (FreshDomain) so parallel ctest processes do not cross-talk.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <thread>
 
 #include "common/bus/bus.h"
@@ -19,7 +20,9 @@ class BusConformance : public ::testing::TestWithParam<proto::Vendor> {
     if (!VendorAvailable(GetParam())) GTEST_SKIP() << VendorName(GetParam()) << " not compiled in";
     domain_ = FreshDomain();
   }
-  std::unique_ptr<Bus> NewBus(const std::string& name) { return MakeBus(GetParam(), domain_, name); }
+  std::unique_ptr<Bus> NewBus(const std::string& name) {
+    return MakeBus(GetParam(), domain_, name);
+  }
   int domain_ = 0;
 };
 
@@ -100,7 +103,12 @@ TEST_P(BusConformance, KeepsKeyedInstancesApart) {
   std::vector<ObservationMsg> got;
   const auto deadline = std::chrono::steady_clock::now() + Millis(8000);
   std::vector<ObservationMsg> chunk;
-  auto last_seen = [&] { return !got.empty() && got.back().drone_id == 0 && got.back().tick == depth + 3; };
+  // (DDS may hand out samples grouped by instance, so look at all of them.)
+  auto last_seen = [&] {
+    for (const ObservationMsg& m : got)
+      if (m.drone_id == 0 && m.tick == depth + 3) return true;
+    return false;
+  };
   while (!last_seen() && std::chrono::steady_clock::now() < deadline) {
     if (!r->WaitAny(Millis(200))) continue;
     r->Take(&chunk, 64);
@@ -120,7 +128,9 @@ TEST_P(BusConformance, KeepsKeyedInstancesApart) {
   EXPECT_EQ(drone1, 1);
   EXPECT_EQ(prev, depth + 3);
   EXPECT_LE(drone0, depth + 4);
-  if (GetParam() == proto::INPROC) EXPECT_EQ(drone0, depth);  // synchronous: the oldest 4 were overwritten
+  if (GetParam() == proto::INPROC) {
+    EXPECT_EQ(drone0, depth);  // synchronous delivery: the oldest 4 were overwritten
+  }
 }
 
 TEST_P(BusConformance, LateJoinerReceivesLatestWeights) {

@@ -40,7 +40,8 @@ inline ObservationMsg Observation(int world, int drone, int64_t tick, int envs) 
   m.world_id = world;
   m.drone_id = drone;
   m.tick = tick;
-  for (int e = 0; e < envs; ++e) m.reading.push_back(Reading(e, 7, float(drone) * 0.1f + float(e % 10) * 0.01f));
+  for (int e = 0; e < envs; ++e)
+    m.reading.push_back(Reading(e, 7, float(drone) * 0.1f + float(e % 10) * 0.01f));
   if (envs > 1) {  // env 1 just ended: done, with the first reading of the next episode
     m.reading[1].done = m.reading[1].success = true;
     EnvReset r{1, Reading(1, 8, 0.5f)};
@@ -93,7 +94,8 @@ bool TakeAtLeast(TopicReader<T>* r, size_t n, std::vector<T>* all, Millis timeou
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   std::vector<T> got;
   while (all->size() < n) {
-    const auto left = std::chrono::duration_cast<Millis>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<Millis>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0 || !r->WaitAny(left)) break;
     r->Take(&got, 64);
     all->insert(all->end(), got.begin(), got.end());

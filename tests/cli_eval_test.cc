@@ -18,13 +18,13 @@ std::string Binary() {
   return (self.parent_path().parent_path() / "uavloc").string();
 }
 
-struct Run {
+struct CmdResult {
   int code = -1;
   std::string out;  // stdout and stderr
 };
 
-Run Uavloc(const std::string& args) {
-  Run r;
+CmdResult Uavloc(const std::string& args) {
+  CmdResult r;
   const std::string cmd = Binary() + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
@@ -43,7 +43,7 @@ Run Uavloc(const std::string& args) {
 // scenarios THEN it exits 0 and prints one JSON object with the fixed keys.
 TEST(CliEval, JsonHasTheFixedKeys) {
   SKIP_WITHOUT_BINARY();
-  const Run r = Uavloc("eval --policy belief --maps test --limit 3 --json");
+  const CmdResult r = Uavloc("eval --policy belief --maps test --limit 3 --json");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out.front(), '{') << r.out;
   for (const char* key : {"\"episodes\":3", "\"successes\":", "\"success_rate\":", "\"avg_steps\":",
@@ -58,7 +58,7 @@ TEST(CliEval, JsonHasTheFixedKeys) {
 // the policy, the drone count and a per-layout breakdown.
 TEST(CliEval, TablePrintsPolicyAndLayouts) {
   SKIP_WITHOUT_BINARY();
-  const Run r = Uavloc("eval --policy oracle --maps test --limit 2 --drones 2");
+  const CmdResult r = Uavloc("eval --policy oracle --maps test --limit 2 --drones 2");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("oracle"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("per layout"), std::string::npos) << r.out;
@@ -81,7 +81,7 @@ TEST(CliEval, BadArgumentsNameTheFlag) {
       {"render --maps test --out x.gif", "--out"},
   };
   for (const auto& c : cases) {
-    const Run r = Uavloc(c.args);
+    const CmdResult r = Uavloc(c.args);
     EXPECT_NE(r.code, 0) << c.args;
     EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << " -> " << r.out;
   }
@@ -95,7 +95,7 @@ TEST(CliEval, RenderWritesPictures) {
   std::filesystem::create_directories(dir);
   for (const char* name : {"a.png", "a.svg"}) {
     const std::string out = (dir / name).string();
-    const Run r = Uavloc("render --maps test --scenario 0 --policy frontier --out " + out);
+    const CmdResult r = Uavloc("render --maps test --scenario 0 --policy frontier --out " + out);
     EXPECT_EQ(r.code, 0) << r.out;
     EXPECT_GT(std::filesystem::file_size(out), 100u) << name;
   }

@@ -25,54 +25,47 @@ TEST(DroneView, RewardTable) {
   struct Case {
     const char* row;
     int prior_visits;  // visits of the destination before the move
-    SensorReading r;
+    float signal;
+    int neighbours;  // quadrant flags set (from NE on)
+    bool crashed, out, success, localized, truncated;
     float reward;
   };
-  auto with = [](SensorReading r, auto f) {
-    f(r);
-    return r;
+  const Case cases[] = {
+      {"state 0, no signal: +2", 0, 0.f, 0, false, false, false, false, false, 2.f},
+      {"state 0: +2 + 250 s", 0, 0.5f, 0, false, false, false, false, false, 2.f + 125.f},
+      {"state 2 (visited once): 0", 1, 0.5f, 0, false, false, false, false, false, 0.f},
+      {"state 3 (twice): -1", 2, 0.5f, 0, false, false, false, false, false, -1.f},
+      {"state 4 (three times): -4", 3, 0.f, 0, false, false, false, false, false, -4.f},
+      {"state 4 (many): -4", 7, 0.f, 0, false, false, false, false, false, -4.f},
+      {"crash: -50 only", 0, 0.9f, 1, true, true, false, false, false, -50.f},
+      {"already out: 0", 0, 0.9f, 0, false, true, false, false, false, 0.f},
+      {"neighbour: -2", 0, 0.f, 1, false, false, false, false, false, 0.f},
+      {"two neighbours: -2 once", 2, 0.f, 2, false, false, false, false, false, -3.f},
+      {"finder: exactly +1000", 0, 0.8f, 1, false, false, true, true, false, 1000.f},
+      {"other drone on success: step + 1000", 0, 0.2f, 0, false, false, true, false, false,
+       2.f + 50.f + 1000.f},
+      {"other drone revisiting on success", 3, 0.f, 1, false, false, true, false, false,
+       -4.f - 2.f + 1000.f},
+      {"truncated: the step reward", 1, 0.f, 0, false, false, false, false, true, 0.f},
   };
   const Cell c{2, 2};
-  const Case cases[] = {
-      {"state 0, no signal: +2", 0, At(c), 2.f},
-      {"state 0 + 250 s", 0, At(c, 0.5f), 2.f + 125.f},
-      {"state 2 (visited once): 0", 1, At(c, 0.5f), 0.f},
-      {"state 3 (twice): -1", 2, At(c, 0.5f), -1.f},
-      {"state 4 (three times): -4", 3, At(c), -4.f},
-      {"state 4 (many): -4", 7, At(c), -4.f},
-      {"crash only -50", 0, with(At(c, 0.9f), [](auto& r) {
-         r.crashed = true;
-         r.active = false;
-         r.neighbour[0] = 1;
-       }), -50.f},
-      {"already out: 0", 0, with(At(c), [](auto& r) { r.active = false; }), 0.f},
-      {"neighbour: -2", 0, with(At(c), [](auto& r) { r.neighbour[2] = 1; }), 0.f},
-      {"two neighbours: -2 once", 2, with(At(c), [](auto& r) { r.neighbour = {1, 0, 0, 1}; }),
-       -3.f},
-      {"finder: exactly +1000", 0, with(At(c, 0.8f), [](auto& r) {
-         r.success = r.localized = r.done = true;
-         r.neighbour[1] = 1;
-       }), 1000.f},
-      {"other active drone on success: step reward + 1000", 0,
-       with(At(c, 0.2f), [](auto& r) { r.success = r.done = true; }), 2.f + 50.f + 1000.f},
-      {"other drone revisiting on success", 3, with(At(c), [](auto& r) {
-         r.success = r.done = true;
-         r.neighbour[3] = 1;
-       }), -4.f - 2.f + 1000.f},
-      {"truncated: just the step reward", 1, with(At(c), [](auto& r) {
-         r.truncated = r.done = true;
-       }), 0.f},
-  };
   for (const Case& k : cases) {
     // GIVEN the destination visited `prior_visits` times in the replica
     DroneView v(env, true);
     v.OnReset(At({0, 0}), 2, 0);
     for (int i = 0; i < k.prior_visits; ++i) v.replica().RecordVisit(c);
+    SensorReading r = At(c, k.signal);
+    for (int q = 0; q < k.neighbours; ++q) r.neighbour[size_t(q)] = 1;
+    r.crashed = k.crashed;
+    r.active = !k.out;
+    r.success = k.success;
+    r.localized = k.localized;
+    r.truncated = k.truncated;
+    r.done = k.success || k.truncated || k.out;
     // WHEN the step's reading arrives THEN the reward is the table's
-    EXPECT_FLOAT_EQ(v.OnStep(k.r), k.reward) << k.row;
-    // and a flying drone's visit is recorded after the reward, a crashed one's not
-    const bool flew = k.r.active && !k.r.crashed;
-    EXPECT_EQ(v.replica().TotalVisits(c), k.prior_visits + (flew ? 1 : 0)) << k.row;
+    EXPECT_FLOAT_EQ(v.OnStep(r), k.reward) << k.row;
+    // and a flying drone's visit is recorded after the reward, an out one's not
+    EXPECT_EQ(v.replica().TotalVisits(c), k.prior_visits + (k.out ? 0 : 1)) << k.row;
   }
 }
 
@@ -111,11 +104,27 @@ TEST(DroneView, ObservationSlots) {
   v.Observe(r, obs);
   // THEN: obstacles N NE E SE S SW W NW; states / 4 in the same order; signal; quadrants
   const float q = 0.25f;
-  const float expect[21] = {
-      1, 1, 0, 0, 1, 0, 0, 1,                    // N, NE, NW are wall; S (2,1) is '#'
-      1 * q, 1 * q, 3 * q, 4 * q, 1 * q, 0, 0, 1 * q,  // E (1,2) visited twice, SE (2,2) 3x
-      float(1.0 - 3.0 / 6.0),                    // d = 3 to (1,4)
-      0, 0, 0, 1};                               // drone 1 at dx = 2, dy = 0: SE
+  const float expect[21] = {1,
+                            1,
+                            0,
+                            0,
+                            1,
+                            0,
+                            0,
+                            1,  // N, NE, NW are wall; S (2,1) is '#'
+                            1 * q,
+                            1 * q,
+                            3 * q,
+                            4 * q,
+                            1 * q,
+                            0,
+                            0,
+                            1 * q,                   // E (1,2) visited twice, SE (2,2) 3x
+                            float(1.0 - 3.0 / 6.0),  // d = 3 to (1,4)
+                            0,
+                            0,
+                            0,
+                            1};  // drone 1 at dx = 2, dy = 0: SE
   for (int i = 0; i < 21; ++i) EXPECT_FLOAT_EQ(obs[size_t(i)], expect[i]) << "slot " << i;
   // Without neighbour inputs only the first 17 slots are written.
   DroneView solo(proto::EnvConfig{}, false);

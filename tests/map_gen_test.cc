@@ -85,7 +85,8 @@ TEST(MapGen, PlansHaveRoomsNotOneHall) {
 }
 
 TEST(MapGen, RejectsSizesOutOfRange) {
-  for (auto [rows, cols] : {std::pair{7, 30}, std::pair{30, 7}, std::pair{2000, 30}, std::pair{0, 0}}) {
+  for (auto [rows, cols] :
+       {std::pair{7, 30}, std::pair{30, 7}, std::pair{2000, 30}, std::pair{0, 0}}) {
     EXPECT_THROW(GenerateFloorPlan(rows, cols, 1), std::invalid_argument) << rows << "x" << cols;
   }
   EXPECT_NO_THROW(GenerateFloorPlan(8, 8, 1));  // the smallest train size the config allows

@@ -60,7 +60,7 @@ TEST(MapIo, CsvCellsTargetAndStartsInRowMajorOrder) {
   EXPECT_EQ(s.grid.cols(), 60);
   EXPECT_EQ(s.target, (Cell{16, 24}));
   EXPECT_EQ(s.starts, (std::vector<Cell>{{1, 1}, {1, 4}}));
-  EXPECT_TRUE(s.grid.IsObstacle({3, 8}));   // row 3: 1,0,0,0,0,0,0,0,1,...
+  EXPECT_TRUE(s.grid.IsObstacle({3, 8}));  // row 3: 1,0,0,0,0,0,0,0,1,...
   EXPECT_TRUE(s.grid.IsFree({3, 7}));
   EXPECT_TRUE(s.grid.IsFree(s.target));
 }
@@ -112,14 +112,16 @@ TEST(MapIo, CsvErrorsNameLineColumnAndExpectation) {
       {"1,1,1,1\n1,+,0\n1,0,*,1\n1,1,1,1\n", "t.csv:2:6: expected 4 fields (as line 1), got 3"},
       {"1,1,1,1\n1,+,0,1,1\n1,0,*,1\n", "t.csv:2:9: expected 4 fields (as line 1), got more"},
       {"1,1,1,1\n1,+,x,1\n1,0,*,1\n1,1,1,1\n", "t.csv:2:5: expected one of '0'"},
-      {"1,1,1,1\n1,+,00,1\n1,0,*,1\n", "t.csv:2:5: expected one of '0' (free), '1' (obstacle), "
-                                       "'*' (target), '+' (start), got '00'"},
+      {"1,1,1,1\n1,+,00,1\n1,0,*,1\n",
+       "t.csv:2:5: expected one of '0' (free), '1' (obstacle), "
+       "'*' (target), '+' (start), got '00'"},
       {"1,1,1,1\n1,+,,1\n1,0,*,1\n", "got ''"},
       {"1,1,1,1\n1,+,0.5,1\n1,0,*,1\n", "t.csv:2:7: expected one of '0'"},
       {"1,1,1,1\n1,+,0.0,1\n1,0,*,1\n", "t.csv:2:9: expected 4 fields (as line 1), got more"},
       {"1,1,1,1\n\n1,0,*,1\n1,+,1,1\n", "t.csv:2:1: empty row"},
       {"1,1,1,1\n1,+,0,1\n1,1,1,1\n", "no target '*'"},
-      {"1,1,1,1\n1,*,0,1\n1,0,*,1\n1,+,1,1\n", "t.csv:3:5: second target '*'; the first is at line 2, column 3"},
+      {"1,1,1,1\n1,*,0,1\n1,0,*,1\n1,+,1,1\n",
+       "t.csv:3:5: second target '*'; the first is at line 2, column 3"},
       {"1,1,1,1\n1,0,0,1\n1,0,*,1\n1,1,1,1\n", "no drone start '+'"},
       {"1,1,1,1\n1,+,1,1\n1,1,*,1\n1,1,1,1\n", "start 0 (row 1, col 1) cannot reach the target"},
       {"1,1\n+,*\n1,1\n", "t.csv:1:1: row has 2 fields; expected 3..1024"},
@@ -132,14 +134,18 @@ TEST(MapIo, CsvErrorsNameLineColumnAndExpectation) {
             ParseCsvMap(ok_rows, "t.csv", "t").grid.raw());
   for (const Case& c : cases) {
     EXPECT_NE(ErrorOf([&] { ParseCsvMap(c.text, "t.csv", "t"); }).find(c.expect), std::string::npos)
-        << "input: " << c.text << "\nmessage: " << ErrorOf([&] { ParseCsvMap(c.text, "t.csv", "t"); });
+        << "input: " << c.text
+        << "\nmessage: " << ErrorOf([&] { ParseCsvMap(c.text, "t.csv", "t"); });
   }
   // Absurd sizes are refused before building the grid.
-  EXPECT_NE(ErrorOf([] { ParseCsvMap(std::string(1025, '\n') + "x", "t.csv", "t"); }).find("too many rows"),
+  EXPECT_NE(ErrorOf([] {
+              ParseCsvMap(std::string(1025, '\n') + "x", "t.csv", "t");
+            }).find("too many rows"),
             std::string::npos);
   std::string wide = "0";
   for (int i = 0; i < 1024; ++i) wide += ",0";
-  EXPECT_NE(ErrorOf([&] { ParseCsvMap(wide, "t.csv", "t"); }).find("1025 fields"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ParseCsvMap(wide, "t.csv", "t"); }).find("1025 fields"),
+            std::string::npos);
 }
 
 TEST(MapIo, MovingAiErrorsNameLineColumnAndExpectation) {
@@ -150,24 +156,32 @@ TEST(MapIo, MovingAiErrorsNameLineColumnAndExpectation) {
   const Case cases[] = {
       {"", "m.map: empty file"},
       {"type octile\nheight 3\nwidth 3\n", "m.map:4:1: file ends in the header; expected 'map'"},
-      {"type grid\nheight 3\nwidth 3\n" + body, "m.map:1:6: expected 'octile' after 'type', got 'grid'"},
+      {"type grid\nheight 3\nwidth 3\n" + body,
+       "m.map:1:6: expected 'octile' after 'type', got 'grid'"},
       {"height 3\nwidth 3\n" + body, "header has no 'type octile' line"},
       {"type octile\nwidth 3\n" + body, "header has no 'height' field"},
       {"type octile\nheight 3\n" + body, "header has no 'width' field"},
-      {"type octile\nheight x3\nwidth 3\n" + body, "m.map:2:8: expected height an integer in 3..1024, got 'x3'"},
-      {"type octile\nheight 99999999999999\nwidth 3\n" + body, "m.map:2:8: expected height an integer"},
+      {"type octile\nheight x3\nwidth 3\n" + body,
+       "m.map:2:8: expected height an integer in 3..1024, got 'x3'"},
+      {"type octile\nheight 99999999999999\nwidth 3\n" + body,
+       "m.map:2:8: expected height an integer"},
       {"type octile\nheight 2\nwidth 3\n" + body, "got '2'"},
       {"type octile\nheight 3\nwidth 2000\n" + body, "got '2000'"},
       {"type octile\nheight 3\nheight 3\nwidth 3\n" + body, "m.map:3:1: duplicate 'height'"},
       {"type octile\ncolour red\n" + body, "m.map:2:1: expected a header field"},
-      {"type octile\nheight 3\nwidth 3\nmap\n...\n..\n...\n", "m.map:6:3: expected 3 chars per row, got 2"},
-      {"type octile\nheight 3\nwidth 3\nmap\n...\n....\n...\n", "m.map:6:4: expected 3 chars per row, got 4"},
-      {"type octile\nheight 3\nwidth 3\nmap\n...\n...\n", "m.map:7:1: file ends after 2 map rows; expected 3"},
+      {"type octile\nheight 3\nwidth 3\nmap\n...\n..\n...\n",
+       "m.map:6:3: expected 3 chars per row, got 2"},
+      {"type octile\nheight 3\nwidth 3\nmap\n...\n....\n...\n",
+       "m.map:6:4: expected 3 chars per row, got 4"},
+      {"type octile\nheight 3\nwidth 3\nmap\n...\n...\n",
+       "m.map:7:1: file ends after 2 map rows; expected 3"},
       {"type octile\nheight 3\nwidth 3\nmap\n...\n. .\n...\n", "m.map:6:2: expected a map char"},
       {"type octile\nheight 3\nwidth 3\nmap\n...\n.\t.\n...\n", "got byte 0x09"},
-      {"type octile\nheight 3\nwidth 3\n" + body + "@@@\n", "m.map:8:1: expected end of file after 3 map rows"},
+      {"type octile\nheight 3\nwidth 3\n" + body + "@@@\n",
+       "m.map:8:1: expected end of file after 3 map rows"},
   };
-  EXPECT_NO_THROW(ParseMovingAiMap("type octile\nheight 3\nwidth 3\n" + body + "\n\n", "m.map", "m"));
+  EXPECT_NO_THROW(
+      ParseMovingAiMap("type octile\nheight 3\nwidth 3\n" + body + "\n\n", "m.map", "m"));
   for (const Case& c : cases) {
     const std::string msg = ErrorOf([&] { ParseMovingAiMap(c.text, "m.map", "m"); });
     EXPECT_NE(msg.find(c.expect), std::string::npos) << "input: " << c.text << "\nmessage: " << msg;
@@ -237,10 +251,15 @@ TEST(MapIo, ValidateScenarioRejectsBadPlacements) {
 }
 
 TEST(MapIo, LayoutRowErrors) {
-  EXPECT_NE(ErrorOf([] { ParseLayoutRows({}, "L"); }).find("L: layout has no rows"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseLayoutRows({"...", "..", "..."}, "L"); }).find("L: row 2: has 2 chars"),
+  EXPECT_NE(ErrorOf([] { ParseLayoutRows({}, "L"); }).find("L: layout has no rows"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseLayoutRows({"...", ".x.", "..."}, "L"); }).find("row 2, column 2"),
+  EXPECT_NE(ErrorOf([] {
+              ParseLayoutRows({"...", "..", "..."}, "L");
+            }).find("L: row 2: has 2 chars"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              ParseLayoutRows({"...", ".x.", "..."}, "L");
+            }).find("row 2, column 2"),
             std::string::npos);
 }
 
@@ -270,10 +289,18 @@ TEST(MapIo, GarbledInputNeverCrashes) {
       for (int k = 0; k < edits && !t.empty(); ++k) {
         const size_t at = rng() % t.size();
         switch (rng() % 4) {
-          case 0: t[at] = alphabet[rng() % alphabet.size()]; break;
-          case 1: t[at] = char(rng() & 0xff); break;
-          case 2: t.erase(at, 1 + rng() % 40); break;
-          default: t.insert(at, t.substr(rng() % t.size(), 1 + rng() % 40)); break;
+          case 0:
+            t[at] = alphabet[rng() % alphabet.size()];
+            break;
+          case 1:
+            t[at] = char(rng() & 0xff);
+            break;
+          case 2:
+            t.erase(at, 1 + rng() % 40);
+            break;
+          default:
+            t.insert(at, t.substr(rng() % t.size(), 1 + rng() % 40));
+            break;
         }
       }
       attempt(t, is_csv);

@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <map>
-#include <set>
 #include <random>
+#include <set>
 
 namespace uavloc {
 namespace {
@@ -175,7 +175,8 @@ MapDelta Join(const MapDelta& a, const MapDelta& b) {
   std::map<int32_t, uint16_t> v;
   std::set<int32_t> o;
   for (const MapDelta* d : {&a, &b}) {
-    for (size_t i = 0; i < d->cell.size(); ++i) v[d->cell[i]] = std::max(v[d->cell[i]], d->visits[i]);
+    for (size_t i = 0; i < d->cell.size(); ++i)
+      v[d->cell[i]] = std::max(v[d->cell[i]], d->visits[i]);
     o.insert(d->obstacle.begin(), d->obstacle.end());
   }
   MapDelta j;
@@ -248,7 +249,8 @@ TEST(MapReplica, LossDuplicationReorderingHealAfterFullSync) {
     for (const MapDelta* d : wire) ASSERT_TRUE(lossy.Merge(*d));
     // THEN it is never ahead of the reference ...
     for (int i = 0; i < kRows * kCols; ++i) {
-      ASSERT_LE(lossy.TotalVisits({i / kCols, i % kCols}), reference.TotalVisits({i / kCols, i % kCols}));
+      ASSERT_LE(lossy.TotalVisits({i / kCols, i % kCols}),
+                reference.TotalVisits({i / kCols, i % kCols}));
     }
     // ... and one full delta per drone (anti-entropy) brings it level
     for (const MapDelta& full : flight.finals) ASSERT_TRUE(lossy.Merge(full));

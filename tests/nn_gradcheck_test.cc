@@ -187,6 +187,8 @@ struct PpoCase {
   bool normalize;
 };
 
+void PrintTo(const PpoCase& c, std::ostream* os) { *os << c.name; }
+
 class PpoGradcheck : public ::testing::TestWithParam<PpoCase> {};
 
 TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {

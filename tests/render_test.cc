@@ -2,6 +2,7 @@
 // replica states from paths and the line chart.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -79,7 +80,7 @@ TEST(Render, RasterShowsStatesPathsAndTarget) {
   EXPECT_TRUE(SameRgb(corner({4, 9}), StateColour(kUnknown)));
   EXPECT_TRUE(SameRgb(corner({0, 2}), StateColour(kVisited1)));
   EXPECT_TRUE(SameRgb(corner({0, 1}), StateColour(kVisited2)));
-  EXPECT_TRUE(SameRgb(corner({1, 4}), StateColour(kUnknown)));  // obstacle never sensed
+  EXPECT_TRUE(SameRgb(corner({1, 4}), HiddenWallColour()));  // obstacle never sensed
   EXPECT_TRUE(SameRgb(corner({1, 0}), StateColour(kUnknown)));
   const Rgb mid = img.At(20 + 20 + 10, 20 + 10);  // centre of cell (0, 1) on the path
   EXPECT_TRUE(SameRgb(mid, DroneColour(0)));

@@ -32,13 +32,14 @@ Scenario Parse(const std::vector<std::string>& rows) {
 
 TEST(ShortestPath, OpenGridDistanceIsChebyshev) {
   // GIVEN an open 7x9 grid WHEN searching from (3, 4)
-  const Scenario s = Parse({".........", ".........", ".........", ".........", ".........",
-                            ".........", "........."});
+  const Scenario s = Parse(
+      {".........", ".........", ".........", ".........", ".........", ".........", "........."});
   const std::vector<int> d = BfsDistances(s.grid, Cell{3, 4});
   // THEN every cell is max(|dr|, |dc|) moves away (diagonals cost 1)
   for (int r = 0; r < 7; ++r) {
     for (int c = 0; c < 9; ++c) {
-      EXPECT_EQ(d[s.grid.Index({r, c})], std::max(std::abs(r - 3), std::abs(c - 4))) << r << "," << c;
+      EXPECT_EQ(d[s.grid.Index({r, c})], std::max(std::abs(r - 3), std::abs(c - 4)))
+          << r << "," << c;
     }
   }
 }
@@ -147,12 +148,15 @@ TEST(ShortestPath, OracleIsFewestMovesToALocalizingCell) {
       // The wall ends above row 4: around it, (3, 3) is the first cell that
       // sees the target (d = 2.83 <= 3, clear line); row 4 takes 4 moves, +1.
       {"detour around a wall",
-       {"0.#....",
-        "..#..T.",
-        "..#....",
-        "..#....",
-        "......."},
-       1, 5},
+       {
+           "0.#....",
+           "..#..T.",
+           "..#....",
+           "..#....",
+           ".......",
+       },
+       1,
+       5},
   };
   proto::DetectionConfig det;
   BfsScratch scratch;

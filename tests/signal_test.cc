@@ -29,7 +29,7 @@ TEST(Signal, SectionsAndQuantizedStrength) {
     Section sec;
     float q;
   };
-  const Case cases[] = {{0, Section::kStrong, 1.f},       {1, Section::kStrong, 1.f},
+  const Case cases[] = {{0, Section::kStrong, 1.f},         {1, Section::kStrong, 1.f},
                         {1.5, Section::kModerate, 2 / 3.f}, {3, Section::kModerate, 2 / 3.f},
                         {3.2, Section::kWeak, 1 / 3.f},     {6, Section::kWeak, 1 / 3.f},
                         {6.1, Section::kNone, 0.f}};
@@ -69,8 +69,10 @@ TEST(Signal, LineOfSightBlockedOnlyByEnteringAnObstacle) {
 
 TEST(Signal, LocalizesNearThroughWallsAndFarOnlyWithSight) {
   const proto::DetectionConfig det;  // near 1.5, line of sight 3
-  const Grid open = Map({".......", ".......", ".......", ".......", ".......", ".......", "......."});
-  const Grid wall = Map({".......", ".......", ".......", "###.###", ".......", ".......", "......."});
+  const Grid open =
+      Map({".......", ".......", ".......", ".......", ".......", ".......", "......."});
+  const Grid wall =
+      Map({".......", ".......", ".......", "###.###", ".......", ".......", "......."});
   const Cell target{4, 3};
   struct Case {
     const Grid* g;

@@ -181,15 +181,15 @@ TEST(Suites, SuitesDirHonoursTheEnvironment) {
 
 // A 4x5 layout 'a' with inner obstacles at (1, 0) and (1, 2); line numbers below refer to it.
 const char* kLayout =
-    "layout {\n"             // line 1
-    "  name: \"a\"\n"        // 2
-    "  rows: 4\n"            // 3
-    "  cols: 5\n"            // 4
-    "  row: \"#####\"\n"     // 5
-    "  row: \"#.#..\"\n"     // 6
-    "  row: \".....\"\n"     // 7
-    "  row: \".....\"\n"     // 8
-    "}\n";                   // 9
+    "layout {\n"          // line 1
+    "  name: \"a\"\n"     // 2
+    "  rows: 4\n"         // 3
+    "  cols: 5\n"         // 4
+    "  row: \"#####\"\n"  // 5
+    "  row: \"#.#..\"\n"  // 6
+    "  row: \".....\"\n"  // 7
+    "  row: \".....\"\n"  // 8
+    "}\n";                // 9
 
 TEST(SuiteIo, BadFilesNameFileLineColumnAndField) {
   struct Case {
@@ -197,10 +197,12 @@ TEST(SuiteIo, BadFilesNameFileLineColumnAndField) {
     std::string expected;  // substring of the error
   };
   const std::string layout = kLayout;
-  const std::string ok_place = "placement { layout: \"a\" target { row: 3 col: 4 } start { row: 3 col: 0 } }\n";
+  const std::string ok_place =
+      "placement { layout: \"a\" target { row: 3 col: 4 } start { row: 3 col: 0 } }\n";
   const std::vector<Case> cases = {
       {"layout { name: \"a\" ", "bad.textproto:1:"},
-      {"bogus: 1\n", "bad.textproto:1:6: Message type \"uavloc.proto.SuitePb\" has no field named \"bogus\""},
+      {"bogus: 1\n",
+       "bad.textproto:1:6: Message type \"uavloc.proto.SuitePb\" has no field named \"bogus\""},
       {layout + "wat: 2\n", "bad.textproto:10:4: "},
       {"", "bad.textproto: no layout"},
       {layout, "bad.textproto: no placement"},
@@ -211,11 +213,14 @@ TEST(SuiteIo, BadFilesNameFileLineColumnAndField) {
       {std::string(kLayout).replace(layout.find("rows: 4"), 7, "rows: 3") + ok_place,
        "bad.textproto:1:1: layout 'a' has 4 row strings; rows says 3"},
       {layout + layout, "bad.textproto:10:1: layout 'a': name already used by layout 0"},
-      {layout + "placement { layout: \"zz\" }\n", "bad.textproto:10:1: placement 0: unknown layout 'zz'; expected one of 'a'"},
-      {layout + "placement { layout: \"a\" start { row: 3 col: 0 } }\n", "placement 0: missing target"},
+      {layout + "placement { layout: \"zz\" }\n",
+       "bad.textproto:10:1: placement 0: unknown layout 'zz'; expected one of 'a'"},
+      {layout + "placement { layout: \"a\" start { row: 3 col: 0 } }\n",
+       "placement 0: missing target"},
       {layout + "placement { layout: \"a\" target { row: 3 col: 4 } }\n", "placement 0: no start"},
-      {layout + ok_place + "placement { layout: \"a\" target { row: 3 col: 4 }\n"
-                           "  start { row: 3 col: 0 }\n  start { row: 1 col: 2 } }\n",
+      {layout + ok_place +
+           "placement { layout: \"a\" target { row: 3 col: 4 }\n"
+           "  start { row: 3 col: 0 }\n  start { row: 1 col: 2 } }\n",
        "bad.textproto:13:3: placement 1 start 1 (row 1, col 2) is on an obstacle of layout 'a'"},
       {layout + "placement { layout: \"a\" target { row: 9 col: 4 } start { row: 3 col: 0 } }\n",
        "bad.textproto:10:25: placement 0 target (row 9, col 4) is outside layout 'a' (4x5"},
@@ -223,7 +228,8 @@ TEST(SuiteIo, BadFilesNameFileLineColumnAndField) {
        "placement 0 target: missing row"},
       {layout + "placement { layout: \"a\" target { row: 3 col: 4 } start { row: 3 col: 0 } "
                 "start { row: 3 col: 0 } }\n",
-       "bad.textproto:10:1: placement 0 (layout 'a'): start 1 (row 3, col 0) is the cell of start 0"},
+       "bad.textproto:10:1: placement 0 (layout 'a'): start 1 (row 3, col 0) is the cell of start "
+       "0"},
       {layout + "placement { layout: \"a\" target { row: 1 col: 3 } start { row: 3 col: 0 } }\n",
        ""},  // reachable: (1,3) connects to row 2 — a valid file
   };
@@ -252,7 +258,8 @@ TEST(SuiteIo, UnreachableTargetIsRejected) {
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("w.textproto:2:1: placement 0 (layout 'w')"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("cannot reach the target"), std::string::npos);
   }
 }
@@ -321,8 +328,8 @@ TEST(TrainSource, PaperMapsSwitchEveryNResetsPerEnv) {
   for (int i = 0; i < 6; ++i) env0.push_back(source->Next(0, 2, rng).name);
   for (int i = 0; i < 3; ++i) env1.push_back(source->Next(1, 2, rng).name);
   // THEN env 0 stays on map 1 for 3 resets, then map 2; env 1 starts one map later
-  EXPECT_EQ(env0, (std::vector<std::string>{"train_map1", "train_map1", "train_map1",
-                                            "train_map2", "train_map2", "train_map2"}));
+  EXPECT_EQ(env0, (std::vector<std::string>{"train_map1", "train_map1", "train_map1", "train_map2",
+                                            "train_map2", "train_map2"}));
   EXPECT_EQ(env1[0], "train_map2");
   // AND a swarm larger than the CSV's two starts keeps those and adds more nearby
   const Scenario& csv = source->Next(2, 2, rng);

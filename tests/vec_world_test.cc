@@ -30,8 +30,8 @@ Scenario Room(const std::string& layout) {
   Scenario s;
   s.name = layout;
   s.layout = layout;
-  s.grid = ParseLayoutRows({".........", ".........", ".........", ".........", "........."},
-                           "room");
+  s.grid =
+      ParseLayoutRows({".........", ".........", ".........", ".........", "........."}, "room");
   s.target = {2, 4};
   s.starts = {{2, 1}, {0, 8}};
   return s;
@@ -89,9 +89,9 @@ TEST(VecWorld, EnvRngIsSeedPlusEnvId) {
 
 TEST(VecWorld, FinishedEpisodeIsSummarisedAndEnvReset) {
   std::vector<int> calls;
-  VecWorld vw(proto::EnvConfig{}, 2, 1, 1,
-              std::make_unique<ListSource>(std::vector<Scenario>{Room("first"), Room("second")},
-                                           &calls));
+  VecWorld vw(
+      proto::EnvConfig{}, 2, 1, 1,
+      std::make_unique<ListSource>(std::vector<Scenario>{Room("first"), Room("second")}, &calls));
   vw.ResetAll();  // env 0 gets "first", env 1 "second"
   // WHEN env 0's drone moves E (d = 2 to the target: localized), env 1's moves W
   vw.Step(std::vector<int>{2, 6});

@@ -50,11 +50,11 @@ TEST(World, CrashesIntoObstacleBorderSqueezeAndInvalidAction) {
     const char* why;
   };
   const Case cases[] = {
-      {0, 2, true, "into an obstacle"},    {1, 0, true, "off the top"},
-      {1, 6, true, "off the left"},        {1, 7, true, "off a corner"},
-      {2, 3, true, "diagonal squeeze"},    {3, 5, false, "diagonal with one side blocked"},
-      {4, 2, true, "off the right"},       {0, -1, true, "action -1"},
-      {0, 8, true, "action 8"},            {0, 4, false, "a free move"},
+      {0, 2, true, "into an obstacle"}, {1, 0, true, "off the top"},
+      {1, 6, true, "off the left"},     {1, 7, true, "off a corner"},
+      {2, 3, true, "diagonal squeeze"}, {3, 5, false, "diagonal with one side blocked"},
+      {4, 2, true, "off the right"},    {0, -1, true, "action -1"},
+      {0, 8, true, "action 8"},         {0, 4, false, "a free move"},
   };
   for (const Case& c : cases) {
     Scenario one = s;
@@ -87,7 +87,10 @@ TEST(World, DroneCollisionsResolvedInAscendingId) {
       {{{4, 4}, {4, 5}}, {2, 2}, {true, false}, "0 moves into 1's cell before 1 moves"},
       {{{4, 4}, {4, 5}}, {6, 6}, {false, false}, "1 follows 0 into the cell 0 left"},
       {{{4, 3}, {4, 5}}, {2, 6}, {false, true}, "both into one cell: the higher id crashes"},
-      {{{4, 4}, {3, 4}, {2, 4}}, {0, 0, 0}, {true, true, false}, "a queue: 0 and 1 hit waiting drones"},
+      {{{4, 4}, {3, 4}, {2, 4}},
+       {0, 0, 0},
+       {true, true, false},
+       "a queue: 0 and 1 hit waiting drones"},
       {{{4, 4}, {4, 5}}, {2, 6}, {true, false}, "swap: 0 crashes, 1 may enter its cell"},
   };
   for (const Case& c : cases) {
@@ -169,8 +172,8 @@ TEST(World, SignalContinuousQuantizedAndNoisy) {
 
 TEST(World, SuccessWhenAnyActiveDroneLocalizes) {
   // GIVEN a wall between drone 0 and the target, drone 1 further away in the open
-  const Scenario s = Make({".........", ".........", "###.#####", ".........", "........."},
-                          {4, 1}, {{0, 1}, {0, 6}});
+  const Scenario s = Make({".........", ".........", "###.#####", ".........", "........."}, {4, 1},
+                          {{0, 1}, {0, 6}});
   World w(proto::EnvConfig{});
   w.Reset(s, 2, 3);
   w.Step(std::vector<int>{4, 4});  // 0 to (1,1): d = 3 but the wall blocks sight
@@ -183,8 +186,8 @@ TEST(World, SuccessWhenAnyActiveDroneLocalizes) {
   EXPECT_FALSE(w.success());
 
   World v(proto::EnvConfig{});
-  const Scenario t = Make({".........", ".........", "###.#####", ".........", "........."},
-                          {4, 3}, {{0, 1}, {0, 6}});
+  const Scenario t = Make({".........", ".........", "###.#####", ".........", "........."}, {4, 3},
+                          {{0, 1}, {0, 6}});
   v.Reset(t, 2, 3);
   v.Step(std::vector<int>{3, 4});  // 0 to (1,2): d = 3.16, no; 1 to (1,6)
   EXPECT_FALSE(v.done());
@@ -226,8 +229,8 @@ TEST(World, NeighbourQuadrantsOfActiveDronesWithinFourCells) {
     int dy, dx;
     int quadrant;  // -1 = none
   };
-  const Case cases[] = {{-1, 0, 0}, {-2, 3, 0},  {0, -1, 1}, {-1, -1, 1}, {1, 0, 2},
-                        {3, -2, 2}, {0, 1, 3},   {2, 2, 3},  {0, 4, 3},   {-4, 0, 0},
+  const Case cases[] = {{-1, 0, 0}, {-2, 3, 0},   {0, -1, 1}, {-1, -1, 1}, {1, 0, 2},
+                        {3, -2, 2}, {0, 1, 3},    {2, 2, 3},  {0, 4, 3},   {-4, 0, 0},
                         {3, 3, -1}, {-3, -3, -1}, {4, 1, -1}};
   for (const Case& c : cases) {
     const Scenario s = Make(kOpen9, {8, 8}, {{4, 4}, {4 + c.dy, 4 + c.dx}});

@@ -3,9 +3,8 @@
 //   uavloc eval --policy P --maps M... [--drones N] [--json] [--config F]
 //               [--set k=v]... [--placements K] [--seed S] [--limit K]
 //               [--render-dir D]
-// Also `uavloc gen-suites --out DIR` (regenerates the checked-in test suites),
-// which tools/commands.h places here. The helpers below (config, maps, policy
-// from the command line) are shared with tools/cmd_render.cc.
+// The helpers below (maps and policy from the command line) are shared with
+// tools/cmd_render.cc.
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
@@ -16,7 +15,6 @@
 #include "agent/learned_policy.h"
 #include "common/config.h"
 #include "common/render.h"
-#include "common/suite_io.h"
 #include "tools/commands.h"
 #include "trainer/evaluate.h"
 #include "trainer/report.h"
@@ -124,25 +122,6 @@ int RunEval(int argc, char** argv) {
     std::cout << "maps: " << maps_joined << "\n"
               << FormatEvalTable({report}) << "\nper layout:\n"
               << FormatLayoutTable(report);
-  }
-  return 0;
-}
-
-int RunGenSuites(int argc, char** argv) {
-  CLI::App app("Regenerate the checked-in test suites (world/suites/*.textproto).",
-               "uavloc gen-suites");
-  std::string out = "world/suites";
-  app.add_option("--out", out, "directory to write test.textproto and test_large.textproto");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  std::filesystem::create_directories(out);
-  for (const SuiteSpec* spec : {&TestSuiteSpec(), &TestLargeSuiteSpec()}) {
-    const std::string path = (std::filesystem::path(out) / spec->file).string();
-    SaveSuiteFile(path, GenerateSuitePb(*spec), SuiteHeader(*spec));
-    std::cout << "wrote " << path << "\n";
   }
   return 0;
 }

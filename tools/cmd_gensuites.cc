@@ -54,9 +54,9 @@ int RunGenSuites(int argc, char** argv) {
     proto::DetectionConfig det;
     BfsScratch scratch;
     for (const Scenario& s : scenarios) oracle += OracleSteps(s, 1, det, &scratch);
-    std::cout << spec->name << ": " << scenarios.size() << " scenarios on "
-              << suite.layout_size() << " layouts, mean oracle (1 drone) "
-              << oracle / double(scenarios.size()) << " moves -> " << path;
+    std::cout << spec->name << ": " << scenarios.size() << " scenarios on " << suite.layout_size()
+              << " layouts, mean oracle (1 drone) " << oracle / double(scenarios.size())
+              << " moves -> " << path;
     if (check) {
       const bool same = ReadAll(path) == FormatSuite(suite, SuiteHeader(*spec));
       differ += !same;

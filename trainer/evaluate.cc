@@ -14,6 +14,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "agent/delta_exchange.h"
 #include "agent/drone_view.h"
 #include "common/shortest_path.h"
 #include "world/world.h"
@@ -24,54 +25,6 @@ namespace {
 // Evaluation is deterministic: env e draws signal noise and delta drops from
 // a generator seeded kEvalSeed + e (the policy is seeded by its creator).
 constexpr uint64_t kEvalSeed = 0x5eed0e7a1ULL;
-
-// MapDelta delivery for one env: direct merge, drop and delay.
-class DeltaExchange {
- public:
-  DeltaExchange(const proto::EnvConfig& env, int drones)
-      : env_(env), drones_(drones), slots_(std::max(1, env.map_delta_delay() + 1)) {
-    out_.resize(drones);
-    pending_.resize(size_t(slots_) * drones);
-    to_.assign(size_t(slots_) * drones * drones, 0);
-  }
-  // After every drone's OnStep of step `step` (0 = the reset).
-  void Exchange(int step, std::span<DroneView> views, std::mt19937_64& rng) {
-    if (!env_.share_map() || drones_ < 2) return;
-    const int delay = env_.map_delta_delay();
-    const int every = env_.map_full_sync_every();
-    const bool full = step == 0 || (every > 0 && step % every == 0);
-    std::uniform_real_distribution<double> u(0, 1);
-    if (delay > 0) {  // deliver what was sent `delay` steps ago
-      const int slot = (step + 1) % slots_;
-      for (int d = 0; d < drones_; ++d) {
-        for (int p = 0; p < drones_; ++p) {
-          uint8_t& flag = to_[(size_t(slot) * drones_ + d) * drones_ + p];
-          if (flag) views[p].replica().Merge(pending_[size_t(slot) * drones_ + d]);
-          flag = 0;
-        }
-      }
-    }
-    for (int d = 0; d < drones_; ++d) {
-      views[d].replica().TakeDelta(&out_[d], full);
-      for (int p = 0; p < drones_; ++p) {
-        if (p == d || u(rng) < env_.map_delta_drop()) continue;
-        if (delay == 0) {
-          views[p].replica().Merge(out_[d]);
-        } else {
-          const size_t slot = size_t(step % slots_);
-          pending_[slot * drones_ + d] = out_[d];
-          to_[(slot * drones_ + d) * drones_ + p] = 1;
-        }
-      }
-    }
-  }
-
- private:
-  const proto::EnvConfig& env_;
-  int drones_, slots_;
-  std::vector<MapDelta> out_, pending_;  // pending_[slot * drones + sender]
-  std::vector<uint8_t> to_;              // [(slot * drones + sender) * drones + recipient]
-};
 
 }  // namespace
 

@@ -24,7 +24,8 @@ int UniformInt(std::mt19937_64& rng, int lo, int hi) {
   // Reject the lowest 2^64 mod n values so that x % n is exactly uniform.
   const uint64_t threshold = (0 - n) % n;
   uint64_t x;
-  do x = rng(); while (x < threshold);
+  do x = rng();
+  while (x < threshold);
   return int(int64_t(lo) + int64_t(x % n));
 }
 
@@ -68,17 +69,19 @@ struct Rect {
 class PlanBuilder {
  public:
   PlanBuilder(int rows, int cols, const FloorPlanOptions& o, std::mt19937_64& rng)
-      : g_(rows, cols), o_(o), rng_(rng), corridor_(size_t(g_.size()), 0),
+      : g_(rows, cols),
+        o_(o),
+        rng_(rng),
+        corridor_(size_t(g_.size()), 0),
         protected_(size_t(g_.size()), 0) {}
 
   // Returns false if the doors did not connect every room (never expected:
   // the BSP room graph is connected, but the caller retries to be safe).
   bool Build(Grid* out) {
-    for (int r = 0; r < g_.rows(); ++r) {
-      for (int c = 0; c < g_.cols(); ++c) {
-        if (r == 0 || c == 0 || r == g_.rows() - 1 || c == g_.cols() - 1) g_.SetObstacle({r, c}, true);
-      }
-    }
+    Wall(true, 0, 0, g_.cols());  // the outer wall
+    Wall(true, g_.rows() - 1, 0, g_.cols());
+    Wall(false, 0, 0, g_.rows());
+    Wall(false, g_.cols() - 1, 0, g_.rows());
     Split({1, 1, g_.rows() - 1, g_.cols() - 1});
     LabelRooms();
     CutDoors();
@@ -184,7 +187,8 @@ class PlanBuilder {
     // (Kruskal: a random spanning tree), and sometimes elsewhere (loops).
     std::vector<int> order(keys.size());
     std::iota(order.begin(), order.end(), 0);
-    for (int i = int(order.size()) - 1; i > 0; --i) std::swap(order[i], order[UniformInt(rng_, 0, i)]);
+    for (int i = int(order.size()) - 1; i > 0; --i)
+      std::swap(order[i], order[UniformInt(rng_, 0, i)]);
     std::vector<int> parent(static_cast<size_t>(rooms_));
     std::iota(parent.begin(), parent.end(), 0);
     auto find = [&](int x) {
@@ -263,11 +267,11 @@ class PlanBuilder {
   Grid g_;
   const FloorPlanOptions& o_;
   std::mt19937_64& rng_;
-  std::vector<uint8_t> corridor_;   // per cell: inside a corridor
-  std::vector<uint8_t> protected_;  // per cell: a doorway or next to one (no clutter)
-  std::vector<int> room_;           // per cell: room id, -1 for obstacles
+  std::vector<uint8_t> corridor_;       // per cell: inside a corridor
+  std::vector<uint8_t> protected_;      // per cell: a doorway or next to one (no clutter)
+  std::vector<int> room_;               // per cell: room id, -1 for obstacles
   std::vector<uint8_t> room_corridor_;  // per room: is a corridor
-  std::vector<int> pair_of_;        // per wall cell: door-candidate pair id, -1 none
+  std::vector<int> pair_of_;            // per wall cell: door-candidate pair id, -1 none
   int rooms_ = 0;
   BfsScratch scratch_;
 };
@@ -304,20 +308,27 @@ bool AddStartsNear(int drones, std::mt19937_64& rng, Scenario* s, const Placemen
   if (need <= 0) return true;
   if (s->starts.empty()) return false;
   const Grid& g = s->grid;
-  const int reached = BfsDistances(g, std::span<const Cell>(s->starts.data(), 1), scratch);
-  if (g.IsObstacle(s->target) || scratch->dist[g.Index(s->target)] < 0) return false;
-  // Valid cells, in BFS order (nondecreasing moves from drone 0), compacted to
-  // the front of the queue buffer; stop at the first radius that has enough.
+  // Valid cells in BFS order (nondecreasing moves from drone 0), compacted to
+  // the front of the queue buffer; the radius is the smallest >= cluster_radius
+  // that has enough. The search is bounded and widened only when needed.
   auto& q = scratch->queue;
-  int valid = 0, radius = options.cluster_radius;
-  for (int k = 0; k < reached; ++k) {
-    const int i = q[k], d = scratch->dist[i];
-    if (valid >= need && d > radius) break;
-    const Cell c = g.CellAt(i);
-    if (d < 1 || !FartherThan(c, s->target, options.min_start_distance)) continue;
-    if (std::find(s->starts.begin(), s->starts.end(), c) != s->starts.end()) continue;
-    q[valid++] = i;
-    if (valid == need) radius = std::max(radius, d);
+  int valid = 0;
+  for (int depth = std::max(1, options.cluster_radius) + 2, last = -1;; depth *= 2) {
+    const int reached =
+        BfsDistancesWithin(g, std::span<const Cell>(s->starts.data(), 1), depth, scratch);
+    valid = 0;
+    int radius = options.cluster_radius;
+    for (int k = 0; k < reached; ++k) {
+      const int i = q[k], d = scratch->dist[i];
+      if (valid >= need && d > radius) break;
+      const Cell c = g.CellAt(i);
+      if (d < 1 || !FartherThan(c, s->target, options.min_start_distance)) continue;
+      if (std::find(s->starts.begin(), s->starts.end(), c) != s->starts.end()) continue;
+      q[valid++] = i;
+      if (valid == need) radius = std::max(radius, d);
+    }
+    if (valid >= need || reached == last) break;  // enough, or the region is exhausted
+    last = reached;
   }
   if (valid < need) return false;
   for (int k = 0; k < need; ++k) {  // partial Fisher–Yates over the candidates

@@ -96,7 +96,9 @@ bool PlaceScenario(const Grid& grid, int drones, std::mt19937_64& rng, Scenario*
 
 // Appends starts near scenario->starts[0] by the rule above until there are
 // `drones` (for maps that ship fewer starts than the swarm). The existing
-// starts are kept. Returns false if the region has too few valid cells.
+// starts are kept. Precondition: starts[0] reaches the target (as
+// ValidateScenario and PlaceScenario guarantee), so the new starts do too.
+// Returns false if starts[0]'s region has too few valid cells.
 bool AddStartsNear(int drones, std::mt19937_64& rng, Scenario* scenario,
                    const PlacementOptions& options, BfsScratch* scratch);
 

@@ -15,6 +15,8 @@
 // (PlaceScenario's rule: the swarm is launched from one entry point).
 //
 // Not thread-safe: one source serves one VecWorld.
+#include "world/scenario_source.h"
+
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -22,7 +24,6 @@
 
 #include "common/shortest_path.h"
 #include "world/map_gen.h"
-#include "world/scenario_source.h"
 #include "world/suites.h"
 
 namespace uavloc {
@@ -55,7 +56,8 @@ class GeneratedSource : public ScenarioSource {
       const int i = UniformInt(rng, 0, int(pool_.size()) - 1);
       if (!pool_[size_t(i)]) {
         const LayoutSpec spec = TrainLayoutSpec(env_, seed_, i);
-        pool_[size_t(i)] = std::make_unique<Grid>(GenerateFloorPlan(spec.rows, spec.cols, spec.seed));
+        pool_[size_t(i)] =
+            std::make_unique<Grid>(GenerateFloorPlan(spec.rows, spec.cols, spec.seed));
       }
       if (PlaceScenario(*pool_[size_t(i)], drones, rng, &s, PlacementOptions{}, &scratch_)) {
         s.layout = names_[size_t(i)];
@@ -107,8 +109,10 @@ class PaperSource : public ScenarioSource {
 
 std::unique_ptr<ScenarioSource> MakeTrainSource(const proto::EnvConfig& env, uint64_t seed) {
   switch (env.train_suite()) {
-    case proto::TRAIN: return std::make_unique<GeneratedSource>(env, seed);
-    case proto::PAPER_TRAIN: return std::make_unique<PaperSource>(env);
+    case proto::TRAIN:
+      return std::make_unique<GeneratedSource>(env, seed);
+    case proto::PAPER_TRAIN:
+      return std::make_unique<PaperSource>(env);
     default:
       throw std::invalid_argument("env.train_suite: " + proto::MapSuite_Name(env.train_suite()) +
                                   " cannot be trained on; expected TRAIN or PAPER_TRAIN");

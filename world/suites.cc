@@ -70,7 +70,8 @@ void Complete(const Scenario& loaded, const std::string& source, const SuiteOpti
   BfsScratch scratch;
   if (!HasPlacement(loaded)) {
     if (o.placements < 1 || o.drones < 1) {
-      throw std::invalid_argument(source + ": bare map (no target); SuiteOptions.placements and "
+      throw std::invalid_argument(source +
+                                  ": bare map (no target); SuiteOptions.placements and "
                                   "drones must be >= 1");
     }
     std::mt19937_64 rng(StreamSeed(kMapPlacementStream, o.seed, NameHash(loaded.name)));
@@ -78,8 +79,8 @@ void Complete(const Scenario& loaded, const std::string& source, const SuiteOpti
       Scenario s;
       s.layout = loaded.layout;
       s.name = loaded.name + "_p" + std::to_string(k);
-      if (!PlaceScenario(loaded.grid, std::max(o.drones, o.min_starts), rng, &s,
-                         PlacementOptions{}, &scratch)) {
+      if (!PlaceScenario(loaded.grid, std::max(o.drones, o.min_starts), rng, &s, PlacementOptions{},
+                         &scratch)) {
         throw std::invalid_argument(
             source + ": cannot place a target with " + std::to_string(o.drones) +
             " starts farther than 6 cells from it (map too small or too cluttered)");
@@ -94,7 +95,8 @@ void Complete(const Scenario& loaded, const std::string& source, const SuiteOpti
   std::mt19937_64 rng(StreamSeed(kExtraStartStream, o.seed, NameHash(s.name)));
   if (!AddStartsNear(o.min_starts, rng, &s, PlacementOptions{}, &scratch)) {
     throw std::invalid_argument(source + ": scenario '" + s.name + "' has " +
-                                std::to_string(s.starts.size()) + " starts and too few free "
+                                std::to_string(s.starts.size()) +
+                                " starts and too few free "
                                 "cells outside the weak radius near start 0 to make " +
                                 std::to_string(o.min_starts));
   }
@@ -126,8 +128,9 @@ void LoadDir(const fs::path& dir, const SuiteOptions& o, std::vector<Scenario>* 
   }
   if (maps) {
     std::vector<Scenario> loaded = LoadMapDir(dir.string());
-    std::stable_sort(loaded.begin(), loaded.end(),
-                     [](const Scenario& a, const Scenario& b) { return NaturalLess(a.name, b.name); });
+    std::stable_sort(loaded.begin(), loaded.end(), [](const Scenario& a, const Scenario& b) {
+      return NaturalLess(a.name, b.name);
+    });
     for (const Scenario& s : loaded) Complete(s, (dir / s.name).string(), o, out);
   }
   std::sort(suite_files.begin(), suite_files.end(), NaturalLess);
@@ -145,7 +148,8 @@ void LoadOne(const std::string& item, const SuiteOptions& o, std::vector<Scenari
   std::error_code ec;
   if (fs::is_directory(item, ec)) return LoadDir(item, o, out);
   if (fs::is_regular_file(item, ec)) return LoadFile(item, o, out);
-  throw std::invalid_argument("'" + item + "': no such suite, directory or file; expected test, "
+  throw std::invalid_argument("'" + item +
+                              "': no such suite, directory or file; expected test, "
                               "test-large, paper-train, a directory, or .map/.csv/.textproto "
                               "files (comma-separated)");
 }
@@ -197,9 +201,12 @@ std::vector<Scenario> LoadSuite(const std::vector<std::string>& names_or_paths,
 
 std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& options) {
   switch (suite) {
-    case proto::TEST: return LoadSuite("test", options);
-    case proto::TEST_LARGE: return LoadSuite("test-large", options);
-    case proto::PAPER_TRAIN: return LoadSuite("paper-train", options);
+    case proto::TEST:
+      return LoadSuite("test", options);
+    case proto::TEST_LARGE:
+      return LoadSuite("test-large", options);
+    case proto::PAPER_TRAIN:
+      return LoadSuite("paper-train", options);
     default:
       throw std::invalid_argument("suite " + proto::MapSuite_Name(suite) +
                                   " is not a fixed list; expected TEST, TEST_LARGE or PAPER_TRAIN");
@@ -212,8 +219,8 @@ const SuiteSpec& TestSuiteSpec() {
 }
 
 const SuiteSpec& TestLargeSuiteSpec() {
-  static const SuiteSpec spec{"test_large", "test_large.textproto", kTestLargeStream, 1, 10, 10,
-                              64, 96, 64, 96};
+  static const SuiteSpec spec{
+      "test_large", "test_large.textproto", kTestLargeStream, 1, 10, 10, 64, 96, 64, 96};
   return spec;
 }
 
@@ -251,8 +258,8 @@ std::string SuiteHeader(const SuiteSpec& spec) {
   return std::string("Suite '") + spec.name + "': " + std::to_string(spec.layouts) +
          " generated layouts x " + std::to_string(spec.placements) + " placements, " +
          std::to_string(spec.min_rows) + ".." + std::to_string(spec.max_rows) + " rows x " +
-         std::to_string(spec.min_cols) + ".." + std::to_string(spec.max_cols) +
-         " cols, " + std::to_string(kSuiteStarts) +
+         std::to_string(spec.min_cols) + ".." + std::to_string(spec.max_cols) + " cols, " +
+         std::to_string(kSuiteStarts) +
          " starts each (the first N are used for N drones).\n"
          "Generated by `uavloc gen-suites --out world/suites` (world/suites.cc GenerateSuite,\n"
          "world/map_gen.cc); do not edit by hand. Never trained on: the layouts come from\n"

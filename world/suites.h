@@ -59,10 +59,10 @@ std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& optio
 
 // ------------------------------------------------------------ generation
 struct SuiteSpec {
-  const char* name;       // suite name and layout prefix ("test" -> "test_L3")
-  const char* file;       // file name in SuitesDir()
-  uint64_t stream;        // seed stream of the layouts (world/map_gen.h)
-  uint64_t base_seed;     // SuitePb.generator_seed
+  const char* name;    // suite name and layout prefix ("test" -> "test_L3")
+  const char* file;    // file name in SuitesDir()
+  uint64_t stream;     // seed stream of the layouts (world/map_gen.h)
+  uint64_t base_seed;  // SuitePb.generator_seed
   int layouts, placements;
   int min_rows, max_rows, min_cols, max_cols;
 };

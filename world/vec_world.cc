@@ -51,9 +51,9 @@ void VecWorld::Step(std::span<const int> actions) {
     // A short action span makes the missing drones crash (World's rule for
     // invalid actions) rather than read out of bounds.
     const std::span<const int> mine =
-        first < actions.size() ? actions.subspan(first, std::min(actions.size() - first,
-                                                                 size_t(drones_)))
-                               : std::span<const int>();
+        first < actions.size()
+            ? actions.subspan(first, std::min(actions.size() - first, size_t(drones_)))
+            : std::span<const int>();
     w.Step(mine);
     const std::vector<SensorReading>& r = w.readings();
     std::copy(r.begin(), r.end(), final_.begin() + ptrdiff_t(first));

@@ -13,26 +13,26 @@ namespace uavloc {
 World::World(const proto::EnvConfig& env) : env_(env) {}
 
 void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
-  const std::string who = "World::Reset(" + scenario.name + ")";
+  // Checked on every reset, so the message is built only on failure.
+  auto fail = [&scenario](const std::string& what) {
+    throw std::invalid_argument("World::Reset(" + scenario.name + "): " + what);
+  };
   if (drones < 1 || size_t(drones) > scenario.starts.size()) {
-    throw std::invalid_argument(who + ": " + std::to_string(drones) + " drones but the scenario has " +
-                                std::to_string(scenario.starts.size()) +
-                                " starts; expected 1 <= drones <= starts");
+    fail(std::to_string(drones) + " drones but the scenario has " +
+         std::to_string(scenario.starts.size()) + " starts; expected 1 <= drones <= starts");
   }
   const Grid& g = scenario.grid;
   if (g.size() <= 0 || !g.InBounds(scenario.target)) {
-    throw std::invalid_argument(who + ": target is outside the map (or the map is empty)");
+    fail("target is outside the map (or the map is empty)");
   }
   for (int d = 0; d < drones; ++d) {
     const Cell s = scenario.starts[size_t(d)];
     if (g.IsObstacle(s)) {
-      throw std::invalid_argument(who + ": start " + std::to_string(d) +
-                                  " is off the map or on an obstacle");
+      fail("start " + std::to_string(d) + " is off the map or on an obstacle");
     }
     for (int e = 0; e < d; ++e) {
       if (scenario.starts[size_t(e)] == s) {
-        throw std::invalid_argument(who + ": starts " + std::to_string(e) + " and " +
-                                    std::to_string(d) + " share a cell");
+        fail("starts " + std::to_string(e) + " and " + std::to_string(d) + " share a cell");
       }
     }
   }
@@ -114,8 +114,8 @@ void World::Sense() {
     for (int a = 0; a < kNumActions; ++a) r.obstacle[size_t(a)] = g.IsObstacle(Moved(p, a));
 
     const double dist = Distance(p, scenario_->target);
-    float s = sig.quantize() ? QuantizedStrength(SignalSection(dist, sig))
-                             : SignalStrength(dist, sig);
+    float s =
+        sig.quantize() ? QuantizedStrength(SignalSection(dist, sig)) : SignalStrength(dist, sig);
     if (noise_std > 0.f && rng_ != nullptr && r.active) {
       std::normal_distribution<float> noise(0.f, noise_std);  // no allocation
       s = std::clamp(s + noise(*rng_), 0.f, 1.f);

@@ -5,34 +5,52 @@
 
 #include "common/bus/backends.h"
 #include "common/bus/notifier.h"
+#include "common/bus/raw_writer.h"
 
 namespace uavloc::bus {
 
 const char* BusErrorName(BusError e) {
   switch (e) {
-    case BusError::kOk: return "ok";
-    case BusError::kError: return "error";
-    case BusError::kUnsupported: return "unsupported";
-    case BusError::kBadParameter: return "bad parameter";
-    case BusError::kPreconditionNotMet: return "precondition not met";
-    case BusError::kOutOfResources: return "out of resources";
-    case BusError::kNotEnabled: return "not enabled";
-    case BusError::kImmutablePolicy: return "immutable policy";
-    case BusError::kInconsistentPolicy: return "inconsistent policy";
-    case BusError::kAlreadyDeleted: return "already deleted";
-    case BusError::kTimeout: return "timeout";
-    case BusError::kNoData: return "no data";
-    case BusError::kIllegalOperation: return "illegal operation";
+    case BusError::kOk:
+      return "ok";
+    case BusError::kError:
+      return "error";
+    case BusError::kUnsupported:
+      return "unsupported";
+    case BusError::kBadParameter:
+      return "bad parameter";
+    case BusError::kPreconditionNotMet:
+      return "precondition not met";
+    case BusError::kOutOfResources:
+      return "out of resources";
+    case BusError::kNotEnabled:
+      return "not enabled";
+    case BusError::kImmutablePolicy:
+      return "immutable policy";
+    case BusError::kInconsistentPolicy:
+      return "inconsistent policy";
+    case BusError::kAlreadyDeleted:
+      return "already deleted";
+    case BusError::kTimeout:
+      return "timeout";
+    case BusError::kNoData:
+      return "no data";
+    case BusError::kIllegalOperation:
+      return "illegal operation";
   }
   return "unknown error";
 }
 
 const char* VendorName(proto::Vendor v) {
   switch (v) {
-    case proto::INPROC: return "inproc";
-    case proto::FASTDDS: return "fastdds";
-    case proto::CYCLONEDDS: return "cyclonedds";
-    case proto::VENDOR_UNSET: break;
+    case proto::INPROC:
+      return "inproc";
+    case proto::FASTDDS:
+      return "fastdds";
+    case proto::CYCLONEDDS:
+      return "cyclonedds";
+    case proto::VENDOR_UNSET:
+      break;
   }
   return "unset";
 }
@@ -48,22 +66,31 @@ bool VendorAvailable(proto::Vendor v) {
 
 const char* MsgKindName(MsgKind kind) {
   switch (kind) {
-    case MsgKind::kObservation: return "Observation";
-    case MsgKind::kAction: return "Action";
-    case MsgKind::kMapDelta: return "MapDelta";
-    case MsgKind::kGradient: return "Gradient";
-    case MsgKind::kPolicyWeights: return "PolicyWeights";
-    case MsgKind::kEpisodeStats: return "EpisodeStats";
-    case MsgKind::kMember: return "Member";
-    case MsgKind::kControl: return "Control";
+    case MsgKind::kObservation:
+      return "Observation";
+    case MsgKind::kAction:
+      return "Action";
+    case MsgKind::kMapDelta:
+      return "MapDelta";
+    case MsgKind::kGradient:
+      return "Gradient";
+    case MsgKind::kPolicyWeights:
+      return "PolicyWeights";
+    case MsgKind::kEpisodeStats:
+      return "EpisodeStats";
+    case MsgKind::kMember:
+      return "Member";
+    case MsgKind::kControl:
+      return "Control";
   }
   return "?";
 }
 
 void LogRejectedWrite(const TopicSpec& spec, const std::string& why) {
-  std::fprintf(stderr, "uavloc bus: refused to write an invalid %s on %s: %s (further refusals "
-               "by this writer are counted, not logged)\n", MsgKindName(spec.kind), spec.name,
-               why.c_str());
+  std::fprintf(stderr,
+               "uavloc bus: refused to write an invalid %s on %s: %s (further refusals "
+               "by this writer are counted, not logged)\n",
+               MsgKindName(spec.kind), spec.name, why.c_str());
 }
 
 // ---------------------------------------------------------------- endpoints
@@ -82,7 +109,9 @@ bool ReaderBase::WaitAny(Millis timeout) {
 
 // ---------------------------------------------------------------- bus
 Bus::Bus(proto::Vendor vendor, int domain_id, std::string name)
-    : vendor_(vendor), domain_id_(domain_id), name_(std::move(name)),
+    : vendor_(vendor),
+      domain_id_(domain_id),
+      name_(std::move(name)),
       notifier_(std::make_shared<Notifier>()) {}
 
 Bus::~Bus() { notifier_->Wake(); }
@@ -108,29 +137,42 @@ bool Bus::WaitAny(std::initializer_list<const ReaderBase*> readers, Millis timeo
 
 void Bus::CheckKind(Topic topic, MsgKind kind) {
   const int t = static_cast<int>(topic);
-  if (t < 0 || t >= kNumTopics) throw std::invalid_argument("bus: topic index " + std::to_string(t) + " out of range");
+  if (t < 0 || t >= kNumTopics)
+    throw std::invalid_argument("bus: topic index " + std::to_string(t) + " out of range");
   if (Spec(topic).kind != kind)
     throw std::invalid_argument(std::string("bus: topic ") + Spec(topic).name + " carries " +
                                 MsgKindName(Spec(topic).kind) + ", not " + MsgKindName(kind));
 }
 
-std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id, const std::string& participant_name) {
+std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id,
+                             const std::string& participant_name) {
   if (domain_id < 0 || domain_id > 232)
-    throw std::invalid_argument("bus: domain_id " + std::to_string(domain_id) + " out of range [0, 232]");
+    throw std::invalid_argument("bus: domain_id " + std::to_string(domain_id) +
+                                " out of range [0, 232]");
   switch (vendor) {
-    case proto::INPROC: return MakeInprocBus(domain_id, participant_name);
+    case proto::INPROC:
+      return MakeInprocBus(domain_id, participant_name);
 #if UAVLOC_WITH_DDS
-    case proto::FASTDDS: return MakeFastDdsBus(domain_id, participant_name);
-    case proto::CYCLONEDDS: return MakeCycloneDdsBus(domain_id, participant_name);
+    case proto::FASTDDS:
+      return MakeFastDdsBus(domain_id, participant_name);
+    case proto::CYCLONEDDS:
+      return MakeCycloneDdsBus(domain_id, participant_name);
 #else
     case proto::FASTDDS:
     case proto::CYCLONEDDS:
       throw std::invalid_argument(std::string("bus: vendor ") + VendorName(vendor) +
                                   " is not compiled in (UAVLOC_WITH_DDS=OFF); use INPROC");
 #endif
-    case proto::VENDOR_UNSET: break;
+    case proto::VENDOR_UNSET:
+      break;
   }
   throw std::invalid_argument("bus: vendor unset (allowed INPROC, FASTDDS, CYCLONEDDS)");
 }
+
+#if !UAVLOC_WITH_DDS
+std::unique_ptr<RawWriterForTest> MakeRawWriterForTest(int, Topic) {
+  throw std::invalid_argument("raw test writer: built without DDS (UAVLOC_WITH_DDS=OFF)");
+}
+#endif
 
 }  // namespace uavloc::bus

@@ -174,12 +174,14 @@ class Bus {
   template <class T>
   std::unique_ptr<TopicWriter<T>> Writer(Topic topic) {
     CheckKind(topic, KindOf<T>::kValue);
-    return std::unique_ptr<TopicWriter<T>>(static_cast<TopicWriter<T>*>(NewWriter(Spec(topic)).release()));
+    return std::unique_ptr<TopicWriter<T>>(
+        static_cast<TopicWriter<T>*>(NewWriter(Spec(topic)).release()));
   }
   template <class T>
   std::unique_ptr<TopicReader<T>> Reader(Topic topic) {
     CheckKind(topic, KindOf<T>::kValue);
-    return std::unique_ptr<TopicReader<T>>(static_cast<TopicReader<T>*>(NewReader(Spec(topic)).release()));
+    return std::unique_ptr<TopicReader<T>>(
+        static_cast<TopicReader<T>*>(NewReader(Spec(topic)).release()));
   }
 
   // Blocks until one of `readers` (all created by this bus) has data: true;
@@ -214,6 +216,7 @@ class Bus {
 // in (UAVLOC_WITH_DDS=OFF), std::runtime_error if the vendor refuses.
 // The DDS backends load deploy/dds/{fastdds_profile,cyclonedds}.xml unless
 // FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI are set (dds_config.h).
-std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id, const std::string& participant_name);
+std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id,
+                             const std::string& participant_name);
 
 }  // namespace uavloc::bus

@@ -45,7 +45,9 @@ std::shared_ptr<Domain> GetDomain(int id) {
   return d;
 }
 
-void Erase(std::vector<Endpoint*>* v, Endpoint* e) { v->erase(std::remove(v->begin(), v->end(), e), v->end()); }
+void Erase(std::vector<Endpoint*>* v, Endpoint* e) {
+  v->erase(std::remove(v->begin(), v->end(), e), v->end());
+}
 
 template <class T>
 class InprocWriter;
@@ -53,9 +55,12 @@ class InprocWriter;
 template <class T>
 class InprocReader final : public TopicReader<T> {
  public:
-  InprocReader(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Domain> domain)
-      : TopicReader<T>(spec, std::move(notifier)), domain_(std::move(domain)),
-        where_(std::string("inproc reader ") + spec.name), queue_(spec.qos.depth) {
+  InprocReader(const TopicSpec& spec, std::shared_ptr<Notifier> notifier,
+               std::shared_ptr<Domain> domain)
+      : TopicReader<T>(spec, std::move(notifier)),
+        domain_(std::move(domain)),
+        where_(std::string("inproc reader ") + spec.name),
+        queue_(spec.qos.depth) {
     std::lock_guard<std::mutex> lock(domain_->mu);
     TopicState& t = State();
     t.readers.push_back(this);
@@ -112,8 +117,11 @@ class InprocReader final : public TopicReader<T> {
 template <class T>
 class InprocWriter final : public TopicWriter<T> {
  public:
-  InprocWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Domain> domain)
-      : TopicWriter<T>(spec, std::move(notifier)), domain_(std::move(domain)), history_(spec.qos.depth) {
+  InprocWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier,
+               std::shared_ptr<Domain> domain)
+      : TopicWriter<T>(spec, std::move(notifier)),
+        domain_(std::move(domain)),
+        history_(spec.qos.depth) {
     std::lock_guard<std::mutex> lock(domain_->mu);
     State().writers.push_back(this);
     for (Endpoint* r : State().readers) static_cast<InprocReader<T>*>(r)->NotifyMatched();
@@ -127,7 +135,8 @@ class InprocWriter final : public TopicWriter<T> {
   bool WriteUnchecked(const T& msg) override {
     std::lock_guard<std::mutex> lock(domain_->mu);
     for (Endpoint* r : State().readers) static_cast<InprocReader<T>*>(r)->Deliver(msg);
-    if (this->spec_.qos.durability == Durability::kTransientLocal) history_.Push(InstanceKey(msg), msg);
+    if (this->spec_.qos.durability == Durability::kTransientLocal)
+      history_.Push(InstanceKey(msg), msg);
     return true;
   }
   int Matched() const override {

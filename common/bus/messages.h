@@ -24,8 +24,8 @@ struct EnvReset {
 
 // World -> agent: the readings of one drone in all B envs after world tick `tick`.
 struct ObservationMsg {
-  int32_t world_id = 0;                // @key
-  int32_t drone_id = 0;                // @key
+  int32_t world_id = 0;  // @key
+  int32_t drone_id = 0;  // @key
   int64_t tick = 0;
   std::vector<SensorReading> reading;  // [env]
   std::vector<EnvReset> reset;         // exactly the envs with reading[env].done, ascending
@@ -114,7 +114,13 @@ struct MemberMsg {
   int64_t policy_version = -1;
 };
 
-enum class ControlCommand : int32_t { kStart = 0, kStop = 1, kPause = 2, kEval = 3, kCheckpoint = 4 };
+enum class ControlCommand : int32_t {
+  kStart = 0,
+  kStop = 1,
+  kPause = 2,
+  kEval = 3,
+  kCheckpoint = 4
+};
 inline constexpr int32_t kNumControlCommands = 5;
 
 struct ControlMsg {
@@ -140,14 +146,38 @@ const char* MsgKindName(MsgKind kind);
 
 template <class T>
 struct KindOf;
-template <> struct KindOf<ObservationMsg> { static constexpr MsgKind kValue = MsgKind::kObservation; };
-template <> struct KindOf<ActionMsg> { static constexpr MsgKind kValue = MsgKind::kAction; };
-template <> struct KindOf<MapDeltaMsg> { static constexpr MsgKind kValue = MsgKind::kMapDelta; };
-template <> struct KindOf<GradientMsg> { static constexpr MsgKind kValue = MsgKind::kGradient; };
-template <> struct KindOf<PolicyWeightsMsg> { static constexpr MsgKind kValue = MsgKind::kPolicyWeights; };
-template <> struct KindOf<EpisodeStatsMsg> { static constexpr MsgKind kValue = MsgKind::kEpisodeStats; };
-template <> struct KindOf<MemberMsg> { static constexpr MsgKind kValue = MsgKind::kMember; };
-template <> struct KindOf<ControlMsg> { static constexpr MsgKind kValue = MsgKind::kControl; };
+template <>
+struct KindOf<ObservationMsg> {
+  static constexpr MsgKind kValue = MsgKind::kObservation;
+};
+template <>
+struct KindOf<ActionMsg> {
+  static constexpr MsgKind kValue = MsgKind::kAction;
+};
+template <>
+struct KindOf<MapDeltaMsg> {
+  static constexpr MsgKind kValue = MsgKind::kMapDelta;
+};
+template <>
+struct KindOf<GradientMsg> {
+  static constexpr MsgKind kValue = MsgKind::kGradient;
+};
+template <>
+struct KindOf<PolicyWeightsMsg> {
+  static constexpr MsgKind kValue = MsgKind::kPolicyWeights;
+};
+template <>
+struct KindOf<EpisodeStatsMsg> {
+  static constexpr MsgKind kValue = MsgKind::kEpisodeStats;
+};
+template <>
+struct KindOf<MemberMsg> {
+  static constexpr MsgKind kValue = MsgKind::kMember;
+};
+template <>
+struct KindOf<ControlMsg> {
+  static constexpr MsgKind kValue = MsgKind::kControl;
+};
 
 template <class T>
 struct Tag {
@@ -159,27 +189,49 @@ struct Tag {
 template <class F>
 decltype(auto) VisitKind(MsgKind kind, F&& f) {
   switch (kind) {
-    case MsgKind::kObservation: return f(Tag<ObservationMsg>{});
-    case MsgKind::kAction: return f(Tag<ActionMsg>{});
-    case MsgKind::kMapDelta: return f(Tag<MapDeltaMsg>{});
-    case MsgKind::kGradient: return f(Tag<GradientMsg>{});
-    case MsgKind::kPolicyWeights: return f(Tag<PolicyWeightsMsg>{});
-    case MsgKind::kEpisodeStats: return f(Tag<EpisodeStatsMsg>{});
-    case MsgKind::kMember: return f(Tag<MemberMsg>{});
-    case MsgKind::kControl: break;
+    case MsgKind::kObservation:
+      return f(Tag<ObservationMsg>{});
+    case MsgKind::kAction:
+      return f(Tag<ActionMsg>{});
+    case MsgKind::kMapDelta:
+      return f(Tag<MapDeltaMsg>{});
+    case MsgKind::kGradient:
+      return f(Tag<GradientMsg>{});
+    case MsgKind::kPolicyWeights:
+      return f(Tag<PolicyWeightsMsg>{});
+    case MsgKind::kEpisodeStats:
+      return f(Tag<EpisodeStatsMsg>{});
+    case MsgKind::kMember:
+      return f(Tag<MemberMsg>{});
+    case MsgKind::kControl:
+      break;
   }
   return f(Tag<ControlMsg>{});
 }
 
 // The DDS instance a sample belongs to (its @key fields packed; 0 if keyless).
 // Keep-last depth applies per instance, as in DDS.
-inline uint64_t InstanceKey(const ObservationMsg& m) { return (uint64_t(uint32_t(m.world_id)) << 32) | uint32_t(m.drone_id); }
-inline uint64_t InstanceKey(const ActionMsg& m) { return (uint64_t(uint32_t(m.world_id)) << 32) | uint32_t(m.drone_id); }
-inline uint64_t InstanceKey(const MapDeltaMsg& m) { return (uint64_t(uint32_t(m.world_id)) << 32) | uint32_t(m.drone_id); }
+inline uint64_t InstanceKey(const ObservationMsg& m) {
+  return (uint64_t(uint32_t(m.world_id)) << 32) | uint32_t(m.drone_id);
+}
+inline uint64_t InstanceKey(const ActionMsg& m) {
+  return (uint64_t(uint32_t(m.world_id)) << 32) | uint32_t(m.drone_id);
+}
+inline uint64_t InstanceKey(const MapDeltaMsg& m) {
+  return (uint64_t(uint32_t(m.world_id)) << 32) | uint32_t(m.drone_id);
+}
 inline uint64_t InstanceKey(const GradientMsg& m) { return uint32_t(m.agent_id); }
 inline uint64_t InstanceKey(const PolicyWeightsMsg&) { return 0; }
 inline uint64_t InstanceKey(const EpisodeStatsMsg&) { return 0; }
-inline uint64_t InstanceKey(const MemberMsg& m) { return (uint64_t(uint32_t(m.role)) << 32) | uint32_t(m.id); }
+inline uint64_t InstanceKey(const MemberMsg& m) {
+  return (uint64_t(uint32_t(m.role)) << 32) | uint32_t(m.id);
+}
 inline uint64_t InstanceKey(const ControlMsg&) { return 0; }
+
+// Whether the IDL type of `kind` has @key fields.
+constexpr bool IsKeyed(MsgKind kind) {
+  return kind == MsgKind::kObservation || kind == MsgKind::kAction || kind == MsgKind::kMapDelta ||
+         kind == MsgKind::kGradient || kind == MsgKind::kMember;
+}
 
 }  // namespace uavloc::bus

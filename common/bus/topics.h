@@ -52,12 +52,16 @@ struct QosProfile {
   int depth;
 };
 
-inline constexpr QosProfile kQosLockStep{"lock_step", Reliability::kReliable, Durability::kVolatile, 16};
-inline constexpr QosProfile kQosMapDelta{"map_delta", Reliability::kReliable, Durability::kVolatile, 64};
+inline constexpr QosProfile kQosLockStep{"lock_step", Reliability::kReliable, Durability::kVolatile,
+                                         16};
+inline constexpr QosProfile kQosMapDelta{"map_delta", Reliability::kReliable, Durability::kVolatile,
+                                         64};
 inline constexpr QosProfile kQosBulk{"bulk", Reliability::kReliable, Durability::kVolatile, 4};
-inline constexpr QosProfile kQosLatched{"latched", Reliability::kReliable, Durability::kTransientLocal, 1};
+inline constexpr QosProfile kQosLatched{"latched", Reliability::kReliable,
+                                        Durability::kTransientLocal, 1};
 inline constexpr QosProfile kQosStats{"stats", Reliability::kReliable, Durability::kVolatile, 1024};
-inline constexpr QosProfile kQosHeartbeat{"heartbeat", Reliability::kBestEffort, Durability::kVolatile, 1};
+inline constexpr QosProfile kQosHeartbeat{"heartbeat", Reliability::kBestEffort,
+                                          Durability::kVolatile, 1};
 
 struct TopicSpec {
   Topic topic;
@@ -73,8 +77,8 @@ struct TopicSpec {
 inline constexpr std::array<TopicSpec, kNumTopics> kTopics = {{
     {Topic::kObservation, "uavloc/world/obs", MsgKind::kObservation, "uavloc::wire::Observation",
      "world", "agent", kQosLockStep},
-    {Topic::kAction, "uavloc/agent/action", MsgKind::kAction, "uavloc::wire::Action",
-     "agent", "world", kQosLockStep},
+    {Topic::kAction, "uavloc/agent/action", MsgKind::kAction, "uavloc::wire::Action", "agent",
+     "world", kQosLockStep},
     {Topic::kMapDelta, "uavloc/agent/map_delta", MsgKind::kMapDelta, "uavloc::wire::MapDelta",
      "agent", "agent (same world)", kQosMapDelta},
     {Topic::kGradient, "uavloc/agent/gradient", MsgKind::kGradient, "uavloc::wire::Gradient",

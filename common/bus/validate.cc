@@ -80,7 +80,8 @@ bool CheckCells(const std::vector<int32_t>& cells, const char* field, std::strin
 }
 
 bool CheckParams(const std::vector<float>& v, const char* field, std::string* why) {
-  if (v.empty() || int64_t(v.size()) > kMaxParams) return Bad(why, field, v.size(), "[1, 16M] floats");
+  if (v.empty() || int64_t(v.size()) > kMaxParams)
+    return Bad(why, field, v.size(), "[1, 16M] floats");
   int64_t i = FirstNonFinite(v);
   if (i >= 0) return BadAt(why, field, size_t(i), v[size_t(i)], "finite");
   return true;
@@ -89,8 +90,10 @@ bool CheckParams(const std::vector<float>& v, const char* field, std::string* wh
 }  // namespace
 
 bool Validate(const SensorReading& r, std::string* why) {
-  if (r.map_rows < 1 || r.map_rows > kMaxMapSide) return Bad(why, "map_rows", r.map_rows, "[1, 1024]");
-  if (r.map_cols < 1 || r.map_cols > kMaxMapSide) return Bad(why, "map_cols", r.map_cols, "[1, 1024]");
+  if (r.map_rows < 1 || r.map_rows > kMaxMapSide)
+    return Bad(why, "map_rows", r.map_rows, "[1, 1024]");
+  if (r.map_cols < 1 || r.map_cols > kMaxMapSide)
+    return Bad(why, "map_cols", r.map_cols, "[1, 1024]");
   // A crashed drone may report the cell it crashed into, one step off the map.
   const int lo = r.active ? 0 : -1;
   if (r.position.row < lo || r.position.row > r.map_rows - 1 + (r.active ? 0 : 1))
@@ -99,9 +102,11 @@ bool Validate(const SensorReading& r, std::string* why) {
     return Bad(why, "col", r.position.col, r.active ? "[0, map_cols)" : "[-1, map_cols]");
   if (!CheckFlags(r.obstacle.data(), kNumActions, "obstacle", why)) return false;
   if (!CheckFlags(r.neighbour.data(), kNumQuadrants, "neighbour", why)) return false;
-  if (!Finite(r.signal) || r.signal < 0.f || r.signal > 1.f) return Bad(why, "signal", r.signal, "[0, 1]");
+  if (!Finite(r.signal) || r.signal < 0.f || r.signal > 1.f)
+    return Bad(why, "signal", r.signal, "[0, 1]");
   if (r.crashed && r.active) return Bad(why, "crashed", 1, "0 while active");
-  if ((r.success || r.truncated) && !r.done) return Bad(why, "done", 0, "1 when success or truncated");
+  if ((r.success || r.truncated) && !r.done)
+    return Bad(why, "done", 0, "1 when success or truncated");
   if (r.step < 0 || r.step > kMaxEpisodeSteps) return Bad(why, "step", r.step, "[0, 2^24]");
   if (r.episode < 0) return Bad(why, "episode", r.episode, ">= 0");
   return true;
@@ -155,12 +160,16 @@ bool Validate(const MapDeltaMsg& m, std::string* why) {
   for (size_t i = 0; i < m.env.size(); ++i) {
     const EnvMapDelta& d = m.env[i];
     bool ok = true;
-    if (d.env <= prev || d.env >= kMaxEnvs) ok = Bad(why, "env", d.env, "ascending in [0, 4096)");
-    else if (d.delta.drone != m.drone_id) ok = Bad(why, "drone", d.delta.drone, "== drone_id");
-    else if (d.delta.episode < 0) ok = Bad(why, "episode", d.delta.episode, ">= 0");
+    if (d.env <= prev || d.env >= kMaxEnvs)
+      ok = Bad(why, "env", d.env, "ascending in [0, 4096)");
+    else if (d.delta.drone != m.drone_id)
+      ok = Bad(why, "drone", d.delta.drone, "== drone_id");
+    else if (d.delta.episode < 0)
+      ok = Bad(why, "episode", d.delta.episode, ">= 0");
     else if (d.delta.visits.size() != d.delta.cell.size())
       ok = Bad(why, "visits", d.delta.visits.size(), "as many entries as cell");
-    else ok = CheckCells(d.delta.cell, "cell", why) && CheckCells(d.delta.obstacle, "obstacle", why);
+    else
+      ok = CheckCells(d.delta.cell, "cell", why) && CheckCells(d.delta.obstacle, "obstacle", why);
     if (!ok) return In(why, "env", i);
     prev = d.env;
   }
@@ -168,7 +177,8 @@ bool Validate(const MapDeltaMsg& m, std::string* why) {
 }
 
 bool Validate(const GradientMsg& m, std::string* why) {
-  if (m.agent_id < 0 || m.agent_id >= kMaxAgents) return Bad(why, "agent_id", m.agent_id, "[0, 1024 * 255)");
+  if (m.agent_id < 0 || m.agent_id >= kMaxAgents)
+    return Bad(why, "agent_id", m.agent_id, "[0, 1024 * 255)");
   if (!CheckIds(m.world_id, m.drone_id, 0, why)) return false;
   if (m.policy_version < 0) return Bad(why, "policy_version", m.policy_version, ">= 0");
   if (m.round < 0) return Bad(why, "round", m.round, ">= 0");
@@ -192,9 +202,11 @@ bool Validate(const PolicyWeightsMsg& m, std::string* why) {
 }
 
 bool Validate(const EpisodeStatsMsg& m, std::string* why) {
-  if (m.world_id < 0 || m.world_id >= kMaxWorlds) return Bad(why, "world_id", m.world_id, "[0, 1024)");
+  if (m.world_id < 0 || m.world_id >= kMaxWorlds)
+    return Bad(why, "world_id", m.world_id, "[0, 1024)");
   if (m.env < 0 || m.env >= kMaxEnvs) return Bad(why, "env", m.env, "[0, 4096)");
-  if (m.drone_id < -1 || m.drone_id >= kMaxDrones) return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
+  if (m.drone_id < -1 || m.drone_id >= kMaxDrones)
+    return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
   if (m.episode < 0) return Bad(why, "episode", m.episode, ">= 0");
   if (m.steps < 0 || m.steps > kMaxEpisodeSteps) return Bad(why, "steps", m.steps, "[0, 2^24]");
   if (m.crashes < 0 || m.crashes > kMaxDrones) return Bad(why, "crashes", m.crashes, "[0, 255]");
@@ -206,8 +218,10 @@ bool Validate(const MemberMsg& m, std::string* why) {
   const int32_t role = static_cast<int32_t>(m.role), state = static_cast<int32_t>(m.state);
   if (role < 0 || role >= kNumMemberRoles) return Bad(why, "role", role, "WORLD, AGENT, TRAINER");
   if (m.id < 0 || m.id >= kMaxAgents) return Bad(why, "id", m.id, "[0, 1024 * 255)");
-  if (m.world_id < -1 || m.world_id >= kMaxWorlds) return Bad(why, "world_id", m.world_id, "[-1, 1024)");
-  if (m.drone_id < -1 || m.drone_id >= kMaxDrones) return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
+  if (m.world_id < -1 || m.world_id >= kMaxWorlds)
+    return Bad(why, "world_id", m.world_id, "[-1, 1024)");
+  if (m.drone_id < -1 || m.drone_id >= kMaxDrones)
+    return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
   if (m.heartbeat < 0) return Bad(why, "heartbeat", m.heartbeat, ">= 0");
   if (state < 0 || state >= kNumMemberStates)
     return Bad(why, "state", state, "JOINING, READY, RUNNING, LEAVING");

@@ -21,13 +21,13 @@ namespace uavloc::bus {
 // Map and drone limits equal those of the libraries that consume the messages
 // (map_io.h kMaxMapSide, MapReplica::kMaxDrones; checked in validate.cc), so a
 // valid message can never make MapReplica::Reset throw.
-inline constexpr int32_t kMaxWorlds = 1024;                // world_id < kMaxWorlds
-inline constexpr int32_t kMaxDrones = 255;                 // drone_id < kMaxDrones
-inline constexpr int32_t kMaxEnvs = 4096;                  // B, env < kMaxEnvs
-inline constexpr int32_t kMaxMapSide = 1024;               // map rows / cols
+inline constexpr int32_t kMaxWorlds = 1024;                      // world_id < kMaxWorlds
+inline constexpr int32_t kMaxDrones = 255;                       // drone_id < kMaxDrones
+inline constexpr int32_t kMaxEnvs = 4096;                        // B, env < kMaxEnvs
+inline constexpr int32_t kMaxMapSide = 1024;                     // map rows / cols
 inline constexpr int32_t kMaxCells = kMaxMapSide * kMaxMapSide;  // cell index < kMaxCells
-inline constexpr int32_t kMaxEpisodeSteps = 1 << 24;       // SensorReading.step, EpisodeStats.steps
-inline constexpr int64_t kMaxParams = int64_t{16} << 20;   // gradient / weights floats (64 MiB)
+inline constexpr int32_t kMaxEpisodeSteps = 1 << 24;      // SensorReading.step, EpisodeStats.steps
+inline constexpr int64_t kMaxParams = int64_t{16} << 20;  // gradient / weights floats (64 MiB)
 inline constexpr int32_t kMaxAgents = kMaxWorlds * kMaxDrones;  // agent_id < kMaxAgents
 
 bool Validate(const SensorReading& r, std::string* why);

@@ -11,8 +11,8 @@ namespace uavloc::nn {
 
 // Fills `w` (rows x cols) with a random matrix whose columns (rows >= cols) or
 // rows (rows < cols) are orthonormal, times `gain`. Draws from a standard normal
-// with `rng` and orthonormalises them (QR with a positive diagonal of R, as torch)
-// (as torch) so the result is uniformly distributed over orthogonal matrices.
+// with `rng` and orthonormalises them (QR with a positive diagonal of R, as
+// torch), so the result is uniformly distributed over orthogonal matrices.
 // Deterministic for a given rng state (libstdc++'s normal_distribution).
 template <typename S>
 void OrthogonalInit(MutRef<S> w, double gain, std::mt19937_64* rng);

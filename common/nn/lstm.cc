@@ -124,9 +124,10 @@ void LstmSequence<S>::Forward(const LstmView<const S>& w, const ConstRef<S>& x, 
   EnsureShape(&tanh_c_, rows, hidden);
   EnsureShape(&h_prev_, rows, hidden);
   EnsureShape(&h_, rows, hidden);
-  // Input projection of every step at once.
-  gates_.noalias() = x * w.w_ih;
-  gates_.rowwise() += w.b;
+  // Input projection of every step at once (bias first: one pass less than
+  // product-then-bias, as the product would zero the destination itself).
+  gates_.noalias() = w.b.replicate(rows, 1);
+  gates_.noalias() += x * w.w_ih;
   for (int t = 0; t < seq_len; ++t) {
     const Index r = Index(t) * n_seq;
     auto hp = h_prev_.middleRows(r, n_seq);
@@ -174,8 +175,8 @@ void LstmStep(const LstmView<const S>& w, const ConstRef<S>& x, MutRef<S> h, Mut
               MatX<S>* gates) {
   const Index hidden = w.hidden(), n = x.rows();
   EnsureShape(gates, n, 4 * hidden);
-  gates->noalias() = x * w.w_ih;
-  gates->rowwise() += w.b;
+  gates->noalias() = w.b.replicate(n, 1);
+  gates->noalias() += x * w.w_ih;
   gates->noalias() += h * w.w_hh;
   CellForward<S>(n, hidden, *gates, c.data(), c.outerStride(), nullptr, c, nullptr, 0, h);
 }

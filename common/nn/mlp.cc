@@ -8,14 +8,14 @@ void MlpHead<S>::Forward(const HeadView<const S>& w, const ConstRef<S>& x) {
   EnsureShape(&a0_, n, w.l0.w.cols());
   EnsureShape(&a1_, n, w.l1.w.cols());
   EnsureShape(&out_, n, w.out.w.cols());
-  a0_.noalias() = x * w.l0.w;
-  a0_.rowwise() += w.l0.b;
+  a0_.noalias() = w.l0.b.replicate(n, 1);
+  a0_.noalias() += x * w.l0.w;
   a0_.array() = a0_.array().tanh();
-  a1_.noalias() = a0_ * w.l1.w;
-  a1_.rowwise() += w.l1.b;
+  a1_.noalias() = w.l1.b.replicate(n, 1);
+  a1_.noalias() += a0_ * w.l1.w;
   a1_.array() = a1_.array().tanh();
-  out_.noalias() = a1_ * w.out.w;
-  out_.rowwise() += w.out.b;
+  out_.noalias() = w.out.b.replicate(n, 1);
+  out_.noalias() += a1_ * w.out.w;
 }
 
 template <typename S>

@@ -26,18 +26,30 @@ namespace {
 BusError FromVendor(dds_return_t rc) {
   if (rc >= 0) return BusError::kOk;
   switch (rc) {
-    case DDS_RETCODE_UNSUPPORTED: return BusError::kUnsupported;
-    case DDS_RETCODE_BAD_PARAMETER: return BusError::kBadParameter;
-    case DDS_RETCODE_PRECONDITION_NOT_MET: return BusError::kPreconditionNotMet;
-    case DDS_RETCODE_OUT_OF_RESOURCES: return BusError::kOutOfResources;
-    case DDS_RETCODE_NOT_ENABLED: return BusError::kNotEnabled;
-    case DDS_RETCODE_IMMUTABLE_POLICY: return BusError::kImmutablePolicy;
-    case DDS_RETCODE_INCONSISTENT_POLICY: return BusError::kInconsistentPolicy;
-    case DDS_RETCODE_ALREADY_DELETED: return BusError::kAlreadyDeleted;
-    case DDS_RETCODE_TIMEOUT: return BusError::kTimeout;
-    case DDS_RETCODE_NO_DATA: return BusError::kNoData;
-    case DDS_RETCODE_ILLEGAL_OPERATION: return BusError::kIllegalOperation;
-    default: return BusError::kError;
+    case DDS_RETCODE_UNSUPPORTED:
+      return BusError::kUnsupported;
+    case DDS_RETCODE_BAD_PARAMETER:
+      return BusError::kBadParameter;
+    case DDS_RETCODE_PRECONDITION_NOT_MET:
+      return BusError::kPreconditionNotMet;
+    case DDS_RETCODE_OUT_OF_RESOURCES:
+      return BusError::kOutOfResources;
+    case DDS_RETCODE_NOT_ENABLED:
+      return BusError::kNotEnabled;
+    case DDS_RETCODE_IMMUTABLE_POLICY:
+      return BusError::kImmutablePolicy;
+    case DDS_RETCODE_INCONSISTENT_POLICY:
+      return BusError::kInconsistentPolicy;
+    case DDS_RETCODE_ALREADY_DELETED:
+      return BusError::kAlreadyDeleted;
+    case DDS_RETCODE_TIMEOUT:
+      return BusError::kTimeout;
+    case DDS_RETCODE_NO_DATA:
+      return BusError::kNoData;
+    case DDS_RETCODE_ILLEGAL_OPERATION:
+      return BusError::kIllegalOperation;
+    default:
+      return BusError::kError;
   }
 }
 
@@ -91,8 +103,9 @@ using QosPtr = std::unique_ptr<dds_qos_t, decltype(&dds_delete_qos)>;
 
 QosPtr MakeQos(const QosProfile& p) {
   QosPtr q(dds_create_qos(), &dds_delete_qos);
-  dds_qset_reliability(q.get(), p.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
-                                                                       : DDS_RELIABILITY_BEST_EFFORT,
+  dds_qset_reliability(q.get(),
+                       p.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                               : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_SECS(1));
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, p.depth);
   if (p.durability == Durability::kTransientLocal) {
@@ -140,8 +153,9 @@ struct Core {
   dds_entity_t TopicFor(const TopicSpec& spec, const dds_topic_descriptor_t* desc) {
     std::lock_guard<std::mutex> lock(mu);
     dds_entity_t& t = topics[static_cast<int>(spec.topic)];
-    if (t <= 0) t = Check(dds_create_topic(participant, desc, spec.name, nullptr, nullptr),
-                          std::string("dds_create_topic ") + spec.name);
+    if (t <= 0)
+      t = Check(dds_create_topic(participant, desc, spec.name, nullptr, nullptr),
+                std::string("dds_create_topic ") + spec.name);
     return t;
   }
   // A listener that forwards to `state` for the given callbacks.
@@ -156,7 +170,8 @@ struct Core {
 template <class T>
 class CycloneWriter final : public TopicWriter<T> {
  public:
-  CycloneWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core)
+  CycloneWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier,
+                std::shared_ptr<Core> core)
       : TopicWriter<T>(spec, notifier), core_(std::move(core)), state_(core_->NewState(notifier)) {
     const dds_entity_t topic = core_->TopicFor(spec, Traits<T>::Desc());
     QosPtr qos = MakeQos(spec.qos);
@@ -175,7 +190,8 @@ class CycloneWriter final : public TopicWriter<T> {
     const BusError e = FromVendor(dds_write(writer_, &wire));
     if (e == BusError::kOk) return true;
     if (this->failed_.fetch_add(1) == 0)
-      std::fprintf(stderr, "uavloc bus: Cyclone write on %s failed: %s (further failures counted)\n",
+      std::fprintf(stderr,
+                   "uavloc bus: Cyclone write on %s failed: %s (further failures counted)\n",
                    this->spec_.name, BusErrorName(e));
     return false;
   }
@@ -192,8 +208,11 @@ class CycloneWriter final : public TopicWriter<T> {
 template <class T>
 class CycloneReader final : public TopicReader<T> {
  public:
-  CycloneReader(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core)
-      : TopicReader<T>(spec, notifier), core_(std::move(core)), state_(core_->NewState(notifier)),
+  CycloneReader(const TopicSpec& spec, std::shared_ptr<Notifier> notifier,
+                std::shared_ptr<Core> core)
+      : TopicReader<T>(spec, notifier),
+        core_(std::move(core)),
+        state_(core_->NewState(notifier)),
         where_(std::string("cyclonedds reader ") + spec.name) {
     const dds_entity_t topic = core_->TopicFor(spec, Traits<T>::Desc());
     QosPtr qos = MakeQos(spec.qos);
@@ -217,12 +236,14 @@ class CycloneReader final : public TopicReader<T> {
     while (n < max) {
       const int want = std::min(kChunk, max - n);
       loans_.fill(nullptr);
-      const dds_return_t got = dds_take(reader_, loans_.data(), infos_.data(), size_t(want), uint32_t(want));
+      const dds_return_t got =
+          dds_take(reader_, loans_.data(), infos_.data(), size_t(want), uint32_t(want));
       if (FromVendor(got) != BusError::kOk || got == 0) break;
       for (int k = 0; k < got; ++k) {
         if (!infos_[size_t(k)].valid_data) continue;  // dispose / unregister notices
         if (int(out->size()) <= n) out->resize(size_t(n) + 1);
-        Traits<T>::FromWire(*static_cast<const typename Traits<T>::Wire*>(loans_[size_t(k)]), &(*out)[size_t(n)]);
+        Traits<T>::FromWire(*static_cast<const typename Traits<T>::Wire*>(loans_[size_t(k)]),
+                            &(*out)[size_t(n)]);
         if (this->Accept((*out)[size_t(n)], where_.c_str())) ++n;
       }
       dds_return_loan(reader_, loans_.data(), got);
@@ -251,8 +272,9 @@ class CycloneBus final : public Bus {
     core_->domain_ref = Domains::Acquire(domain_id);
     QosPtr qos(dds_create_qos(), &dds_delete_qos);
     dds_qset_entity_name(qos.get(), name.c_str());
-    core_->participant = Check(dds_create_participant(dds_domainid_t(domain_id), qos.get(), nullptr),
-                               "dds_create_participant(domain " + std::to_string(domain_id) + ")");
+    core_->participant =
+        Check(dds_create_participant(dds_domainid_t(domain_id), qos.get(), nullptr),
+              "dds_create_participant(domain " + std::to_string(domain_id) + ")");
   }
 
  protected:

@@ -82,7 +82,8 @@ struct Traits<ObservationMsg> {
     o->drone_id = m.drone_id;
     o->tick = m.tick;
     s->reading.resize(m.reading.size());
-    for (size_t e = 0; e < m.reading.size(); ++e) cyclone_backend::ToWire(m.reading[e], &s->reading[e]);
+    for (size_t e = 0; e < m.reading.size(); ++e)
+      cyclone_backend::ToWire(m.reading[e], &s->reading[e]);
     s->reset.resize(m.reset.size());
     for (size_t k = 0; k < m.reset.size(); ++k) {
       s->reset[k].env = m.reset[k].env;
@@ -96,7 +97,8 @@ struct Traits<ObservationMsg> {
     m->drone_id = i.drone_id;
     m->tick = i.tick;
     m->reading.resize(i.reading._length);
-    for (size_t e = 0; e < m->reading.size(); ++e) cyclone_backend::FromWire(i.reading._buffer[e], &m->reading[e]);
+    for (size_t e = 0; e < m->reading.size(); ++e)
+      cyclone_backend::FromWire(i.reading._buffer[e], &m->reading[e]);
     m->reset.resize(i.reset._length);
     for (size_t k = 0; k < m->reset.size(); ++k) {
       m->reset[k].env = i.reset._buffer[k].env;
@@ -176,9 +178,9 @@ struct Traits<GradientMsg> {
     o->round = m.round;
     o->samples = m.samples;
     Borrow(&o->grad, m.grad.data(), m.grad.size());
-    o->stats = {m.stats.policy_loss, m.stats.value_loss, m.stats.entropy, m.stats.approx_kl,
-                m.stats.clip_fraction, m.stats.explained_variance, m.stats.grad_norm,
-                m.stats.mean_reward, m.stats.episodes};
+    o->stats = {m.stats.policy_loss, m.stats.value_loss,    m.stats.entropy,
+                m.stats.approx_kl,   m.stats.clip_fraction, m.stats.explained_variance,
+                m.stats.grad_norm,   m.stats.mean_reward,   m.stats.episodes};
   }
   static void FromWire(const Wire& i, GradientMsg* m) {
     m->agent_id = i.agent_id;
@@ -189,8 +191,8 @@ struct Traits<GradientMsg> {
     m->samples = i.samples;
     CopySeq(i.grad, &m->grad);
     const uavloc_wire_RolloutStats& s = i.stats;
-    m->stats = {s.policy_loss, s.value_loss, s.entropy, s.approx_kl, s.clip_fraction,
-                s.explained_variance, s.grad_norm, s.mean_reward, s.episodes};
+    m->stats = {s.policy_loss,        s.value_loss, s.entropy,     s.approx_kl, s.clip_fraction,
+                s.explained_variance, s.grad_norm,  s.mean_reward, s.episodes};
   }
 };
 
@@ -219,10 +221,12 @@ struct Traits<EpisodeStatsMsg> {
   static const dds_topic_descriptor_t* Desc() { return &uavloc_wire_EpisodeStats_desc; }
   using Scratch = NoScratch;
   static void ToWire(const EpisodeStatsMsg& m, Scratch*, Wire* o) {
-    *o = {m.world_id, m.env, m.drone_id, m.episode, m.success, m.steps, m.crashes, m.episode_return};
+    *o = {m.world_id, m.env,   m.drone_id, m.episode,
+          m.success,  m.steps, m.crashes,  m.episode_return};
   }
   static void FromWire(const Wire& i, EpisodeStatsMsg* m) {
-    *m = {i.world_id, i.env, i.drone_id, i.episode, i.success, i.steps, i.crashes, i.episode_return};
+    *m = {i.world_id, i.env,   i.drone_id, i.episode,
+          i.success,  i.steps, i.crashes,  i.episode_return};
   }
 };
 
@@ -241,8 +245,13 @@ struct Traits<MemberMsg> {
     o->policy_version = m.policy_version;
   }
   static void FromWire(const Wire& i, MemberMsg* m) {
-    *m = {static_cast<MemberRole>(int32_t(i.role)), i.id, i.world_id, i.drone_id, i.heartbeat,
-          static_cast<MemberState>(int32_t(i.state)), i.policy_version};
+    *m = {static_cast<MemberRole>(int32_t(i.role)),
+          i.id,
+          i.world_id,
+          i.drone_id,
+          i.heartbeat,
+          static_cast<MemberState>(int32_t(i.state)),
+          i.policy_version};
   }
 };
 

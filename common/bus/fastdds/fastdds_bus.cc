@@ -5,6 +5,9 @@
 // Listeners only bump the bus Notifier; all reads happen in the caller's thread.
 // Vendor return codes become BusError in FromVendor() only; conversions live in
 // fastdds_convert.h only.
+#include <algorithm>
+#include <array>
+#include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -16,43 +19,72 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
-#include <algorithm>
-#include <array>
-#include <cstdio>
 #include <mutex>
 #include <stdexcept>
 
 #include "common/bus/backends.h"
 #include "common/bus/dds_config.h"
+#include "common/bus/fastdds/fastdds_common.h"
 #include "common/bus/fastdds/fastdds_convert.h"
 #include "common/bus/notifier.h"
 
 namespace uavloc::bus {
 namespace fastdds_backend {
-namespace {
-
-namespace dds = eprosima::fastdds::dds;
-using eprosima::fastrtps::types::ReturnCode_t;
 
 // The one mapping of Fast DDS return codes to project errors.
 BusError FromVendor(const ReturnCode_t& rc) {
   switch (rc()) {
-    case ReturnCode_t::RETCODE_OK: return BusError::kOk;
-    case ReturnCode_t::RETCODE_UNSUPPORTED: return BusError::kUnsupported;
-    case ReturnCode_t::RETCODE_BAD_PARAMETER: return BusError::kBadParameter;
-    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET: return BusError::kPreconditionNotMet;
-    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES: return BusError::kOutOfResources;
-    case ReturnCode_t::RETCODE_NOT_ENABLED: return BusError::kNotEnabled;
-    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY: return BusError::kImmutablePolicy;
-    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY: return BusError::kInconsistentPolicy;
-    case ReturnCode_t::RETCODE_ALREADY_DELETED: return BusError::kAlreadyDeleted;
-    case ReturnCode_t::RETCODE_TIMEOUT: return BusError::kTimeout;
-    case ReturnCode_t::RETCODE_NO_DATA: return BusError::kNoData;
-    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION: return BusError::kIllegalOperation;
-    default: return BusError::kError;
+    case ReturnCode_t::RETCODE_OK:
+      return BusError::kOk;
+    case ReturnCode_t::RETCODE_UNSUPPORTED:
+      return BusError::kUnsupported;
+    case ReturnCode_t::RETCODE_BAD_PARAMETER:
+      return BusError::kBadParameter;
+    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET:
+      return BusError::kPreconditionNotMet;
+    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES:
+      return BusError::kOutOfResources;
+    case ReturnCode_t::RETCODE_NOT_ENABLED:
+      return BusError::kNotEnabled;
+    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY:
+      return BusError::kImmutablePolicy;
+    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY:
+      return BusError::kInconsistentPolicy;
+    case ReturnCode_t::RETCODE_ALREADY_DELETED:
+      return BusError::kAlreadyDeleted;
+    case ReturnCode_t::RETCODE_TIMEOUT:
+      return BusError::kTimeout;
+    case ReturnCode_t::RETCODE_NO_DATA:
+      return BusError::kNoData;
+    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION:
+      return BusError::kIllegalOperation;
+    default:
+      return BusError::kError;
   }
 }
+
+// Loads the XML profiles once per process, before any default QoS is read
+// (DDS_NOTES: otherwise the XML is silently ignored).
+void LoadProfilesOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dds::DomainParticipantFactory* f = dds::DomainParticipantFactory::get_instance();
+    if (!EnvSet("FASTRTPS_DEFAULT_PROFILES_FILE")) {
+      const std::string path = FindDdsConfigFile("fastdds_profile.xml");
+      if (path.empty()) {
+        std::fprintf(stderr,
+                     "uavloc bus: deploy/dds/fastdds_profile.xml not found; Fast DDS "
+                     "defaults (small socket buffers and SHM segment) are slow for 1 MB samples\n");
+      } else if (FromVendor(f->load_XML_profiles_file(path)) != BusError::kOk) {
+        std::fprintf(stderr, "uavloc bus: Fast DDS could not load %s; using its defaults\n",
+                     path.c_str());
+      }
+    }
+    f->load_profiles();  // reads FASTRTPS_DEFAULT_PROFILES_FILE when set
+  });
+}
+
+namespace {
 
 [[noreturn]] void Fail(const std::string& what) { throw std::runtime_error("Fast DDS: " + what); }
 
@@ -70,45 +102,6 @@ class SafeType final : public Base {
     }
   }
 };
-
-// Loads the XML profiles once per process, before any default QoS is read
-// (DDS_NOTES: otherwise the XML is silently ignored).
-void LoadProfilesOnce() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    dds::DomainParticipantFactory* f = dds::DomainParticipantFactory::get_instance();
-    if (!EnvSet("FASTRTPS_DEFAULT_PROFILES_FILE")) {
-      const std::string path = FindDdsConfigFile("fastdds_profile.xml");
-      if (path.empty()) {
-        std::fprintf(stderr, "uavloc bus: deploy/dds/fastdds_profile.xml not found; Fast DDS "
-                     "defaults (small socket buffers and SHM segment) are slow for 1 MB samples\n");
-      } else if (FromVendor(f->load_XML_profiles_file(path)) != BusError::kOk) {
-        std::fprintf(stderr, "uavloc bus: Fast DDS could not load %s; using its defaults\n", path.c_str());
-      }
-    }
-    f->load_profiles();  // reads FASTRTPS_DEFAULT_PROFILES_FILE when set
-  });
-}
-
-template <class Q>
-void ApplyQos(const TopicSpec& spec, Q* q) {
-  const QosProfile& p = spec.qos;
-  const bool keyed = spec.kind == MsgKind::kObservation || spec.kind == MsgKind::kAction ||
-                     spec.kind == MsgKind::kMapDelta || spec.kind == MsgKind::kGradient ||
-                     spec.kind == MsgKind::kMember;
-  q->reliability().kind = p.reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS
-                                                                 : dds::BEST_EFFORT_RELIABILITY_QOS;
-  q->durability().kind = p.durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                                                    : dds::VOLATILE_DURABILITY_QOS;
-  q->history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q->history().depth = p.depth;
-  // Room for every (world, drone) instance; the default of 10 instances is too few.
-  const int instances = keyed ? 1024 : 1;
-  q->resource_limits().max_instances = instances;
-  q->resource_limits().max_samples_per_instance = p.depth;
-  q->resource_limits().max_samples = p.depth * instances;
-  q->resource_limits().allocated_samples = std::min(p.depth * instances, 64);
-}
 
 class WriterListener final : public dds::DataWriterListener {
  public:
@@ -197,7 +190,8 @@ class FastWriter final : public TopicWriter<T> {
     const BusError e = FromVendor(writer_->write(&wire_, dds::HANDLE_NIL));
     if (e == BusError::kOk) return true;
     if (this->failed_.fetch_add(1) == 0)
-      std::fprintf(stderr, "uavloc bus: Fast DDS write on %s failed: %s (further failures counted)\n",
+      std::fprintf(stderr,
+                   "uavloc bus: Fast DDS write on %s failed: %s (further failures counted)\n",
                    this->spec_.name, BusErrorName(e));
     return false;
   }
@@ -215,15 +209,18 @@ template <class T>
 class FastReader final : public TopicReader<T> {
  public:
   FastReader(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core)
-      : TopicReader<T>(spec, notifier), core_(std::move(core)), where_(std::string("fastdds reader ") + spec.name) {
+      : TopicReader<T>(spec, notifier),
+        core_(std::move(core)),
+        where_(std::string("fastdds reader ") + spec.name) {
     std::lock_guard<std::mutex> lock(core_->mu);
     dds::Topic* topic = core_->TopicFor<T>(spec);
     dds::DataReaderQos qos = core_->subscriber->get_default_datareader_qos();
     ApplyQos(spec, &qos);
     core_->reader_listeners.push_back(std::make_unique<ReaderListener>(notifier));
     listener_ = core_->reader_listeners.back().get();
-    reader_ = core_->subscriber->create_datareader(
-        topic, qos, listener_, dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+    reader_ = core_->subscriber->create_datareader(topic, qos, listener_,
+                                                   dds::StatusMask::data_available()
+                                                       << dds::StatusMask::subscription_matched());
     if (reader_ == nullptr) Fail(std::string("create_datareader on ") + spec.name + " failed");
   }
   ~FastReader() override {
@@ -271,7 +268,8 @@ class FastBus final : public Bus {
       Fail("create_participant(domain " + std::to_string(domain_id) + ", '" + name + "') failed");
     core_->publisher = core_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     core_->subscriber = core_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    if (core_->publisher == nullptr || core_->subscriber == nullptr) Fail("create_publisher/subscriber failed");
+    if (core_->publisher == nullptr || core_->subscriber == nullptr)
+      Fail("create_publisher/subscriber failed");
   }
 
  protected:

@@ -60,7 +60,8 @@ struct Traits<ObservationMsg> {
     o->drone_id(m.drone_id);
     o->tick(m.tick);
     o->reading().resize(m.reading.size());
-    for (size_t e = 0; e < m.reading.size(); ++e) fastdds_backend::ToWire(m.reading[e], &o->reading()[e]);
+    for (size_t e = 0; e < m.reading.size(); ++e)
+      fastdds_backend::ToWire(m.reading[e], &o->reading()[e]);
     o->reset().resize(m.reset.size());
     for (size_t k = 0; k < m.reset.size(); ++k) {
       o->reset()[k].env(m.reset[k].env);
@@ -72,7 +73,8 @@ struct Traits<ObservationMsg> {
     m->drone_id = i.drone_id();
     m->tick = i.tick();
     m->reading.resize(i.reading().size());
-    for (size_t e = 0; e < m->reading.size(); ++e) fastdds_backend::FromWire(i.reading()[e], &m->reading[e]);
+    for (size_t e = 0; e < m->reading.size(); ++e)
+      fastdds_backend::FromWire(i.reading()[e], &m->reading[e]);
     m->reset.resize(i.reset().size());
     for (size_t k = 0; k < m->reset.size(); ++k) {
       m->reset[k].env = i.reset()[k].env();
@@ -166,8 +168,9 @@ struct Traits<GradientMsg> {
     m->samples = i.samples();
     m->grad = i.grad();
     const w::RolloutStats& s = i.stats();
-    m->stats = {s.policy_loss(), s.value_loss(), s.entropy(), s.approx_kl(), s.clip_fraction(),
-                s.explained_variance(), s.grad_norm(), s.mean_reward(), s.episodes()};
+    m->stats = {s.policy_loss(), s.value_loss(),    s.entropy(),
+                s.approx_kl(),   s.clip_fraction(), s.explained_variance(),
+                s.grad_norm(),   s.mean_reward(),   s.episodes()};
   }
 };
 
@@ -204,8 +207,8 @@ struct Traits<EpisodeStatsMsg> {
     o->episode_return(m.episode_return);
   }
   static void FromWire(const Wire& i, EpisodeStatsMsg* m) {
-    *m = {i.world_id(), i.env(), i.drone_id(), i.episode(), i.success(), i.steps(), i.crashes(),
-          i.episode_return()};
+    *m = {i.world_id(), i.env(),   i.drone_id(), i.episode(),
+          i.success(),  i.steps(), i.crashes(),  i.episode_return()};
   }
 };
 
@@ -225,8 +228,13 @@ struct Traits<MemberMsg> {
   static void FromWire(const Wire& i, MemberMsg* m) {
     // Out-of-range enum values survive the cast (fixed underlying type) and
     // are rejected by Validate().
-    *m = {static_cast<MemberRole>(int32_t(i.role())), i.id(), i.world_id(), i.drone_id(),
-          i.heartbeat(), static_cast<MemberState>(int32_t(i.state())), i.policy_version()};
+    *m = {static_cast<MemberRole>(int32_t(i.role())),
+          i.id(),
+          i.world_id(),
+          i.drone_id(),
+          i.heartbeat(),
+          static_cast<MemberState>(int32_t(i.state())),
+          i.policy_version()};
   }
 };
 
