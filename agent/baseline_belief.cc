@@ -89,7 +89,7 @@ void SignalBelief::AddSignal(Cell p, double s) {
   double lo = 0, hi = kInf;
   if (quantize_) {
     // Sections by level q: 0 none, 1 weak, 2 moderate, 3 strong (level q / 3).
-    const double inner[4] = {weak_, moderate_, strong_, 0};   // exclusive lower bound
+    const double inner[4] = {weak_, moderate_, strong_, 0};     // exclusive lower bound
     const double outer[4] = {kInf, weak_, moderate_, strong_};  // inclusive upper bound
     int qa = 4, qb = -1, nearest = 0;
     for (int q = 0; q < 4; ++q) {
@@ -175,7 +175,8 @@ class BeliefPolicy final : public Policy {
               [&](int dist) { return kMaxGain / double(dist + kDistOffset); });
           if (res.action >= 0) return res;
         }
-        auto res = bfs.Nearest(map, r, {}, [&](int i) { return belief.IsCandidate(i) && allowed(i); });
+        auto res =
+            bfs.Nearest(map, r, {}, [&](int i) { return belief.IsCandidate(i) && allowed(i); });
         if (res.action >= 0) return res;
         // Candidates unreachable on this replica (noisy readings): the most
         // consistent reachable cell instead.

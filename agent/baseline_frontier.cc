@@ -44,7 +44,8 @@ class FrontierPolicy final : public Policy {
         ReplicaBfs& bfs = planner_.bfs();
         if (hill) {
           auto res = bfs.Nearest(map, r, {}, [&](int i) {
-            const int dr = std::abs(i / cols - best.cell.row), dc = std::abs(i % cols - best.cell.col);
+            const int dr = std::abs(i / cols - best.cell.row),
+                      dc = std::abs(i % cols - best.cell.col);
             return std::max(dr, dc) == 1 && map.StateAt(i) == kUnknown && allowed(i);
           });
           if (res.action >= 0) return res;

@@ -66,8 +66,8 @@ class OraclePolicy final : public Policy {
     const Grid& g = s.grid;
     dist->assign(g.size(), -1);
     queue_.clear();
-    const int k = int(std::ceil(std::max(env_.detection().near_range(),
-                                         env_.detection().los_range())));
+    const int k =
+        int(std::ceil(std::max(env_.detection().near_range(), env_.detection().los_range())));
     for (int row = s.target.row - k; row <= s.target.row + k; ++row) {
       for (int col = s.target.col - k; col <= s.target.col + k; ++col) {
         const Cell c{row, col};

@@ -166,8 +166,8 @@ std::unique_ptr<Policy> MakeOraclePolicy(const proto::EnvConfig& env, uint64_t s
 // ------------------------------------------------------------ template bodies
 
 template <class Visit>
-void ReplicaBfs::Run(const MapReplica& map, const SensorReading& r,
-                     std::span<const Cell> blocked, Visit&& visit) {
+void ReplicaBfs::Run(const MapReplica& map, const SensorReading& r, std::span<const Cell> blocked,
+                     Visit&& visit) {
   const int rows = map.rows(), cols = map.cols(), n = rows * cols;
   if (int(stamp_.size()) < n) {
     stamp_.assign(n, 0);
@@ -262,8 +262,8 @@ ReplicaBfs::Result ReplicaBfs::MaxScore(const MapReplica& map, const SensorReadi
 }
 
 template <class Search>
-void SwarmPlanner::Plan(std::span<const DroneContext> env_ctx, int claim_radius,
-                        Search&& search, std::mt19937_64& rng, std::span<int> actions) {
+void SwarmPlanner::Plan(std::span<const DroneContext> env_ctx, int claim_radius, Search&& search,
+                        std::mt19937_64& rng, std::span<int> actions) {
   const int n = int(env_ctx.size());
   result_.assign(n, {});
   assigned_.assign(n, 0);

@@ -53,12 +53,15 @@ void Image::FillRect(int x0, int y0, int x1, int y1, Rgb c) {
 void Image::Line(double x0, double y0, double x1, double y1, double width, Rgb c) {
   const double h = width / 2;
   const double dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy;
-  const int xa = int(std::floor(std::min(x0, x1) - h - 1)), xb = int(std::ceil(std::max(x0, x1) + h + 1));
-  const int ya = int(std::floor(std::min(y0, y1) - h - 1)), yb = int(std::ceil(std::max(y0, y1) + h + 1));
+  const int xa = int(std::floor(std::min(x0, x1) - h - 1)),
+            xb = int(std::ceil(std::max(x0, x1) + h + 1));
+  const int ya = int(std::floor(std::min(y0, y1) - h - 1)),
+            yb = int(std::ceil(std::max(y0, y1) + h + 1));
   for (int y = std::max(0, ya); y <= std::min(height_ - 1, yb); ++y) {
     for (int x = std::max(0, xa); x <= std::min(width_ - 1, xb); ++x) {
       const double px = x + 0.5, py = y + 0.5;
-      const double t = len2 > 0 ? std::clamp(((px - x0) * dx + (py - y0) * dy) / len2, 0.0, 1.0) : 0;
+      const double t =
+          len2 > 0 ? std::clamp(((px - x0) * dx + (py - y0) * dy) / len2, 0.0, 1.0) : 0;
       const double d = std::hypot(px - (x0 + t * dx), py - (y0 + t * dy));
       Blend(x, y, c, h + 0.5 - d);
     }
@@ -111,11 +114,14 @@ bool InsidePolygon(const std::array<std::pair<double, double>, 10>& v, double x,
 
 void Image::Star(double cx, double cy, double radius, Rgb c) {
   const auto v = StarVertices(cx, cy, radius);
-  for (int y = std::max(0, int(cy - radius - 1)); y <= std::min(height_ - 1, int(cy + radius + 1)); ++y) {
-    for (int x = std::max(0, int(cx - radius - 1)); x <= std::min(width_ - 1, int(cx + radius + 1)); ++x) {
+  for (int y = std::max(0, int(cy - radius - 1)); y <= std::min(height_ - 1, int(cy + radius + 1));
+       ++y) {
+    for (int x = std::max(0, int(cx - radius - 1)); x <= std::min(width_ - 1, int(cx + radius + 1));
+         ++x) {
       int hits = 0;  // 4 x 4 supersampling: a star has sharp corners
       for (int sy = 0; sy < 4; ++sy) {
-        for (int sx = 0; sx < 4; ++sx) hits += InsidePolygon(v, x + (sx + 0.5) / 4, y + (sy + 0.5) / 4);
+        for (int sx = 0; sx < 4; ++sx)
+          hits += InsidePolygon(v, x + (sx + 0.5) / 4, y + (sy + 0.5) / 4);
       }
       Blend(x, y, c, hits / 16.0);
     }
@@ -137,7 +143,8 @@ void Image::WritePng(const std::string& path) const {
 
 // ------------------------------------------------------------ episode pictures
 
-std::vector<uint8_t> StatesFromPaths(const Grid& grid, const std::vector<std::vector<Cell>>& paths) {
+std::vector<uint8_t> StatesFromPaths(const Grid& grid,
+                                     const std::vector<std::vector<Cell>>& paths) {
   std::vector<int> visits(size_t(grid.size()), 0);
   std::vector<uint8_t> states(size_t(grid.size()), kUnknown);
   for (const auto& path : paths) {
@@ -165,11 +172,16 @@ constexpr Rgb kHiddenWall{168, 168, 168};
 
 Rgb StateColour(uint8_t state) {
   switch (state) {
-    case kObstacle: return {25, 25, 25};
-    case kVisited1: return {255, 226, 102};  // yellow (paper, Figure 1)
-    case kVisited2: return {126, 200, 110};  // green
-    case kVisited3: return {236, 138, 184};  // pink
-    default: return {222, 222, 222};         // unknown: light grey
+    case kObstacle:
+      return {25, 25, 25};
+    case kVisited1:
+      return {255, 226, 102};  // yellow (paper, Figure 1)
+    case kVisited2:
+      return {126, 200, 110};  // green
+    case kVisited3:
+      return {236, 138, 184};  // pink
+    default:
+      return {222, 222, 222};  // unknown: light grey
   }
 }
 
@@ -214,7 +226,8 @@ std::vector<std::pair<int, Cell>> Starts(const EpisodeDrawing& d) {
     if (!d.paths[k].empty()) out.emplace_back(int(k), d.paths[k].front());
   }
   if (d.paths.empty()) {
-    for (size_t k = 0; k < d.scenario->starts.size(); ++k) out.emplace_back(int(k), d.scenario->starts[k]);
+    for (size_t k = 0; k < d.scenario->starts.size(); ++k)
+      out.emplace_back(int(k), d.scenario->starts[k]);
   }
   return out;
 }
@@ -242,8 +255,12 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
     img.FillRect(x, y, x + px, y + px, CellColour(g, states, i));
   }
   if (px >= 8) {  // thin cell borders
-    for (int r = 0; r <= g.rows(); ++r) img.FillRect(margin, margin + r * px, margin + g.cols() * px, margin + r * px + 1, {170, 170, 170});
-    for (int c = 0; c <= g.cols(); ++c) img.FillRect(margin + c * px, margin, margin + c * px + 1, margin + g.rows() * px, {170, 170, 170});
+    for (int r = 0; r <= g.rows(); ++r)
+      img.FillRect(margin, margin + r * px, margin + g.cols() * px, margin + r * px + 1,
+                   {170, 170, 170});
+    for (int c = 0; c <= g.cols(); ++c)
+      img.FillRect(margin + c * px, margin, margin + c * px + 1, margin + g.rows() * px,
+                   {170, 170, 170});
   }
   auto cx = [&](Cell c) { return margin + (c.col + 0.5) * px; };
   auto cy = [&](Cell c) { return margin + (c.row + 0.5) * px; };
@@ -254,7 +271,8 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
   for (size_t k = 0; k < d.paths.size(); ++k) {
     const auto& p = d.paths[k];
     for (size_t i = 1; i < p.size(); ++i) {
-      img.Line(cx(p[i - 1]), cy(p[i - 1]), cx(p[i]), cy(p[i]), std::max(1.5, px / 5.0), DroneColour(int(k)));
+      img.Line(cx(p[i - 1]), cy(p[i - 1]), cx(p[i]), cy(p[i]), std::max(1.5, px / 5.0),
+               DroneColour(int(k)));
     }
   }
   for (const auto& [k, s] : Starts(d)) {
@@ -284,11 +302,20 @@ std::string XmlEscape(const std::string& s) {
   std::string out;
   for (char ch : s) {
     switch (ch) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -304,7 +331,8 @@ void WriteText(const std::string& path, const std::string& text) {
 bool EndsWithNoCase(const std::string& s, const std::string& suffix) {
   if (s.size() < suffix.size()) return false;
   for (size_t i = 0; i < suffix.size(); ++i) {
-    if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i]) return false;
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i])
+      return false;
   }
   return true;
 }
@@ -315,7 +343,8 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   CheckDrawing(d);
   const Grid& g = d.scenario->grid;
   const int px = CellPx(d), margin = px, top = margin + 24, legend = 64;
-  const int w = std::max(g.cols() * px + 2 * margin, 560), h = top + g.rows() * px + margin + legend;
+  const int w = std::max(g.cols() * px + 2 * margin, 560),
+            h = top + g.rows() * px + margin + legend;
   std::vector<uint8_t> storage;
   const std::vector<uint8_t>& states = States(d, &storage);
   std::ostringstream o;
@@ -323,8 +352,9 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
     << "\" viewBox=\"0 0 " << w << ' ' << h << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   const std::string title = d.title.empty() ? d.scenario->name : d.title;
-  o << "<text x=\"" << margin << "\" y=\"" << margin + 12 << "\" font-size=\"15\">" << XmlEscape(title)
-    << "</text>\n<g stroke=\"#aaaaaa\" stroke-width=\"" << (px >= 8 ? 0.5 : 0) << "\">\n";
+  o << "<text x=\"" << margin << "\" y=\"" << margin + 12 << "\" font-size=\"15\">"
+    << XmlEscape(title) << "</text>\n<g stroke=\"#aaaaaa\" stroke-width=\"" << (px >= 8 ? 0.5 : 0)
+    << "\">\n";
   for (int i = 0; i < g.size(); ++i) {
     const Cell c = g.CellAt(i);
     o << "<rect x=\"" << margin + c.col * px << "\" y=\"" << top + c.row * px << "\" width=\"" << px
@@ -336,7 +366,8 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   const Cell t = d.scenario->target;
   for (size_t i = 0; i < d.radii.size(); ++i) {
     o << "<circle cx=\"" << cx(t) << "\" cy=\"" << cy(t) << "\" r=\"" << Num(d.radii[i] * px)
-      << "\" fill=\"none\" stroke=\"" << Hex(RadiusColour(i)) << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>\n";
+      << "\" fill=\"none\" stroke=\"" << Hex(RadiusColour(i))
+      << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>\n";
   }
   for (size_t k = 0; k < d.paths.size(); ++k) {
     o << "<polyline fill=\"none\" stroke=\"" << Hex(DroneColour(int(k))) << "\" stroke-width=\""
@@ -345,11 +376,13 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
     o << "\"/>\n";
   }
   for (const auto& [k, s] : Starts(d)) {
-    o << "<circle cx=\"" << cx(s) << "\" cy=\"" << cy(s) << "\" r=\"" << Num(px * 0.3) << "\" fill=\""
-      << Hex(DroneColour(k)) << "\" stroke=\"#ffffff\" stroke-width=\"1.5\"/>\n";
+    o << "<circle cx=\"" << cx(s) << "\" cy=\"" << cy(s) << "\" r=\"" << Num(px * 0.3)
+      << "\" fill=\"" << Hex(DroneColour(k)) << "\" stroke=\"#ffffff\" stroke-width=\"1.5\"/>\n";
   }
-  o << "<polygon fill=\"" << Hex(kTargetRed) << "\" stroke=\"#ffffff\" stroke-width=\"1\" points=\"";
-  for (auto [x, y] : StarVertices(margin + (t.col + 0.5) * px, top + (t.row + 0.5) * px, px * 0.6)) {
+  o << "<polygon fill=\"" << Hex(kTargetRed)
+    << "\" stroke=\"#ffffff\" stroke-width=\"1\" points=\"";
+  for (auto [x, y] :
+       StarVertices(margin + (t.col + 0.5) * px, top + (t.row + 0.5) * px, px * 0.6)) {
     o << Num(x) << ',' << Num(y) << ' ';
   }
   o << "\"/>\n";
@@ -357,7 +390,8 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   int lx = margin, ly = top + g.rows() * px + margin + 6;
   auto key = [&](Rgb c, const std::string& label) {
     o << "<rect x=\"" << lx << "\" y=\"" << ly << "\" width=\"12\" height=\"12\" fill=\"" << Hex(c)
-      << "\" stroke=\"#888888\"/><text x=\"" << lx + 16 << "\" y=\"" << ly + 11 << "\">" << label << "</text>\n";
+      << "\" stroke=\"#888888\"/><text x=\"" << lx + 16 << "\" y=\"" << ly + 11 << "\">" << label
+      << "</text>\n";
     lx += 22 + 7 * int(label.size());
   };
   key(StateColour(kUnknown), "unknown");
@@ -368,7 +402,8 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   key(StateColour(kVisited3), "visited 3+");
   lx = margin;
   ly += 22;
-  for (size_t k = 0; k < d.paths.size(); ++k) key(DroneColour(int(k)), "drone " + std::to_string(k));
+  for (size_t k = 0; k < d.paths.size(); ++k)
+    key(DroneColour(int(k)), "drone " + std::to_string(k));
   key(kTargetRed, "target (circles r = 1, 3, 6)");
   o << "</svg>\n";
   return o.str();
@@ -408,8 +443,9 @@ std::string LineChartSvg(const std::string& title, const std::string& x_label,
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const ChartSeries& s : series) {
     if (s.x.size() != s.y.size()) {
-      throw std::invalid_argument("line chart: series '" + s.name + "' has " + std::to_string(s.x.size()) +
-                                  " x values and " + std::to_string(s.y.size()) + " y values");
+      throw std::invalid_argument("line chart: series '" + s.name + "' has " +
+                                  std::to_string(s.x.size()) + " x values and " +
+                                  std::to_string(s.y.size()) + " y values");
     }
     for (size_t i = 0; i < s.x.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
@@ -429,24 +465,26 @@ std::string LineChartSvg(const std::string& title, const std::string& x_label,
   auto Y = [&](double v) { return Num(top + (1 - (v - y0) / (y1 - y0)) * ph); };
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n"
-    << "<text x=\"" << w / 2 << "\" y=\"24\" font-size=\"15\" text-anchor=\"middle\">" << XmlEscape(title) << "</text>\n";
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
+       "fill=\"#ffffff\"/>\n"
+    << "<text x=\"" << w / 2 << "\" y=\"24\" font-size=\"15\" text-anchor=\"middle\">"
+    << XmlEscape(title) << "</text>\n";
   for (double v = x0; v <= x1 + xs * 1e-6; v += xs) {
     o << "<line x1=\"" << X(v) << "\" x2=\"" << X(v) << "\" y1=\"" << top << "\" y2=\"" << top + ph
-      << "\" stroke=\"#e4e4e4\"/><text x=\"" << X(v) << "\" y=\"" << top + ph + 16 << "\" text-anchor=\"middle\">"
-      << Tick(v) << "</text>\n";
+      << "\" stroke=\"#e4e4e4\"/><text x=\"" << X(v) << "\" y=\"" << top + ph + 16
+      << "\" text-anchor=\"middle\">" << Tick(v) << "</text>\n";
   }
   for (double v = y0; v <= y1 + ys * 1e-6; v += ys) {
-    o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << Y(v) << "\" y2=\"" << Y(v)
-      << "\" stroke=\"#e4e4e4\"/><text x=\"" << left - 6 << "\" y=\"" << Y(v) << "\" dy=\"4\" text-anchor=\"end\">"
-      << Tick(v) << "</text>\n";
+    o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << Y(v) << "\" y2=\""
+      << Y(v) << "\" stroke=\"#e4e4e4\"/><text x=\"" << left - 6 << "\" y=\"" << Y(v)
+      << "\" dy=\"4\" text-anchor=\"end\">" << Tick(v) << "</text>\n";
   }
   o << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"none\" stroke=\"#444444\"/>\n<text x=\"" << left + pw / 2 << "\" y=\"" << h - 10
     << "\" text-anchor=\"middle\">" << XmlEscape(x_label) << "</text>\n";
   if (!y_label.empty()) {
-    o << "<text transform=\"translate(16," << top + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << XmlEscape(y_label) << "</text>\n";
+    o << "<text transform=\"translate(16," << top + ph / 2
+      << ") rotate(-90)\" text-anchor=\"middle\">" << XmlEscape(y_label) << "</text>\n";
   }
   for (size_t k = 0; k < series.size(); ++k) {
     const ChartSeries& s = series[k];
@@ -456,9 +494,9 @@ std::string LineChartSvg(const std::string& title, const std::string& x_label,
       if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) o << X(s.x[i]) << ',' << Y(s.y[i]) << ' ';
     }
     const int ly = top + 10 + 20 * int(k);
-    o << "\"/>\n<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly << "\" y2=\""
-      << ly << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/><text x=\"" << left + pw + 42 << "\" y=\"" << ly + 4
-      << "\">" << XmlEscape(s.name) << "</text>\n";
+    o << "\"/>\n<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly
+      << "\" y2=\"" << ly << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/><text x=\""
+      << left + pw + 42 << "\" y=\"" << ly + 4 << "\">" << XmlEscape(s.name) << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();

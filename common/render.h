@@ -51,18 +51,17 @@ class Image {
 // What one picture shows. `states` (CellState per cell, Grid::Index order) may
 // be empty: StatesFromPaths then derives it.
 struct EpisodeDrawing {
-  const Scenario* scenario = nullptr;      // grid, target, starts (required)
-  std::vector<std::vector<Cell>> paths;    // per drone, start first
+  const Scenario* scenario = nullptr;    // grid, target, starts (required)
+  std::vector<std::vector<Cell>> paths;  // per drone, start first
   std::vector<uint8_t> states;
-  std::vector<double> radii = {1, 3, 6};   // circles around the target, cells
-  std::string title;                       // SVG only
-  int cell_px = 0;                         // 0: fit the longer side into ~960 px
+  std::vector<double> radii = {1, 3, 6};  // circles around the target, cells
+  std::string title;                      // SVG only
+  int cell_px = 0;                        // 0: fit the longer side into ~960 px
 };
 
 // The merged replica a fully shared swarm ends with: visit counts of the path
 // cells (starts count once) and the obstacles among their 8 neighbours.
-std::vector<uint8_t> StatesFromPaths(const Grid& grid,
-                                     const std::vector<std::vector<Cell>>& paths);
+std::vector<uint8_t> StatesFromPaths(const Grid& grid, const std::vector<std::vector<Cell>>& paths);
 
 // Writes `path` as PNG (.png) or SVG (.svg), by extension (case-insensitive).
 void RenderEpisode(const std::string& path, const EpisodeDrawing& drawing);

@@ -2,13 +2,13 @@
 // the test binary's directory: build/uavloc for build/tests/uavloc_tests) and
 // checks its output and exit codes. Skipped when the binary is not built.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace uavloc {
 namespace {
@@ -36,7 +36,7 @@ CmdResult Uavloc(const std::string& args) {
   return r;
 }
 
-#define SKIP_WITHOUT_BINARY()                                                    \
+#define SKIP_WITHOUT_BINARY() \
   if (!std::filesystem::exists(Binary())) GTEST_SKIP() << Binary() << " not built"
 
 // GIVEN the test suite WHEN `eval --json` runs the belief baseline on 3
@@ -46,10 +46,10 @@ TEST(CliEval, JsonHasTheFixedKeys) {
   const CmdResult r = Uavloc("eval --policy belief --maps test --limit 3 --json");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out.front(), '{') << r.out;
-  for (const char* key : {"\"episodes\":3", "\"successes\":", "\"success_rate\":", "\"avg_steps\":",
-                          "\"wilson_low\":", "\"wilson_high\":", "\"steps_over_oracle\":",
-                          "\"crashes_per_episode\":", "\"redundancy\":", "\"per_layout\":",
-                          "\"policy\":\"belief\"", "\"drones\":1"}) {
+  for (const char* key :
+       {"\"episodes\":3", "\"successes\":", "\"success_rate\":", "\"avg_steps\":",
+        "\"wilson_low\":", "\"wilson_high\":", "\"steps_over_oracle\":", "\"crashes_per_episode\":",
+        "\"redundancy\":", "\"per_layout\":", "\"policy\":\"belief\"", "\"drones\":1"}) {
     EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
   }
 }
@@ -90,8 +90,8 @@ TEST(CliEval, BadArgumentsNameTheFlag) {
 // GIVEN a scenario WHEN `render` writes a PNG and an SVG THEN both files exist.
 TEST(CliEval, RenderWritesPictures) {
   SKIP_WITHOUT_BINARY();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("uavloc_cli_render_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("uavloc_cli_render_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   for (const char* name : {"a.png", "a.svg"}) {
     const std::string out = (dir / name).string();

@@ -1,11 +1,12 @@
 // Evaluation metrics (trainer/evaluate.h) against hand-computed values, the
 // evaluation loop with scripted policies, MapDelta delivery, and the report.
+#include "trainer/evaluate.h"
+
 #include <gtest/gtest.h>
 
 #include <functional>
 
 #include "common/map_io.h"
-#include "trainer/evaluate.h"
 #include "trainer/report.h"
 
 namespace uavloc {
@@ -47,8 +48,10 @@ TEST(Evaluate, WilsonIntervalMatchesHandComputedValues) {
   struct {
     int s, n;
     double lo, hi;
-  } cases[] = {{90, 100, 0.8256327, 0.9447715}, {0, 10, 0.0, 0.2775402},
-               {10, 10, 0.7224598, 1.0},        {1, 2, 0.0945287, 0.9054713}};
+  } cases[] = {{90, 100, 0.8256327, 0.9447715},
+               {0, 10, 0.0, 0.2775402},
+               {10, 10, 0.7224598, 1.0},
+               {1, 2, 0.0945287, 0.9054713}};
   for (const auto& c : cases) {
     double lo = -1, hi = -1;
     WilsonInterval(c.s, c.n, &lo, &hi);
@@ -140,9 +143,9 @@ TEST(Evaluate, MapDeltasRespectShareAndDelay) {
     Evaluate(p, {Corridor("a")}, 2, e);
     return seen;
   };
-  EXPECT_EQ(run(true, 0), 0);   // merged right after the reset
+  EXPECT_EQ(run(true, 0), 0);    // merged right after the reset
   EXPECT_EQ(run(false, 0), -1);  // never shared
-  EXPECT_EQ(run(true, 2), 2);   // sent at reset, delivered after step 2
+  EXPECT_EQ(run(true, 2), 2);    // sent at reset, delivered after step 2
 }
 
 // GIVEN a report WHEN printed THEN the table has a header and a row, and the
@@ -157,11 +160,11 @@ TEST(Evaluate, ReportTableAndJsonCarryTheMetrics) {
   EXPECT_NE(table.find("scripted"), std::string::npos);
   EXPECT_NE(FormatLayoutTable(r).find("a "), std::string::npos);
   const std::string json = EvalReportJson(r, "corridor");
-  for (const char* key : {"\"episodes\":1", "\"successes\":1", "\"success_rate\":1",
-                          "\"avg_steps\":8", "\"wilson_low\":", "\"wilson_high\":",
-                          "\"steps_over_oracle\":1", "\"crashes_per_episode\":0",
-                          "\"redundancy\":0", "\"per_layout\":{\"a\":{", "\"policy\":\"scripted\"",
-                          "\"drones\":1"}) {
+  for (const char* key :
+       {"\"episodes\":1", "\"successes\":1", "\"success_rate\":1", "\"avg_steps\":8",
+        "\"wilson_low\":", "\"wilson_high\":", "\"steps_over_oracle\":1",
+        "\"crashes_per_episode\":0", "\"redundancy\":0", "\"per_layout\":{\"a\":{",
+        "\"policy\":\"scripted\"", "\"drones\":1"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   }
   EXPECT_EQ(json.front(), '{');

@@ -1,17 +1,17 @@
 // Pictures (common/render.h): PNG structure, SVG content, raster primitives,
 // replica states from paths and the line chart.
+#include "common/render.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "common/map_io.h"
 #include "common/map_replica.h"
-#include "common/render.h"
 
 namespace uavloc {
 namespace {
@@ -115,7 +115,8 @@ TEST(Render, SvgHasGridPathsAndLegend) {
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
   size_t polylines = 0;
-  for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) {
+  for (size_t at = svg.find("<polyline"); at != std::string::npos;
+       at = svg.find("<polyline", at + 1)) {
     ++polylines;
   }
   EXPECT_EQ(polylines, 2u);

@@ -6,7 +6,6 @@
 // The helpers below (maps and policy from the command line) are shared with
 // tools/cmd_render.cc.
 #include <CLI/CLI.hpp>
-
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
@@ -36,8 +35,8 @@ std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvC
 }
 
 // The scenarios of --maps with at least `drones` starts each.
-std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones,
-                                  int placements, uint64_t seed) {
+std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones, int placements,
+                                  uint64_t seed) {
   SuiteOptions opt;
   opt.placements = placements;
   opt.drones = std::max(drones, kSuiteStarts);
@@ -85,7 +84,8 @@ int RunEval(int argc, char** argv) {
   app.add_option("--policy", policy_spec,
                  std::string("baseline (") + kBaselineNames + ") or checkpoint / policy file")
       ->required();
-  app.add_option("--maps", maps, "suite name (test, test-large, paper-train), directory or map files")
+  app.add_option("--maps", maps,
+                 "suite name (test, test-large, paper-train), directory or map files")
       ->required();
   app.add_option("--drones", drones, "drones per env (default: config topology.drones_per_world)")
       ->check(CLI::Range(1, 32));

@@ -5,7 +5,6 @@
 //                 --out FILE.png|FILE.svg [--config F] [--set k=v]...
 //                 [--placements K] [--seed S]
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 #include <stdexcept>
 
@@ -19,8 +18,8 @@ namespace uavloc::cli {
 // Shared with `uavloc eval` (defined in tools/cmd_eval.cc).
 std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
                                       uint64_t seed);
-std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones,
-                                  int placements, uint64_t seed);
+std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones, int placements,
+                                  uint64_t seed);
 
 namespace {
 
@@ -63,7 +62,8 @@ int RunRender(int argc, char** argv) {
   std::vector<std::string> maps, sets;
   int drones = 0, placements = 10;
   int64_t seed = -1;
-  app.add_option("--maps", maps, "suite name (test, test-large, paper-train), directory or map files")
+  app.add_option("--maps", maps,
+                 "suite name (test, test-large, paper-train), directory or map files")
       ->required();
   app.add_option("--scenario", scenario, "scenario name or 0-based index (default 0)");
   app.add_option("--policy", policy_spec,
@@ -100,8 +100,8 @@ int RunRender(int argc, char** argv) {
   d.radii = {config.env().signal().strong_radius(), config.env().signal().moderate_radius(),
              config.env().signal().weak_radius()};
   d.title = r.scenario + ": " + report.policy + ", " + std::to_string(drones) + " drone" +
-            (drones > 1 ? "s" : "") + ", " + (r.success ? "localized" : "not localized") +
-            " in " + std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
+            (drones > 1 ? "s" : "") + ", " + (r.success ? "localized" : "not localized") + " in " +
+            std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
   RenderEpisode(out, d);
   std::cout << d.title << " -> " << out << "\n";
   return 0;

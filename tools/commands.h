@@ -10,6 +10,6 @@ int RunTrain(int argc, char** argv);    // tools/cmd_train.cc
 int RunWorld(int argc, char** argv);    // tools/cmd_nodes.cc
 int RunAgent(int argc, char** argv);    // tools/cmd_nodes.cc
 int RunTrainer(int argc, char** argv);  // tools/cmd_nodes.cc
-int RunGenSuites(int argc, char** argv);  // tools/cmd_eval.cc: regenerate world/suites
+int RunGenSuites(int argc, char** argv);  // tools/cmd_gensuites.cc: regenerate world/suites
 
 }  // namespace uavloc::cli

@@ -59,7 +59,8 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   auto observe = [&](int e) {
     for (int d = 0; d < drones; ++d) {
       const int i = e * drones + d;
-      views[i].Observe(worlds[e].readings()[d], std::span(obs).subspan(size_t(i) * obs_dim, obs_dim));
+      views[i].Observe(worlds[e].readings()[d],
+                       std::span(obs).subspan(size_t(i) * obs_dim, obs_dim));
     }
   };
   for (int e = 0; e < envs; ++e) {
@@ -109,8 +110,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         ++moves[e];
         if (record_paths) res.paths[d].push_back(r.position);
       }
-      exchange[e].Exchange(w.step(), std::span(views).subspan(size_t(e) * drones, drones),
-                           rngs[e]);
+      exchange[e].Exchange(w.step(), std::span(views).subspan(size_t(e) * drones, drones), rngs[e]);
       observe(e);
       if (w.done()) {
         --running;

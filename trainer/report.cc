@@ -36,9 +36,8 @@ std::vector<std::string> SummaryCells(const EvalSummary& s) {
           Fixed(s.redundancy, 3)};
 }
 
-const std::vector<std::string> kSummaryHeader = {"episodes",     "success %",  "wilson 95%",
-                                                 "avg steps",    "steps/oracle", "crashes/ep",
-                                                 "redundancy"};
+const std::vector<std::string> kSummaryHeader = {
+    "episodes", "success %", "wilson 95%", "avg steps", "steps/oracle", "crashes/ep", "redundancy"};
 
 std::string Align(const std::vector<std::vector<std::string>>& rows) {
   std::vector<size_t> width;
@@ -108,7 +107,8 @@ namespace {
 void SummaryFields(std::ostringstream& o, const EvalSummary& s) {
   o << "\"episodes\":" << s.episodes << ",\"successes\":" << s.successes
     << ",\"success_rate\":" << JsonNumber(s.success_rate)
-    << ",\"avg_steps\":" << JsonNumber(s.avg_steps) << ",\"wilson_low\":" << JsonNumber(s.wilson_low)
+    << ",\"avg_steps\":" << JsonNumber(s.avg_steps)
+    << ",\"wilson_low\":" << JsonNumber(s.wilson_low)
     << ",\"wilson_high\":" << JsonNumber(s.wilson_high)
     << ",\"steps_over_oracle\":" << JsonNumber(s.steps_over_oracle)
     << ",\"crashes_per_episode\":" << JsonNumber(s.crashes_per_episode)
@@ -141,8 +141,9 @@ std::string EvalReportJson(const EvalReport& report, const std::string& maps, bo
     for (size_t i = 0; i < report.episodes.size(); ++i) {
       const EpisodeResult& e = report.episodes[i];
       o << (i ? "," : "") << "{\"scenario\":" << JsonString(e.scenario)
-        << ",\"layout\":" << JsonString(e.layout) << ",\"success\":" << (e.success ? "true" : "false")
-        << ",\"steps\":" << e.steps << ",\"oracle\":" << e.oracle << ",\"crashes\":" << e.crashes
+        << ",\"layout\":" << JsonString(e.layout)
+        << ",\"success\":" << (e.success ? "true" : "false") << ",\"steps\":" << e.steps
+        << ",\"oracle\":" << e.oracle << ",\"crashes\":" << e.crashes
         << ",\"redundancy\":" << JsonNumber(e.redundancy) << "}";
     }
     o << "]";

@@ -7,7 +7,8 @@
 // wall gaps, and furniture blocks inside rooms. The free cells always form one
 // connected region (checked by BFS; clutter that would cut it off is undone).
 // Obstacle density is tuned to the authors' maps (world/suites/paper_train:
-// about 13–19 % of the interior): mostly open, with walls.
+// 12–19 % of the interior, walls and blocks in mostly open space); the defaults
+// below give ~15 % at 20x30, ~17 % at 40x40, ~19 % at 96x96.
 //
 // Determinism: the same (rows, cols, seed) gives the same grid on every
 // platform — only std::mt19937_64 (fully specified by the standard) and our own
