@@ -171,18 +171,11 @@ constexpr Rgb kHiddenWall{168, 168, 168};
 }  // namespace
 
 Rgb StateColour(uint8_t state) {
-  switch (state) {
-    case kObstacle:
-      return {25, 25, 25};
-    case kVisited1:
-      return {255, 226, 102};  // yellow (paper, Figure 1)
-    case kVisited2:
-      return {126, 200, 110};  // green
-    case kVisited3:
-      return {236, 138, 184};  // pink
-    default:
-      return {222, 222, 222};  // unknown: light grey
-  }
+  // Unknown light grey, obstacle black, visited 1 / 2 / >= 3 times yellow /
+  // green / pink (the paper's Figure 1).
+  static constexpr Rgb kColours[] = {
+      {222, 222, 222}, {25, 25, 25}, {255, 226, 102}, {126, 200, 110}, {236, 138, 184}};
+  return kColours[state < std::size(kColours) ? state : 0];
 }
 
 Rgb HiddenWallColour() { return kHiddenWall; }
@@ -301,22 +294,16 @@ std::string Num(double v) {
 std::string XmlEscape(const std::string& s) {
   std::string out;
   for (char ch : s) {
-    switch (ch) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += ch;
-    }
+    if (ch == '<')
+      out += "&lt;";
+    else if (ch == '>')
+      out += "&gt;";
+    else if (ch == '&')
+      out += "&amp;";
+    else if (ch == '"')
+      out += "&quot;";
+    else
+      out += ch;
   }
   return out;
 }

@@ -46,9 +46,7 @@ std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int dron
   try {
     scenarios = LoadSuite(maps, opt);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--maps: ") + e.what() +
-                                " (expected a suite name: test, test-large, paper-train; a "
-                                "directory; or .map / .csv / .textproto files)");
+    throw std::invalid_argument(std::string("--maps: ") + e.what());
   }
   if (scenarios.empty()) throw std::invalid_argument("--maps: no scenario found");
   for (const Scenario& s : scenarios) {

@@ -23,8 +23,13 @@
 // - Received samples are converted and validated (validate.h); invalid ones are
 //   dropped, counted (TopicReader::dropped(), InvalidCount()) and logged once per
 //   kind. Hostile input never throws out of Take().
+// - Matching: a writer's WaitForMatched() does not mean the reader has matched
+//   the writer yet, and the first volatile sample can then be lost
+//   (DDS_NOTES). Before the first volatile write, wait on both sides (as the
+//   tests do) or handshake; transient-local topics need neither.
 // - Lifetime: writers and readers keep their participant alive, so they may be
-//   destroyed after their Bus. Destroying everything joins every thread the
+//   destroyed after their Bus (whose destruction wakes it: their waits then
+//   return false at once). Destroying everything joins every thread the
 //   backend started for this participant (vendor-global threads such as Fast
 //   DDS's log thread live until exit).
 // - Setup errors (participant, topic, endpoint creation) throw std::runtime_error
@@ -146,8 +151,9 @@ class ReaderBase : public Endpoint {
 template <class T>
 class TopicReader : public ReaderBase {
  public:
-  // Replaces *out with up to `max` valid samples, oldest first (per writer and
-  // instance in write order) and returns how many. Never blocks. Reuses the
+  // Replaces *out with up to `max` valid samples and returns how many. Samples
+  // of one writer and instance come in write order; different instances may
+  // come grouped by instance (Fast DDS does). Never blocks. Reuses the
   // capacity of *out's elements: steady-state takes do not allocate in-process.
   virtual int Take(std::vector<T>* out, int max) = 0;
 
