@@ -1,11 +1,17 @@
-// `belief`: Bayesian-flavoured search with a set-valued belief. SignalBelief
-// (agent/baselines.h) keeps the cells where the target can still be given all
-// readings of the env's drones; each drone walks a BFS shortest path on its
-// replica (unknown cells optimistic) to the nearest candidate not claimed by a
-// peer, re-planning every step. With s = 0 everywhere this sweeps the map with
-// a range-6 "sensor"; the first s > 0 pins the target to a ring, and a second
-// reading to a few cells. Work per step: O(r_weak^2) belief update plus a BFS
-// that stops at the nearest candidate.
+// `belief`: search with a set-valued belief. SignalBelief (agent/baselines.h)
+// keeps the cells where the target can still be given all readings of the
+// env's drones. Each drone walks a BFS shortest path on its replica (unknown
+// cells optimistic), re-planning every step, to a goal not claimed by a peer:
+//   * sweep, while every reading is s = 0: the reachable cell maximising
+//     candidates-within-its-box / (moves + 1) — each reading clears a disc of
+//     r_weak, so this is greedy coverage by information per move (nearest-
+//     candidate goals instead left islands behind and cost ~40% more steps on
+//     `test`; see the tuning note at kGainRadius);
+//   * pinned, after the first s > 0 has put the target on a ring: the nearest
+//     candidate; a second reading leaves a few cells.
+// Work per step: O(r_weak^2) belief update, a summed-area table of the
+// candidates (sweep only) and BFS searches that stop early (nearest goal, or
+// once no farther cell can score better).
 #include <cmath>
 #include <limits>
 
@@ -124,8 +130,12 @@ constexpr int kBeliefClaimRadius = 2;
 constexpr int kSweepClaimRadius = 6;
 // Half-width of the box whose candidates a goal "sees": the largest box inside
 // the weak disc (4 sqrt 2 < 6), so arriving at a goal clears its whole box.
+// Tuning on test / test-large with 1 and 2 drones: half-width 4 and offset 1
+// beat 5 and 6 (at 6 the box corners outside the disc never clear and drones
+// dither) and offsets 3 and 6; keeping a goal until reached was worse than
+// re-scoring every step.
 constexpr int kGainRadius = 4;
-constexpr int kDistOffset = 1;  // score = gain / (moves + offset); tuned on `test`
+constexpr int kDistOffset = 1;  // score = gain / (moves + offset)
 
 class BeliefPolicy final : public Policy {
  public:
@@ -139,6 +149,10 @@ class BeliefPolicy final : public Policy {
     for (int e = 0; e < envs; ++e) {
       auto env_ctx = ctx.subspan(size_t(e) * drones, drones);
       auto env_actions = actions.subspan(size_t(e) * drones, drones);
+      if (std::none_of(env_ctx.begin(), env_ctx.end(), Decides)) {
+        std::fill(env_actions.begin(), env_actions.end(), 0);  // episode over
+        continue;
+      }
       SignalBelief& belief = belief_[e];
       const SensorReading& first = *env_ctx[0].reading;
       if (env_ctx[0].episode_start) {

@@ -41,7 +41,8 @@ class OraclePolicy final : public Policy {
         }
         BlockedCells(env_ctx, env_actions, d, &blocked_);
         env_actions[d] = truth ? BestMove(truth->grid, dist_[e], r.position) : -1;
-        if (env_actions[d] < 0) env_actions[d] = RandomSafeMove(r, blocked_, rng_);
+        if (env_actions[d] < 0)
+          env_actions[d] = FallbackMove(env_ctx, env_actions, d, &blocked_, rng_);
       }
     }
   }

@@ -22,7 +22,7 @@ class RandomPolicy final : public Policy {
           continue;
         }
         BlockedCells(env_ctx, env_actions, d, &blocked_);
-        env_actions[d] = RandomSafeMove(*env_ctx[d].reading, blocked_, rng_);
+        env_actions[d] = FallbackMove(env_ctx, env_actions, d, &blocked_, rng_);
       }
     }
   }

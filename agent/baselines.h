@@ -5,7 +5,8 @@
 //             approach for autonomous exploration") on the replica, switching
 //             to signal hill-climbing once a signal > 0 was sensed;
 //   belief    keeps the set of cells where the target can still be given every
-//             signal reading so far and walks to the nearest such cell;
+//             signal reading so far; until a signal > 0 it sweeps (goal: most
+//             candidates per move), then walks to the nearest candidate;
 //   oracle    reads the ground truth and follows a shortest path to the nearest
 //             localizing cell (a lower bound on steps; DESIGN §2 "oracle").
 // All are batched over envs x drones (row e * drones + d) and keep per-env
@@ -13,7 +14,10 @@
 // object, so they share readings and pick distinct goals. No drone moves into a
 // sensed obstacle (or squeezes diagonally between two) or into the cell another
 // drone occupies when the World resolves its move (ascending drone id), unless
-// every move does. Rows whose reading is done or inactive get action 0.
+// every move does (a lower-id drone gives way if one changed move frees it;
+// with many drones the World's order can still trap a drone whose only exit
+// holds a higher-id drone — there is no "stay" action). Rows whose reading is
+// done or inactive get action 0.
 // Not thread-safe; Act() allocates only when the batch or map size grows.
 #pragma once
 
@@ -88,13 +92,27 @@ void BlockedCells(std::span<const DroneContext> env_ctx, std::span<const int> ac
 // cell (else one avoiding sensed obstacles only, else 0).
 int RandomSafeMove(const SensorReading& r, std::span<const Cell> blocked, std::mt19937_64& rng);
 
+// True when move `a` of drone d avoids its sensed obstacles and BlockedCells.
+bool MoveSafe(std::span<const DroneContext> env_ctx, std::span<const int> actions, int d, int a);
+
+// For drone d boxed in by peers (no MoveSafe move) after lower ids chose:
+// changes the move of one lower-id drone so that d gets a safe move while
+// every drone in between keeps one. Returns false (nothing changed) if no
+// single change helps — e.g. the World's order itself traps d.
+bool FreeBoxedDrone(std::span<const DroneContext> env_ctx, std::span<int> actions, int d);
+
+// The fallback move of drone d: frees it with FreeBoxedDrone if boxed in, then
+// RandomSafeMove. `blocked` is scratch (left holding d's blocked cells).
+int FallbackMove(std::span<const DroneContext> env_ctx, std::span<int> actions, int d,
+                 std::vector<Cell>* blocked, std::mt19937_64& rng);
+
 // Goal assignment and conflict-free first moves for the drones of one env.
 // search(d, allowed) returns drone d's BFS result for goals with allowed(index)
 // true. Goals are handed out greedily by distance (nearest drone-goal pair
 // first); later drones avoid goals within Chebyshev distance `claim_radius` of
 // claimed ones unless nothing else is reachable. Then, in ascending drone id,
 // each first move avoids BlockedCells (re-planning to the same goal if needed);
-// drones without a reachable goal take RandomSafeMove.
+// drones without a reachable goal take FallbackMove.
 class SwarmPlanner {
  public:
   template <class Search>
@@ -118,10 +136,10 @@ class SwarmPlanner {
 // where the swarm did not localize, and sensed obstacles, are ruled out. A
 // candidate is a cell consistent with the most readings — with exact readings
 // exactly the consistent cells — so the set is never empty.
-// Implementation: violations(c) = offset_ + delta_[c]; each reading touches
-// only the disc of radius <= r_weak around p (a ring reading adds 1 to the
-// offset and subtracts 1 inside its band), and a histogram of delta_ over cells
-// not ruled out tracks the minimum level — O(r_weak^2) per reading.
+// Implementation: violations(c) = offset + delta_[c] with an implicit common
+// offset; each reading touches only the disc of radius <= r_weak around p (a
+// ring reading adds 1 to the offset and subtracts 1 inside its band), and a histogram of delta_
+// over cells not ruled out tracks the minimum level — O(r_weak^2) per reading.
 class SignalBelief {
  public:
   // New episode on a rows x cols map; `max_readings` bounds the readings added.
@@ -315,7 +333,7 @@ void SwarmPlanner::Plan(std::span<const DroneContext> env_ctx, int claim_radius,
       a = bfs_.Nearest(*c.replica, *c.reading, blocked_, [&](int i) { return i == goal; }).action;
       ok = a >= 0;
     }
-    actions[d] = ok ? a : RandomSafeMove(*c.reading, blocked_, rng);
+    actions[d] = ok ? a : FallbackMove(env_ctx, actions, d, &blocked_, rng);
   }
 }
 

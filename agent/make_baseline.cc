@@ -43,6 +43,50 @@ int RandomSafeMove(const SensorReading& r, std::span<const Cell> blocked, std::m
   return 0;  // boxed in on all sides: every move crashes
 }
 
+bool MoveSafe(std::span<const DroneContext> env_ctx, std::span<const int> actions, int d, int a) {
+  const SensorReading& r = *env_ctx[d].reading;
+  if (a < 0 || a >= kNumActions || FlagsCrash(r, a)) return false;
+  const Cell to = Moved(r.position, a);
+  for (int e = 0; e < int(env_ctx.size()); ++e) {
+    if (e == d || !Decides(env_ctx[e])) continue;
+    const Cell p = env_ctx[e].reading->position;
+    if (to == (e < d ? Moved(p, actions[e]) : p)) return false;
+  }
+  return true;
+}
+
+bool FreeBoxedDrone(std::span<const DroneContext> env_ctx, std::span<int> actions, int d) {
+  auto has_safe = [&](int k) {
+    for (int a = 0; a < kNumActions; ++a) {
+      if (MoveSafe(env_ctx, actions, k, a)) return true;
+    }
+    return false;
+  };
+  for (int e = d - 1; e >= 0; --e) {
+    if (!Decides(env_ctx[e])) continue;
+    const int old = actions[e];
+    for (int a = 0; a < kNumActions; ++a) {
+      actions[e] = a;
+      if (a == old || !MoveSafe(env_ctx, actions, e, a)) continue;
+      bool ok = true;
+      for (int k = e + 1; k < d && ok; ++k) {
+        ok = !Decides(env_ctx[k]) || MoveSafe(env_ctx, actions, k, actions[k]);
+      }
+      if (ok && has_safe(d)) return true;
+    }
+    actions[e] = old;
+  }
+  return false;
+}
+
+int FallbackMove(std::span<const DroneContext> env_ctx, std::span<int> actions, int d,
+                 std::vector<Cell>* blocked, std::mt19937_64& rng) {
+  bool boxed = true;
+  for (int a = 0; a < kNumActions && boxed; ++a) boxed = !MoveSafe(env_ctx, actions, d, a);
+  if (boxed && FreeBoxedDrone(env_ctx, actions, d)) BlockedCells(env_ctx, actions, d, blocked);
+  return RandomSafeMove(*env_ctx[d].reading, *blocked, rng);
+}
+
 bool SwarmPlanner::NearClaim(int index, int cols, int radius) const {
   const int row = index / cols, col = index % cols;
   for (Cell g : claimed_) {

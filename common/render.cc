@@ -22,7 +22,7 @@
 namespace uavloc {
 
 Image::Image(int width, int height, Rgb background)
-    : width_(std::max(1, width)), height_(std::max(1, height)) {
+    : width_(std::max(1, width)), height_(std::max(1, height)), clip_{0, 0, width_, height_} {
   rgb_.resize(size_t(width_) * height_ * 3);
   for (size_t i = 0; i < rgb_.size(); i += 3) {
     rgb_[i] = background.r;
@@ -36,8 +36,12 @@ Rgb Image::At(int x, int y) const {
   return {rgb_[i], rgb_[i + 1], rgb_[i + 2]};
 }
 
+void Image::SetClip(int x0, int y0, int x1, int y1) {
+  clip_ = {std::max(0, x0), std::max(0, y0), std::min(width_, x1), std::min(height_, y1)};
+}
+
 void Image::Blend(int x, int y, Rgb c, double alpha) {
-  if (x < 0 || y < 0 || x >= width_ || y >= height_ || alpha <= 0) return;
+  if (x < clip_[0] || y < clip_[1] || x >= clip_[2] || y >= clip_[3] || alpha <= 0) return;
   alpha = std::min(1.0, alpha);
   uint8_t* p = &rgb_[(size_t(y) * width_ + x) * 3];
   const uint8_t src[3] = {c.r, c.g, c.b};
@@ -258,6 +262,7 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
   auto cx = [&](Cell c) { return margin + (c.col + 0.5) * px; };
   auto cy = [&](Cell c) { return margin + (c.row + 0.5) * px; };
   const Cell t = d.scenario->target;
+  img.SetClip(margin, margin, margin + g.cols() * px, margin + g.rows() * px);
   for (size_t i = 0; i < d.radii.size(); ++i) {
     img.Circle(cx(t), cy(t), d.radii[i] * px, std::max(1.0, px / 8.0), RadiusColour(i));
   }
@@ -351,11 +356,16 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   auto cx = [&](Cell c) { return Num(margin + (c.col + 0.5) * px); };
   auto cy = [&](Cell c) { return Num(top + (c.row + 0.5) * px); };
   const Cell t = d.scenario->target;
+  // The radii are clipped to the grid, like the raster picture.
+  o << "<clipPath id=\"grid\"><rect x=\"" << margin << "\" y=\"" << top << "\" width=\""
+    << g.cols() * px << "\" height=\"" << g.rows() * px
+    << "\"/></clipPath>\n<g clip-path=\"url(#grid)\">\n";
   for (size_t i = 0; i < d.radii.size(); ++i) {
     o << "<circle cx=\"" << cx(t) << "\" cy=\"" << cy(t) << "\" r=\"" << Num(d.radii[i] * px)
       << "\" fill=\"none\" stroke=\"" << Hex(RadiusColour(i))
       << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>\n";
   }
+  o << "</g>\n";
   for (size_t k = 0; k < d.paths.size(); ++k) {
     o << "<polyline fill=\"none\" stroke=\"" << Hex(DroneColour(int(k))) << "\" stroke-width=\""
       << Num(std::max(1.5, px / 5.0)) << "\" stroke-linejoin=\"round\" points=\"";
@@ -379,7 +389,7 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
     o << "<rect x=\"" << lx << "\" y=\"" << ly << "\" width=\"12\" height=\"12\" fill=\"" << Hex(c)
       << "\" stroke=\"#888888\"/><text x=\"" << lx + 16 << "\" y=\"" << ly + 11 << "\">" << label
       << "</text>\n";
-    lx += 22 + 7 * int(label.size());
+    lx += 30 + 7 * int(label.size());
   };
   key(StateColour(kUnknown), "unknown");
   key(StateColour(kObstacle), "obstacle");

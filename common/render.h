@@ -13,6 +13,7 @@
 // std::invalid_argument naming the path. Not thread-safe per object.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ class Image {
   void Circle(double cx, double cy, double radius, double width, Rgb c);  // outline
   void Disc(double cx, double cy, double radius, Rgb c);
   void Star(double cx, double cy, double radius, Rgb c);  // five-pointed, filled
+  // Drawing is limited to [x0, x1) x [y0, y1) until the next SetClip (the
+  // whole image initially).
+  void SetClip(int x0, int y0, int x1, int y1);
   // Throws std::invalid_argument when the file cannot be written.
   void WritePng(const std::string& path) const;
 
@@ -45,6 +49,7 @@ class Image {
   // Blends c into pixel (x, y) with coverage alpha in [0, 1].
   void Blend(int x, int y, Rgb c, double alpha);
   int width_, height_;
+  std::array<int, 4> clip_;   // x0, y0, x1, y1
   std::vector<uint8_t> rgb_;  // row-major, 3 bytes per pixel
 };
 

@@ -141,6 +141,32 @@ TEST(SignalBelief, ContradictionsNeverEmptyTheBelief) {
   EXPECT_GT(b.Candidates(), 0);
 }
 
+// GIVEN drone 1 in a dead end whose only exit drone 0 plans to enter WHEN
+// drone 1 is found boxed in THEN drone 0 gives way and drone 1 can move; a
+// drone trapped by a higher id (the World's order) cannot be freed.
+TEST(Baselines, LowerIdDroneGivesWayToABoxedDrone) {
+  const Grid g = ParseLayoutRows({"######", "#....#", "####.#", "######"}, "pocket");
+  proto::EnvConfig env;
+  std::vector<SensorReading> r = {ReadingAt({1, 3}, g, {0, 0}, env),
+                                  ReadingAt({1, 1}, g, {0, 0}, env)};
+  std::vector<DroneContext> ctx(2);
+  for (int d = 0; d < 2; ++d) ctx[d].reading = &r[d];
+  constexpr int kW = 6, kE = 2;
+  std::vector<int> actions = {kW, 0};  // drone 0 into (1, 2), drone 1's only exit
+  EXPECT_FALSE(MoveSafe(ctx, actions, 1, kE));
+  ASSERT_TRUE(FreeBoxedDrone(ctx, actions, 1));
+  EXPECT_NE(actions[0], kW);
+  EXPECT_TRUE(MoveSafe(ctx, actions, 0, actions[0]));
+  EXPECT_TRUE(MoveSafe(ctx, actions, 1, kE));
+  // Drone 0 in the dead end, drone 1 on its exit, which drone 0 would have to
+  // enter before drone 1 moves.
+  r[0] = ReadingAt({1, 1}, g, {0, 0}, env);
+  r[1] = ReadingAt({1, 2}, g, {0, 0}, env);
+  actions = {kE, kW};
+  EXPECT_FALSE(MoveSafe(ctx, actions, 0, kE));
+  EXPECT_FALSE(FreeBoxedDrone(ctx, actions, 0));
+}
+
 proto::EnvConfig SmallEnv() {
   proto::EnvConfig env;
   env.set_max_steps(600);

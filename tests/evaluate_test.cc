@@ -133,19 +133,21 @@ TEST(Evaluate, MapDeltasRespectShareAndDelay) {
     if (drone == 1 && seen < 0 && c.replica->TotalVisits({1, 0}) > 0) seen = step;
     return drone == 1 ? kE : kW;  // drone 0 turns back west: crashes on the border
   });
-  auto run = [&](bool share, int delay) {
+  auto run = [&](bool share, int delay, float drop = 0) {
     proto::EnvConfig e = env;
     e.set_max_steps(6);
     e.set_share_map(share);
     e.set_map_delta_delay(delay);
+    e.set_map_delta_drop(drop);
     e.set_map_full_sync_every(0);
     seen = -1;
     Evaluate(p, {Corridor("a")}, 2, e);
     return seen;
   };
-  EXPECT_EQ(run(true, 0), 0);    // merged right after the reset
-  EXPECT_EQ(run(false, 0), -1);  // never shared
-  EXPECT_EQ(run(true, 2), 2);    // sent at reset, delivered after step 2
+  EXPECT_EQ(run(true, 0), 0);         // merged right after the reset
+  EXPECT_EQ(run(false, 0), -1);       // never shared
+  EXPECT_EQ(run(true, 2), 2);         // sent at reset, delivered after step 2
+  EXPECT_EQ(run(true, 0, 1.0f), -1);  // every delta lost
 }
 
 // GIVEN a report WHEN printed THEN the table has a header and a row, and the

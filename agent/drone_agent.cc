@@ -1,0 +1,459 @@
+// One drone's agent (contract in drone_agent.h). Every step below mirrors
+// agent/swarm_collector.cc (collection) and trainer/ppo_trainer.cc (the
+// gradient half of Update) for the rows of one drone; keep them in step.
+#include "agent/drone_agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/config.h"
+
+namespace uavloc {
+namespace {
+
+// Explained variance of the value predictions over the valid samples
+// (as trainer/ppo_trainer.cc computes it for its logs).
+double ExplainedVariance(Rollout& r) {
+  const int64_t n_total = int64_t(r.steps()) * r.rows();
+  const float* values = r.value(0);
+  const uint8_t* valid = r.valid(0);
+  double n = 0, sy = 0, syy = 0, sd = 0, sdd = 0;
+  for (int64_t i = 0; i < n_total; ++i) {
+    if (!valid[i]) continue;
+    const double y = r.returns()[size_t(i)], d = y - values[i];
+    n += 1, sy += y, syy += y * y, sd += d, sdd += d * d;
+  }
+  if (n < 2) return 0;
+  const double var_y = syy / n - (sy / n) * (sy / n), var_d = sdd / n - (sd / n) * (sd / n);
+  return var_y > 1e-12 ? 1.0 - var_d / var_y : 0.0;
+}
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("DroneAgent: " + what);
+}
+
+}  // namespace
+
+const char* TickStatusName(TickStatus s) {
+  switch (s) {
+    case TickStatus::kOk:
+      return "ok";
+    case TickStatus::kNotMine:
+      return "not for this drone";
+    case TickStatus::kDuplicate:
+      return "duplicate of the answered tick";
+    case TickStatus::kStale:
+      return "older tick";
+    case TickStatus::kBadShape:
+      return "reading count differs from topology.envs_per_world";
+    case TickStatus::kBusy:
+      return "previous tick not finished";
+  }
+  return "?";
+}
+
+DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int drones, int envs,
+                       AgentMode mode, uint64_t seed, uint64_t exchange_seed)
+    : config_(config),
+      world_id_(world_id),
+      drone_(drone),
+      drones_(drones),
+      envs_(envs),
+      obs_dim_(ObsDim(NeighbourInputs(config))),
+      steps_(config.learner().rollout_steps()),
+      mode_(mode),
+      share_(config.env().share_map() && drones > 1),
+      full_every_(std::max(1, config.env().map_full_sync_every())),
+      delay_(config.env().map_delta_delay()),
+      drop_(config.env().map_delta_drop()),
+      scaler_(std::max(1, envs), config.learner().gamma()),
+      net_(nn::NetConfigFromProto(config.learner(), ObsDim(NeighbourInputs(config)))),
+      rng_(seed),
+      drop_rng_(exchange_seed) {
+  Require(world_id >= 0 && world_id < bus::kMaxWorlds,
+          "world id " + std::to_string(world_id) + " outside [0, 1024)");
+  Require(drones >= 1 && drones <= bus::kMaxDrones,
+          "drones " + std::to_string(drones) + " outside [1, 255]");
+  Require(drone >= 0 && drone < drones, "drone " + std::to_string(drone) + " outside [0, " +
+                                            std::to_string(drones) + ")");
+  Require(envs >= 1 && envs <= bus::kMaxEnvs, "envs " + std::to_string(envs) + " outside [1, 4096]");
+  const int seqs = envs * (steps_ / config.learner().seq_len());
+  Require(mode != AgentMode::kTrain || config.learner().minibatches() <= seqs,
+          "learner.minibatches = " + std::to_string(config.learner().minibatches()) +
+              " exceeds the " + std::to_string(seqs) + " sequences of one drone's rollout");
+  views_.assign(size_t(envs), DroneView(config.env(), NeighbourInputs(config)));
+  started_.assign(size_t(envs), 0);
+  obs_.assign(size_t(envs) * obs_dim_, 0.f);
+  final_obs_.assign(size_t(envs) * obs_dim_, 0.f);
+  start_.assign(size_t(envs), 1);
+  valid_.assign(size_t(envs), 0);
+  reward_.assign(size_t(envs), 0.f);
+  raw_return_.assign(size_t(envs), 0.f);
+  terminal_.assign(size_t(envs), 0);
+  truncated_.assign(size_t(envs), 0);
+  done_.assign(size_t(envs), 0);
+  starting_.assign(size_t(envs), 0);
+  first_.assign(size_t(envs), SensorReading{});
+  last_.assign(size_t(envs), SensorReading{});
+  state_.Resize(net_.config(), envs);
+  if (mode == AgentMode::kTrain)
+    rollout_ = std::make_unique<Rollout>(steps_, envs, config.learner().seq_len(), obs_dim_,
+                                         net_.config());
+  peer_tick_.assign(size_t(drones), -1);
+  peer_phase_.assign(size_t(drones), 0);
+  out_.world_id = action_.world_id = world_id;
+  out_.drone_id = action_.drone_id = drone;
+  action_.actions.assign(size_t(envs), 0);
+  finished_.reserve(size_t(envs));
+}
+
+bool DroneAgent::SetWeights(std::span<const float> params, int64_t version, int64_t round) {
+  if (int64_t(params.size()) != net_.num_params()) return false;
+  std::copy(params.begin(), params.end(), net_.params());
+  version_ = version;
+  round_ = round;
+  return true;
+}
+
+int DroneAgent::rounds_per_update() const {
+  return config_.learner().epochs() * config_.learner().minibatches();
+}
+
+// ---------------------------------------------------------------- ticks
+TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs) {
+  if (obs.world_id != world_id_ || obs.drone_id != drone_) return TickStatus::kNotMine;
+  if (acted_tick_ >= 0 && obs.tick == acted_tick_) return TickStatus::kDuplicate;
+  if (phase_ >= 0 || rollout_ready_ || tick_ > acted_tick_) return TickStatus::kBusy;
+  if (int(obs.reading.size()) != envs_) return TickStatus::kBadShape;
+  if (acted_tick_ >= 0 && obs.tick < acted_tick_) return TickStatus::kStale;
+  // The first observation, or a gap of lost ticks: (re)join, following each
+  // env from its next reset (tick 0 starts every env).
+  const bool join = acted_tick_ < 0 || obs.tick != acted_tick_ + 1;
+  if (join) {
+    std::fill(started_.begin(), started_.end(), 0);
+    std::fill(valid_.begin(), valid_.end(), 0);
+    collecting_ = false;
+    acted_step_ = -1;
+  }
+  tick_ = obs.tick;
+  finished_.clear();
+  std::copy(obs.reading.begin(), obs.reading.end(), last_.begin());
+  std::fill(starting_.begin(), starting_.end(), 0);
+  if (join && obs.tick == 0) {
+    std::fill(starting_.begin(), starting_.end(), 1);
+    std::copy(obs.reading.begin(), obs.reading.end(), first_.begin());
+  }
+  for (const bus::EnvReset& r : obs.reset) {
+    starting_[size_t(r.env)] = 1;  // the bus validated env and ordering
+    first_[size_t(r.env)] = r.reading;
+  }
+  // Rewards of the step our last action took (SwarmCollector::Collect).
+  two_phase_ = false;
+  for (int e = 0; e < envs_; ++e) {
+    const SensorReading& f = last_[size_t(e)];
+    terminal_[e] = truncated_[e] = 0;
+    reward_[e] = 0.f;
+    done_[e] = started_[e] && f.done;
+    if (!started_[e]) continue;
+    if (valid_[e]) {
+      reward_[e] = views_[e].OnStep(f);
+      raw_return_[e] += reward_[e];
+      // A crash or the swarm's success / extinction ends the drone's episode
+      // for real; a time limit is bootstrapped instead.
+      terminal_[e] = f.crashed || (f.done && !f.truncated);
+      truncated_[e] = !terminal_[e] && f.truncated;
+    }
+    if (done_[e]) {
+      RecordFinished(e, f);
+      if (f.truncated) two_phase_ = true;
+    }
+  }
+  // Phase 0: the step's deltas (and, when no env hit the time limit, the
+  // first deltas of the envs that reset).
+  phase_ = 0;
+  out_.tick = tick_;
+  out_.env.clear();
+  for (int e = 0; e < envs_; ++e) {
+    const SensorReading& f = last_[size_t(e)];
+    if (started_[e] && (!done_[e] || f.truncated)) {
+      TakeOwnDelta(e, f.step % full_every_ == 0);
+    } else if (!two_phase_ && starting_[e]) {
+      StartEnv(e, first_[size_t(e)]);
+    }
+  }
+  return TickStatus::kOk;
+}
+
+void DroneAgent::RecordFinished(int e, const SensorReading& last) {
+  AgentEpisode& ep = finished_.emplace_back();  // capacity envs: no reallocation
+  ep.env = e;
+  ep.episode = last.episode;
+  ep.success = last.success;
+  ep.crashed = !last.active;
+  ep.steps = last.step;
+  ep.episode_return = raw_return_[e];
+  ++rollout_episodes_;
+}
+
+void DroneAgent::TakeOwnDelta(int e, bool full) {
+  if (!share_) return;  // as DeltaExchange: nothing is taken when nothing is shared
+  bus::EnvMapDelta& d = out_.env.emplace_back();
+  d.env = e;
+  views_[e].replica().TakeDelta(&d.delta, full);
+  if (d.delta.cell.empty() && d.delta.obstacle.empty()) out_.env.pop_back();
+}
+
+void DroneAgent::StartEnv(int e, const SensorReading& first) {
+  views_[e].OnReset(first, drones_, drone_);
+  TakeOwnDelta(e, /*full=*/true);
+}
+
+void DroneAgent::FinishStart(int e, const SensorReading& first) {
+  views_[e].Observe(first, std::span(obs_).subspan(size_t(e) * obs_dim_, obs_dim_));
+  started_[e] = 1;
+  start_[e] = 1;
+  valid_[e] = 1;
+  raw_return_[e] = 0.f;
+  scaler_.EndEpisode(e);
+}
+
+bool DroneAgent::AddPeerDelta(const bus::MapDeltaMsg& msg) {
+  if (msg.world_id != world_id_ || msg.drone_id == drone_ || msg.drone_id < 0 ||
+      msg.drone_id >= drones_)
+    return false;
+  const size_t p = size_t(msg.drone_id);
+  int phase = 0;
+  if (msg.tick > peer_tick_[p]) {
+    peer_tick_[p] = msg.tick;
+    peer_phase_[p] = 0;
+  } else if (msg.tick == peer_tick_[p]) {
+    phase = ++peer_phase_[p];
+  }  // else a late message: due at once (its merge is harmless, CRDT)
+  if (!share_) return true;
+  // A bounded buffer: a hostile flood evicts the oldest (CRDT: only delays state).
+  const size_t cap = size_t(4 * drones_ * (delay_ + 2));
+  Pending* slot = nullptr;
+  for (Pending& s : pending_)
+    if (!s.used && (slot == nullptr)) slot = &s;
+  if (slot == nullptr && pending_.size() < cap) slot = &pending_.emplace_back();
+  if (slot == nullptr) {
+    slot = &*std::min_element(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
+      return a.tick < b.tick || (a.tick == b.tick && a.phase < b.phase);
+    });
+    ++dropped_deltas_;
+  }
+  slot->msg = msg;  // copy-assign reuses the slot's buffers
+  if (drop_ > 0.f) {
+    std::uniform_real_distribution<double> u(0, 1);
+    auto& env = slot->msg.env;
+    const auto kept = std::remove_if(env.begin(), env.end(), [&](const bus::EnvMapDelta&) {
+      return u(drop_rng_) < drop_;
+    });
+    dropped_deltas_ += env.end() - kept;
+    env.erase(kept, env.end());
+  }
+  slot->tick = msg.tick;
+  slot->phase = phase;
+  slot->used = true;
+  return true;
+}
+
+bool DroneAgent::PeerReady(int p) const {
+  if (p < 0 || p >= drones_ || p == drone_) return true;
+  return peer_tick_[size_t(p)] > tick_ ||
+         (peer_tick_[size_t(p)] == tick_ && peer_phase_[size_t(p)] >= phase_);
+}
+
+bool DroneAgent::PeersReady(std::span<const uint8_t> wait_for) const {
+  if (!share_) return true;
+  for (int p = 0; p < drones_ && p < int(wait_for.size()); ++p)
+    if (wait_for[size_t(p)] && !PeerReady(p)) return false;
+  return true;
+}
+
+void DroneAgent::MergeDue() {
+  for (Pending& s : pending_) {
+    if (!s.used) continue;
+    const int64_t due = s.tick + delay_;
+    if (due > tick_ || (due == tick_ && s.phase > phase_)) continue;
+    for (const bus::EnvMapDelta& d : s.msg.env)
+      if (d.env < envs_) views_[d.env].replica().Merge(d.delta);  // other episodes: refused
+    s.used = false;
+  }
+}
+
+void DroneAgent::CompleteExchange() {
+  if (phase_ < 0) return;
+  MergeDue();
+  if (phase_ == 0) {
+    for (int e = 0; e < envs_; ++e) {
+      const SensorReading& f = last_[size_t(e)];
+      if (!started_[e]) continue;
+      if (!done_[e]) {
+        views_[e].Observe(f, std::span(obs_).subspan(size_t(e) * obs_dim_, obs_dim_));
+        start_[e] = 0;
+        valid_[e] = f.active;
+      } else if (f.truncated) {
+        // The final observation of a time-limited episode, for bootstrapping.
+        views_[e].Observe(f, std::span(final_obs_).subspan(size_t(e) * obs_dim_, obs_dim_));
+      }
+    }
+    for (int e = 0; e < envs_; ++e)
+      if (done_[e]) started_[e] = 0;
+    if (two_phase_) {  // phase 1: the first deltas of the new episodes
+      phase_ = 1;
+      out_.env.clear();
+      for (int e = 0; e < envs_; ++e)
+        if (starting_[e]) StartEnv(e, first_[size_t(e)]);
+      return;
+    }
+  }
+  for (int e = 0; e < envs_; ++e)
+    if (starting_[e]) FinishStart(e, first_[size_t(e)]);
+  phase_ = -1;
+  FinishTick();
+}
+
+void DroneAgent::FinishTick() {
+  if (mode_ != AgentMode::kTrain || acted_step_ < 0) return;
+  const int s = acted_step_;
+  const bool scale = config_.learner().scale_reward();
+  // Scale rewards by the running std of discounted returns, then restart the
+  // returns of rows whose episode ended (SwarmCollector's order).
+  if (scale) scaler_.Observe(reward_.data(), rollout_->valid(s));
+  const uint8_t* valid = rollout_->valid(s);
+  for (int e = 0; e < envs_; ++e) {
+    rollout_->reward(s)[e] = scale ? scaler_.Scale(reward_[e]) : reward_[e];
+    if (terminal_[e] || truncated_[e]) scaler_.EndEpisode(e);
+    rollout_->terminal(s)[e] = terminal_[e];
+    rollout_->truncated(s)[e] = truncated_[e];
+    if (valid[e]) rollout_reward_sum_ += reward_[e], rollout_reward_n_ += 1;
+  }
+  Bootstrap();
+  if (s != steps_ - 1) return;
+  // V of the observation after the rollout, without advancing the real state.
+  boot_state_ = state_;
+  boot_state_.ResetRows(start_);
+  boot_obs_ = Eigen::Map<const nn::RowMajorMatX<float>>(obs_.data(), envs_, obs_dim_);
+  net_.Step(boot_obs_, &boot_state_, &boot_logits_, &boot_values_, &boot_ws_);
+  rollout_->ComputeAdvantages(boot_values_.data(), config_.learner().gamma(),
+                              config_.learner().gae_lambda());
+  explained_variance_ = ExplainedVariance(*rollout_);
+  rollout_ready_ = true;
+  acted_step_ = -1;
+}
+
+// V(final observation) of time-limited rows, with the post-step hidden state.
+void DroneAgent::Bootstrap() {
+  int n_boot = 0;
+  for (int e = 0; e < envs_; ++e) n_boot += truncated_[e];
+  if (n_boot == 0) return;
+  const nn::NetConfig& nc = net_.config();
+  boot_obs_.resize(n_boot, obs_dim_);
+  boot_state_.Resize(nc, n_boot);
+  for (int e = 0, i = 0; e < envs_; ++e) {
+    if (!truncated_[e]) continue;
+    for (int k = 0; k < obs_dim_; ++k) boot_obs_(i, k) = final_obs_[size_t(e) * obs_dim_ + k];
+    if (nc.recurrent) {
+      boot_state_.h.row(i) = state_.h.row(e);
+      boot_state_.c.row(i) = state_.c.row(e);
+      if (nc.separate_critic_lstm) {
+        boot_state_.critic_h.row(i) = state_.critic_h.row(e);
+        boot_state_.critic_c.row(i) = state_.critic_c.row(e);
+      }
+    }
+    ++i;
+  }
+  net_.Step(boot_obs_, &boot_state_, &boot_logits_, &boot_values_, &boot_ws_);
+  float* out = rollout_->bootstrap_value(acted_step_);
+  for (int e = 0, i = 0; e < envs_; ++e)
+    if (truncated_[e]) out[e] = boot_values_[i++];
+}
+
+// ---------------------------------------------------------------- acting
+float DroneAgent::SampleAction(const float* logits, int* action) {
+  // SwarmCollector::SampleAction, draw for draw.
+  float m = logits[0];
+  for (int k = 1; k < kNumActions; ++k) m = std::max(m, logits[k]);
+  double p[kNumActions], total = 0;
+  for (int k = 0; k < kNumActions; ++k) total += p[k] = std::exp(double(logits[k] - m));
+  double u = double(rng_() >> 11) * 0x1.0p-53 * total;
+  int a = kNumActions - 1;
+  for (int k = 0; k < kNumActions; ++k) {
+    if ((u -= p[k]) < 0) {
+      a = k;
+      break;
+    }
+  }
+  *action = a;
+  return float(double(logits[a] - m) - std::log(total));
+}
+
+const bus::ActionMsg& DroneAgent::Act() {
+  if (phase_ >= 0 || rollout_ready_ || tick_ < 0 || tick_ == acted_tick_) return action_;
+  const bool train = mode_ == AgentMode::kTrain;
+  int s = -1;
+  if (train) {
+    // Rollouts cover ticks [kT, (k+1)T), aligned across the agents of a world.
+    if (!collecting_ && tick_ % steps_ == 0) collecting_ = true;
+    if (collecting_) s = int(tick_ % steps_);
+    if (s == 0) rollout_episodes_ = 0, rollout_reward_sum_ = rollout_reward_n_ = 0;
+  }
+  state_.ResetRows(start_);
+  if (s >= 0) {
+    rollout_->StoreState(s, state_);
+    std::copy(obs_.begin(), obs_.end(), rollout_->obs(s));
+    std::copy(start_.begin(), start_.end(), rollout_->episode_start(s));
+    std::copy(valid_.begin(), valid_.end(), rollout_->valid(s));
+  }
+  net_.StepRows(obs_.data(), envs_, &state_, &logits_, &values_);
+  for (int e = 0; e < envs_; ++e) {
+    // logits_ is column-major envs x 8: gather the row.
+    float l[kNumActions];
+    for (int k = 0; k < kNumActions; ++k) l[k] = logits_(e, k);
+    int a = 0;
+    if (train) {
+      const float logp = valid_[e] ? SampleAction(l, &a) : 0.f;
+      if (s >= 0) {
+        rollout_->logp(s)[e] = logp;
+        rollout_->action(s)[e] = a;
+        rollout_->value(s)[e] = values_[e];
+      }
+    } else if (valid_[e]) {
+      a = int(std::max_element(l, l + kNumActions) - l);  // first maximum, as Eigen's maxCoeff
+    }
+    action_.actions[size_t(e)] = uint8_t(a);
+  }
+  action_.tick = tick_;
+  acted_tick_ = tick_;
+  acted_step_ = s;
+  return action_;
+}
+
+// ---------------------------------------------------------------- update
+void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
+  const auto& L = config_.learner();
+  const int mb = L.minibatches(), n_seq = rollout_->sequences(), m = k % mb;
+  // PpoTrainer::Update: one shuffle per epoch, then its minibatches in order.
+  if (m == 0) rollout_->Shuffle(rng_, &order_);
+  const int begin = int(int64_t(n_seq) * m / mb), end = int(int64_t(n_seq) * (m + 1) / mb);
+  rollout_->Gather(order_, begin, end, &batch_);
+  out->grad.resize(size_t(net_.num_params()));
+  const nn::LossStats s =
+      nn::ComputePpoGradient(net_, batch_, nn::PpoHyperFromProto(L), &ws_, out->grad.data());
+  double norm = 0;
+  for (float g : out->grad) norm += double(g) * g;
+  out->samples = std::max(1, s.n_valid);
+  out->stats.policy_loss = float(s.policy_loss);
+  out->stats.value_loss = float(s.value_loss);
+  out->stats.entropy = float(s.entropy);
+  out->stats.approx_kl = float(s.approx_kl);
+  out->stats.clip_fraction = float(s.clip_fraction);
+  out->stats.explained_variance = float(explained_variance_);
+  out->stats.grad_norm = float(std::sqrt(norm));
+  out->stats.mean_reward = rollout_reward_n_ > 0 ? float(rollout_reward_sum_ / rollout_reward_n_) : 0.f;
+  out->stats.episodes = rollout_episodes_;
+}
+
+}  // namespace uavloc

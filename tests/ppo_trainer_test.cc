@@ -1,0 +1,82 @@
+// End-to-end on a tiny budget (cleanrl habit): the in-process trainer runs,
+// is deterministic for a seed, and resumes bit-identically from a checkpoint.
+#include "trainer/ppo_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "common/config.h"
+
+namespace uavloc {
+namespace {
+
+proto::Config Tiny(const std::string& name, int64_t total) {
+  return LoadConfig("", {"topology.envs_per_world=4", "learner.rollout_steps=16",
+                         "learner.seq_len=8", "learner.epochs=2", "learner.minibatches=2",
+                         "learner.lstm_hidden=16", "learner.head_hidden=8",
+                         "learner.total_env_steps=" + std::to_string(total),
+                         "logging.checkpoint_every_env_steps=128", "eval.every_env_steps=0",
+                         "eval.max_scenarios=2", "env.train_layout_pool=4",
+                         "env.train_max_rows=24", "env.train_max_cols=32",
+                         "logging.quiet=true", "logging.run_dir=" + ::testing::TempDir(),
+                         "logging.run_name=" + name});
+}
+
+std::vector<float> Weights(const PpoTrainer& t) {
+  const auto& p = t.network().param_vector();
+  return {p.data(), p.data() + p.size()};
+}
+
+TEST(PpoTrainer, SameSeedSameWeights) {
+  PpoTrainer a(Tiny("det_a", 256), ""), b(Tiny("det_b", 256), "");
+  a.Run();
+  b.Run();
+  EXPECT_EQ(a.env_steps(), 256);
+  const auto wa = Weights(a), wb = Weights(b);
+  ASSERT_EQ(wa.size(), wb.size());
+  EXPECT_EQ(0, std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(float)));
+  EXPECT_TRUE(std::filesystem::exists(a.run_dir() + "/policy.pb"));
+  EXPECT_TRUE(std::filesystem::exists(a.run_dir() + "/metrics.csv"));
+}
+
+TEST(PpoTrainer, WeightsChangeWithTraining) {
+  PpoTrainer fresh(Tiny("fresh", 0), ""), trained(Tiny("trained", 128), "");
+  trained.Run();
+  const auto w0 = Weights(fresh), w1 = Weights(trained);
+  double diff = 0;
+  for (size_t i = 0; i < w0.size(); ++i) diff += std::abs(w0[i] - w1[i]);
+  EXPECT_GT(diff, 1e-3);
+}
+
+// GIVEN a run interrupted after its first checkpoint, WHEN it is resumed to the
+// same budget, THEN its weights equal an uninterrupted run's bit for bit.
+TEST(PpoTrainer, ResumeIsBitIdentical) {
+  PpoTrainer whole(Tiny("whole", 384), "");
+  whole.Run();
+  std::string dir;
+  {
+    PpoTrainer first(Tiny("part", 128), "");
+    first.Run();
+    dir = first.run_dir();
+  }
+  PpoTrainer resumed(Tiny("part", 384), dir);
+  EXPECT_EQ(resumed.env_steps(), 128);
+  resumed.Run();
+  const auto a = Weights(whole), b = Weights(resumed);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+}
+
+TEST(PpoTrainer, ResumeFromMissingDirIsAClearError) {
+  try {
+    PpoTrainer t(Tiny("x", 128), "/nonexistent/run");
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/run"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace uavloc
