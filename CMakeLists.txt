@@ -28,7 +28,8 @@ find_package(benchmark REQUIRED)
 set(UAVLOC_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter -Wno-restrict)
 set(UAVLOC_OPT -O3)
 if(UAVLOC_NATIVE)
-  list(APPEND UAVLOC_OPT -march=native)
+  # GCC 12 warns inside its own AVX-512 intrinsics headers (Eigen's rsqrt path).
+  list(APPEND UAVLOC_OPT -march=native -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
 function(uavloc_target_defaults t)

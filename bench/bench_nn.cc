@@ -48,8 +48,8 @@ double DenseFlops(double in, double out) { return 2 * in * out; }
 double ForwardFlops(const NetConfig& c) {
   const double h = c.lstm_hidden, hh = c.head_hidden, in = c.recurrent ? h : c.obs_dim;
   const double lstm = DenseFlops(c.obs_dim, 4 * h) + DenseFlops(h, 4 * h);
-  const double heads = 2 * DenseFlops(in, hh) + 2 * DenseFlops(hh, hh) +
-                       DenseFlops(hh, c.actions) + DenseFlops(hh, 1);
+  const double heads = 2 * DenseFlops(in, hh) + 2 * DenseFlops(hh, hh) + DenseFlops(hh, c.actions) +
+                       DenseFlops(hh, 1);
   return (c.recurrent ? lstm : 0) * (c.separate_critic_lstm ? 2 : 1) + heads;
 }
 double BackwardFlops(const NetConfig& c) {
@@ -57,8 +57,7 @@ double BackwardFlops(const NetConfig& c) {
   // Weight gradients of every layer; input gradients of all but the first
   // layer (the observation needs none); the LSTM also propagates through W_hh.
   const double lstm = DenseFlops(c.obs_dim, 4 * h) + 2 * DenseFlops(h, 4 * h);
-  const double heads = 2 * DenseFlops(in, hh) * (c.recurrent ? 2 : 1) +
-                       2 * 2 * DenseFlops(hh, hh) +
+  const double heads = 2 * DenseFlops(in, hh) * (c.recurrent ? 2 : 1) + 2 * 2 * DenseFlops(hh, hh) +
                        2 * (DenseFlops(hh, c.actions) + DenseFlops(hh, 1));
   return (c.recurrent ? lstm : 0) * (c.separate_critic_lstm ? 2 : 1) + heads;
 }
@@ -169,9 +168,10 @@ double MeasuredGhz() {
     const int64_t iters = 10'000'000;
     const auto t0 = std::chrono::steady_clock::now();
     for (int64_t i = 0; i < iters; ++i) {
-      asm volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
-                   "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0"
-                   : "+r"(x));
+      asm volatile(
+          "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
+          "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0"
+          : "+r"(x));
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     best = std::max(best, 8.0 * iters / s * 1e-9);
@@ -215,8 +215,8 @@ void PrintPeak() {
 #endif
   const double ghz = std::max(MeasuredGhz(), mhz * 1e-3);
   const double per_lane = ghz * 2 * 2;  // GHz x pipes x (mul + add)
-  std::printf("cpu:%s, %d cores, /proc/cpuinfo %.0f MHz, measured %.2f GHz\n", model.c_str(),
-              cores, mhz, ghz);
+  std::printf("cpu:%s, %d cores, /proc/cpuinfo %.0f MHz, measured %.2f GHz\n", model.c_str(), cores,
+              mhz, ghz);
   std::printf("peak estimate = cores x %.2f GHz x 2 FMA pipes x 2 FLOP x float lanes\n", ghz);
   std::printf("  this build (%s, %d lanes): %.0f GFLOP/s per core, %.0f all cores\n", isa,
               build_lanes, per_lane * build_lanes, per_lane * build_lanes * cores);

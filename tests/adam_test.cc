@@ -1,5 +1,7 @@
 // Adam against the torch.optim.Adam update rule, gradient-norm clipping, and the
 // checkpoint round trip of parameters and optimiser state.
+#include "common/nn/adam.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "common/nn/adam.h"
 #include "common/nn/serialize.h"
 
 namespace uavloc::nn {
@@ -86,9 +87,9 @@ TEST(ClipGradNorm, ScalesOnlyWhenAboveTheLimit) {
     std::vector<float> expected;
   };
   const Case cases[] = {
-      {{3.0f, 4.0f}, 0.5f, 5.0, {0.3f, 0.4f}},    // clipped to norm 0.5
-      {{0.3f, 0.4f}, 1.0f, 0.5, {0.3f, 0.4f}},    // under the limit: untouched
-      {{3.0f, 4.0f}, 0.0f, 5.0, {3.0f, 4.0f}},    // disabled
+      {{3.0f, 4.0f}, 0.5f, 5.0, {0.3f, 0.4f}},  // clipped to norm 0.5
+      {{0.3f, 0.4f}, 1.0f, 0.5, {0.3f, 0.4f}},  // under the limit: untouched
+      {{3.0f, 4.0f}, 0.0f, 5.0, {3.0f, 4.0f}},  // disabled
   };
   for (const Case& c : cases) {
     std::vector<float> g = c.g;
@@ -100,8 +101,8 @@ TEST(ClipGradNorm, ScalesOnlyWhenAboveTheLimit) {
 
 TEST(NnCheckpoint, ParamsAndAdamStateRoundTripThroughProto) {
   // GIVEN an initialised network and an optimiser that has taken steps
-  const NetConfig config{.obs_dim = 17, .lstm_hidden = 16, .head_hidden = 8,
-                         .separate_critic_lstm = true};
+  const NetConfig config{
+      .obs_dim = 17, .lstm_hidden = 16, .head_hidden = 8, .separate_critic_lstm = true};
   Network net(config);
   std::mt19937_64 rng(3);
   net.Init(&rng);

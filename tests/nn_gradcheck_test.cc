@@ -195,8 +195,12 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
   // GIVEN a small network with random parameters and a minibatch of 3 x 5 steps
   // with an episode start inside a sequence, tail padding and a crashed sample
   const PpoCase& pc = GetParam();
-  NetConfig config{.obs_dim = 4, .lstm_hidden = 5, .head_hidden = 6, .actions = 8,
-                   .recurrent = pc.recurrent, .separate_critic_lstm = pc.separate};
+  NetConfig config{.obs_dim = 4,
+                   .lstm_hidden = 5,
+                   .head_hidden = 6,
+                   .actions = 8,
+                   .recurrent = pc.recurrent,
+                   .separate_critic_lstm = pc.separate};
   NetworkT<double> net(config);
   std::mt19937_64 rng(5);
   net.param_vector() = Uniform(static_cast<int>(net.num_params()), 1, &rng, 0.6);
@@ -233,14 +237,16 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
     b.old_logp(i) = logp(i, b.actions(i)) + logp_offsets[i % 4];
     b.old_values(i) = ws.values()(i) + value_offsets[i % 4];
   }
-  const PpoHyper hyper{.clip = 0.2f, .value_coef = 0.5f, .entropy_coef = 0.05f,
-                       .normalize_advantage = pc.normalize, .clip_value = pc.clip_value};
+  const PpoHyper hyper{.clip = 0.2f,
+                       .value_coef = 0.5f,
+                       .entropy_coef = 0.05f,
+                       .normalize_advantage = pc.normalize,
+                       .clip_value = pc.clip_value};
   VectorXd analytic(net.num_params()), scratch_grad(net.num_params());
   // WHEN the loss is differentiated analytically and numerically
   const LossStats stats = ComputePpoGradient(net, b, hyper, &ws, analytic.data());
   auto loss = [&]() { return ComputePpoGradient(net, b, hyper, &ws, scratch_grad.data()).loss; };
-  const VectorXd numeric =
-      NumericGradient(loss, net.params(), static_cast<int>(net.num_params()));
+  const VectorXd numeric = NumericGradient(loss, net.params(), static_cast<int>(net.num_params()));
   // THEN they agree, with clipped samples present
   EXPECT_EQ(stats.n_valid, rows - 3);
   EXPECT_GT(stats.clip_fraction, 0.0);
@@ -248,12 +254,11 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
   EXPECT_LT(MaxRelativeError(analytic, numeric), kTolerance) << pc.name;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Variants, PpoGradcheck,
-    ::testing::Values(PpoCase{"shared_lstm", true, false, 0.0f, true},
-                      PpoCase{"separate_critic_lstm", true, true, 0.1f, true},
-                      PpoCase{"feed_forward", false, false, 0.1f, false}),
-    [](const auto& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(Variants, PpoGradcheck,
+                         ::testing::Values(PpoCase{"shared_lstm", true, false, 0.0f, true},
+                                           PpoCase{"separate_critic_lstm", true, true, 0.1f, true},
+                                           PpoCase{"feed_forward", false, false, 0.1f, false}),
+                         [](const auto& info) { return info.param.name; });
 
 }  // namespace
 }  // namespace uavloc::nn

@@ -1,5 +1,7 @@
 // The network's layout and init, Network::Step against the training forward
 // pass, and the PPO loss statistics and masking contract.
+#include "common/nn/ppo_loss.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <vector>
 
 #include "common/nn/categorical.h"
-#include "common/nn/ppo_loss.h"
 
 namespace uavloc::nn {
 namespace {
@@ -18,12 +19,17 @@ struct Variant {
   std::string name;
   bool recurrent, separate;
 };
-const Variant kVariants[] = {
-    {"shared_lstm", true, false}, {"separate_critic_lstm", true, true}, {"feed_forward", false, false}};
+const Variant kVariants[] = {{"shared_lstm", true, false},
+                             {"separate_critic_lstm", true, true},
+                             {"feed_forward", false, false}};
 
 NetConfig SmallConfig(const Variant& v) {
-  return {.obs_dim = 17, .lstm_hidden = 24, .head_hidden = 16, .actions = 8,
-          .recurrent = v.recurrent, .separate_critic_lstm = v.separate};
+  return {.obs_dim = 17,
+          .lstm_hidden = 24,
+          .head_hidden = 16,
+          .actions = 8,
+          .recurrent = v.recurrent,
+          .separate_critic_lstm = v.separate};
 }
 
 // A batch of n_seq x len random steps: an episode start inside sequence 0,
@@ -84,15 +90,14 @@ TEST(Network, InitIsSeededOrthogonalWithSb3Gains) {
       EXPECT_EQ(w.cwiseAbs().maxCoeff(), 0.0f) << p.name;
       continue;
     }
-    const double gain = p.name == "actor.2.weight"    ? 0.01
-                        : p.name == "critic.2.weight" ? 1.0
+    const double gain = p.name == "actor.2.weight"                 ? 0.01
+                        : p.name == "critic.2.weight"              ? 1.0
                         : p.name.find("lstm") != std::string::npos ? 1.0
                                                                    : std::sqrt(2.0);
     const Eigen::MatrixXd wd = w.cast<double>() / gain;
     const Eigen::MatrixXd gram = p.rows >= p.cols ? Eigen::MatrixXd(wd.transpose() * wd)
                                                   : Eigen::MatrixXd(wd * wd.transpose());
-    EXPECT_LT((gram - Eigen::MatrixXd::Identity(gram.rows(), gram.cols())).norm(), 1e-4)
-        << p.name;
+    EXPECT_LT((gram - Eigen::MatrixXd::Identity(gram.rows(), gram.cols())).norm(), 1e-4) << p.name;
   }
 }
 

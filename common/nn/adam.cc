@@ -1,11 +1,10 @@
 #include "common/nn/adam.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace uavloc::nn {
 namespace {
@@ -19,9 +18,8 @@ Adam::Adam(int64_t n, const AdamOptions& options)
     : options_(options), m_(static_cast<size_t>(n), 0.0f), v_(static_cast<size_t>(n), 0.0f) {
   auto beta_ok = [](float b) { return b >= 0.0f && b < 1.0f; };
   if (!beta_ok(options.beta1) || !beta_ok(options.beta2)) {
-    throw std::invalid_argument("Adam: beta1 = " + std::to_string(options.beta1) +
-                                ", beta2 = " + std::to_string(options.beta2) +
-                                ": both must be in [0, 1)");
+    throw std::invalid_argument("Adam: beta1 = " + std::to_string(options.beta1) + ", beta2 = " +
+                                std::to_string(options.beta2) + ": both must be in [0, 1)");
   }
   if (!(options.eps > 0.0f)) {
     throw std::invalid_argument("Adam: eps = " + std::to_string(options.eps) + ": must be > 0");

@@ -38,10 +38,9 @@ void CategoricalBackward(const ConstRef<S>& logp, const Eigen::Ref<const Eigen::
 #define UAVLOC_INSTANTIATE(S)                                                              \
   template void LogSoftmax<S>(const ConstRef<S>&, MatX<S>*, VecX<S>*);                     \
   template void Entropy<S>(const ConstRef<S>&, VecX<S>*);                                  \
-  template void CategoricalBackward<S>(const ConstRef<S>&,                                 \
-                                       const Eigen::Ref<const Eigen::VectorXi>&,           \
-                                       const ConstVecRef<S>&, const ConstVecRef<S>&,       \
-                                       const ConstVecRef<S>&, MatX<S>*);
+  template void CategoricalBackward<S>(                                                    \
+      const ConstRef<S>&, const Eigen::Ref<const Eigen::VectorXi>&, const ConstVecRef<S>&, \
+      const ConstVecRef<S>&, const ConstVecRef<S>&, MatX<S>*);
 UAVLOC_INSTANTIATE(float)
 UAVLOC_INSTANTIATE(double)
 #undef UAVLOC_INSTANTIATE

@@ -11,10 +11,9 @@ struct Cols {
   T* data;
   Index ld, n;
   auto operator()(Index j) const {
-    return Eigen::Map<std::conditional_t<std::is_const_v<T>,
-                                         const Eigen::Array<std::remove_const_t<T>, -1, 1>,
-                                         Eigen::Array<std::remove_const_t<T>, -1, 1>>>(
-        data + j * ld, n);
+    return Eigen::Map<
+        std::conditional_t<std::is_const_v<T>, const Eigen::Array<std::remove_const_t<T>, -1, 1>,
+                           Eigen::Array<std::remove_const_t<T>, -1, 1>>>(data + j * ld, n);
   }
 };
 // A per-row vector (e.g. the reset mask of one step) as an array.
@@ -39,8 +38,8 @@ auto Sigmoid(const X& x) {
 // activations i f g o on exit; c_prev rows are scaled by keep (null = 1).
 // c and c_prev may alias (in-place rollout step). tanh_c may be null.
 template <typename S>
-void CellForward(Index n, Index hidden, MutRef<S> g, const S* c_prev, Index ld_cp,
-                 const S* keep, MutRef<S> c, S* tanh_c, Index ld_tc, MutRef<S> h) {
+void CellForward(Index n, Index hidden, MutRef<S> g, const S* c_prev, Index ld_cp, const S* keep,
+                 MutRef<S> c, S* tanh_c, Index ld_tc, MutRef<S> h) {
   const auto G = ColsOf(g), C = ColsOf(c), Hh = ColsOf(h);
   const Cols<const S> CP{c_prev, ld_cp, n};
   const Cols<S> TC{tanh_c, ld_tc, n};
@@ -73,10 +72,9 @@ void CellForward(Index n, Index hidden, MutRef<S> g, const S* c_prev, Index ld_c
 // reset mask of step t+1) or ignored when keep_next is null (last step).
 // On exit dc_next holds dL/dc_prev of this step (unmasked).
 template <typename S>
-void CellBackward(Index n, Index hidden, MutRef<S> g, const ConstRef<S>& tanh_c,
-                  const S* c_prev, Index ld_cp, const S* keep, const ConstRef<S>& dh,
-                  const ConstRef<S>& dh_next, const S* keep_next, MutRef<S> dc_next,
-                  MatX<S>* scratch) {
+void CellBackward(Index n, Index hidden, MutRef<S> g, const ConstRef<S>& tanh_c, const S* c_prev,
+                  Index ld_cp, const S* keep, const ConstRef<S>& dh, const ConstRef<S>& dh_next,
+                  const S* keep_next, MutRef<S> dc_next, MatX<S>* scratch) {
   const auto G = ColsOf(g), DCN = ColsOf(dc_next), SC = ColsOf(*scratch);
   const auto TC = ColsOf(tanh_c), DH = ColsOf(dh), DHN = ColsOf(dh_next);
   const Cols<const S> CP{c_prev, ld_cp, n};
@@ -183,8 +181,8 @@ void LstmStep(const LstmView<const S>& w, const ConstRef<S>& x, MutRef<S> h, Mut
 
 template class LstmSequence<float>;
 template class LstmSequence<double>;
-template void LstmStep<float>(const LstmView<const float>&, const ConstRef<float>&,
-                              MutRef<float>, MutRef<float>, MatX<float>*);
+template void LstmStep<float>(const LstmView<const float>&, const ConstRef<float>&, MutRef<float>,
+                              MutRef<float>, MatX<float>*);
 template void LstmStep<double>(const LstmView<const double>&, const ConstRef<double>&,
                                MutRef<double>, MutRef<double>, MatX<double>*);
 

@@ -34,26 +34,24 @@ class LstmSequence {
   // state to zero before that step (so no gradient flows across it).
   // h0, c0: n_seq x H, the state before step 0 (reset too if episode_start).
   void Forward(const LstmView<const S>& w, const ConstRef<S>& x, int n_seq, int seq_len,
-               const ConstVecRef<S>& episode_start, const ConstRef<S>& h0,
-               const ConstRef<S>& c0);
+               const ConstVecRef<S>& episode_start, const ConstRef<S>& h0, const ConstRef<S>& c0);
   // Outputs h of every row after Forward: (seq_len*n_seq) x H.
   const MatX<S>& output() const { return h_; }
   // dh: dL/d(output) from the layers above (same shape as output()); used as
   // scratch and left unspecified. Writes (does not add) dL/dW into `grads`.
   // x must be the input given to the last Forward. dL/dh0 is not computed.
-  void Backward(const LstmView<const S>& w, const ConstRef<S>& x, MatX<S>* dh,
-                LstmView<S> grads);
+  void Backward(const LstmView<const S>& w, const ConstRef<S>& x, MatX<S>* dh, LstmView<S> grads);
 
  private:
   int n_seq_ = 0, seq_len_ = 0;
-  VecX<S> keep_;         // 1 - episode_start, per row
-  MatX<S> c0_;           // n_seq x H copy of c0 (backward needs c_prev of step 0)
-  MatX<S> gates_;        // rows x 4H: pre-activations -> activations -> dL/dz
-  MatX<S> c_, tanh_c_;   // rows x H
-  MatX<S> h_prev_, h_;   // rows x H: masked input state and output of each step
-  MatX<S> dh_next_;      // n_seq x H: dL/dh_prev of step t+1 (before masking)
-  MatX<S> dc_next_;      // n_seq x H: dL/dc_prev of step t+1 (before masking)
-  MatX<S> scratch_;      // n_seq x 3
+  VecX<S> keep_;        // 1 - episode_start, per row
+  MatX<S> c0_;          // n_seq x H copy of c0 (backward needs c_prev of step 0)
+  MatX<S> gates_;       // rows x 4H: pre-activations -> activations -> dL/dz
+  MatX<S> c_, tanh_c_;  // rows x H
+  MatX<S> h_prev_, h_;  // rows x H: masked input state and output of each step
+  MatX<S> dh_next_;     // n_seq x H: dL/dh_prev of step t+1 (before masking)
+  MatX<S> dc_next_;     // n_seq x H: dL/dc_prev of step t+1 (before masking)
+  MatX<S> scratch_;     // n_seq x 3
 };
 
 // One rollout step for B environments: updates h, c (B x H) in place from the

@@ -19,9 +19,8 @@ void MlpHead<S>::Forward(const HeadView<const S>& w, const ConstRef<S>& x) {
 }
 
 template <typename S>
-void MlpHead<S>::Backward(const HeadView<const S>& w, const ConstRef<S>& x,
-                          const ConstRef<S>& dout, HeadView<S> grads, MatX<S>* dx,
-                          bool accumulate) {
+void MlpHead<S>::Backward(const HeadView<const S>& w, const ConstRef<S>& x, const ConstRef<S>& dout,
+                          HeadView<S> grads, MatX<S>* dx, bool accumulate) {
   EnsureShape(&d1_, a1_.rows(), a1_.cols());
   EnsureShape(&d0_, a0_.rows(), a0_.cols());
   grads.out.w.noalias() = a1_.transpose() * dout;

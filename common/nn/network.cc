@@ -67,6 +67,10 @@ void RecurrentStateT<S>::SetZero() {
 
 template <typename S>
 void RecurrentStateT<S>::ResetRow(int b) {
+  if (b < 0 || b >= h.rows()) {
+    throw std::invalid_argument("RecurrentState::ResetRow: row " + std::to_string(b) +
+                                " outside [0, " + std::to_string(h.rows()) + ")");
+  }
   h.row(b).setZero();
   c.row(b).setZero();
   critic_h.row(b).setZero();
@@ -75,6 +79,11 @@ void RecurrentStateT<S>::ResetRow(int b) {
 
 template <typename S>
 void RecurrentStateT<S>::ResetRows(std::span<const uint8_t> episode_start) {
+  if (static_cast<Eigen::Index>(episode_start.size()) != h.rows()) {
+    throw std::invalid_argument(
+        "RecurrentState::ResetRows: " + std::to_string(episode_start.size()) + " flags for " +
+        std::to_string(h.rows()) + " rows");
+  }
   for (size_t b = 0; b < episode_start.size(); ++b) {
     if (episode_start[b] != 0) ResetRow(static_cast<int>(b));
   }
@@ -124,9 +133,9 @@ void NetworkT<S>::Init(std::mt19937_64* rng) {
     const ParamSpec& p = specs_[i];
     if (p.shape.size() == 1) continue;  // biases stay 0
     double gain = std::sqrt(2.0);
-    if (i < actor_spec_) gain = 1.0;                   // LSTM weights
-    if (i == actor_spec_ + 4) gain = 0.01;             // policy output
-    if (i == critic_spec_ + 4) gain = 1.0;             // value output
+    if (i < actor_spec_) gain = 1.0;        // LSTM weights
+    if (i == actor_spec_ + 4) gain = 0.01;  // policy output
+    if (i == critic_spec_ + 4) gain = 1.0;  // value output
     Eigen::Map<MatX<S>> w(params_.data() + p.offset, p.rows, p.cols);
     OrthogonalInit<S>(w, gain, rng);
   }
@@ -148,7 +157,7 @@ std::vector<std::vector<int>> NetworkT<S>::ParameterShapes() const {
 
 template <typename S>
 void NetworkT<S>::Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S>* logits,
-                      VecX<S>* values, StepWorkspaceT<S>* ws) const {
+                       VecX<S>* values, StepWorkspaceT<S>* ws) const {
   const Eigen::Index batch = obs.rows();
   RequireShape("obs", obs.rows(), obs.cols(), batch, config_.obs_dim);
   const S* p = params_.data();
@@ -179,8 +188,8 @@ void NetworkT<S>::Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S
 }
 
 template <typename S>
-void NetworkT<S>::StepRows(const S* obs_rows, int batch, RecurrentStateT<S>* state,
-                          MatX<S>* logits, VecX<S>* values) const {
+void NetworkT<S>::StepRows(const S* obs_rows, int batch, RecurrentStateT<S>* state, MatX<S>* logits,
+                           VecX<S>* values) const {
   EnsureShape(&step_ws_.obs, batch, config_.obs_dim);
   step_ws_.obs = Eigen::Map<const RowMajorMatX<S>>(obs_rows, batch, config_.obs_dim);
   Step(step_ws_.obs, state, logits, values, &step_ws_);

@@ -60,6 +60,7 @@ struct RecurrentStateT {
   void Resize(const NetConfig& config, int batch);
   void SetZero();
   // Zero the state of environment b (its episode starts at the next Step).
+  // These two throw std::invalid_argument on a row or size outside the batch.
   void ResetRow(int b);
   // Zero every row b with episode_start[b] != 0 (size B).
   void ResetRows(std::span<const uint8_t> episode_start);
@@ -107,8 +108,8 @@ class NetworkT {
   // (B x actions) and values (B). Rows whose episode starts must have been
   // zeroed first (RecurrentState::ResetRows). No allocation after the first call
   // with a given B. Throws std::invalid_argument on mismatched shapes.
-  void Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S>* logits,
-            VecX<S>* values, StepWorkspaceT<S>* ws) const;
+  void Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S>* logits, VecX<S>* values,
+            StepWorkspaceT<S>* ws) const;
   // Same, with the internal workspace: not safe to call concurrently.
   void Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S>* logits,
             VecX<S>* values) const {

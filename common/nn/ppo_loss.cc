@@ -77,8 +77,8 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, PpoWorksp
     if (b.mask(i) == S(0)) continue;
     const int a = b.actions(i);
     if (a < 0 || a >= num_actions) {
-      throw std::invalid_argument("SequenceBatch.actions[" + std::to_string(i) + "] = " +
-                                  std::to_string(a) + ": must be in [0, " +
+      throw std::invalid_argument("SequenceBatch.actions[" + std::to_string(i) +
+                                  "] = " + std::to_string(a) + ": must be in [0, " +
                                   std::to_string(num_actions) + ") for a valid sample");
     }
     const S adv = S((b.advantages(i) - adv_shift) * adv_scale);
@@ -178,8 +178,7 @@ LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
     Eigen::Map<VecX<S>>(grad_out, net.num_params()).setZero();
     return stats;
   }
-  CategoricalBackward<S>(ws->logp, b.actions, ws->entropy, ws->g_logp, ws->g_entropy,
-                         &ws->dlogits);
+  CategoricalBackward<S>(ws->logp, b.actions, ws->entropy, ws->g_logp, ws->g_entropy, &ws->dlogits);
 
   const NetConfig& config = net.config();
   const S* p = net.params();
@@ -192,8 +191,8 @@ LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
   }
   ws->actor.Backward(actor_w, ws->lstm.output(), ws->dlogits, actor_g, &ws->dh, false);
   if (config.separate_critic_lstm) {
-    ws->critic.Backward(critic_w, ws->critic_lstm.output(), ws->dvalues, critic_g,
-                        &ws->dh_critic, false);
+    ws->critic.Backward(critic_w, ws->critic_lstm.output(), ws->dvalues, critic_g, &ws->dh_critic,
+                        false);
     ws->critic_lstm.Backward(net.LstmAt(p, true), b.obs, &ws->dh_critic,
                              net.LstmAt(grad_out, true));
   } else {
@@ -204,11 +203,11 @@ LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
   return stats;
 }
 
-#define UAVLOC_INSTANTIATE(S)                                                               \
-  template struct SequenceBatchT<S>;                                                        \
-  template void ForwardSequences<S>(const NetworkT<S>&, const SequenceBatchT<S>&,           \
-                                    PpoWorkspaceT<S>*);                                     \
-  template LossStats ComputePpoGradient<S>(const NetworkT<S>&, const SequenceBatchT<S>&,    \
+#define UAVLOC_INSTANTIATE(S)                                                            \
+  template struct SequenceBatchT<S>;                                                     \
+  template void ForwardSequences<S>(const NetworkT<S>&, const SequenceBatchT<S>&,        \
+                                    PpoWorkspaceT<S>*);                                  \
+  template LossStats ComputePpoGradient<S>(const NetworkT<S>&, const SequenceBatchT<S>&, \
                                            const PpoHyper&, PpoWorkspaceT<S>*, S*);
 UAVLOC_INSTANTIATE(float)
 UAVLOC_INSTANTIATE(double)

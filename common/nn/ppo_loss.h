@@ -18,15 +18,17 @@
 namespace uavloc::nn {
 
 // A minibatch of n_seq sequences of seq_len steps, time-major: row t*n_seq + s.
+// Padding rows still run through the network (their gradient is multiplied by
+// zero), so they must hold finite values: zeros are the convention.
 template <typename S>
 struct SequenceBatchT {
   int n_seq = 0, seq_len = 0;
-  MatX<S> obs;           // rows x obs_dim
-  VecX<S> mask;          // 1 valid, 0 padding or a crashed drone's sample
-  VecX<S> episode_start; // 1: zero the hidden state BEFORE this step
-  MatX<S> h0, c0;        // n_seq x H: state before step 0 (recurrent only)
+  MatX<S> obs;                   // rows x obs_dim
+  VecX<S> mask;                  // 1 valid, 0 padding or a crashed drone's sample
+  VecX<S> episode_start;         // 1: zero the hidden state BEFORE this step
+  MatX<S> h0, c0;                // n_seq x H: state before step 0 (recurrent only)
   MatX<S> critic_h0, critic_c0;  // n_seq x H, separate_critic_lstm only
-  Eigen::VectorXi actions;        // in [0, actions) where mask != 0; any value elsewhere
+  Eigen::VectorXi actions;       // in [0, actions) where mask != 0; any value elsewhere
   VecX<S> old_logp, old_values, advantages, returns;
   int rows() const { return n_seq * seq_len; }
   // Shapes every field for `config` (zero-filled); keeps buffers of equal size.
@@ -34,11 +36,11 @@ struct SequenceBatchT {
 };
 
 struct PpoHyper {
-  float clip = 0.2f;          // policy ratio clip range e
+  float clip = 0.2f;  // policy ratio clip range e
   float value_coef = 0.5f;
   float entropy_coef = 0.01f;
   bool normalize_advantage = true;
-  float clip_value = 0.0f;    // 0 = no value clipping
+  float clip_value = 0.0f;  // 0 = no value clipping
 };
 PpoHyper PpoHyperFromProto(const proto::LearnerConfig& learner);
 
@@ -68,8 +70,7 @@ using PpoWorkspace = PpoWorkspaceT<float>;
 // Forward pass only: fills ws->logits() and ws->values().
 // Throws std::invalid_argument naming the field whose shape does not match.
 template <typename S>
-void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& batch,
-                      PpoWorkspaceT<S>* ws);
+void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& batch, PpoWorkspaceT<S>* ws);
 
 // Loss, statistics and dLoss/dparams, written (not added) into grad_out
 // (num_params values, the layout of net.params()); all zero when no sample is

@@ -34,12 +34,11 @@ void ParamsFromProto(const proto::PolicyPb& policy, Network* net) {
   for (size_t i = 0; i < specs.size(); ++i) {
     const proto::TensorPb& t = policy.param(static_cast<int>(i));
     const std::vector<int> shape(t.shape().begin(), t.shape().end());
-    if (t.name() != specs[i].name || shape != specs[i].shape ||
-        t.value_size() != specs[i].size()) {
-      throw std::invalid_argument("PolicyPb.param[" + std::to_string(i) + "] '" + t.name() +
-                                  "' " + ShapeText(shape) + " with " +
-                                  std::to_string(t.value_size()) + " values: expected '" +
-                                  specs[i].name + "' " + ShapeText(specs[i].shape));
+    if (t.name() != specs[i].name || shape != specs[i].shape || t.value_size() != specs[i].size()) {
+      throw std::invalid_argument("PolicyPb.param[" + std::to_string(i) + "] '" + t.name() + "' " +
+                                  ShapeText(shape) + " with " + std::to_string(t.value_size()) +
+                                  " values: expected '" + specs[i].name + "' " +
+                                  ShapeText(specs[i].shape));
     }
   }
   for (size_t i = 0; i < specs.size(); ++i) {

@@ -9,9 +9,8 @@
 // row-major torch weight of shape [out, in].
 #pragma once
 
-#include <type_traits>
-
 #include <Eigen/Core>
+#include <type_traits>
 
 namespace uavloc::nn {
 
@@ -40,8 +39,7 @@ using MapOf = Eigen::Map<std::conditional_t<std::is_const_v<T>, const Plain, Pla
 // Resizes only when the shape differs; Eigen keeps the buffer when the total
 // size is unchanged, so steady-state calls never allocate.
 template <typename Derived>
-inline void EnsureShape(Eigen::PlainObjectBase<Derived>* m, Eigen::Index rows,
-                        Eigen::Index cols) {
+inline void EnsureShape(Eigen::PlainObjectBase<Derived>* m, Eigen::Index rows, Eigen::Index cols) {
   if (m->rows() != rows || m->cols() != cols) m->resize(rows, cols);
 }
 
