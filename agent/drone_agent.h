@@ -124,6 +124,7 @@ class DroneAgent {
 
   // ---- update (train mode)
   bool rollout_ready() const { return rollout_ready_; }
+  bool collecting() const { return collecting_; }  // recording aligned rollouts
   int rounds_per_update() const;
   // Minibatch gradient of round k (epoch k / minibatches; shuffles at each
   // epoch start). Writes num_params floats into out->grad and fills samples

@@ -110,10 +110,10 @@ nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta) {
   return net;
 }
 
-std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env) {
-  proto::PolicyPb meta;
-  nn::Network net = LoadPolicyNetwork(path, &meta);
-  return MakeLearnedPolicy(net, /*deterministic=*/true, meta.config().seed(), path);
+std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env,
+                                          bool deterministic, uint64_t seed) {
+  nn::Network net = LoadPolicyNetwork(path, nullptr);
+  return MakeLearnedPolicy(net, deterministic, seed, path);
 }
 
 }  // namespace uavloc

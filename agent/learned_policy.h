@@ -16,11 +16,12 @@ namespace uavloc {
 // Loads a checkpoint (proto::Checkpoint) or an exported policy (proto::PolicyPb)
 // from `path` and returns a batched policy that keeps one LSTM state per row
 // (e * drones + d), reset on ctx.episode_start, acting deterministically
-// (argmax) unless the file's config says otherwise. `env` is the environment
+// (argmax) unless `deterministic` is false (then it samples, seeded `seed`). `env` is the environment
 // it is evaluated in (observation size follows from it and the drone count).
 // Throws std::invalid_argument naming the file when it is missing, unreadable
 // or not a policy.
-std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env);
+std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env,
+                                          bool deterministic = true, uint64_t seed = 1);
 
 // The network of a checkpoint or policy file; `meta` (optional) gets the file's
 // PolicyPb (config, version, env_steps). Throws std::invalid_argument naming the file.

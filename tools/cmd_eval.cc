@@ -25,13 +25,13 @@ inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle"
 
 // A baseline by name, else a checkpoint / exported policy file.
 std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
-                                      uint64_t seed) {
+                                      uint64_t seed, bool deterministic) {
   if (auto p = MakeBaselinePolicy(spec, env, seed)) return p;
   if (!std::filesystem::is_regular_file(spec)) {
     throw std::invalid_argument("--policy '" + spec + "': expected one of " + kBaselineNames +
                                 ", or a checkpoint / policy file (no such file)");
   }
-  return LoadLearnedPolicy(spec, env);
+  return LoadLearnedPolicy(spec, env, deterministic, seed);
 }
 
 // The scenarios of --maps with at least `drones` starts each.
@@ -108,7 +108,8 @@ int RunEval(int argc, char** argv) {
   const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
   std::vector<Scenario> scenarios = LoadCliMaps(maps, drones, placements, s);
   if (limit > 0 && size_t(limit) < scenarios.size()) scenarios.resize(size_t(limit));
-  auto policy = MakeCliPolicy(policy_spec, config.env(), s);
+  // eval.deterministic (default true): argmax; false samples from the policy.
+  auto policy = MakeCliPolicy(policy_spec, config.env(), s, config.eval().deterministic());
   const EvalReport report = Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty());
   if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, report, config.env());
 

@@ -1,14 +1,141 @@
-// DDS runtime processes (world, agent, trainer). Implemented by the DDS runtime issue.
-#include <iostream>
+// The DDS runtime processes (DESIGN §1, §5) and `uavloc config`:
+//   uavloc world   --config F [--set k=v]... [--vendor V] [--world-id W]
+//                  [--eval-suite S [--limit K] [--json] [--eval-out FILE] [--checkpoint P]]
+//                  [--max-ticks N]
+//   uavloc agent   --config F [--set k=v]... [--vendor V] --world-id W --drone D [--checkpoint P]
+//   uavloc trainer --config F [--set k=v]... [--vendor V] [--resume RUN_DIR]
+//   uavloc config  --config F [--set k=v]... [--get field.path]
+// V is fastdds, cyclonedds or inproc (inproc talks only within one process);
+// it overrides topology.vendor. SIGINT / SIGTERM stop a process cleanly.
+#include <CLI/CLI.hpp>
+#include <google/protobuf/text_format.h>
 
+#include <iostream>
+#include <sstream>
+
+#include "agent/agent_node.h"
+#include "common/bus/signal_wake.h"
+#include "common/config.h"
 #include "tools/commands.h"
+#include "trainer/trainer_node.h"
+#include "world/world_node.h"
 
 namespace uavloc::cli {
-static int NotYet(const char* what) {
-  std::cerr << "uavloc " << what << ": the DDS runtime is not part of this build yet\n";
-  return 2;
+namespace {
+
+struct Common {
+  std::string config_path, vendor, name;
+  std::vector<std::string> sets;
+};
+
+void AddCommon(CLI::App& app, Common* c) {
+  app.add_option("--config", c->config_path, "experiment config (text-format proto)")->required();
+  app.add_option("--set", c->sets, "override a config field, a.b=value (repeatable)");
+  app.add_option("--vendor", c->vendor, "fastdds, cyclonedds or inproc (default topology.vendor)");
+  app.add_option("--name", c->name, "process name in logs and on the bus");
 }
-int RunWorld(int, char**) { return NotYet("world"); }
-int RunAgent(int, char**) { return NotYet("agent"); }
-int RunTrainer(int, char**) { return NotYet("trainer"); }
+
+proto::Config Resolve(const Common& c) {
+  proto::Config config = LoadConfig(c.config_path, c.sets);
+  if (!c.vendor.empty()) config.mutable_topology()->set_vendor(node::ParseVendor(c.vendor));
+  return config;
+}
+
+// Runs a node with SIGINT / SIGTERM turned into a clean stop. SignalWake is
+// created before the node (whose DDS participant starts threads).
+int RunNode(int (*run)(const node::NodeOptions&, node::StopSignal*), const node::NodeOptions& o) {
+  node::StopSignal stop;
+  bus::SignalWake wake([&] { stop.Stop(); });
+  return run(o, &stop);
+}
+
+}  // namespace
+
+int RunWorld(int argc, char** argv) {
+  CLI::App app{"DDS runtime: the world process (ground truth, B envs x N drones)", "uavloc world"};
+  Common c;
+  node::NodeOptions o;
+  AddCommon(app, &c);
+  app.add_option("--world-id", o.world_id, "world index")->check(CLI::Range(0, 1023));
+  app.add_option("--eval-suite", o.eval_suite, "evaluate: suite name, directory or map files");
+  app.add_option("--limit", o.limit, "evaluate only the first K scenarios")->check(CLI::NonNegativeNumber);
+  app.add_flag("--json", o.json, "print the evaluation as one JSON object");
+  app.add_option("--eval-out", o.eval_out, "also write the evaluation JSON to this file");
+  app.add_option("--checkpoint", o.checkpoint, "policy name in the evaluation report");
+  app.add_option("--max-ticks", o.max_ticks, "stop after this many ticks (0 = no limit)");
+  CLI11_PARSE(app, argc, argv);
+  o.config = Resolve(c);
+  o.name = c.name.empty() ? "world" + std::to_string(o.world_id) : c.name;
+  return RunNode(node::RunWorldNode, o);
+}
+
+int RunAgent(int argc, char** argv) {
+  CLI::App app{"DDS runtime: one drone's agent process", "uavloc agent"};
+  Common c;
+  node::NodeOptions o;
+  AddCommon(app, &c);
+  app.add_option("--world-id", o.world_id, "world index")->check(CLI::Range(0, 1023));
+  app.add_option("--drone", o.drone, "drone index within the world")->required();
+  app.add_option("--checkpoint", o.checkpoint, "run this policy without a trainer (argmax)");
+  CLI11_PARSE(app, argc, argv);
+  o.config = Resolve(c);
+  o.name = c.name.empty() ? "agent" + std::to_string(o.world_id) + "." + std::to_string(o.drone)
+                          : c.name;
+  return RunNode(node::RunAgentNode, o);
+}
+
+int RunTrainer(int argc, char** argv) {
+  CLI::App app{"DDS runtime: the learner process", "uavloc trainer"};
+  Common c;
+  node::NodeOptions o;
+  AddCommon(app, &c);
+  app.add_option("--resume", o.resume, "continue the run in this directory from its checkpoint.pb");
+  CLI11_PARSE(app, argc, argv);
+  o.config = Resolve(c);
+  o.name = c.name.empty() ? "trainer" : c.name;
+  return RunNode(node::RunTrainerNode, o);
+}
+
+int RunConfig(int argc, char** argv) {
+  CLI::App app{"Print the resolved config, or one field of it (for scripts)", "uavloc config"};
+  Common c;
+  std::string get;
+  AddCommon(app, &c);
+  app.add_option("--get", get, "a field path, e.g. topology.worlds");
+  CLI11_PARSE(app, argc, argv);
+  const proto::Config config = Resolve(c);
+  if (get.empty()) {
+    std::cout << ResolvedConfigText(config);
+    return 0;
+  }
+  namespace pb = google::protobuf;
+  const pb::Message* msg = &config;
+  std::stringstream parts(get);
+  std::string part;
+  std::vector<std::string> names;
+  while (std::getline(parts, part, '.')) names.push_back(part);
+  for (size_t i = 0; i < names.size(); ++i) {
+    const pb::FieldDescriptor* f = msg->GetDescriptor()->FindFieldByName(names[i]);
+    if (f == nullptr || f->is_repeated())
+      throw std::invalid_argument("--get " + get + ": no field '" + names[i] + "' in " +
+                                  msg->GetDescriptor()->name());
+    if (f->type() == pb::FieldDescriptor::TYPE_MESSAGE) {
+      if (i + 1 == names.size())
+        throw std::invalid_argument("--get " + get + ": is a message; name one of its fields");
+      msg = &msg->GetReflection()->GetMessage(*msg, f);
+      continue;
+    }
+    if (i + 1 != names.size())
+      throw std::invalid_argument("--get " + get + ": '" + names[i] + "' is not a message");
+    if (f->type() == pb::FieldDescriptor::TYPE_STRING) {
+      std::cout << msg->GetReflection()->GetString(*msg, f) << "\n";
+    } else {
+      std::string v;
+      pb::TextFormat::PrintFieldValueToString(*msg, f, -1, &v);
+      std::cout << v << "\n";
+    }
+  }
+  return 0;
+}
+
 }  // namespace uavloc::cli

@@ -17,7 +17,7 @@ namespace uavloc::cli {
 
 // Shared with `uavloc eval` (defined in tools/cmd_eval.cc).
 std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
-                                      uint64_t seed);
+                                      uint64_t seed, bool deterministic = true);
 std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones, int placements,
                                   uint64_t seed);
 

@@ -10,6 +10,7 @@ int RunTrain(int argc, char** argv);    // tools/cmd_train.cc
 int RunWorld(int argc, char** argv);    // tools/cmd_nodes.cc
 int RunAgent(int argc, char** argv);    // tools/cmd_nodes.cc
 int RunTrainer(int argc, char** argv);  // tools/cmd_nodes.cc
+int RunConfig(int argc, char** argv);   // tools/cmd_nodes.cc: print resolved config fields
 int RunGenSuites(int argc, char** argv);  // tools/cmd_gensuites.cc: regenerate world/suites
 
 }  // namespace uavloc::cli

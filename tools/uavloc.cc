@@ -21,6 +21,7 @@ const Command kCommands[] = {
     {"world", uavloc::cli::RunWorld, "DDS runtime: the world process"},
     {"agent", uavloc::cli::RunAgent, "DDS runtime: one drone's agent process"},
     {"trainer", uavloc::cli::RunTrainer, "DDS runtime: the learner process"},
+    {"config", uavloc::cli::RunConfig, "print the resolved config or one field (--get a.b)"},
     {"gen-suites", uavloc::cli::RunGenSuites, "regenerate the checked-in map suites"},
 };
 

@@ -201,10 +201,10 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
   if (!in) throw std::invalid_argument(path + ": bad rng_state");
   return_stats_ = {ckpt.return_running_mean(), ckpt.return_running_var(), ckpt.return_running_count()};
   next_eval_ = ckpt.next_eval_env_steps();
-  if (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ != 0)
-    throw std::invalid_argument(path + ": checkpoint at " + std::to_string(env_steps_) +
-                                " steps is not at a segment boundary of this config "
-                                "(logging.checkpoint_every_env_steps changed?)");
+  // Periodic checkpoints sit on segment boundaries and resume bit-identically.
+  // The final one of a run (at total_env_steps) may not: resuming it starts a
+  // fresh segment there — deterministic, but not what an uninterrupted longer
+  // run would have done.
   collector_.reset();
 }
 

@@ -14,6 +14,8 @@
 // uninterrupted run bit for bit. The price: an episode running across a
 // segment boundary is cut there (bootstrapped like a time limit) — at the
 // default 500k-step segments and 64 envs, about one episode in 8 per env.
+// The final checkpoint of a run need not be on a boundary; resuming from it
+// (to train longer) starts a new segment there.
 #pragma once
 
 #include <memory>

@@ -1,0 +1,382 @@
+// The agent process (contract in agent_node.h).
+#include "agent/agent_node.h"
+
+#include <Eigen/Core>
+#include <sstream>
+#include <stdexcept>
+
+#include "agent/drone_agent.h"
+#include "agent/learned_policy.h"
+#include "agent/membership.h"
+#include "common/config.h"
+
+namespace uavloc::node {
+namespace {
+
+using bus::MemberRole;
+using bus::MemberState;
+
+enum class Wait { kOk, kStop, kWorldGone };
+
+class AgentNode {
+ public:
+  AgentNode(const NodeOptions& opt, StopSignal* stop)
+      : opt_(opt),
+        cfg_(opt.config),
+        name_(opt.name),
+        world_id_(opt.world_id),
+        drone_(opt.drone),
+        drones_(cfg_.topology().drones_per_world()),
+        agent_id_(AgentId(opt.world_id, opt.drone)),
+        train_(opt.checkpoint.empty()),
+        members_(std::chrono::milliseconds(cfg_.topology().member_timeout_ms())),
+        stop_(stop) {
+    if (drone_ < 0 || drone_ >= drones_)
+      throw std::invalid_argument("--drone " + std::to_string(drone_) + ": allowed 0.." +
+                                  std::to_string(drones_ - 1) + " (topology.drones_per_world " +
+                                  std::to_string(drones_) + ")");
+    if (world_id_ < 0 || world_id_ >= bus::kMaxWorlds)
+      throw std::invalid_argument("--world-id " + std::to_string(world_id_) + ": allowed 0..1023");
+    if (!train_) LoadCheckpoint();
+    Eigen::setNbThreads(cfg_.learner().threads());
+    bus_ = bus::MakeBus(cfg_.topology().vendor(), cfg_.topology().domain_id(), name_);
+    stop_->Attach(bus_.get());
+    action_w_ = bus_->Writer<bus::ActionMsg>(bus::Topic::kAction);
+    delta_w_ = bus_->Writer<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
+    stats_w_ = bus_->Writer<bus::EpisodeStatsMsg>(bus::Topic::kEpisodeStats);
+    obs_r_ = bus_->Reader<bus::ObservationMsg>(bus::Topic::kObservation);
+    delta_r_ = bus_->Reader<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
+    member_r_ = bus_->Reader<bus::MemberMsg>(bus::Topic::kMember);
+    control_ = std::make_unique<ControlWatch>(*bus_);
+    if (train_) {
+      grad_w_ = bus_->Writer<bus::GradientMsg>(bus::Topic::kGradient);
+      weights_r_ = bus_->Reader<bus::PolicyWeightsMsg>(bus::Topic::kWeights);
+      // Action sampling and shuffles: PpoTrainer's rng_ for agent 0 of world 0.
+      const uint64_t seed = cfg_.seed() + uint64_t(agent_id_) * 0x9E3779B97F4A7C15ULL;
+      agent_ = std::make_unique<DroneAgent>(cfg_, world_id_, drone_, drones_,
+                                            cfg_.topology().envs_per_world(), AgentMode::kTrain,
+                                            seed, seed * 7919 + 1);
+    }
+    bus::MemberMsg self;
+    self.role = MemberRole::kAgent;
+    self.id = agent_id_;
+    self.world_id = world_id_;
+    self.drone_id = drone_;
+    heartbeat_ = std::make_unique<Heartbeat>(
+        *bus_, self, std::chrono::milliseconds(cfg_.topology().heartbeat_ms()));
+  }
+  ~AgentNode() { stop_->Detach(); }
+
+  int Run();
+
+ private:
+  void Log(const std::string& m) const { node::Log(m); }
+  void LoadCheckpoint();
+  bool Drain();  // false on STOP
+  bool Ready() const;
+  Wait NextTick();
+  Wait Exchange();
+  Wait Update();
+  void ApplyLatest();
+  Wait WorldStatus() const;
+  void PublishEpisodes();
+
+  const NodeOptions& opt_;
+  proto::Config cfg_;
+  std::string name_;
+  int world_id_, drone_, drones_;
+  int32_t agent_id_;
+  bool train_;
+  Membership members_;
+  StopSignal* stop_;
+  std::unique_ptr<bus::Bus> bus_;
+  std::unique_ptr<bus::TopicWriter<bus::ActionMsg>> action_w_;
+  std::unique_ptr<bus::TopicWriter<bus::MapDeltaMsg>> delta_w_;
+  std::unique_ptr<bus::TopicWriter<bus::EpisodeStatsMsg>> stats_w_;
+  std::unique_ptr<bus::TopicWriter<bus::GradientMsg>> grad_w_;
+  std::unique_ptr<bus::TopicReader<bus::ObservationMsg>> obs_r_;
+  std::unique_ptr<bus::TopicReader<bus::MapDeltaMsg>> delta_r_;
+  std::unique_ptr<bus::TopicReader<bus::PolicyWeightsMsg>> weights_r_;
+  std::unique_ptr<bus::TopicReader<bus::MemberMsg>> member_r_;
+  std::unique_ptr<ControlWatch> control_;
+  std::unique_ptr<Heartbeat> heartbeat_;
+  std::unique_ptr<DroneAgent> agent_;
+
+  std::vector<float> ckpt_params_;  // execution: the checkpoint's weights
+  int64_t ckpt_version_ = 0;
+  bus::PolicyWeightsMsg latest_;    // newest weights received (training)
+  bool have_latest_ = false;
+  std::vector<bus::ObservationMsg> obs_got_;
+  size_t obs_next_ = 0;
+  std::vector<bus::MapDeltaMsg> delta_got_, early_deltas_;
+  std::vector<bus::PolicyWeightsMsg> weights_got_;
+  std::vector<bus::MemberMsg> member_got_;
+  bus::GradientMsg grad_;
+  std::vector<uint8_t> wait_for_;
+  int64_t ticks_ = 0, missed_deltas_ = 0, resends_ = 0, bad_weights_ = 0, bad_obs_ = 0;
+  double compute_ms_ = 0;
+  int64_t rounds_ = 0;
+  Latency round_wait_{4096};  // gradient computed + sent -> newer weights received
+};
+
+void AgentNode::LoadCheckpoint() {
+  proto::PolicyPb meta;
+  const nn::Network net = LoadPolicyNetwork(opt_.checkpoint, &meta);
+  // The checkpoint fixes the architecture; its input width decides whether the
+  // 4 neighbour flags are observed (forced on with several drones).
+  *cfg_.mutable_learner() = meta.config().learner();
+  const int dim = net.config().obs_dim;
+  if (dim == kNeighbourObsDim) cfg_.mutable_env()->set_neighbour_inputs(true);
+  if (ObsDim(NeighbourInputs(cfg_)) != dim)
+    throw std::invalid_argument(opt_.checkpoint + ": the policy takes " + std::to_string(dim) +
+                                " inputs, but " + std::to_string(drones_) +
+                                " drones observe " + std::to_string(ObsDim(NeighbourInputs(cfg_))));
+  ckpt_params_.assign(net.params(), net.params() + net.num_params());
+  ckpt_version_ = meta.version();
+}
+
+bool AgentNode::Drain() {
+  const auto now = Clock::now();
+  while (member_r_->Take(&member_got_, 64) > 0)
+    for (const bus::MemberMsg& m : member_got_) members_.Observe(m, now);
+  while (weights_r_ && weights_r_->Take(&weights_got_, 4) > 0) {
+    for (bus::PolicyWeightsMsg& w : weights_got_) {
+      if (int64_t(w.params.size()) != agent_->network().num_params()) {
+        if (bad_weights_++ == 0)
+          Log("dropped PolicyWeights with " + std::to_string(w.params.size()) + " parameters (this "
+              "network has " + std::to_string(agent_->network().num_params()) + ")");
+        continue;
+      }
+      if (!have_latest_ || w.version > latest_.version) {
+        std::swap(latest_, w);
+        have_latest_ = true;
+      }
+    }
+  }
+  while (delta_r_->Take(&delta_got_, 64) > 0) {
+    for (const bus::MapDeltaMsg& d : delta_got_) {
+      if (d.world_id != world_id_ || d.drone_id == drone_) continue;
+      if (agent_) {
+        agent_->AddPeerDelta(d);
+      } else if (early_deltas_.size() < 64) {
+        early_deltas_.push_back(d);  // execution: before the first observation sized the agent
+      }
+    }
+  }
+  return !control_->Poll() && !stop_->stopped();
+}
+
+bool AgentNode::Ready() const {
+  const bool share = cfg_.env().share_map() && drones_ > 1;
+  return (!train_ || have_latest_) && obs_r_->Matched() >= 1 && action_w_->Matched() >= 1 &&
+         (!share || (delta_w_->Matched() >= drones_ && delta_r_->Matched() >= drones_));
+}
+
+void AgentNode::ApplyLatest() {
+  if (have_latest_ && latest_.version > agent_->version()) {
+    agent_->SetWeights(latest_.params, latest_.version, latest_.round);
+    heartbeat_->SetVersion(latest_.version);
+  }
+}
+
+Wait AgentNode::WorldStatus() const {
+  const bus::MemberMsg* w = members_.Last(MemberRole::kWorld, world_id_);
+  if (w == nullptr || members_.Alive(MemberRole::kWorld, world_id_, Clock::now())) return Wait::kOk;
+  return w->state == MemberState::kLeaving ? Wait::kStop : Wait::kWorldGone;
+}
+
+// Takes observations until one starts a tick of ours (then agent_ is in it).
+Wait AgentNode::NextTick() {
+  for (;;) {
+    while (obs_next_ < obs_got_.size()) {
+      const bus::ObservationMsg& m = obs_got_[obs_next_++];
+      if (m.world_id != world_id_ || m.drone_id != drone_) continue;
+      if (!agent_) {  // execution: B is what the world runs
+        agent_ = std::make_unique<DroneAgent>(cfg_, world_id_, drone_, drones_,
+                                              int(m.reading.size()), AgentMode::kExecute,
+                                              cfg_.seed(), cfg_.seed() * 7919 + uint64_t(agent_id_));
+        agent_->SetWeights(ckpt_params_, ckpt_version_, 0);
+        heartbeat_->SetVersion(ckpt_version_);
+        for (const bus::MapDeltaMsg& d : early_deltas_) agent_->AddPeerDelta(d);
+        early_deltas_.clear();
+      }
+      const TickStatus s = agent_->BeginTick(m);
+      if (s == TickStatus::kOk) return Wait::kOk;
+      if (s == TickStatus::kDuplicate) {
+        action_w_->Write(agent_->last_action());  // the world re-sent: our answer was lost
+      } else if (s != TickStatus::kStale && bad_obs_++ == 0) {
+        Log(std::string("dropped an observation of tick ") + std::to_string(m.tick) + ": " +
+            TickStatusName(s) + " (further ones are counted)");
+      }
+    }
+    obs_got_.clear();
+    obs_next_ = 0;
+    if (obs_r_->Take(&obs_got_, 16) > 0) continue;
+    if (!Drain()) return Wait::kStop;
+    if (const Wait w = WorldStatus(); w != Wait::kOk) return w;
+    if (obs_r_->HasData()) continue;
+    std::initializer_list<const bus::ReaderBase*> readers = {obs_r_.get(), delta_r_.get(),
+                                                             member_r_.get(), control_->reader()};
+    if (!bus_->WaitAny(readers, std::chrono::milliseconds(500)) && bus_->woken()) return Wait::kStop;
+  }
+}
+
+Wait AgentNode::Exchange() {
+  const auto timeout = std::chrono::milliseconds(cfg_.topology().member_timeout_ms());
+  wait_for_.assign(size_t(drones_), 0);
+  while (agent_->exchanging()) {
+    if (agent_->shares_map()) delta_w_->Write(agent_->outgoing());
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      if (!Drain()) return Wait::kStop;
+      const auto now = Clock::now();
+      for (int p = 0; p < drones_; ++p)
+        wait_for_[size_t(p)] =
+            p != drone_ && members_.Alive(MemberRole::kAgent, AgentId(world_id_, p), now);
+      if (agent_->PeersReady(wait_for_)) break;
+      if (now > deadline) {
+        std::string missing;
+        for (int p = 0; p < drones_; ++p)
+          if (wait_for_[size_t(p)] && !agent_->PeerReady(p)) missing += " " + std::to_string(p);
+        if (missed_deltas_++ % 100 == 0)
+          Log("tick " + std::to_string(agent_->tick()) + ": proceeding without the MapDelta of drones" +
+              missing + " (the CRDT and the periodic full sync repair the replica)");
+        break;
+      }
+      if (!bus_->WaitAny({delta_r_.get(), member_r_.get(), control_->reader()},
+                         std::chrono::milliseconds(50)) &&
+          bus_->woken())
+        return Wait::kStop;
+    }
+    agent_->CompleteExchange();
+  }
+  return Wait::kOk;
+}
+
+Wait AgentNode::Update() {
+  const auto resend = std::chrono::milliseconds(std::max(2000, 4 * cfg_.topology().heartbeat_ms()));
+  for (int k = 0; k < agent_->rounds_per_update(); ++k) {
+    ApplyLatest();
+    const auto t0 = Clock::now();
+    agent_->ComputeGradient(k, &grad_);
+    ++rounds_;
+    compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    grad_.agent_id = agent_id_;
+    grad_.world_id = world_id_;
+    grad_.drone_id = drone_;
+    grad_.policy_version = agent_->version();
+    grad_.round = agent_->round();
+    const auto tw = Clock::now();
+    grad_w_->Write(grad_);
+    auto sent = Clock::now();
+    if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG agent%d send v%ld %ld..%ld\n", drone_, (long)grad_.policy_version, (long)std::chrono::duration_cast<std::chrono::microseconds>(tw.time_since_epoch()).count(), (long)std::chrono::duration_cast<std::chrono::microseconds>(sent.time_since_epoch()).count());
+    bool trainer_logged = false;
+    while (!have_latest_ || latest_.version <= grad_.policy_version) {
+      if (!Drain()) return Wait::kStop;
+      const auto now = Clock::now();
+      if (now - sent > resend) {  // a lost gradient must not stall the round
+        grad_w_->Write(grad_);
+        sent = now;
+        ++resends_;
+      }
+      if (!trainer_logged && members_.Seen(MemberRole::kTrainer, 0) &&
+          !members_.Alive(MemberRole::kTrainer, 0, now)) {
+        trainer_logged = true;
+        Log("the trainer's heartbeats stopped; waiting for PolicyWeights of version " +
+            std::to_string(grad_.policy_version + 1));
+      }
+      const auto w0 = Clock::now();
+      const bool any = getenv("SINGLE") ? weights_r_->WaitAny(std::chrono::milliseconds(200)) : bus_->WaitAny({weights_r_.get(), member_r_.get(), control_->reader()},
+                         std::chrono::milliseconds(getenv("AGENT_WAIT") ? atoi(getenv("AGENT_WAIT")) : 200));
+      if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG wait %d %.2f ms weights=%d members=%d\n", int(any), std::chrono::duration<double, std::milli>(Clock::now() - w0).count(), int(weights_r_->HasData()), int(member_r_->HasData()));
+      if (!any && bus_->woken()) return Wait::kStop;
+    }
+    if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG agent%d got v%ld %ld\n", drone_, (long)latest_.version, (long)std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
+    round_wait_.Add(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  ApplyLatest();
+  agent_->FinishUpdate();
+  return Wait::kOk;
+}
+
+void AgentNode::PublishEpisodes() {
+  bus::EpisodeStatsMsg st;
+  st.world_id = world_id_;
+  st.drone_id = drone_;
+  for (const AgentEpisode& e : agent_->finished()) {
+    st.env = e.env;
+    st.episode = e.episode;
+    st.success = e.success;
+    st.steps = e.steps;
+    st.crashes = e.crashed ? 1 : 0;
+    st.episode_return = e.episode_return;
+    stats_w_->Write(st);
+  }
+}
+
+int AgentNode::Run() {
+  Log(std::string(train_ ? "training" : "executing " + opt_.checkpoint) + ": agent " +
+      std::to_string(agent_id_) + " = world " + std::to_string(world_id_) + " drone " +
+      std::to_string(drone_) + " of " + std::to_string(drones_) + " on " +
+      bus::VendorName(bus_->vendor()) + " domain " + std::to_string(bus_->domain_id()));
+  int code = 0;
+  auto last_log = Clock::now();
+  while (!Ready()) {
+    if (!Drain()) return 0;
+    if (Clock::now() - last_log > std::chrono::seconds(5)) {
+      last_log = Clock::now();
+      Log(train_ && !have_latest_ ? "waiting for the trainer's PolicyWeights" : "waiting for matching");
+    }
+    bus_->WaitAny({member_r_.get(), control_->reader()}, std::chrono::milliseconds(50));
+  }
+  if (train_) ApplyLatest();
+  heartbeat_->SetState(MemberState::kReady);
+  const auto t0 = Clock::now();
+  for (;;) {
+    Wait w = NextTick();
+    if (w == Wait::kOk) w = Exchange();
+    if (w == Wait::kOk) {
+      PublishEpisodes();
+      if (agent_->rollout_ready()) w = Update();
+    }
+    if (w != Wait::kOk) {
+      if (w == Wait::kWorldGone) {
+        Log("world " + std::to_string(world_id_) + " vanished (no heartbeat for " +
+            std::to_string(cfg_.topology().member_timeout_ms()) + " ms); exiting");
+        code = 3;
+      }
+      break;
+    }
+    // Weights change only between rollouts (a late joiner's first aligned tick).
+    if (train_ && agent_->tick() % cfg_.learner().rollout_steps() == 0) ApplyLatest();
+    const auto t1 = Clock::now();
+    action_w_->Write(agent_->Act());
+    compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+    ++ticks_;
+    if (!train_ || agent_->collecting()) heartbeat_->SetState(MemberState::kRunning);
+  }
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::ostringstream o;
+  o.precision(4);
+  o << "stopped after " << ticks_ << " ticks in " << s << " s; policy + gradient compute "
+    << compute_ms_ / 1000 << " s; policy version " << (agent_ ? agent_->version() : -1);
+  if (agent_ && agent_->dropped_deltas() > 0) o << "; peer deltas dropped " << agent_->dropped_deltas();
+  if (missed_deltas_ > 0) o << "; ticks without a peer's delta " << missed_deltas_;
+  if (rounds_ > 0)
+    o << "; " << rounds_ << " rounds, gradient to new weights p50 " << round_wait_.Percentile(0.5)
+      << " ms p99 " << round_wait_.Percentile(0.99) << " ms";
+  if (resends_ > 0) o << "; gradients re-sent " << resends_;
+  Log(o.str());
+  heartbeat_.reset();
+  LogPeakRss();
+  return code;
+}
+
+}  // namespace
+
+int RunAgentNode(const NodeOptions& options, StopSignal* stop) {
+  AgentNode node(options, stop);
+  return node.Run();
+}
+
+}  // namespace uavloc::node

@@ -1,0 +1,331 @@
+// DroneAgent: the bus-free agent of one drone must reproduce the in-process
+// SwarmCollector + PpoTrainer maths (1 drone: bit for bit), keep its replica
+// equal to the in-process DeltaExchange's with peers that run ahead or behind,
+// and refuse semantically wrong input without throwing.
+#include "agent/drone_agent.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "agent/delta_exchange.h"
+#include "agent/swarm_collector.h"
+#include "common/config.h"
+#include "trainer/learner.h"
+#include "world/vec_world.h"
+
+namespace uavloc {
+namespace {
+
+proto::Config TinyConfig(int drones) {
+  proto::Config c;
+  c.set_seed(7);
+  c.mutable_topology()->set_drones_per_world(drones);
+  c.mutable_topology()->set_envs_per_world(4);
+  auto* l = c.mutable_learner();
+  l->set_rollout_steps(16);
+  l->set_seq_len(8);
+  l->set_epochs(2);
+  l->set_minibatches(2);
+  l->set_lstm_hidden(32);
+  l->set_head_hidden(16);
+  auto* e = c.mutable_env();
+  e->set_max_steps(11);  // time limits inside a rollout: the two-phase exchange
+  e->set_train_min_rows(12), e->set_train_max_rows(16);
+  e->set_train_min_cols(12), e->set_train_max_cols(16);
+  e->set_train_layout_pool(4);
+  e->set_map_full_sync_every(5);
+  ValidateConfig(c, "TinyConfig");
+  return c;
+}
+
+// Plays the world process: the observation of each drone after every tick.
+class WorldHarness {
+ public:
+  WorldHarness(const proto::Config& c, uint64_t seed)
+      : envs_(c.topology().envs_per_world()),
+        drones_(c.topology().drones_per_world()),
+        world_(c.env(), envs_, drones_, seed, MakeTrainSource(c.env(), seed)) {
+    world_.ResetAll();
+    actions_.assign(size_t(envs_) * drones_, 0);
+  }
+  bus::ObservationMsg Obs(int d) const {
+    bus::ObservationMsg m;
+    m.drone_id = d;
+    m.tick = tick_;
+    for (int e = 0; e < envs_; ++e) m.reading.push_back(world_.Final(e, d));
+    for (const EpisodeSummary& s : world_.finished())
+      m.reset.push_back({s.env, world_.Current(s.env, d)});
+    return m;
+  }
+  void Step(const std::vector<bus::ActionMsg>& acts) {
+    for (int d = 0; d < drones_; ++d)
+      for (int e = 0; e < envs_; ++e) actions_[size_t(e) * drones_ + d] = acts[d].actions[e];
+    world_.Step(actions_);
+    ++tick_;
+  }
+  const VecWorld& world() const { return world_; }
+
+ private:
+  int envs_, drones_;
+  VecWorld world_;
+  std::vector<int> actions_;
+  int64_t tick_ = 0;
+};
+
+bool SameFloats(const float* a, const float* b, int64_t n) {
+  return std::memcmp(a, b, size_t(n) * sizeof(float)) == 0;
+}
+
+TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
+  // GIVEN one drone, the same world seed and the same rng seed on both sides
+  const proto::Config c = TinyConfig(1);
+  const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
+  const int obs_dim = ObsDim(NeighbourInputs(c));
+  const uint64_t world_seed = 12345;
+  SwarmCollector collector(c, B, world_seed);
+  Learner in_process(c, obs_dim), distributed(c, obs_dim);
+  collector.ResetState(in_process.network().config());
+  std::mt19937_64 rng(c.seed());
+  Rollout rollout(T, B, c.learner().seq_len(), obs_dim, in_process.network().config());
+  DroneAgent agent(c, 0, 0, 1, B, AgentMode::kTrain, c.seed(), 99);
+  WorldHarness world(c, world_seed);
+  ASSERT_TRUE(agent.SetWeights({distributed.network().params(), size_t(distributed.network().num_params())}, 0, 0));
+  const auto& L = c.learner();
+  const nn::PpoHyper hyper = nn::PpoHyperFromProto(L);
+  std::vector<float> grad(size_t(in_process.network().num_params()));
+  std::vector<int32_t> order;
+  nn::SequenceBatch batch;
+  nn::PpoWorkspace ws;
+  int64_t steps_a = 0, steps_b = 0;
+  bus::GradientMsg g;
+  std::vector<int> acted;  // the agent's actions of the rollout being collected
+  for (int update = 0; update < 3; ++update) {
+    // WHEN the in-process trainer runs one update (PpoTrainer::Update) ...
+    CollectStats cs;
+    steps_a += collector.Collect(in_process.network(), rng, &rollout, &cs);
+    std::vector<float> grads_a;
+    for (int epoch = 0; epoch < L.epochs(); ++epoch) {
+      rollout.Shuffle(rng, &order);
+      for (int m = 0; m < L.minibatches(); ++m) {
+        const int n = rollout.sequences();
+        rollout.Gather(order, n * m / L.minibatches(), n * (m + 1) / L.minibatches(), &batch);
+        nn::ComputePpoGradient(in_process.network(), batch, hyper, &ws, grad.data());
+        grads_a.insert(grads_a.end(), grad.begin(), grad.end());
+        in_process.Apply(grad.data(), steps_a);
+      }
+    }
+    // ... and the agent collects the same T ticks and sends its rounds
+    for (;;) {
+      ASSERT_EQ(agent.BeginTick(world.Obs(0)), TickStatus::kOk);
+      while (agent.exchanging()) agent.CompleteExchange();
+      if (agent.rollout_ready()) break;
+      const bus::ActionMsg& a = agent.Act();
+      for (uint8_t x : a.actions) acted.push_back(x);
+      world.Step({a});
+    }
+    steps_b += int64_t(T) * B;
+    ASSERT_EQ(int(acted.size()), T * B) << "update " << update;
+    for (int t = 0; t < T; ++t)
+      for (int e = 0; e < B; ++e)
+        ASSERT_EQ(acted[size_t(t) * B + e], rollout.action(t)[e]) << "update " << update << " t " << t;
+    for (int k = 0; k < agent.rounds_per_update(); ++k) {
+      agent.ComputeGradient(k, &g);
+      EXPECT_TRUE(SameFloats(g.grad.data(), grads_a.data() + size_t(k) * grad.size(), int64_t(grad.size())))
+          << "update " << update << " round " << k;
+      EXPECT_GE(g.samples, 1);
+      distributed.Apply(g.grad.data(), steps_b);
+      ASSERT_TRUE(agent.SetWeights({distributed.network().params(), grad.size()}, distributed.version(), k + 1));
+    }
+    agent.FinishUpdate();
+    // THEN the weights agree bit for bit after every update
+    EXPECT_TRUE(SameFloats(in_process.network().params(), distributed.network().params(),
+                           in_process.network().num_params()))
+        << "update " << update;
+    acted.clear();
+    const bus::ActionMsg& a = agent.Act();  // step 0 of the next rollout
+    for (uint8_t x : a.actions) acted.push_back(x);
+    world.Step({a});
+  }
+}
+
+// The replicas of the in-process DeltaExchange, fed the same world readings.
+class ReferenceViews {
+ public:
+  ReferenceViews(const proto::Config& c, int envs, int drones) : drones_(drones) {
+    views_.assign(size_t(envs) * drones, DroneView(c.env(), NeighbourInputs(c)));
+    for (int e = 0; e < envs; ++e) exchange_.emplace_back(c.env(), drones);
+  }
+  void Start(const VecWorld& w) {
+    for (int e = 0; e < w.envs(); ++e) StartEnv(w, e);
+  }
+  void Step(const VecWorld& w) {
+    for (int e = 0; e < w.envs(); ++e) {
+      for (int d = 0; d < drones_; ++d) View(e, d).OnStep(w.Final(e, d));
+      if (!w.Final(e, 0).done) {
+        exchange_[e].Exchange(w.world(e).step(), Env(e), rng_);
+        continue;
+      }
+      if (w.Final(e, 0).truncated) exchange_[e].Exchange(w.Final(e, 0).step, Env(e), rng_);
+      StartEnv(w, e);
+    }
+  }
+  DroneView& View(int e, int d) { return views_[size_t(e) * drones_ + d]; }
+
+ private:
+  std::span<DroneView> Env(int e) { return std::span(views_).subspan(size_t(e) * drones_, drones_); }
+  void StartEnv(const VecWorld& w, int e) {
+    for (int d = 0; d < drones_; ++d) View(e, d).OnReset(w.Current(e, d), drones_, d);
+    exchange_[e].Exchange(0, Env(e), rng_);
+  }
+  int drones_;
+  std::vector<DroneView> views_;
+  std::vector<DeltaExchange> exchange_;
+  std::mt19937_64 rng_{1};
+};
+
+TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
+  // GIVEN two drones whose deltas reach each other early (before the peer's
+  // own step of that tick) and envs that hit the time limit
+  const proto::Config c = TinyConfig(2);
+  const int B = c.topology().envs_per_world(), N = 2;
+  WorldHarness world(c, 777);
+  ReferenceViews ref(c, B, N);
+  ref.Start(world.world());
+  std::vector<std::unique_ptr<DroneAgent>> agents;
+  for (int d = 0; d < N; ++d) {
+    agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
+    Learner l(c, ObsDim(true));
+    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0);
+  }
+  const std::vector<uint8_t> wait = {1, 1};
+  int truncations = 0, two_phase_ticks = 0;
+  for (int tick = 0; tick < 60; ++tick) {
+    // WHEN drone 1 runs ahead: its deltas are delivered before drone 0 begins
+    ASSERT_EQ(agents[1]->BeginTick(world.Obs(1)), TickStatus::kOk);
+    agents[0]->AddPeerDelta(agents[1]->outgoing());
+    ASSERT_EQ(agents[0]->BeginTick(world.Obs(0)), TickStatus::kOk);
+    agents[1]->AddPeerDelta(agents[0]->outgoing());
+    int phases = 0;
+    while (agents[0]->exchanging()) {
+      ASSERT_TRUE(agents[1]->exchanging());
+      ASSERT_TRUE(agents[0]->PeersReady(wait) && agents[1]->PeersReady(wait)) << "tick " << tick;
+      agents[0]->CompleteExchange();
+      agents[1]->CompleteExchange();
+      ++phases;
+      if (agents[0]->exchanging()) {
+        agents[1]->AddPeerDelta(agents[0]->outgoing());
+        agents[0]->AddPeerDelta(agents[1]->outgoing());
+      }
+    }
+    two_phase_ticks += phases == 2;
+    // THEN every replica and observation equals the in-process one
+    for (int e = 0; e < B; ++e) {
+      for (int d = 0; d < N; ++d) {
+        const MapReplica& got = agents[d]->view(e).replica();
+        ASSERT_TRUE(got.SameContents(ref.View(e, d).replica())) << "tick " << tick << " env " << e << " drone " << d;
+        std::vector<float> want(size_t(ObsDim(true)));
+        // An env that just ended observes the first reading of its next episode.
+        const SensorReading& r = world.world().Final(e, d).done ? world.world().Current(e, d)
+                                                                : world.world().Final(e, d);
+        ref.View(e, d).Observe(r, want);
+        ASSERT_TRUE(SameFloats(agents[d]->observation(e), want.data(), int64_t(want.size())))
+            << "tick " << tick << " env " << e << " drone " << d;
+      }
+    }
+    for (auto& a : agents)
+      if (a->rollout_ready()) a->FinishUpdate();  // this test does not train
+    std::vector<bus::ActionMsg> acts = {agents[0]->Act(), agents[1]->Act()};
+    world.Step(acts);
+    for (const EpisodeSummary& s : world.world().finished()) truncations += world.world().Final(s.env, 0).truncated;
+    ref.Step(world.world());
+  }
+  EXPECT_GT(truncations, 0);
+  EXPECT_GT(two_phase_ticks, 0);
+}
+
+TEST(DroneAgent, RefusesWrongInputWithoutThrowing) {
+  const proto::Config c = TinyConfig(2);
+  DroneAgent agent(c, 3, 1, 2, 4, AgentMode::kExecute, 1, 1);
+  WorldHarness world(c, 5);
+  bus::ObservationMsg obs = world.Obs(1);
+  obs.world_id = 3;
+  struct Case {
+    const char* what;
+    bus::ObservationMsg msg;
+    TickStatus want;
+  };
+  bus::ObservationMsg other_drone = obs, other_world = obs, short_msg = obs;
+  other_drone.drone_id = 0;
+  other_world.world_id = 2;
+  short_msg.reading.pop_back();
+  // GIVEN observations for someone else or of the wrong shape
+  for (const Case& k : std::vector<Case>{{"other drone", other_drone, TickStatus::kNotMine},
+                                         {"other world", other_world, TickStatus::kNotMine},
+                                         {"B differs", short_msg, TickStatus::kBadShape}}) {
+    // WHEN the agent is handed one THEN it refuses it and stays usable
+    EXPECT_EQ(agent.BeginTick(k.msg), k.want) << k.what;
+  }
+  ASSERT_EQ(agent.BeginTick(obs), TickStatus::kOk);
+  EXPECT_EQ(agent.BeginTick(obs), TickStatus::kBusy) << "tick not finished";
+  while (agent.exchanging()) agent.CompleteExchange();
+  agent.Act();
+  EXPECT_EQ(agent.BeginTick(obs), TickStatus::kDuplicate);
+  // Peer deltas: own echo, another world and an unknown drone are ignored.
+  bus::MapDeltaMsg d;
+  d.world_id = 3;
+  d.drone_id = 1;
+  EXPECT_FALSE(agent.AddPeerDelta(d)) << "own echo";
+  d.drone_id = 7;
+  EXPECT_FALSE(agent.AddPeerDelta(d)) << "unknown drone";
+  d.drone_id = 0;
+  d.world_id = 4;
+  EXPECT_FALSE(agent.AddPeerDelta(d)) << "other world";
+  d.world_id = 3;
+  EXPECT_TRUE(agent.AddPeerDelta(d));
+}
+
+TEST(DroneAgent, PeerPhasesFollowMessageOrderWithinATick) {
+  // GIVEN an agent in tick 0 waiting for its peer
+  const proto::Config c = TinyConfig(2);
+  DroneAgent agent(c, 0, 0, 2, 4, AgentMode::kExecute, 1, 1);
+  WorldHarness world(c, 5);
+  ASSERT_EQ(agent.BeginTick(world.Obs(0)), TickStatus::kOk);
+  EXPECT_FALSE(agent.PeerReady(1));
+  bus::MapDeltaMsg d;
+  d.drone_id = 1;
+  d.tick = 0;
+  // WHEN the peer's first message of the tick arrives THEN phase 0 is ready
+  agent.AddPeerDelta(d);
+  EXPECT_TRUE(agent.PeerReady(1));
+  EXPECT_TRUE(agent.PeersReady(std::vector<uint8_t>{0, 0})) << "nobody to wait for";
+  // AND a dead peer (not waited for) never blocks
+  EXPECT_TRUE(agent.PeersReady(std::vector<uint8_t>{1, 0}));
+}
+
+TEST(DroneAgent, LateJoinerStartsEnvsAtResetAndCollectsAlignedRollouts) {
+  // GIVEN an agent whose first observation is tick 3 (it missed 0..2)
+  const proto::Config c = TinyConfig(1);
+  const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
+  DroneAgent agent(c, 0, 0, 1, B, AgentMode::kTrain, 1, 1);
+  Learner l(c, ObsDim(false));
+  agent.SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0);
+  WorldHarness world(c, 9);
+  for (int t = 0; t < 3; ++t) {
+    bus::ActionMsg a;
+    a.actions.assign(size_t(B), uint8_t(t % 8));
+    world.Step({a});
+  }
+  // WHEN it joins and acts THEN it does not record until a tick multiple of T
+  for (int t = 3; t <= T; ++t) {
+    ASSERT_EQ(agent.BeginTick(world.Obs(0)), TickStatus::kOk) << t;
+    while (agent.exchanging()) agent.CompleteExchange();
+    ASSERT_FALSE(agent.rollout_ready());
+    const bus::ActionMsg& a = agent.Act();
+    EXPECT_EQ(agent.collecting(), t == T) << t;
+    world.Step({a});
+  }
+}
+
+}  // namespace
+}  // namespace uavloc

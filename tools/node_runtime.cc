@@ -1,0 +1,152 @@
+// Plumbing shared by the runtime processes (contract in node_runtime.h).
+#include "tools/node_runtime.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace uavloc::node {
+
+void StopSignal::Attach(bus::Bus* bus) {
+  std::lock_guard<std::mutex> lock(mu_);
+  bus_ = bus;
+  if (stopped_.load() && bus_) bus_->Wake();
+}
+
+void StopSignal::Detach() {
+  std::lock_guard<std::mutex> lock(mu_);
+  bus_ = nullptr;
+}
+
+void StopSignal::Stop() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stopped_.store(true);
+  if (bus_) bus_->Wake();
+}
+
+// ---------------------------------------------------------------- heartbeat
+Heartbeat::Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::milliseconds period)
+    : writer_(bus.Writer<bus::MemberMsg>(bus::Topic::kMember)), period_(period), msg_(self) {
+  thread_ = std::thread([this] {
+    std::unique_lock<std::mutex> lock(mu_);
+    while (!quit_) {
+      bus::MemberMsg m = msg_;
+      ++msg_.heartbeat;
+      lock.unlock();
+      writer_->Write(m);
+      lock.lock();
+      cv_.wait_for(lock, period_, [&] { return quit_; });
+    }
+  });
+}
+
+Heartbeat::~Heartbeat() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    quit_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+  // Best effort, twice: a lost LEAVING only delays the others by one timeout.
+  Publish(bus::MemberState::kLeaving);
+  Publish(bus::MemberState::kLeaving);
+}
+
+void Heartbeat::Publish(bus::MemberState s) {
+  bus::MemberMsg m;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    msg_.state = s;
+    m = msg_;
+    ++msg_.heartbeat;
+  }
+  writer_->Write(m);
+}
+
+void Heartbeat::SetState(bus::MemberState s) {
+  bool changed;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    changed = msg_.state != s;
+    msg_.state = s;
+  }
+  if (changed) Publish(s);  // announce transitions at once, not a period later
+}
+
+void Heartbeat::SetVersion(int64_t v) {
+  std::lock_guard<std::mutex> lock(mu_);
+  msg_.policy_version = v;
+}
+
+// ---------------------------------------------------------------- control
+ControlWatch::ControlWatch(bus::Bus& bus)
+    : reader_(bus.Reader<bus::ControlMsg>(bus::Topic::kControl)) {}
+
+bool ControlWatch::Poll() {
+  while (reader_->Take(&got_, 8) > 0) {
+    for (const bus::ControlMsg& c : got_) {
+      if (c.seq <= last_seq_) continue;  // a repeat
+      last_seq_ = c.seq;
+      if (c.command == bus::ControlCommand::kStop) stop_ = true;
+    }
+  }
+  return stop_;
+}
+
+void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq) {
+  bus::ControlMsg m;
+  m.seq = seq;
+  m.command = bus::ControlCommand::kStop;
+  w.Write(m);
+}
+
+// ---------------------------------------------------------------- logs
+void Log(const std::string& message) {
+  static const Clock::time_point start = Clock::now();
+  const double t = std::chrono::duration<double>(Clock::now() - start).count();
+  // No process name: deploy/launch prefixes every line with it.
+  std::fprintf(stderr, "+%.3fs %s\n", t, message.c_str());
+  std::fflush(stderr);
+}
+
+void Latency::Add(double value) {
+  ring_[size_t(count_ % int64_t(ring_.size()))] = value;
+  ++count_;
+}
+
+double Latency::Percentile(double q) const {
+  const size_t n = size_t(std::min<int64_t>(count_, int64_t(ring_.size())));
+  if (n == 0) return 0;
+  std::vector<double> v(ring_.begin(), ring_.begin() + ptrdiff_t(n));
+  const size_t k = std::min(n - 1, size_t(q * double(n - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+int64_t PeakRssKb() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == "VmHWM:") {
+      int64_t kb = -1;
+      in >> kb;
+      return kb;
+    }
+    std::getline(in, key);
+  }
+  return -1;
+}
+
+void LogPeakRss() {
+  Log("peak RSS (VmHWM) " + std::to_string(PeakRssKb()) + " kB");
+}
+
+proto::Vendor ParseVendor(const std::string& s) {
+  if (s == "fastdds" || s == "FASTDDS") return proto::FASTDDS;
+  if (s == "cyclonedds" || s == "CYCLONEDDS") return proto::CYCLONEDDS;
+  if (s == "inproc" || s == "INPROC") return proto::INPROC;
+  throw std::invalid_argument("--vendor '" + s + "': allowed fastdds, cyclonedds, inproc");
+}
+
+}  // namespace uavloc::node

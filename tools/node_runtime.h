@@ -1,0 +1,123 @@
+// Plumbing shared by the three DDS runtime processes (world/world_node.cc,
+// agent/agent_node.cc, trainer/trainer_node.cc): their command-line options,
+// the Member heartbeat thread, shutdown on SIGINT / SIGTERM / Control STOP,
+// log lines, latency percentiles and the peak-RSS report printed at exit.
+// Part of the `uavloc` executable only (it talks to the bus); the algorithms
+// the nodes wire up live in the plain libraries.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/bus/bus.h"
+#include "common/proto/config.pb.h"
+
+namespace uavloc::node {
+
+using Clock = std::chrono::steady_clock;
+
+// Everything `uavloc world|agent|trainer` accept (tools/cmd_nodes.cc).
+struct NodeOptions {
+  proto::Config config;         // resolved config (--config, --set, --vendor applied)
+  std::string name;             // process name in logs, e.g. "agent0.1"
+  int world_id = 0;             // --world-id
+  int drone = 0;                // --drone (agent)
+  std::string checkpoint;       // --checkpoint: agent runs it without a trainer
+  std::string eval_suite;       // --eval-suite: world runs these scenarios once
+  bool json = false;            // --json: world prints the eval report as JSON
+  std::string eval_out;         // --eval-out: world writes the JSON report here
+  std::string resume;           // --resume: trainer continues this run directory
+  int64_t max_ticks = 0;        // --max-ticks: world stops after this many (0 = no limit)
+  int limit = 0;                // --limit: world evaluates only the first K scenarios
+};
+
+// Shutdown request shared by the SignalWake thread and a node: Stop() sets the
+// flag and wakes the attached bus (every wait on it then returns false).
+class StopSignal {
+ public:
+  void Attach(bus::Bus* bus);
+  void Detach();
+  void Stop();
+  bool stopped() const { return stopped_.load(); }
+
+ private:
+  std::mutex mu_;
+  bus::Bus* bus_ = nullptr;
+  std::atomic<bool> stopped_{false};
+};
+
+// Publishes this process's Member heartbeat every topology.heartbeat_ms from
+// its own thread (so a node busy computing a gradient or an evaluation stays
+// alive), and MEMBER_LEAVING once when destroyed. Thread-safe setters.
+class Heartbeat {
+ public:
+  Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::milliseconds period);
+  ~Heartbeat();
+  Heartbeat(const Heartbeat&) = delete;
+  Heartbeat& operator=(const Heartbeat&) = delete;
+  void SetState(bus::MemberState s);
+  void SetVersion(int64_t v);
+
+ private:
+  void Publish(bus::MemberState s);
+  std::unique_ptr<bus::TopicWriter<bus::MemberMsg>> writer_;
+  std::chrono::milliseconds period_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bus::MemberMsg msg_;
+  bool quit_ = false;
+  std::thread thread_;
+};
+
+// Reads uavloc/control; true once a COMMAND_STOP (any seq) has been seen.
+class ControlWatch {
+ public:
+  explicit ControlWatch(bus::Bus& bus);
+  bool Poll();
+  const bus::ReaderBase* reader() const { return reader_.get(); }
+
+ private:
+  std::unique_ptr<bus::TopicReader<bus::ControlMsg>> reader_;
+  std::vector<bus::ControlMsg> got_;
+  int64_t last_seq_ = -1;
+  bool stop_ = false;
+};
+
+// Publishes COMMAND_STOP on uavloc/control. The writer is TRANSIENT_LOCAL, so
+// keep `w` alive for a while after writing: late joiners then still see it.
+void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq);
+
+// "+12.345s message" on stderr (seconds since the first line), one write per
+// line; deploy/launch prefixes each line with the process name.
+void Log(const std::string& message);
+
+// Percentiles of the most recent samples (a fixed ring: no allocation after construction).
+class Latency {
+ public:
+  explicit Latency(size_t capacity = 1 << 18) : ring_(capacity) {}
+  void Add(double value);
+  double Percentile(double q) const;  // q in [0, 1]; 0 without samples
+  int64_t count() const { return count_; }
+
+ private:
+  std::vector<double> ring_;
+  int64_t count_ = 0;
+};
+
+// VmHWM of /proc/self/status in kB (-1 if unavailable), and the one exit line
+// every node prints: "peak RSS (VmHWM) <kB> kB".
+int64_t PeakRssKb();
+void LogPeakRss();
+
+// Vendor of a --vendor value ("fastdds", "cyclonedds", "inproc"); throws
+// std::invalid_argument naming the allowed values.
+proto::Vendor ParseVendor(const std::string& s);
+
+}  // namespace uavloc::node
