@@ -79,6 +79,8 @@ class AgentNode {
   Wait Update();
   void ApplyLatest();
   Wait WorldStatus() const;
+  bool WaitInputs(const bus::ReaderBase* first, std::chrono::milliseconds timeout);
+  bool GapAllowed() const;
   void PublishEpisodes();
 
   const NodeOptions& opt_;
@@ -114,6 +116,9 @@ class AgentNode {
   bus::GradientMsg grad_;
   std::vector<uint8_t> wait_for_;
   int64_t ticks_ = 0, missed_deltas_ = 0, resends_ = 0, bad_weights_ = 0, bad_obs_ = 0;
+  int64_t bad_deltas_ = 0;
+  Clock::time_point last_act_ = Clock::now();
+  Clock::time_point world_running_since_{};  // first RUNNING heartbeat of our world
   double compute_ms_ = 0;
   int64_t rounds_ = 0;
   Latency round_wait_{4096};  // gradient computed + sent -> newer weights received
@@ -137,8 +142,14 @@ void AgentNode::LoadCheckpoint() {
 
 bool AgentNode::Drain() {
   const auto now = Clock::now();
-  while (member_r_->Take(&member_got_, 64) > 0)
-    for (const bus::MemberMsg& m : member_got_) members_.Observe(m, now);
+  while (member_r_->Take(&member_got_, 64) > 0) {
+    for (const bus::MemberMsg& m : member_got_) {
+      members_.Observe(m, now);
+      if (m.role == MemberRole::kWorld && m.id == world_id_ && m.state == MemberState::kRunning &&
+          world_running_since_ == Clock::time_point{})
+        world_running_since_ = now;
+    }
+  }
   while (weights_r_ && weights_r_->Take(&weights_got_, 4) > 0) {
     for (bus::PolicyWeightsMsg& w : weights_got_) {
       if (int64_t(w.params.size()) != agent_->network().num_params()) {
@@ -157,7 +168,9 @@ bool AgentNode::Drain() {
     for (const bus::MapDeltaMsg& d : delta_got_) {
       if (d.world_id != world_id_ || d.drone_id == drone_) continue;
       if (agent_) {
-        agent_->AddPeerDelta(d);
+        if (!agent_->AddPeerDelta(d) && bad_deltas_++ == 0)
+          Log("dropped a MapDelta of unknown drone " + std::to_string(d.drone_id) +
+              " (further ones are counted)");
       } else if (early_deltas_.size() < 64) {
         early_deltas_.push_back(d);  // execution: before the first observation sized the agent
       }
@@ -177,6 +190,32 @@ void AgentNode::ApplyLatest() {
     agent_->SetWeights(latest_.params, latest_.version, latest_.round);
     heartbeat_->SetVersion(latest_.version);
   }
+}
+
+// Blocks until `first` or any input Drain() consumes has data: deltas,
+// members, control and (training) weights — the weights topic is keyless with
+// depth 1, so a sample must be taken before another writer's replaces it.
+// False once the bus is woken (shutdown).
+bool AgentNode::WaitInputs(const bus::ReaderBase* first, std::chrono::milliseconds timeout) {
+  const bool any = weights_r_ ? bus_->WaitAny({first, delta_r_.get(), weights_r_.get(),
+                                               member_r_.get(), control_->reader()},
+                                              timeout)
+                              : bus_->WaitAny({first, delta_r_.get(), member_r_.get(),
+                                               control_->reader()},
+                                              timeout);
+  return any || !bus_->woken();
+}
+
+// Whether an observation later than the next tick may be followed (a late
+// join or a rejoin) rather than dropped as a wrong tick. A fresh agent joins
+// late only a world that has been running for a member timeout (one that
+// starts with us publishes tick 0 as soon as it runs); a running agent only
+// after it was silent for a member timeout (the world then went on without it).
+bool AgentNode::GapAllowed() const {
+  const auto now = Clock::now();
+  const auto timeout = std::chrono::milliseconds(cfg_.topology().member_timeout_ms());
+  if (agent_ && agent_->acted_tick() >= 0) return now - last_act_ > timeout;
+  return world_running_since_ != Clock::time_point{} && now - world_running_since_ > timeout;
 }
 
 Wait AgentNode::WorldStatus() const {
@@ -200,7 +239,7 @@ Wait AgentNode::NextTick() {
         for (const bus::MapDeltaMsg& d : early_deltas_) agent_->AddPeerDelta(d);
         early_deltas_.clear();
       }
-      const TickStatus s = agent_->BeginTick(m);
+      const TickStatus s = agent_->BeginTick(m, GapAllowed());
       if (s == TickStatus::kOk) return Wait::kOk;
       if (s == TickStatus::kDuplicate) {
         action_w_->Write(agent_->last_action());  // the world re-sent: our answer was lost
@@ -215,9 +254,7 @@ Wait AgentNode::NextTick() {
     if (!Drain()) return Wait::kStop;
     if (const Wait w = WorldStatus(); w != Wait::kOk) return w;
     if (obs_r_->HasData()) continue;
-    std::initializer_list<const bus::ReaderBase*> readers = {obs_r_.get(), delta_r_.get(),
-                                                             member_r_.get(), control_->reader()};
-    if (!bus_->WaitAny(readers, std::chrono::milliseconds(500)) && bus_->woken()) return Wait::kStop;
+    if (!WaitInputs(obs_r_.get(), std::chrono::milliseconds(500))) return Wait::kStop;
   }
 }
 
@@ -243,10 +280,7 @@ Wait AgentNode::Exchange() {
               missing + " (the CRDT and the periodic full sync repair the replica)");
         break;
       }
-      if (!bus_->WaitAny({delta_r_.get(), member_r_.get(), control_->reader()},
-                         std::chrono::milliseconds(50)) &&
-          bus_->woken())
-        return Wait::kStop;
+      if (!WaitInputs(delta_r_.get(), std::chrono::milliseconds(50))) return Wait::kStop;
     }
     agent_->CompleteExchange();
   }
@@ -266,13 +300,12 @@ Wait AgentNode::Update() {
     grad_.drone_id = drone_;
     grad_.policy_version = agent_->version();
     grad_.round = agent_->round();
-    const auto tw = Clock::now();
     grad_w_->Write(grad_);
     auto sent = Clock::now();
-    if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG agent%d send v%ld %ld..%ld\n", drone_, (long)grad_.policy_version, (long)std::chrono::duration_cast<std::chrono::microseconds>(tw.time_since_epoch()).count(), (long)std::chrono::duration_cast<std::chrono::microseconds>(sent.time_since_epoch()).count());
     bool trainer_logged = false;
-    while (!have_latest_ || latest_.version <= grad_.policy_version) {
+    for (;;) {
       if (!Drain()) return Wait::kStop;
+      if (have_latest_ && latest_.version > grad_.policy_version) break;
       const auto now = Clock::now();
       if (now - sent > resend) {  // a lost gradient must not stall the round
         grad_w_->Write(grad_);
@@ -285,13 +318,8 @@ Wait AgentNode::Update() {
         Log("the trainer's heartbeats stopped; waiting for PolicyWeights of version " +
             std::to_string(grad_.policy_version + 1));
       }
-      const auto w0 = Clock::now();
-      const bool any = getenv("SINGLE") ? weights_r_->WaitAny(std::chrono::milliseconds(200)) : bus_->WaitAny({weights_r_.get(), member_r_.get(), control_->reader()},
-                         std::chrono::milliseconds(getenv("AGENT_WAIT") ? atoi(getenv("AGENT_WAIT")) : 200));
-      if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG wait %d %.2f ms weights=%d members=%d\n", int(any), std::chrono::duration<double, std::milli>(Clock::now() - w0).count(), int(weights_r_->HasData()), int(member_r_->HasData()));
-      if (!any && bus_->woken()) return Wait::kStop;
+      if (!WaitInputs(weights_r_.get(), std::chrono::milliseconds(200))) return Wait::kStop;
     }
-    if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG agent%d got v%ld %ld\n", drone_, (long)latest_.version, (long)std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
     round_wait_.Add(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
   ApplyLatest();
@@ -321,13 +349,14 @@ int AgentNode::Run() {
       bus::VendorName(bus_->vendor()) + " domain " + std::to_string(bus_->domain_id()));
   int code = 0;
   auto last_log = Clock::now();
-  while (!Ready()) {
+  for (;;) {
     if (!Drain()) return 0;
+    if (Ready()) break;
     if (Clock::now() - last_log > std::chrono::seconds(5)) {
       last_log = Clock::now();
       Log(train_ && !have_latest_ ? "waiting for the trainer's PolicyWeights" : "waiting for matching");
     }
-    bus_->WaitAny({member_r_.get(), control_->reader()}, std::chrono::milliseconds(50));
+    WaitInputs(member_r_.get(), std::chrono::milliseconds(50));
   }
   if (train_) ApplyLatest();
   heartbeat_->SetState(MemberState::kReady);
@@ -351,6 +380,7 @@ int AgentNode::Run() {
     if (train_ && agent_->tick() % cfg_.learner().rollout_steps() == 0) ApplyLatest();
     const auto t1 = Clock::now();
     action_w_->Write(agent_->Act());
+    last_act_ = Clock::now();
     compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
     ++ticks_;
     if (!train_ || agent_->collecting()) heartbeat_->SetState(MemberState::kRunning);
@@ -362,6 +392,9 @@ int AgentNode::Run() {
     << compute_ms_ / 1000 << " s; policy version " << (agent_ ? agent_->version() : -1);
   if (agent_ && agent_->dropped_deltas() > 0) o << "; peer deltas dropped " << agent_->dropped_deltas();
   if (missed_deltas_ > 0) o << "; ticks without a peer's delta " << missed_deltas_;
+  if (bad_obs_ + bad_weights_ + bad_deltas_ > 0)
+    o << "; dropped " << bad_obs_ << " observations, " << bad_weights_ << " weights, "
+      << bad_deltas_ << " deltas";
   if (rounds_ > 0)
     o << "; " << rounds_ << " rounds, gradient to new weights p50 " << round_wait_.Percentile(0.5)
       << " ms p99 " << round_wait_.Percentile(0.99) << " ms";

@@ -45,6 +45,8 @@ const char* TickStatusName(TickStatus s) {
       return "duplicate of the answered tick";
     case TickStatus::kStale:
       return "older tick";
+    case TickStatus::kWrongTick:
+      return "not the next tick";
     case TickStatus::kBadShape:
       return "reading count differs from topology.envs_per_world";
     case TickStatus::kBusy:
@@ -121,12 +123,13 @@ int DroneAgent::rounds_per_update() const {
 }
 
 // ---------------------------------------------------------------- ticks
-TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs) {
+TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs, bool allow_gap) {
   if (obs.world_id != world_id_ || obs.drone_id != drone_) return TickStatus::kNotMine;
   if (acted_tick_ >= 0 && obs.tick == acted_tick_) return TickStatus::kDuplicate;
   if (phase_ >= 0 || rollout_ready_ || tick_ > acted_tick_) return TickStatus::kBusy;
   if (int(obs.reading.size()) != envs_) return TickStatus::kBadShape;
   if (acted_tick_ >= 0 && obs.tick < acted_tick_) return TickStatus::kStale;
+  if (obs.tick > acted_tick_ + 1 && !allow_gap) return TickStatus::kWrongTick;
   // The first observation, or a gap of lost ticks: (re)join, following each
   // env from its next reset (tick 0 starts every env).
   const bool join = acted_tick_ < 0 || obs.tick != acted_tick_ + 1;

@@ -31,10 +31,14 @@
 // DeltaExchange draws differ, so degraded sharing is statistically, not
 // bitwise, the same).
 //
-// Late joining: an agent whose first observation is not tick 0 starts each env
+// Late joining: an agent whose first observation is not tick 0 (accepted only
+// when the caller allows a gap: a fresh agent otherwise waits for tick 0)
+// starts each env
 // at its next reset (until then the drone is padding there) and starts
 // collecting at the next tick that is a multiple of T, aligned with the other
-// agents of its world. A gap in ticks is handled the same way (rejoin).
+// agents of its world. A gap in ticks (the world went on without us, e.g.
+// after declaring us gone) is handled the same way when the caller allows it;
+// otherwise such an observation is refused as a wrong tick.
 //
 // Thread safety: none; one thread drives it. Setup errors throw
 // std::invalid_argument; per-tick input is checked and rejected, never thrown.
@@ -69,6 +73,7 @@ enum class TickStatus {
   kNotMine,     // another world's or drone's observation
   kDuplicate,   // the tick already answered: resend the last ActionMsg
   kStale,       // an older tick
+  kWrongTick,   // a later tick than the next one (a gap) while rejoining is not allowed
   kBadShape,    // reading count differs from B
   kBusy,        // a tick is still being processed (exchange / update pending)
 };
@@ -105,7 +110,7 @@ class DroneAgent {
   int64_t round() const { return round_; }
 
   // ---- ticks
-  TickStatus BeginTick(const bus::ObservationMsg& obs);
+  TickStatus BeginTick(const bus::ObservationMsg& obs, bool allow_gap = false);
   bool exchanging() const { return phase_ >= 0; }
   bool shares_map() const { return share_; }
   const bus::MapDeltaMsg& outgoing() const { return out_; }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 namespace uavloc {
@@ -74,10 +75,16 @@ TEST(Config, ErrorsNameFileLineAndField) {
 }
 
 TEST(Config, ShippedConfigsLoad) {
-  for (const char* name : {"single", "two_drones"}) {
-    const std::string path = std::string(UAVLOC_SOURCE_DIR) + "/deploy/configs/" + name + ".textproto";
-    EXPECT_NO_THROW(LoadConfig(path)) << path;
+  // Every ready config in deploy/configs must load and validate.
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(UAVLOC_SOURCE_DIR) + "/deploy/configs")) {
+    if (e.path().extension() != ".textproto") continue;
+    EXPECT_NO_THROW(LoadConfig(e.path().string())) << e.path();
+    ++n;
   }
+  EXPECT_GE(n, 6);  // single, two_drones, drones_4, drones_8, paper, feedforward, loopback_*
+  EXPECT_EQ(LoadConfig(std::string(UAVLOC_SOURCE_DIR) + "/deploy/configs/drones_8.textproto")
+                .topology().drones_per_world(), 8);
 }
 
 TEST(Config, ResolvedTextRoundTrips) {

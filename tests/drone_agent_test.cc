@@ -271,6 +271,9 @@ TEST(DroneAgent, RefusesWrongInputWithoutThrowing) {
   while (agent.exchanging()) agent.CompleteExchange();
   agent.Act();
   EXPECT_EQ(agent.BeginTick(obs), TickStatus::kDuplicate);
+  bus::ObservationMsg future = obs;
+  future.tick = obs.tick + 5;
+  EXPECT_EQ(agent.BeginTick(future), TickStatus::kWrongTick) << "a gap needs allow_gap";
   // Peer deltas: own echo, another world and an unknown drone are ignored.
   bus::MapDeltaMsg d;
   d.world_id = 3;
@@ -316,9 +319,11 @@ TEST(DroneAgent, LateJoinerStartsEnvsAtResetAndCollectsAlignedRollouts) {
     a.actions.assign(size_t(B), uint8_t(t % 8));
     world.Step({a});
   }
+  // WHEN it is not allowed to join late THEN tick 3 is a wrong tick
+  EXPECT_EQ(agent.BeginTick(world.Obs(0)), TickStatus::kWrongTick);
   // WHEN it joins and acts THEN it does not record until a tick multiple of T
   for (int t = 3; t <= T; ++t) {
-    ASSERT_EQ(agent.BeginTick(world.Obs(0)), TickStatus::kOk) << t;
+    ASSERT_EQ(agent.BeginTick(world.Obs(0), /*allow_gap=*/t == 3), TickStatus::kOk) << t;
     while (agent.exchanging()) agent.CompleteExchange();
     ASSERT_FALSE(agent.rollout_ready());
     const bus::ActionMsg& a = agent.Act();

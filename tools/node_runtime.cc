@@ -86,9 +86,10 @@ ControlWatch::ControlWatch(bus::Bus& bus)
 bool ControlWatch::Poll() {
   while (reader_->Take(&got_, 8) > 0) {
     for (const bus::ControlMsg& c : got_) {
-      if (c.seq <= last_seq_) continue;  // a repeat
-      last_seq_ = c.seq;
+      // STOP is idempotent, so it needs no ordering: a stray command with a
+      // high seq from another operator must not make a later STOP a "repeat".
       if (c.command == bus::ControlCommand::kStop) stop_ = true;
+      last_seq_ = c.seq;
     }
   }
   return stop_;

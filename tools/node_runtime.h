@@ -77,6 +77,7 @@ class Heartbeat {
 };
 
 // Reads uavloc/control; true once a COMMAND_STOP (any seq) has been seen.
+// Other commands are not acted upon by the runtime processes (yet).
 class ControlWatch {
  public:
   explicit ControlWatch(bus::Bus& bus);

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "agent/drone_agent.h"
 #include "agent/drone_view.h"
 #include "agent/learned_policy.h"
 #include "agent/membership.h"
@@ -77,6 +78,7 @@ class TrainerNode {
   bool Drain();
   void TakeGradients();
   int Required(Clock::time_point now) const;
+  bool Known(const bus::MemberMsg& m) const;
   void CloseRound(bool timed_out);
   void EndUpdate();
   void Evaluate();
@@ -117,6 +119,8 @@ class TrainerNode {
   int ep_ = 0, ep_success_ = 0, ret_n_ = 0;
   double ep_length_ = 0, ret_sum_ = 0, recent_success_ = 0, recent_return_ = 0;
   double explained_variance_ = 0;
+  Clock::time_point last_republish_, last_joining_check_;
+  int64_t republished_ = 0;
 };
 
 void TrainerNode::Resume(const std::string& path) {
@@ -146,9 +150,7 @@ void TrainerNode::PublishWeights() {
   weights_.env_steps = env_steps_;
   const nn::Network& net = learner_.network();
   weights_.params.assign(net.params(), net.params() + net.num_params());
-  const auto tw = Clock::now();
   weights_w_->Write(weights_);
-  if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG trainer pub v%ld %ld..%ld\n", (long)weights_.version, (long)std::chrono::duration_cast<std::chrono::microseconds>(tw.time_since_epoch()).count(), (long)std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
   heartbeat_->SetVersion(weights_.version);
 }
 
@@ -175,11 +177,22 @@ void TrainerNode::TakeGradients() {
   while (grad_r_->Take(&grads_got_, 8) > 0) {
     for (const bus::GradientMsg& g : grads_got_) {
       const OfferResult r = agg_.Offer(g);
+      // An answer to an older version means that agent missed our latest
+      // weights (the topic is keyless, depth 1: another writer's sample can
+      // replace ours before it is read): send them again, at most once a second.
+      if (r == OfferResult::kStale && g.policy_version < learner_.version() &&
+          Clock::now() - last_republish_ > std::chrono::seconds(1)) {
+        last_republish_ = Clock::now();
+        if (republished_++ == 0)
+          Log("agent " + std::to_string(g.agent_id) + " answered version " +
+              std::to_string(g.policy_version) + " < " + std::to_string(learner_.version()) +
+              ": re-sending the weights (further re-sends are counted)");
+        PublishWeights();
+      }
       if (r == OfferResult::kWrongSize && agg_.wrong_size() == 1)
         Log("dropped a gradient of agent " + std::to_string(g.agent_id) + " with " +
             std::to_string(g.grad.size()) + " values (" +
             std::to_string(learner_.network().num_params()) + " parameters; further ones counted)");
-      if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG trainer recv a%d v%ld %ld\n", g.agent_id, (long)g.policy_version, (long)std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
       if (r == OfferResult::kAccepted && !round_open_) {
         round_open_ = true;
         round_first_ = Clock::now();
@@ -188,10 +201,19 @@ void TrainerNode::TakeGradients() {
   }
 }
 
+// Only members this topology can have: a stray heartbeat must neither stall
+// a round nor keep the trainer waiting at the end.
+bool TrainerNode::Known(const bus::MemberMsg& m) const {
+  const auto& t = cfg_.topology();
+  if (m.role == MemberRole::kWorld) return m.id >= 0 && m.id < t.worlds();
+  return m.world_id >= 0 && m.world_id < t.worlds() && m.drone_id >= 0 &&
+         m.drone_id < t.drones_per_world() && m.id == AgentId(m.world_id, m.drone_id);
+}
+
 int TrainerNode::Required(Clock::time_point now) const {
   std::set<int32_t> members;
   members_.ForEachAlive(MemberRole::kAgent, now, [&](const bus::MemberMsg& m) {
-    if (m.state == MemberState::kRunning) members.insert(m.id);
+    if (Known(m) && m.state == MemberState::kRunning) members.insert(m.id);
   });
   for (int32_t id : agg_.agents()) members.insert(id);
   const double q = cfg_.topology().round_quorum() * double(members.size());
@@ -319,14 +341,20 @@ void TrainerNode::Finish(bool interrupted) {
       " updates; policy written to " + log_->dir() + "/policy.pb; stopping the runtime");
   WriteStop(*control_w_, 1);
   // Linger (our transient-local STOP lives with its writer) until every world
-  // and agent has left, at most 10 s.
+  // and agent has left, at most 10 s, repeating the order: the topic is
+  // keyless with depth 1, so another writer's sample could replace it.
   const auto until = Clock::now() + std::chrono::seconds(10);
+  auto last_stop = Clock::now();
   while (Clock::now() < until) {
     Drain();
+    if (Clock::now() - last_stop > std::chrono::milliseconds(500)) {
+      last_stop = Clock::now();
+      WriteStop(*control_w_, 1);
+    }
     int alive = 0;
     const auto now = Clock::now();
-    members_.ForEachAlive(MemberRole::kAgent, now, [&](const bus::MemberMsg&) { ++alive; });
-    members_.ForEachAlive(MemberRole::kWorld, now, [&](const bus::MemberMsg&) { ++alive; });
+    members_.ForEachAlive(MemberRole::kAgent, now, [&](const bus::MemberMsg& m) { alive += Known(m); });
+    members_.ForEachAlive(MemberRole::kWorld, now, [&](const bus::MemberMsg& m) { alive += Known(m); });
     if (alive == 0) break;
     bus_->WaitAny({member_r_.get()}, std::chrono::milliseconds(100));
   }
@@ -359,6 +387,16 @@ int TrainerNode::Run() {
     }
     TakeGradients();
     const auto now = Clock::now();
+    if (now - last_joining_check_ > std::chrono::seconds(1)) {
+      // An agent still without weights after a second (ours were replaced
+      // before it read them, see TakeGradients) gets them again.
+      last_joining_check_ = now;
+      bool joining = false;
+      members_.ForEachAlive(MemberRole::kAgent, now, [&](const bus::MemberMsg& m) {
+        joining |= Known(m) && m.state == MemberState::kJoining && m.policy_version < 0;
+      });
+      if (joining) PublishWeights();
+    }
     if (round_open_) {
       const bool quorum = agg_.count() >= Required(now);
       if (quorum || now - round_first_ >= timeout) {
@@ -377,10 +415,9 @@ int TrainerNode::Run() {
       Log("round " + std::to_string(round_) + ": " + std::to_string(agg_.count()) + " of " +
           std::to_string(Required(now)) + " gradients so far");
     }
-    const bool any_ = bus_->WaitAny({grad_r_.get(), member_r_.get(), stats_r_.get(), control_->reader()},
-                       std::chrono::milliseconds(200));
-    if (getenv("UAVLOC_DBG")) fprintf(stderr, "DBG trainer woke %d g%d m%d s%d %ld\n", int(any_), int(grad_r_->HasData()), int(member_r_->HasData()), int(stats_r_->HasData()), (long)std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
-    if (!any_ && bus_->woken()) {
+    if (!bus_->WaitAny({grad_r_.get(), member_r_.get(), stats_r_.get(), control_->reader()},
+                       std::chrono::milliseconds(200)) &&
+        bus_->woken()) {
       interrupted = true;
       break;
     }
@@ -388,7 +425,8 @@ int TrainerNode::Run() {
   Finish(interrupted);
   std::ostringstream o;
   o << "rounds " << round_ << ", stale gradients dropped " << agg_.stale() << ", wrong size "
-    << agg_.wrong_size() << ", duplicates " << agg_.duplicates();
+    << agg_.wrong_size() << ", duplicates " << agg_.duplicates() << "; weights re-sent "
+    << republished_;
   Log(o.str());
   heartbeat_.reset();
   LogPeakRss();

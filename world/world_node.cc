@@ -124,7 +124,7 @@ class WorldNode {
   std::vector<bus::MemberMsg> member_got_;
   std::vector<int> actions_;
   std::vector<uint8_t> answered_, gone_;
-  int64_t unknown_drone_ = 0, bad_shape_ = 0, stale_actions_ = 0;
+  int64_t unknown_drone_ = 0, bad_shape_ = 0, stale_actions_ = 0, wrong_tick_ = 0;
   Latency step_rtt_, update_rtt_;
   // Evaluation: each env's first episode.
   std::vector<EpisodeResult> results_;
@@ -220,8 +220,15 @@ bool WorldNode::CollectActions() {
                 " (further ones are counted)");
           continue;
         }
-        if (a.tick != tick_) {
+        if (a.tick < tick_) {
           ++stale_actions_;  // a re-sent answer to an earlier tick
+          continue;
+        }
+        if (a.tick > tick_) {
+          if (wrong_tick_++ == 0)
+            Log("dropped an action of drone " + std::to_string(a.drone_id) + " for tick " +
+                std::to_string(a.tick) + " (now " + std::to_string(tick_) +
+                "; further ones are counted)");
           continue;
         }
         if (int(a.actions.size()) != envs_) {
@@ -390,20 +397,25 @@ int WorldNode::Run() {
   if (update_rtt_.count() > 0)
     o << "; update ticks p50 " << update_rtt_.Percentile(0.5) << " ms p99 "
       << update_rtt_.Percentile(0.99) << " ms";
-  if (unknown_drone_ + bad_shape_ > 0)
-    o << "; dropped actions: " << unknown_drone_ << " unknown drone, " << bad_shape_ << " bad size";
+  if (unknown_drone_ + bad_shape_ + wrong_tick_ > 0)
+    o << "; dropped actions: " << unknown_drone_ << " unknown drone, " << bad_shape_
+      << " bad size, " << wrong_tick_ << " future tick";
   Log(o.str());
   if (eval_ && n_recorded_ == envs_) {
     Report();
     WriteStop(*control_w_, 1);
     // Linger so the agents receive the order before our writer disappears.
     const auto until = Clock::now() + std::chrono::seconds(5);
+    auto last_stop = Clock::now();
     while (Clock::now() < until) {
       Drain();
+      if (Clock::now() - last_stop > std::chrono::milliseconds(500)) {
+        last_stop = Clock::now();
+        WriteStop(*control_w_, 1);  // keyless, depth 1: repeat in case it was replaced
+      }
       bool any = false;
-      members_.ForEachAlive(MemberRole::kAgent, Clock::now(), [&](const bus::MemberMsg& m) {
-        any |= m.world_id == world_id_;
-      });
+      for (int d = 0; d < drones_; ++d)
+        any |= members_.Alive(MemberRole::kAgent, AgentId(world_id_, d), Clock::now());
       if (!any) break;
       bus_->WaitAny({member_r_.get()}, std::chrono::milliseconds(100));
     }

@@ -6,13 +6,16 @@
 add_executable(uavloc_policy_diff policy_diff.cc)
 uavloc_target_defaults(uavloc_policy_diff)
 target_link_libraries(uavloc_policy_diff PRIVATE uavloc_trainer)
+add_executable(uavloc_inject inject.cc)
+uavloc_target_defaults(uavloc_inject)
+target_link_libraries(uavloc_inject PRIVATE uavloc_bus)
 
 if(UAVLOC_WITH_DDS)
   function(uavloc_integration name domain script)
     add_test(NAME integration.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${ARGN})
     set_tests_properties(integration.${name} PROPERTIES
       TIMEOUT 90
-      ENVIRONMENT "UAVLOC_BIN=$<TARGET_FILE:uavloc>;UAVLOC_POLICY_DIFF=$<TARGET_FILE:uavloc_policy_diff>;UAVLOC_SOURCE_DIR=${PROJECT_SOURCE_DIR};UAVLOC_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/${name};UAVLOC_DOMAIN=${domain}")
+      ENVIRONMENT "UAVLOC_BIN=$<TARGET_FILE:uavloc>;UAVLOC_POLICY_DIFF=$<TARGET_FILE:uavloc_policy_diff>;UAVLOC_INJECT=$<TARGET_FILE:uavloc_inject>;UAVLOC_SOURCE_DIR=${PROJECT_SOURCE_DIR};UAVLOC_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/${name};UAVLOC_DOMAIN=${domain}")
   endfunction()
   uavloc_integration(train_fastdds 211 train.sh fastdds)
   uavloc_integration(train_cyclonedds 212 train.sh cyclonedds)
@@ -20,4 +23,5 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(decentralized_eval 214 eval.sh cyclonedds)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(agent_killed 216 crash.sh)
+  uavloc_integration(hostile_messages 217 hostile.sh)
 endif()
