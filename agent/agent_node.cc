@@ -231,6 +231,12 @@ Wait AgentNode::NextTick() {
       const bus::ObservationMsg& m = obs_got_[obs_next_++];
       if (m.world_id != world_id_ || m.drone_id != drone_) continue;
       if (!agent_) {  // execution: B is what the world runs
+        if (m.tick != 0 && !GapAllowed()) {  // not the start of our world: a wrong tick
+          if (bad_obs_++ == 0)
+            Log("dropped an observation of tick " + std::to_string(m.tick) +
+                " before tick 0 (further ones are counted)");
+          continue;
+        }
         agent_ = std::make_unique<DroneAgent>(cfg_, world_id_, drone_, drones_,
                                               int(m.reading.size()), AgentMode::kExecute,
                                               cfg_.seed(), cfg_.seed() * 7919 + uint64_t(agent_id_));
@@ -350,7 +356,10 @@ int AgentNode::Run() {
   int code = 0;
   auto last_log = Clock::now();
   for (;;) {
-    if (!Drain()) return 0;
+    if (!Drain()) {
+      LogPeakRss();
+      return 0;
+    }
     if (Ready()) break;
     if (Clock::now() - last_log > std::chrono::seconds(5)) {
       last_log = Clock::now();

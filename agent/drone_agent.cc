@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/bus/validate.h"
 #include "common/config.h"
 
 namespace uavloc {
@@ -104,6 +105,8 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
                                          net_.config());
   peer_tick_.assign(size_t(drones), -1);
   peer_phase_.assign(size_t(drones), 0);
+  delta_pool_.resize(size_t(envs));
+  out_.env.reserve(size_t(envs));
   out_.world_id = action_.world_id = world_id;
   out_.drone_id = action_.drone_id = drone;
   action_.actions.assign(size_t(envs), 0);
@@ -176,7 +179,7 @@ TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs, bool allow_gap)
   // first deltas of the envs that reset).
   phase_ = 0;
   out_.tick = tick_;
-  out_.env.clear();
+  RecycleOutgoing();
   for (int e = 0; e < envs_; ++e) {
     const SensorReading& f = last_[size_t(e)];
     if (started_[e] && (!done_[e] || f.truncated)) {
@@ -199,12 +202,21 @@ void DroneAgent::RecordFinished(int e, const SensorReading& last) {
   ++rollout_episodes_;
 }
 
+// The outgoing entries borrow the buffers of delta_pool_[env] (swapped in,
+// swapped back here), so a steady stream of deltas allocates nothing.
+void DroneAgent::RecycleOutgoing() {
+  for (bus::EnvMapDelta& d : out_.env) std::swap(d.delta, delta_pool_[size_t(d.env)]);
+  out_.env.clear();
+}
+
 void DroneAgent::TakeOwnDelta(int e, bool full) {
   if (!share_) return;  // as DeltaExchange: nothing is taken when nothing is shared
-  bus::EnvMapDelta& d = out_.env.emplace_back();
+  MapDelta& pooled = delta_pool_[size_t(e)];
+  views_[e].replica().TakeDelta(&pooled, full);
+  if (pooled.cell.empty() && pooled.obstacle.empty()) return;
+  bus::EnvMapDelta& d = out_.env.emplace_back();  // capacity envs: no reallocation
   d.env = e;
-  views_[e].replica().TakeDelta(&d.delta, full);
-  if (d.delta.cell.empty() && d.delta.obstacle.empty()) out_.env.pop_back();
+  std::swap(d.delta, pooled);
 }
 
 void DroneAgent::StartEnv(int e, const SensorReading& first) {
@@ -306,7 +318,7 @@ void DroneAgent::CompleteExchange() {
       if (done_[e]) started_[e] = 0;
     if (two_phase_) {  // phase 1: the first deltas of the new episodes
       phase_ = 1;
-      out_.env.clear();
+      RecycleOutgoing();
       for (int e = 0; e < envs_; ++e)
         if (starting_[e]) StartEnv(e, first_[size_t(e)]);
       return;

@@ -31,14 +31,13 @@
 // DeltaExchange draws differ, so degraded sharing is statistically, not
 // bitwise, the same).
 //
-// Late joining: an agent whose first observation is not tick 0 (accepted only
-// when the caller allows a gap: a fresh agent otherwise waits for tick 0)
-// starts each env
-// at its next reset (until then the drone is padding there) and starts
+// Late joining: when the caller allows a gap (BeginTick's allow_gap), an
+// agent whose first observation is not tick 0, or that missed ticks (the
+// world went on without it after declaring it gone), follows each env from
+// its next reset (until then the drone is padding there) and starts
 // collecting at the next tick that is a multiple of T, aligned with the other
-// agents of its world. A gap in ticks (the world went on without us, e.g.
-// after declaring us gone) is handled the same way when the caller allows it;
-// otherwise such an observation is refused as a wrong tick.
+// agents of its world. Without allow_gap such an observation is refused as a
+// wrong tick (a fresh agent then waits for tick 0).
 //
 // Thread safety: none; one thread drives it. Setup errors throw
 // std::invalid_argument; per-tick input is checked and rejected, never thrown.
@@ -55,7 +54,6 @@
 #include "agent/reward_scaler.h"
 #include "agent/rollout.h"
 #include "common/bus/messages.h"
-#include "common/bus/validate.h"
 #include "common/nn/network.h"
 #include "common/nn/ppo_loss.h"
 #include "common/proto/config.pb.h"
@@ -87,9 +85,6 @@ struct AgentEpisode {
   int steps = 0;
   float episode_return = 0.f;  // raw (unscaled) return of this drone
 };
-
-// The agent-id convention of the runtime: unique per (world, drone).
-inline int32_t AgentId(int world_id, int drone) { return world_id * bus::kMaxDrones + drone; }
 
 class DroneAgent {
  public:
@@ -158,6 +153,7 @@ class DroneAgent {
     bool used = false;
     bus::MapDeltaMsg msg;
   };
+  void RecycleOutgoing();
   void TakeOwnDelta(int env, bool full);
   void StartEnv(int env, const SensorReading& first);  // OnReset + own delta
   void FinishStart(int env, const SensorReading& first);
@@ -204,6 +200,7 @@ class DroneAgent {
   bool collecting_ = false, rollout_ready_ = false, two_phase_ = false;
   int phase_ = -1;
   bus::MapDeltaMsg out_;
+  std::vector<MapDelta> delta_pool_;  // [env]: buffers lent to out_.env
   bus::ActionMsg action_;
   std::vector<AgentEpisode> finished_;
   // Peer deltas: last (tick, phase) seen per drone, and the buffered messages.

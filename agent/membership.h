@@ -12,8 +12,13 @@
 #include <map>
 
 #include "common/bus/messages.h"
+#include "common/bus/validate.h"
 
 namespace uavloc {
+
+// The runtime's agent id (GradientMsg.agent_id, MemberMsg.id): unique per
+// (world, drone), below bus::kMaxAgents.
+inline int32_t AgentId(int world_id, int drone) { return world_id * bus::kMaxDrones + drone; }
 
 class Membership {
  public:

@@ -3,6 +3,8 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include "common/text_format_error.h"
+
 #include <algorithm>
 #include <cctype>
 #include <fstream>
@@ -15,21 +17,6 @@ namespace {
 
 namespace pb = google::protobuf;
 
-// Collects the first parse error as "file:line:col: message" (1-based).
-class FirstError : public pb::io::ErrorCollector {
- public:
-  explicit FirstError(std::string source) : source_(std::move(source)) {}
-  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
-    if (!error_.empty()) return;
-    error_ = source_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
-             message;
-  }
-  const std::string& error() const { return error_; }
-
- private:
-  std::string source_;
-  std::string error_;
-};
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -195,7 +182,7 @@ proto::Config LoadConfig(const std::string& path, const std::vector<std::string>
   if (!path.empty()) {
     text = ReadFile(path);
     pb::TextFormat::Parser parser;
-    FirstError errors(path);
+    FirstParseError errors(path);
     parser.RecordErrorsTo(&errors);
     if (!parser.ParseFromString(text, &config))
       throw std::invalid_argument(errors.error().empty() ? path + ": parse error" : errors.error());

@@ -4,6 +4,8 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include "common/text_format_error.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,22 +21,6 @@ namespace {
 namespace pb = google::protobuf;
 using Tree = pb::TextFormat::ParseInfoTree;
 
-// Keeps the first parse error as "source:line:col: message" (1-based).
-class FirstError : public pb::io::ErrorCollector {
- public:
-  explicit FirstError(const std::string& source) : source_(source) {}
-  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
-    if (error_.empty()) {
-      error_ = source_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
-               message;
-    }
-  }
-  const std::string& error() const { return error_; }
-
- private:
-  std::string source_;
-  std::string error_;
-};
 
 // "source:line:col: " for where field `field` of message type `d` (index-th
 // value if repeated) was parsed in `tree` (0-based there); "source: " if unknown.
@@ -161,7 +147,7 @@ std::string CellText(const char* field, const proto::CellPb& c) {
 std::vector<Scenario> ParseSuite(const std::string& text, const std::string& source) {
   proto::SuitePb suite;
   pb::TextFormat::Parser parser;
-  FirstError errors(source);
+  FirstParseError errors(source);
   parser.RecordErrorsTo(&errors);
   Tree tree;
   parser.WriteLocationsTo(&tree);

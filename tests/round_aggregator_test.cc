@@ -77,12 +77,13 @@ TEST(RoundAggregator, RefusesStaleWrongSizeAndDuplicateGradients) {
       {"newer round", Grad(2, 4, {1, 2, 3}, 5, 3), OfferResult::kStale},
       {"too short", Grad(2, 4, {1, 2}), OfferResult::kWrongSize},
       {"too long", Grad(2, 4, {1, 2, 3, 4}), OfferResult::kWrongSize},
+      {"too short and stale", Grad(2, 4, {1}, 1, 1), OfferResult::kWrongSize},
   };
   // GIVEN gradients of every kind WHEN offered THEN only the fresh one counts
   for (const Case& c : cases) EXPECT_EQ(agg.Offer(c.msg), c.want) << c.what;
   EXPECT_EQ(agg.count(), 1);
   EXPECT_EQ(agg.stale(), 2);
-  EXPECT_EQ(agg.wrong_size(), 2);
+  EXPECT_EQ(agg.wrong_size(), 3);
   EXPECT_EQ(agg.duplicates(), 1);
   std::vector<float> out(3);
   agg.Average(out);

@@ -41,6 +41,17 @@ proto::Config Resolve(const Common& c) {
   return config;
 }
 
+// The runtime's processes need a DDS vendor: INPROC links only the
+// participants of one process (a lone world would wait for its agents forever).
+proto::Config ResolveForNode(const Common& c) {
+  proto::Config config = Resolve(c);
+  if (config.topology().vendor() == proto::INPROC)
+    throw std::invalid_argument(
+        "topology.vendor is INPROC, which connects only the threads of one process; pass "
+        "--vendor fastdds or --vendor cyclonedds (or use `uavloc train` for in-process training)");
+  return config;
+}
+
 // Runs a node with SIGINT / SIGTERM turned into a clean stop. SignalWake is
 // created before the node (whose DDS participant starts threads).
 int RunNode(int (*run)(const node::NodeOptions&, node::StopSignal*), const node::NodeOptions& o) {
@@ -64,7 +75,7 @@ int RunWorld(int argc, char** argv) {
   app.add_option("--checkpoint", o.checkpoint, "policy name in the evaluation report");
   app.add_option("--max-ticks", o.max_ticks, "stop after this many ticks (0 = no limit)");
   CLI11_PARSE(app, argc, argv);
-  o.config = Resolve(c);
+  o.config = ResolveForNode(c);
   o.name = c.name.empty() ? "world" + std::to_string(o.world_id) : c.name;
   return RunNode(node::RunWorldNode, o);
 }
@@ -78,7 +89,7 @@ int RunAgent(int argc, char** argv) {
   app.add_option("--drone", o.drone, "drone index within the world")->required();
   app.add_option("--checkpoint", o.checkpoint, "run this policy without a trainer (argmax)");
   CLI11_PARSE(app, argc, argv);
-  o.config = Resolve(c);
+  o.config = ResolveForNode(c);
   o.name = c.name.empty() ? "agent" + std::to_string(o.world_id) + "." + std::to_string(o.drone)
                           : c.name;
   return RunNode(node::RunAgentNode, o);
@@ -91,7 +102,7 @@ int RunTrainer(int argc, char** argv) {
   AddCommon(app, &c);
   app.add_option("--resume", o.resume, "continue the run in this directory from its checkpoint.pb");
   CLI11_PARSE(app, argc, argv);
-  o.config = Resolve(c);
+  o.config = ResolveForNode(c);
   o.name = c.name.empty() ? "trainer" : c.name;
   return RunNode(node::RunTrainerNode, o);
 }

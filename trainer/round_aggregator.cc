@@ -35,13 +35,14 @@ void RoundAggregator::Begin(int64_t version, int64_t round) {
 }
 
 OfferResult RoundAggregator::Offer(const bus::GradientMsg& msg) {
-  if (msg.policy_version != version_ || msg.round != round_) {
-    ++stale_;
-    return OfferResult::kStale;
-  }
+  // A gradient of the wrong size is wrong in any round: reported as such first.
   if (int64_t(msg.grad.size()) != num_params_) {
     ++wrong_size_;
     return OfferResult::kWrongSize;
+  }
+  if (msg.policy_version != version_ || msg.round != round_) {
+    ++stale_;
+    return OfferResult::kStale;
   }
   if (Has(msg.agent_id)) {
     ++duplicates_;

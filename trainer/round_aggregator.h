@@ -7,8 +7,8 @@
 // summed in ascending agent id (in double) so the result does not depend on
 // arrival order. With one agent the weight is exactly 1.0 and g equals g_a
 // bit for bit (what makes a 1-drone DDS run equal the in-process trainer).
-// Gradients of another version or round (stale), of the wrong size, or a
-// second one from the same agent are refused and counted; the bus has already
+// Gradients of the wrong size (checked first), of another version or round
+// (stale), or a second one from the same agent are refused and counted; the bus has already
 // dropped non-finite ones. Bus-free; not thread-safe. Gradient buffers are
 // pooled: a steady stream of rounds allocates nothing.
 #pragma once

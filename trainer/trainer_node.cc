@@ -8,7 +8,6 @@
 #include <set>
 #include <sstream>
 
-#include "agent/drone_agent.h"
 #include "agent/drone_view.h"
 #include "agent/learned_policy.h"
 #include "agent/membership.h"

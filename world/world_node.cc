@@ -8,7 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "agent/drone_agent.h"
 #include "agent/membership.h"
 #include "common/shortest_path.h"
 #include "trainer/evaluate.h"
@@ -255,18 +254,37 @@ bool WorldNode::CollectActions() {
         obs_w_->Write(obs_[size_t(d)]);
       } else if (!gone_[size_t(d)] && !alive) {
         gone_[size_t(d)] = 1;
-        Log("drone " + std::to_string(d) + ": agent " + std::to_string(id) + " silent for " +
-            std::to_string(members_.SilentMs(MemberRole::kAgent, id, now)) +
-            " ms (topology.member_timeout_ms " +
-            std::to_string(cfg_.topology().member_timeout_ms()) +
-            "): its actions count as invalid, the drone crashes");
+        const bus::MemberMsg* m = members_.Last(MemberRole::kAgent, id);
+        const std::string why =
+            m != nullptr && m->state == MemberState::kLeaving
+                ? " left"
+                : " silent for " + std::to_string(members_.SilentMs(MemberRole::kAgent, id, now)) +
+                      " ms (topology.member_timeout_ms " +
+                      std::to_string(cfg_.topology().member_timeout_ms()) + ")";
+        Log("drone " + std::to_string(d) + ": agent " + std::to_string(id) + why +
+            ": its actions count as invalid, the drone crashes");
       }
       if (!gone_[size_t(d)]) {
         all = false;
         waiting += " " + std::to_string(d);
       }
     }
-    if (all) break;
+    if (all) {
+      const int answered = int(std::count(answered_.begin(), answered_.end(), 1));
+      if (answered > 0) break;
+      // Nobody is left to act: stop if all our agents left cleanly (the
+      // runtime is shutting down, even if its STOP did not reach us);
+      // otherwise wait for one to come back instead of stepping crashes.
+      bool all_left = true;
+      for (int d = 0; d < drones_; ++d) {
+        const bus::MemberMsg* m = members_.Last(MemberRole::kAgent, AgentId(world_id_, d));
+        all_left &= m != nullptr && m->state == MemberState::kLeaving;
+      }
+      if (all_left) {
+        Log("all agents of world " + std::to_string(world_id_) + " left; stopping");
+        return false;
+      }
+    }
     if (now - last_send > std::chrono::seconds(2)) {
       last_send = now;
       Publish(/*only_missing=*/true);  // a volatile sample may be lost before matching
@@ -274,7 +292,9 @@ bool WorldNode::CollectActions() {
     if (now - last_log > std::chrono::seconds(15)) {
       last_log = now;
       Log("tick " + std::to_string(tick_) + ": waiting " + std::to_string(int(Ms(now - t0))) +
-          " ms for drones" + waiting + " (alive, e.g. in a PPO update)");
+          " ms " +
+          (waiting.empty() ? std::string("for an agent to come back (all are gone)")
+                           : "for drones" + waiting + " (alive, e.g. in a PPO update)"));
     }
     bus_->WaitAny({act_r_.get(), member_r_.get(), control_->reader()}, std::chrono::milliseconds(100));
   }

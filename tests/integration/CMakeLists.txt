@@ -1,8 +1,8 @@
 # Loopback integration tests of the DDS runtime: real `uavloc` processes over
 # real Fast DDS / Cyclone DDS on this machine (DESIGN §4-§5; STYLE "end to end
-# on a tiny budget"). Each test runs in well under 60 s and on a DDS domain of
-# its own (211..219, outside the 1..200 the bus unit tests draw from), so
-# `ctest -j2` never lets two of them talk.
+# on a tiny budget"). Each test takes a few seconds (60 s is the ctest
+# timeout) and runs on a DDS domain of its own (211..219, outside the 1..200
+# the bus unit tests draw from), so `ctest -j2` never lets two of them talk.
 add_executable(uavloc_policy_diff policy_diff.cc)
 uavloc_target_defaults(uavloc_policy_diff)
 target_link_libraries(uavloc_policy_diff PRIVATE uavloc_trainer)
@@ -14,7 +14,7 @@ if(UAVLOC_WITH_DDS)
   function(uavloc_integration name domain script)
     add_test(NAME integration.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${ARGN})
     set_tests_properties(integration.${name} PROPERTIES
-      TIMEOUT 90
+      TIMEOUT 60
       ENVIRONMENT "UAVLOC_BIN=$<TARGET_FILE:uavloc>;UAVLOC_POLICY_DIFF=$<TARGET_FILE:uavloc_policy_diff>;UAVLOC_INJECT=$<TARGET_FILE:uavloc_inject>;UAVLOC_SOURCE_DIR=${PROJECT_SOURCE_DIR};UAVLOC_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/${name};UAVLOC_DOMAIN=${domain}")
   endfunction()
   uavloc_integration(train_fastdds 211 train.sh fastdds)

@@ -16,14 +16,14 @@ trap cleanup EXIT
 pids=("$trainer" "$world" "$a0" "$a1")
 metrics="$tmp/runs/crash/metrics.csv"
 # GIVEN a run that has finished two updates
-for _ in $(seq 300); do [ "$(csv_rows "$metrics")" -ge 2 ] && break; sleep 0.1; done
-[ "$(csv_rows "$metrics")" -ge 2 ] || { tail "$tmp"/*.log; fail "no two updates within 30 s"; }
+for _ in $(seq 200); do [ "$(csv_rows "$metrics")" -ge 2 ] && break; sleep 0.1; done
+[ "$(csv_rows "$metrics")" -ge 2 ] || { tail "$tmp"/*.log; fail "no two updates within 20 s"; }
 # WHEN agent 1 is killed without a chance to say goodbye
 kill -KILL "$a1"
 # THEN the others finish the training and exit cleanly
 for p in "$trainer" "$world" "$a0"; do
-  for _ in $(seq 400); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-  kill -0 "$p" 2>/dev/null && { tail "$tmp"/*.log; fail "process $p still running 40 s after the kill"; }
+  for _ in $(seq 250); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$p" 2>/dev/null && { tail "$tmp"/*.log; fail "process $p still running 25 s after the kill"; }
 done
 wait "$trainer"; rt=$?
 wait "$world"; rw=$?

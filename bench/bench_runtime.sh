@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Throughput and latency of the DDS runtime against the in-process trainer
+# (tests/integration cover correctness; this measures). Prints markdown:
+#   1. training env steps/s, 1 world x {1, 2} agents + trainer, per vendor, vs
+#      `uavloc train` with the same config (median over updates after the first);
+#   2. step round trip world -> agent -> world (p50 / p99, update ticks excluded)
+#      for B = 1 and B = 64, per vendor;
+#   3. peak RSS (VmHWM) of every process.
+# Usage: bench/bench_runtime.sh [BUILD_DIR] [UPDATES]   (default build, 6)
+# Takes a few minutes on 2 cores; run it when `uptime` shows the machine quiet
+# and report the load it ran under (printed at start and end).
+set -uo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+build="${1:-$here/build}"
+updates="${2:-6}"
+bin="$build/uavloc"
+[ -x "$bin" ] || { echo "no $bin (build first)" >&2; exit 2; }
+tmp="$(mktemp -d /tmp/uavloc_bench_runtime.XXXXXX)"
+trap 'rm -rf "$tmp"' EXIT
+config="$here/deploy/configs/loopback_fastdds.textproto"
+domain=$((100 + $$ % 100))
+T=128 B=32
+base=(--config "$config" --set eval.every_env_steps=0 --set logging.checkpoint_every_env_steps=0
+      --set logging.quiet=true --set topology.envs_per_world=$B --set learner.rollout_steps=$T
+      --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs")
+echo "load before: $(uptime | sed 's/.*load/load/')"
+echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"
+
+# Median of a RunLog column over rows 2.. (the first update includes start-up).
+median_col() {
+  awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next }
+                     NR > 2 { print $k }' "$1" | sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : 0) }'
+}
+# In-process: env steps per update / (collect + optimise) per row, median.
+inproc_rate() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) { if ($i == "perf/steps_per_s") k = i } next }
+           NR > 2 { print $k }' "$1" | sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : 0) }'
+}
+
+echo
+echo "| drones | in-process steps/s | fastdds steps/s | (% of in-process) | cyclonedds steps/s | (%) |"
+echo "| --- | --- | --- | --- | --- | --- |"
+declare -A rss
+for n in 1 2; do
+  steps=$((updates * T * B))
+  "$bin" train "${base[@]}" --set topology.drones_per_world=$n --set learner.total_env_steps=$steps \
+    --set logging.run_name="inproc$n" > "$tmp/inproc$n.out" 2>&1 || { cat "$tmp/inproc$n.out"; exit 1; }
+  ip="$(inproc_rate "$tmp/runs/inproc$n/metrics.csv")"
+  row="| $n | ${ip%.*} "
+  for v in fastdds cyclonedds; do
+    "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --set topology.drones_per_world=$n \
+      --set learner.total_env_steps=$steps --vendor $v --run-dir "$tmp/runs/$v$n" \
+      > "$tmp/$v$n.out" 2>&1 || { tail -20 "$tmp/$v$n.out"; exit 1; }
+    r="$(median_col "$tmp/runs/$v$n/metrics.csv" perf/steps_per_s)"
+    row+="| ${r%.*} | $(awk -v a="$r" -v b="$ip" 'BEGIN { printf "%.0f %%", 100 * a / b }') "
+    for f in "$tmp/runs/$v$n"/*.log; do
+      p="$(basename "$f" .log)"
+      rss["$v $n drones: $p"]="$(grep -o 'VmHWM) [0-9]*' "$f" | awk '{ print $2 }')"
+    done
+  done
+  echo "$row|"
+done
+
+echo
+echo "| vendor | B | step round trip p50 (ms) | p99 (ms) | ticks |"
+echo "| --- | --- | --- | --- | --- |"
+for v in fastdds cyclonedds; do
+  for b in 1 64; do
+    # 1 drone, 1 update of T = 256 steps: 255 plain step ticks, then the update.
+    "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --set topology.drones_per_world=1 \
+      --set topology.envs_per_world=$b --set learner.rollout_steps=256 \
+      --set learner.total_env_steps=$((256 * b)) --vendor $v --run-dir "$tmp/runs/rtt$v$b" \
+      > "$tmp/rtt$v$b.out" 2>&1 || { tail -20 "$tmp/rtt$v$b.out"; exit 1; }
+    line="$(grep -o 'step round trip p50 [0-9.]* ms p99 [0-9.]* ms over [0-9]* ticks' "$tmp/runs/rtt$v$b/world0.log")"
+    echo "| $v | $b | $(echo "$line" | awk '{ print $5 " | " $8 " | " $11 }') |"
+  done
+done
+
+echo
+echo "| run | process | peak RSS (kB) |"
+echo "| --- | --- | --- |"
+for k in $(printf '%s\n' "${!rss[@]}" | sort | tr ' ' '~'); do
+  key="${k//\~/ }"
+  echo "| ${key%%:*} | ${key#*: } | ${rss[$key]} |"
+done
+echo
+echo "load after: $(uptime | sed 's/.*load/load/')"
