@@ -106,7 +106,7 @@ class AgentNode {
 
   std::vector<float> ckpt_params_;  // execution: the checkpoint's weights
   int64_t ckpt_version_ = 0;
-  bus::PolicyWeightsMsg latest_;    // newest weights received (training)
+  bus::PolicyWeightsMsg latest_;  // newest weights received (training)
   bool have_latest_ = false;
   std::vector<bus::ObservationMsg> obs_got_;
   size_t obs_next_ = 0;
@@ -134,8 +134,8 @@ void AgentNode::LoadCheckpoint() {
   if (dim == kNeighbourObsDim) cfg_.mutable_env()->set_neighbour_inputs(true);
   if (ObsDim(NeighbourInputs(cfg_)) != dim)
     throw std::invalid_argument(opt_.checkpoint + ": the policy takes " + std::to_string(dim) +
-                                " inputs, but " + std::to_string(drones_) +
-                                " drones observe " + std::to_string(ObsDim(NeighbourInputs(cfg_))));
+                                " inputs, but " + std::to_string(drones_) + " drones observe " +
+                                std::to_string(ObsDim(NeighbourInputs(cfg_))));
   ckpt_params_.assign(net.params(), net.params() + net.num_params());
   ckpt_version_ = meta.version();
 }
@@ -154,8 +154,10 @@ bool AgentNode::Drain() {
     for (bus::PolicyWeightsMsg& w : weights_got_) {
       if (int64_t(w.params.size()) != agent_->network().num_params()) {
         if (bad_weights_++ == 0)
-          Log("dropped PolicyWeights with " + std::to_string(w.params.size()) + " parameters (this "
-              "network has " + std::to_string(agent_->network().num_params()) + ")");
+          Log("dropped PolicyWeights with " + std::to_string(w.params.size()) +
+              " parameters (this "
+              "network has " +
+              std::to_string(agent_->network().num_params()) + ")");
         continue;
       }
       if (!have_latest_ || w.version > latest_.version) {
@@ -197,12 +199,12 @@ void AgentNode::ApplyLatest() {
 // depth 1, so a sample must be taken before another writer's replaces it.
 // False once the bus is woken (shutdown).
 bool AgentNode::WaitInputs(const bus::ReaderBase* first, std::chrono::milliseconds timeout) {
-  const bool any = weights_r_ ? bus_->WaitAny({first, delta_r_.get(), weights_r_.get(),
-                                               member_r_.get(), control_->reader()},
-                                              timeout)
-                              : bus_->WaitAny({first, delta_r_.get(), member_r_.get(),
-                                               control_->reader()},
-                                              timeout);
+  const bool any =
+      weights_r_
+          ? bus_->WaitAny(
+                {first, delta_r_.get(), weights_r_.get(), member_r_.get(), control_->reader()},
+                timeout)
+          : bus_->WaitAny({first, delta_r_.get(), member_r_.get(), control_->reader()}, timeout);
   return any || !bus_->woken();
 }
 
@@ -230,16 +232,16 @@ Wait AgentNode::NextTick() {
     while (obs_next_ < obs_got_.size()) {
       const bus::ObservationMsg& m = obs_got_[obs_next_++];
       if (m.world_id != world_id_ || m.drone_id != drone_) continue;
-      if (!agent_) {  // execution: B is what the world runs
+      if (!agent_) {                         // execution: B is what the world runs
         if (m.tick != 0 && !GapAllowed()) {  // not the start of our world: a wrong tick
           if (bad_obs_++ == 0)
             Log("dropped an observation of tick " + std::to_string(m.tick) +
                 " before tick 0 (further ones are counted)");
           continue;
         }
-        agent_ = std::make_unique<DroneAgent>(cfg_, world_id_, drone_, drones_,
-                                              int(m.reading.size()), AgentMode::kExecute,
-                                              cfg_.seed(), cfg_.seed() * 7919 + uint64_t(agent_id_));
+        agent_ = std::make_unique<DroneAgent>(
+            cfg_, world_id_, drone_, drones_, int(m.reading.size()), AgentMode::kExecute,
+            cfg_.seed(), cfg_.seed() * 7919 + uint64_t(agent_id_));
         agent_->SetWeights(ckpt_params_, ckpt_version_, 0);
         heartbeat_->SetVersion(ckpt_version_);
         for (const bus::MapDeltaMsg& d : early_deltas_) agent_->AddPeerDelta(d);
@@ -282,8 +284,9 @@ Wait AgentNode::Exchange() {
         for (int p = 0; p < drones_; ++p)
           if (wait_for_[size_t(p)] && !agent_->PeerReady(p)) missing += " " + std::to_string(p);
         if (missed_deltas_++ % 100 == 0)
-          Log("tick " + std::to_string(agent_->tick()) + ": proceeding without the MapDelta of drones" +
-              missing + " (the CRDT and the periodic full sync repair the replica)");
+          Log("tick " + std::to_string(agent_->tick()) +
+              ": proceeding without the MapDelta of drones" + missing +
+              " (the CRDT and the periodic full sync repair the replica)");
         break;
       }
       if (!WaitInputs(delta_r_.get(), std::chrono::milliseconds(50))) return Wait::kStop;
@@ -363,7 +366,8 @@ int AgentNode::Run() {
     if (Ready()) break;
     if (Clock::now() - last_log > std::chrono::seconds(5)) {
       last_log = Clock::now();
-      Log(train_ && !have_latest_ ? "waiting for the trainer's PolicyWeights" : "waiting for matching");
+      Log(train_ && !have_latest_ ? "waiting for the trainer's PolicyWeights"
+                                  : "waiting for matching");
     }
     WaitInputs(member_r_.get(), std::chrono::milliseconds(50));
   }
@@ -399,7 +403,8 @@ int AgentNode::Run() {
   o.precision(4);
   o << "stopped after " << ticks_ << " ticks in " << s << " s; policy + gradient compute "
     << compute_ms_ / 1000 << " s; policy version " << (agent_ ? agent_->version() : -1);
-  if (agent_ && agent_->dropped_deltas() > 0) o << "; peer deltas dropped " << agent_->dropped_deltas();
+  if (agent_ && agent_->dropped_deltas() > 0)
+    o << "; peer deltas dropped " << agent_->dropped_deltas();
   if (missed_deltas_ > 0) o << "; ticks without a peer's delta " << missed_deltas_;
   if (bad_obs_ + bad_weights_ + bad_deltas_ > 0)
     o << "; dropped " << bad_obs_ << " observations, " << bad_weights_ << " weights, "

@@ -78,9 +78,10 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
           "world id " + std::to_string(world_id) + " outside [0, 1024)");
   Require(drones >= 1 && drones <= bus::kMaxDrones,
           "drones " + std::to_string(drones) + " outside [1, 255]");
-  Require(drone >= 0 && drone < drones, "drone " + std::to_string(drone) + " outside [0, " +
-                                            std::to_string(drones) + ")");
-  Require(envs >= 1 && envs <= bus::kMaxEnvs, "envs " + std::to_string(envs) + " outside [1, 4096]");
+  Require(drone >= 0 && drone < drones,
+          "drone " + std::to_string(drone) + " outside [0, " + std::to_string(drones) + ")");
+  Require(envs >= 1 && envs <= bus::kMaxEnvs,
+          "envs " + std::to_string(envs) + " outside [1, 4096]");
   const int seqs = envs * (steps_ / config.learner().seq_len());
   Require(mode != AgentMode::kTrain || config.learner().minibatches() <= seqs,
           "learner.minibatches = " + std::to_string(config.learner().minibatches()) +
@@ -253,18 +254,18 @@ bool DroneAgent::AddPeerDelta(const bus::MapDeltaMsg& msg) {
     if (!s.used && (slot == nullptr)) slot = &s;
   if (slot == nullptr && pending_.size() < cap) slot = &pending_.emplace_back();
   if (slot == nullptr) {
-    slot = &*std::min_element(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
-      return a.tick < b.tick || (a.tick == b.tick && a.phase < b.phase);
-    });
+    slot = &*std::min_element(pending_.begin(), pending_.end(),
+                              [](const Pending& a, const Pending& b) {
+                                return a.tick < b.tick || (a.tick == b.tick && a.phase < b.phase);
+                              });
     ++dropped_deltas_;
   }
   slot->msg = msg;  // copy-assign reuses the slot's buffers
   if (drop_ > 0.f) {
     std::uniform_real_distribution<double> u(0, 1);
     auto& env = slot->msg.env;
-    const auto kept = std::remove_if(env.begin(), env.end(), [&](const bus::EnvMapDelta&) {
-      return u(drop_rng_) < drop_;
-    });
+    const auto kept = std::remove_if(env.begin(), env.end(),
+                                     [&](const bus::EnvMapDelta&) { return u(drop_rng_) < drop_; });
     dropped_deltas_ += env.end() - kept;
     env.erase(kept, env.end());
   }
@@ -467,7 +468,8 @@ void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
   out->stats.clip_fraction = float(s.clip_fraction);
   out->stats.explained_variance = float(explained_variance_);
   out->stats.grad_norm = float(std::sqrt(norm));
-  out->stats.mean_reward = rollout_reward_n_ > 0 ? float(rollout_reward_sum_ / rollout_reward_n_) : 0.f;
+  out->stats.mean_reward =
+      rollout_reward_n_ > 0 ? float(rollout_reward_sum_ / rollout_reward_n_) : 0.f;
   out->stats.episodes = rollout_episodes_;
 }
 

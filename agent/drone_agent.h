@@ -68,12 +68,12 @@ enum class AgentMode {
 // Why BeginTick refused an observation.
 enum class TickStatus {
   kOk,
-  kNotMine,     // another world's or drone's observation
-  kDuplicate,   // the tick already answered: resend the last ActionMsg
-  kStale,       // an older tick
-  kWrongTick,   // a later tick than the next one (a gap) while rejoining is not allowed
-  kBadShape,    // reading count differs from B
-  kBusy,        // a tick is still being processed (exchange / update pending)
+  kNotMine,    // another world's or drone's observation
+  kDuplicate,  // the tick already answered: resend the last ActionMsg
+  kStale,      // an older tick
+  kWrongTick,  // a later tick than the next one (a gap) while rejoining is not allowed
+  kBadShape,   // reading count differs from B
+  kBusy,       // a tick is still being processed (exchange / update pending)
 };
 const char* TickStatusName(TickStatus s);
 

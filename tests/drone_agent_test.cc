@@ -90,7 +90,8 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
   Rollout rollout(T, B, c.learner().seq_len(), obs_dim, in_process.network().config());
   DroneAgent agent(c, 0, 0, 1, B, AgentMode::kTrain, c.seed(), 99);
   WorldHarness world(c, world_seed);
-  ASSERT_TRUE(agent.SetWeights({distributed.network().params(), size_t(distributed.network().num_params())}, 0, 0));
+  ASSERT_TRUE(agent.SetWeights(
+      {distributed.network().params(), size_t(distributed.network().num_params())}, 0, 0));
   const auto& L = c.learner();
   const nn::PpoHyper hyper = nn::PpoHyperFromProto(L);
   std::vector<float> grad(size_t(in_process.network().num_params()));
@@ -128,14 +129,17 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
     ASSERT_EQ(int(acted.size()), T * B) << "update " << update;
     for (int t = 0; t < T; ++t)
       for (int e = 0; e < B; ++e)
-        ASSERT_EQ(acted[size_t(t) * B + e], rollout.action(t)[e]) << "update " << update << " t " << t;
+        ASSERT_EQ(acted[size_t(t) * B + e], rollout.action(t)[e])
+            << "update " << update << " t " << t;
     for (int k = 0; k < agent.rounds_per_update(); ++k) {
       agent.ComputeGradient(k, &g);
-      EXPECT_TRUE(SameFloats(g.grad.data(), grads_a.data() + size_t(k) * grad.size(), int64_t(grad.size())))
+      EXPECT_TRUE(
+          SameFloats(g.grad.data(), grads_a.data() + size_t(k) * grad.size(), int64_t(grad.size())))
           << "update " << update << " round " << k;
       EXPECT_GE(g.samples, 1);
       distributed.Apply(g.grad.data(), steps_b);
-      ASSERT_TRUE(agent.SetWeights({distributed.network().params(), grad.size()}, distributed.version(), k + 1));
+      ASSERT_TRUE(agent.SetWeights({distributed.network().params(), grad.size()},
+                                   distributed.version(), k + 1));
     }
     agent.FinishUpdate();
     // THEN the weights agree bit for bit after every update
@@ -173,7 +177,9 @@ class ReferenceViews {
   DroneView& View(int e, int d) { return views_[size_t(e) * drones_ + d]; }
 
  private:
-  std::span<DroneView> Env(int e) { return std::span(views_).subspan(size_t(e) * drones_, drones_); }
+  std::span<DroneView> Env(int e) {
+    return std::span(views_).subspan(size_t(e) * drones_, drones_);
+  }
   void StartEnv(const VecWorld& w, int e) {
     for (int d = 0; d < drones_; ++d) View(e, d).OnReset(w.Current(e, d), drones_, d);
     exchange_[e].Exchange(0, Env(e), rng_);
@@ -223,7 +229,8 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
     for (int e = 0; e < B; ++e) {
       for (int d = 0; d < N; ++d) {
         const MapReplica& got = agents[d]->view(e).replica();
-        ASSERT_TRUE(got.SameContents(ref.View(e, d).replica())) << "tick " << tick << " env " << e << " drone " << d;
+        ASSERT_TRUE(got.SameContents(ref.View(e, d).replica()))
+            << "tick " << tick << " env " << e << " drone " << d;
         std::vector<float> want(size_t(ObsDim(true)));
         // An env that just ended observes the first reading of its next episode.
         const SensorReading& r = world.world().Final(e, d).done ? world.world().Current(e, d)
@@ -237,7 +244,8 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
       if (a->rollout_ready()) a->FinishUpdate();  // this test does not train
     std::vector<bus::ActionMsg> acts = {agents[0]->Act(), agents[1]->Act()};
     world.Step(acts);
-    for (const EpisodeSummary& s : world.world().finished()) truncations += world.world().Final(s.env, 0).truncated;
+    for (const EpisodeSummary& s : world.world().finished())
+      truncations += world.world().Final(s.env, 0).truncated;
     ref.Step(world.world());
   }
   EXPECT_GT(truncations, 0);

@@ -7,9 +7,9 @@
 //   uavloc config  --config F [--set k=v]... [--get field.path]
 // V is fastdds, cyclonedds or inproc (inproc talks only within one process);
 // it overrides topology.vendor. SIGINT / SIGTERM stop a process cleanly.
-#include <CLI/CLI.hpp>
 #include <google/protobuf/text_format.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 #include <sstream>
 
@@ -69,7 +69,8 @@ int RunWorld(int argc, char** argv) {
   AddCommon(app, &c);
   app.add_option("--world-id", o.world_id, "world index")->check(CLI::Range(0, 1023));
   app.add_option("--eval-suite", o.eval_suite, "evaluate: suite name, directory or map files");
-  app.add_option("--limit", o.limit, "evaluate only the first K scenarios")->check(CLI::NonNegativeNumber);
+  app.add_option("--limit", o.limit, "evaluate only the first K scenarios")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", o.json, "print the evaluation as one JSON object");
   app.add_option("--eval-out", o.eval_out, "also write the evaluation JSON to this file");
   app.add_option("--checkpoint", o.checkpoint, "policy name in the evaluation report");

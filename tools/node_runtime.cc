@@ -139,9 +139,7 @@ int64_t PeakRssKb() {
   return -1;
 }
 
-void LogPeakRss() {
-  Log("peak RSS (VmHWM) " + std::to_string(PeakRssKb()) + " kB");
-}
+void LogPeakRss() { Log("peak RSS (VmHWM) " + std::to_string(PeakRssKb()) + " kB"); }
 
 proto::Vendor ParseVendor(const std::string& s) {
   if (s == "fastdds" || s == "FASTDDS") return proto::FASTDDS;

@@ -25,17 +25,17 @@ using Clock = std::chrono::steady_clock;
 
 // Everything `uavloc world|agent|trainer` accept (tools/cmd_nodes.cc).
 struct NodeOptions {
-  proto::Config config;         // resolved config (--config, --set, --vendor applied)
-  std::string name;             // process name in logs, e.g. "agent0.1"
-  int world_id = 0;             // --world-id
-  int drone = 0;                // --drone (agent)
-  std::string checkpoint;       // --checkpoint: agent runs it without a trainer
-  std::string eval_suite;       // --eval-suite: world runs these scenarios once
-  bool json = false;            // --json: world prints the eval report as JSON
-  std::string eval_out;         // --eval-out: world writes the JSON report here
-  std::string resume;           // --resume: trainer continues this run directory
-  int64_t max_ticks = 0;        // --max-ticks: world stops after this many (0 = no limit)
-  int limit = 0;                // --limit: world evaluates only the first K scenarios
+  proto::Config config;    // resolved config (--config, --set, --vendor applied)
+  std::string name;        // process name in logs, e.g. "agent0.1"
+  int world_id = 0;        // --world-id
+  int drone = 0;           // --drone (agent)
+  std::string checkpoint;  // --checkpoint: agent runs it without a trainer
+  std::string eval_suite;  // --eval-suite: world runs these scenarios once
+  bool json = false;       // --json: world prints the eval report as JSON
+  std::string eval_out;    // --eval-out: world writes the JSON report here
+  std::string resume;      // --resume: trainer continues this run directory
+  int64_t max_ticks = 0;   // --max-ticks: world stops after this many (0 = no limit)
+  int limit = 0;           // --limit: world evaluates only the first K scenarios
 };
 
 // Shutdown request shared by the SignalWake thread and a node: Stop() sets the

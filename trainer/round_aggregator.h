@@ -62,8 +62,8 @@ class RoundAggregator {
   };
   int64_t num_params_;
   int64_t version_ = -1, round_ = -1;
-  std::vector<Slot> pool_;         // recycled buffers
-  std::vector<size_t> accepted_;   // indices into pool_, ascending agent id
+  std::vector<Slot> pool_;        // recycled buffers
+  std::vector<size_t> accepted_;  // indices into pool_, ascending agent id
   int64_t stale_ = 0, wrong_size_ = 0, duplicates_ = 0;
 };
 

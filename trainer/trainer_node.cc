@@ -47,7 +47,8 @@ class TrainerNode {
     steps_at_update_ = env_steps_;
     if (cfg_.eval().every_env_steps() > 0) {
       eval_scenarios_ = LoadSuite(cfg_.eval().suite());
-      if (cfg_.eval().max_scenarios() > 0 && int(eval_scenarios_.size()) > cfg_.eval().max_scenarios())
+      if (cfg_.eval().max_scenarios() > 0 &&
+          int(eval_scenarios_.size()) > cfg_.eval().max_scenarios())
         eval_scenarios_.resize(size_t(cfg_.eval().max_scenarios()));
     }
     round_ = learner_.version();
@@ -261,27 +262,28 @@ void TrainerNode::EndUpdate() {
   const double k = 1.0 / std::max(1, rounds_);
   const auto now = Clock::now();
   const double seconds = Seconds(now - update_start_);
-  log_->Metrics({{"env_steps", double(env_steps_)},
-                 {"updates", double(updates_)},
-                 {"episodes", double(episodes_)},
-                 {"charts/success_rate", recent_success_},
-                 {"charts/episodic_return", recent_return_},
-                 {"charts/episode_length", ep_ ? ep_length_ / ep_ : 0.0},
-                 {"charts/learning_rate", learner_.LearningRate(env_steps_)},
-                 {"losses/loss", loss_[0] * k},
-                 {"losses/policy_loss", loss_[1] * k},
-                 {"losses/value_loss", loss_[2] * k},
-                 {"losses/entropy", loss_[3] * k},
-                 {"losses/approx_kl", loss_[4] * k},
-                 {"losses/clip_fraction", loss_[5] * k},
-                 {"losses/explained_variance", explained_variance_},
-                 {"losses/grad_norm", grad_norm_ * k},
-                 {"perf/update_s", seconds},
-                 {"perf/round_ms", round_ms_ * k},
-                 {"perf/steps_per_s", seconds > 0 ? double(env_steps_ - steps_at_update_) / seconds : 0.0},
-                 {"runtime/agents_per_round", agents_sum_ * k},
-                 {"runtime/round_timeouts", double(timeouts_)},
-                 {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
+  log_->Metrics(
+      {{"env_steps", double(env_steps_)},
+       {"updates", double(updates_)},
+       {"episodes", double(episodes_)},
+       {"charts/success_rate", recent_success_},
+       {"charts/episodic_return", recent_return_},
+       {"charts/episode_length", ep_ ? ep_length_ / ep_ : 0.0},
+       {"charts/learning_rate", learner_.LearningRate(env_steps_)},
+       {"losses/loss", loss_[0] * k},
+       {"losses/policy_loss", loss_[1] * k},
+       {"losses/value_loss", loss_[2] * k},
+       {"losses/entropy", loss_[3] * k},
+       {"losses/approx_kl", loss_[4] * k},
+       {"losses/clip_fraction", loss_[5] * k},
+       {"losses/explained_variance", explained_variance_},
+       {"losses/grad_norm", grad_norm_ * k},
+       {"perf/update_s", seconds},
+       {"perf/round_ms", round_ms_ * k},
+       {"perf/steps_per_s", seconds > 0 ? double(env_steps_ - steps_at_update_) / seconds : 0.0},
+       {"runtime/agents_per_round", agents_sum_ * k},
+       {"runtime/round_timeouts", double(timeouts_)},
+       {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
   stale_at_update_ = agg_.stale();
   steps_at_update_ = env_steps_;
   for (double& l : loss_) l = 0;
@@ -305,10 +307,10 @@ void TrainerNode::EndUpdate() {
 // EvaluateNow): the agents collect the next rollout meanwhile.
 void TrainerNode::Evaluate() {
   if (eval_scenarios_.empty()) return;
-  auto policy = MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(),
-                                  "learned");
-  const EvalReport r = uavloc::Evaluate(*policy, eval_scenarios_,
-                                        cfg_.topology().drones_per_world(), cfg_.env());
+  auto policy =
+      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned");
+  const EvalReport r =
+      uavloc::Evaluate(*policy, eval_scenarios_, cfg_.topology().drones_per_world(), cfg_.env());
   const EvalSummary& s = r.overall;
   log_->Eval({{"env_steps", double(env_steps_)},
               {"success_rate", s.success_rate},
@@ -352,8 +354,10 @@ void TrainerNode::Finish(bool interrupted) {
     }
     int alive = 0;
     const auto now = Clock::now();
-    members_.ForEachAlive(MemberRole::kAgent, now, [&](const bus::MemberMsg& m) { alive += Known(m); });
-    members_.ForEachAlive(MemberRole::kWorld, now, [&](const bus::MemberMsg& m) { alive += Known(m); });
+    members_.ForEachAlive(MemberRole::kAgent, now,
+                          [&](const bus::MemberMsg& m) { alive += Known(m); });
+    members_.ForEachAlive(MemberRole::kWorld, now,
+                          [&](const bus::MemberMsg& m) { alive += Known(m); });
     if (alive == 0) break;
     bus_->WaitAny({member_r_.get()}, std::chrono::milliseconds(100));
   }

@@ -29,7 +29,9 @@ constexpr uint64_t kEvalSeed = 0x5eed0e7a1ULL;
 class FixedSource final : public ScenarioSource {
  public:
   explicit FixedSource(const std::vector<Scenario>* scenarios) : scenarios_(scenarios) {}
-  const Scenario& Next(int env, int, std::mt19937_64&) override { return (*scenarios_)[size_t(env)]; }
+  const Scenario& Next(int env, int, std::mt19937_64&) override {
+    return (*scenarios_)[size_t(env)];
+  }
 
  private:
   const std::vector<Scenario>* scenarios_;
@@ -140,8 +142,10 @@ void WorldNode::LoadEvalScenarios() {
   o.min_starts = drones_;
   o.seed = cfg_.seed();
   scenarios_ = LoadSuite(opt_.eval_suite, o);
-  if (opt_.limit > 0 && size_t(opt_.limit) < scenarios_.size()) scenarios_.resize(size_t(opt_.limit));
-  if (scenarios_.empty()) throw std::invalid_argument("--eval-suite " + opt_.eval_suite + ": no scenario");
+  if (opt_.limit > 0 && size_t(opt_.limit) < scenarios_.size())
+    scenarios_.resize(size_t(opt_.limit));
+  if (scenarios_.empty())
+    throw std::invalid_argument("--eval-suite " + opt_.eval_suite + ": no scenario");
   if (int(scenarios_.size()) > bus::kMaxEnvs)
     throw std::invalid_argument("--eval-suite " + opt_.eval_suite + ": more than 4096 scenarios");
   for (const Scenario& s : scenarios_)
@@ -179,7 +183,8 @@ bool WorldNode::WaitForAgents() {
     }
     if (now - last_log > std::chrono::seconds(5)) {
       last_log = now;
-      Log("waiting for agents of drones" + (missing.empty() ? std::string(" (matching)") : missing));
+      Log("waiting for agents of drones" +
+          (missing.empty() ? std::string(" (matching)") : missing));
     }
     bus_->WaitAny({member_r_.get(), control_->reader()}, std::chrono::milliseconds(100));
   }
@@ -232,11 +237,12 @@ bool WorldNode::CollectActions() {
         }
         if (int(a.actions.size()) != envs_) {
           if (bad_shape_++ == 0)
-            Log("dropped an action with " + std::to_string(a.actions.size()) + " entries (B = " +
-                std::to_string(envs_) + "; further ones are counted)");
+            Log("dropped an action with " + std::to_string(a.actions.size()) +
+                " entries (B = " + std::to_string(envs_) + "; further ones are counted)");
           continue;
         }
-        for (int e = 0; e < envs_; ++e) actions_[size_t(e) * drones_ + a.drone_id] = a.actions[size_t(e)];
+        for (int e = 0; e < envs_; ++e)
+          actions_[size_t(e) * drones_ + a.drone_id] = a.actions[size_t(e)];
         answered_[size_t(a.drone_id)] = 1;
       }
     }
@@ -296,7 +302,8 @@ bool WorldNode::CollectActions() {
           (waiting.empty() ? std::string("for an agent to come back (all are gone)")
                            : "for drones" + waiting + " (alive, e.g. in a PPO update)"));
     }
-    bus_->WaitAny({act_r_.get(), member_r_.get(), control_->reader()}, std::chrono::milliseconds(100));
+    bus_->WaitAny({act_r_.get(), member_r_.get(), control_->reader()},
+                  std::chrono::milliseconds(100));
   }
   const double ms = Ms(Clock::now() - t0);
   const int T = cfg_.learner().rollout_steps();
@@ -326,7 +333,9 @@ void WorldNode::RecordEval() {
     r.success = s.success;
     r.steps = s.steps;
     r.crashes = s.crashes;
-    r.redundancy = moves_[size_t(s.env)] > 0 ? double(revisits_[size_t(s.env)]) / double(moves_[size_t(s.env)]) : 0.0;
+    r.redundancy = moves_[size_t(s.env)] > 0
+                       ? double(revisits_[size_t(s.env)]) / double(moves_[size_t(s.env)])
+                       : 0.0;
     recorded_[size_t(s.env)] = 1;
     ++n_recorded_;
   }

@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
     if (k == "--envs") envs = std::atoi(v.c_str());
   }
   if (domain < 0) {
-    std::fprintf(stderr, "usage: uavloc_inject --vendor fastdds|cyclonedds --domain D [--envs B]\n");
+    std::fprintf(stderr,
+                 "usage: uavloc_inject --vendor fastdds|cyclonedds --domain D [--envs B]\n");
     return 2;
   }
   auto bus = MakeBus(vendor, domain, "injector");
@@ -91,7 +92,8 @@ int main(int argc, char** argv) {
         if (o.tick < future.tick) tick = std::max(tick, o.tick);  // not our own
     while (weights_r->Take(&weights, 4) > 0)
       for (const PolicyWeightsMsg& w : weights)
-        if (w.params.size() > 10) version = std::max(version, w.version), round = std::max(round, w.round);
+        if (w.params.size() > 10)
+          version = std::max(version, w.version), round = std::max(round, w.round);
     act_w->Write(unknown_drone);
     act_w->Write(future_act);
     wrong_size.tick = tick;  // the current tick, but B + 3 actions
@@ -108,7 +110,8 @@ int main(int argc, char** argv) {
     member_w->Write(stray_member);
     member_w->WriteUnchecked(bad_member);
     control_w->WriteUnchecked(bad_control);
-    if (++sent % 50 == 1) std::fprintf(stderr, "injector: round %lld tick %lld\n", (long long)round, (long long)tick);
+    if (++sent % 50 == 1)
+      std::fprintf(stderr, "injector: round %lld tick %lld\n", (long long)round, (long long)tick);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }

@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
     }
     std::string tensor = "?";
     for (const auto& s : a.Parameters())
-      if (at >= s.offset && at < s.offset + s.size()) tensor = s.name + "[" + std::to_string(at - s.offset) + "]";
+      if (at >= s.offset && at < s.offset + s.size())
+        tensor = s.name + "[" + std::to_string(at - s.offset) + "]";
     std::printf("%lld of %lld parameters differ; max |a - b| = %.9g at %s\n", (long long)differ,
                 (long long)a.num_params(), worst, tensor.c_str());
     return worst <= tol ? 0 : 1;
