@@ -2,7 +2,10 @@
 # Decentralized evaluation: a world and two agents run a checkpoint over DDS,
 # no trainer; the report must equal `uavloc eval` on the same scenarios.
 source "$(dirname "$0")/common.sh"
-two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2)
+# A generous member timeout: under a loaded ctest -j2 a slow agent must not be
+# taken for a dead one (its drone would crash and the report would differ).
+two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
+     --set topology.member_timeout_ms=6000)
 # GIVEN a checkpoint: the shipped two-drone policy (real, long episodes), or
 # one in-process update if the tree has none
 policy="$src/deploy/models/two_drones.pb"
