@@ -3,6 +3,8 @@
 // gradient half of Update) for the rows of one drone; keep them in step.
 #include "agent/drone_agent.h"
 
+#include "agent/sample_action.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -389,21 +391,7 @@ void DroneAgent::Bootstrap() {
 
 // ---------------------------------------------------------------- acting
 float DroneAgent::SampleAction(const float* logits, int* action) {
-  // SwarmCollector::SampleAction, draw for draw.
-  float m = logits[0];
-  for (int k = 1; k < kNumActions; ++k) m = std::max(m, logits[k]);
-  double p[kNumActions], total = 0;
-  for (int k = 0; k < kNumActions; ++k) total += p[k] = std::exp(double(logits[k] - m));
-  double u = double(rng_() >> 11) * 0x1.0p-53 * total;
-  int a = kNumActions - 1;
-  for (int k = 0; k < kNumActions; ++k) {
-    if ((u -= p[k]) < 0) {
-      a = k;
-      break;
-    }
-  }
-  *action = a;
-  return float(double(logits[a] - m) - std::log(total));
+  return SampleCategorical(logits, rng_, action);
 }
 
 const bus::ActionMsg& DroneAgent::Act() {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "agent/sample_action.h"
 #include "common/config.h"
 
 namespace uavloc {
@@ -51,21 +52,7 @@ void SwarmCollector::StartEpisode(int e) {
 }
 
 float SwarmCollector::SampleAction(const float* logits, std::mt19937_64& rng, int* action) const {
-  float m = logits[0];
-  for (int k = 1; k < kNumActions; ++k) m = std::max(m, logits[k]);
-  double p[kNumActions], total = 0;
-  for (int k = 0; k < kNumActions; ++k) total += p[k] = std::exp(double(logits[k] - m));
-  // One 53-bit uniform from the engine: independent of the standard library.
-  double u = double(rng() >> 11) * 0x1.0p-53 * total;
-  int a = kNumActions - 1;
-  for (int k = 0; k < kNumActions; ++k) {
-    if ((u -= p[k]) < 0) {
-      a = k;
-      break;
-    }
-  }
-  *action = a;
-  return float(double(logits[a] - m) - std::log(total));
+  return SampleCategorical(logits, rng, action);
 }
 
 int64_t SwarmCollector::Collect(const nn::Network& net, std::mt19937_64& rng, Rollout* rollout,
