@@ -147,13 +147,7 @@ EvalSummary PpoTrainer::EvaluateNow() {
   const EvalReport r = Evaluate(*policy, eval_scenarios_, config_.topology().drones_per_world(),
                                 config_.env());
   const EvalSummary& s = r.overall;
-  log_->Eval({{"env_steps", double(env_steps_)},
-              {"success_rate", s.success_rate},
-              {"avg_steps", s.avg_steps},
-              {"wilson_low", s.wilson_low},
-              {"wilson_high", s.wilson_high},
-              {"steps_over_oracle", s.steps_over_oracle},
-              {"crashes_per_episode", s.crashes_per_episode}});
+  log_->Eval(env_steps_, s);
   WriteLearningCurve();
   if (!config_.logging().quiet())
     std::cerr << "eval @ " << env_steps_ << " steps: success " << 100 * s.success_rate

@@ -72,6 +72,16 @@ void RunLog::Eval(const std::vector<std::pair<std::string, double>>& row) {
   Append(eval_, &eval_header_, row);
 }
 
+void RunLog::Eval(int64_t env_steps, const EvalSummary& s) {
+  Eval({{"env_steps", double(env_steps)},
+        {"success_rate", s.success_rate},
+        {"avg_steps", s.avg_steps},
+        {"wilson_low", s.wilson_low},
+        {"wilson_high", s.wilson_high},
+        {"steps_over_oracle", s.steps_over_oracle},
+        {"crashes_per_episode", s.crashes_per_episode}});
+}
+
 void RunLog::Progress(int64_t env_steps, int64_t total, double success_rate, double mean_return,
                       bool force) {
   if (config_.logging().quiet()) return;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/proto/config.pb.h"
+#include "trainer/evaluate.h"
 
 namespace uavloc {
 
@@ -25,6 +26,8 @@ class RunLog {
   // Appends one row; the header is fixed by the first call's keys (in order).
   void Metrics(const std::vector<std::pair<std::string, double>>& row);
   void Eval(const std::vector<std::pair<std::string, double>>& row);
+  // The eval.csv row of one evaluation (one format for in-process and DDS trainers).
+  void Eval(int64_t env_steps, const EvalSummary& s);
   // Prints the progress line at most every logging.progress_every_ms.
   void Progress(int64_t env_steps, int64_t total, double success_rate, double mean_return,
                 bool force = false);

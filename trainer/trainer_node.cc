@@ -312,13 +312,7 @@ void TrainerNode::Evaluate() {
   const EvalReport r =
       uavloc::Evaluate(*policy, eval_scenarios_, cfg_.topology().drones_per_world(), cfg_.env());
   const EvalSummary& s = r.overall;
-  log_->Eval({{"env_steps", double(env_steps_)},
-              {"success_rate", s.success_rate},
-              {"avg_steps", s.avg_steps},
-              {"wilson_low", s.wilson_low},
-              {"wilson_high", s.wilson_high},
-              {"steps_over_oracle", s.steps_over_oracle},
-              {"crashes_per_episode", s.crashes_per_episode}});
+  log_->Eval(env_steps_, s);
   std::ostringstream o;
   o << "eval @ " << env_steps_ << " steps: success " << 100 * s.success_rate << "%  avg steps "
     << s.avg_steps << "  steps/oracle " << s.steps_over_oracle;
