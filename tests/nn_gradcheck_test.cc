@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "common/nn/action_mask.h"
 #include "common/nn/categorical.h"
 #include "common/nn/lstm.h"
 #include "common/nn/mlp.h"
@@ -185,6 +186,7 @@ struct PpoCase {
   bool recurrent, separate;
   float clip_value;
   bool normalize;
+  bool masked = false;  // invalid-action masking on (needs the 8 obstacle-flag inputs)
 };
 
 void PrintTo(const PpoCase& c, std::ostream* os) { *os << c.name; }
@@ -195,12 +197,13 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
   // GIVEN a small network with random parameters and a minibatch of 3 x 5 steps
   // with an episode start inside a sequence, tail padding and a crashed sample
   const PpoCase& pc = GetParam();
-  NetConfig config{.obs_dim = 4,
+  NetConfig config{.obs_dim = pc.masked ? 9 : 4,
                    .lstm_hidden = 5,
                    .head_hidden = 6,
                    .actions = 8,
                    .recurrent = pc.recurrent,
-                   .separate_critic_lstm = pc.separate};
+                   .separate_critic_lstm = pc.separate,
+                   .mask_blocked_actions = pc.masked};
   NetworkT<double> net(config);
   std::mt19937_64 rng(5);
   net.param_vector() = Uniform(static_cast<int>(net.num_params()), 1, &rng, 0.6);
@@ -221,6 +224,14 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
     b.critic_c0 = Uniform(n_seq, config.lstm_hidden, &rng);
   }
   for (int i = 0; i < rows; ++i) b.actions(i) = (i * 5 + 3) % config.actions;
+  if (pc.masked) {
+    // Obstacle flags with 2..3 blocked moves per row; the taken action is an open one.
+    for (int i = 0; i < rows; ++i) {
+      for (int k = 0; k < 8; ++k) b.obs(i, k) = (i + k) % 4 == 0 ? 1.0 : 0.0;
+      const auto blocked = BlockedMoves([&](int k) { return b.obs(i, k); });
+      while (blocked[b.actions(i)]) b.actions(i) = (b.actions(i) + 1) % 8;
+    }
+  }
   b.advantages = Uniform(rows, 1, &rng, 2.0);
   b.returns = Uniform(rows, 1, &rng, 2.0);
   // Old log-probs and values offset from the current ones, away from the clip
@@ -257,7 +268,8 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(Variants, PpoGradcheck,
                          ::testing::Values(PpoCase{"shared_lstm", true, false, 0.0f, true},
                                            PpoCase{"separate_critic_lstm", true, true, 0.1f, true},
-                                           PpoCase{"feed_forward", false, false, 0.1f, false}),
+                                           PpoCase{"feed_forward", false, false, 0.1f, false},
+                                           PpoCase{"masked_actions", true, false, 0.0f, true, true}),
                          [](const auto& info) { return info.param.name; });
 
 }  // namespace

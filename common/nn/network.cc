@@ -1,5 +1,7 @@
 #include "common/nn/network.h"
 
+#include "common/nn/action_mask.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -43,6 +45,7 @@ NetConfig NetConfigFromProto(const proto::LearnerConfig& learner, int obs_dim) {
   c.head_hidden = learner.head_hidden();
   c.recurrent = learner.recurrent();
   c.separate_critic_lstm = learner.separate_critic_lstm();
+  c.mask_blocked_actions = learner.mask_blocked_actions();
   c.Validate();
   return c;
 }
@@ -183,6 +186,7 @@ void NetworkT<S>::Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S
   }
   EnsureShape(logits, batch, config_.actions);
   *logits = ws->actor.output();
+  if (config_.mask_blocked_actions) MaskBlockedActions<S>(obs, logits);
   EnsureShape(values, batch, 1);
   *values = ws->critic.output().col(0);
 }

@@ -34,11 +34,13 @@ struct NetConfig {
   int actions = 8;                    // categorical logits
   bool recurrent = true;              // false: no LSTM, heads read the observation
   bool separate_critic_lstm = false;  // a second LSTM for the critic
+  bool mask_blocked_actions = false;  // logits of moves the obstacle flags forbid -> ~-inf
   // Throws std::invalid_argument naming the field and its allowed range.
   void Validate() const;
 };
 
-// learner.lstm_hidden / head_hidden / recurrent / separate_critic_lstm.
+// learner.lstm_hidden / head_hidden / recurrent / separate_critic_lstm /
+// mask_blocked_actions.
 NetConfig NetConfigFromProto(const proto::LearnerConfig& learner, int obs_dim);
 
 // One named tensor of the flat parameter vector. Memory is a column-major

@@ -1,5 +1,7 @@
 #include "common/nn/ppo_loss.h"
 
+#include "common/nn/action_mask.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -154,17 +156,21 @@ void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& b, PpoWor
   if (!config.recurrent) {
     ws->actor.Forward(net.HeadAt(p, false), b.obs);
     ws->critic.Forward(net.HeadAt(p, true), b.obs);
-    return;
-  }
-  ws->lstm.Forward(net.LstmAt(p, false), b.obs, b.n_seq, b.seq_len, b.episode_start, b.h0, b.c0);
-  ws->actor.Forward(net.HeadAt(p, false), ws->lstm.output());
-  if (config.separate_critic_lstm) {
-    ws->critic_lstm.Forward(net.LstmAt(p, true), b.obs, b.n_seq, b.seq_len, b.episode_start,
-                            b.critic_h0, b.critic_c0);
-    ws->critic.Forward(net.HeadAt(p, true), ws->critic_lstm.output());
   } else {
-    ws->critic.Forward(net.HeadAt(p, true), ws->lstm.output());
+    ws->lstm.Forward(net.LstmAt(p, false), b.obs, b.n_seq, b.seq_len, b.episode_start, b.h0, b.c0);
+    ws->actor.Forward(net.HeadAt(p, false), ws->lstm.output());
+    if (config.separate_critic_lstm) {
+      ws->critic_lstm.Forward(net.LstmAt(p, true), b.obs, b.n_seq, b.seq_len, b.episode_start,
+                              b.critic_h0, b.critic_c0);
+      ws->critic.Forward(net.HeadAt(p, true), ws->critic_lstm.output());
+    } else {
+      ws->critic.Forward(net.HeadAt(p, true), ws->lstm.output());
+    }
   }
+  // The mask is a constant of the observation, so the backward pass simply
+  // starts from dL/d(actor output) = dL/d(masked logits).
+  ws->logits_ = ws->actor.output();
+  if (config.mask_blocked_actions) MaskBlockedActions<S>(b.obs, &ws->logits_);
 }
 
 template <typename S>
