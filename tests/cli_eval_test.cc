@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -65,6 +66,23 @@ TEST(CliEval, TablePrintsPolicyAndLayouts) {
   EXPECT_NE(r.out.find("wilson 95%"), std::string::npos) << r.out;
 }
 
+// GIVEN two policies WHEN one eval compares them THEN the table has a row for
+// each, in order, and the JSON form prints one object per policy per line.
+TEST(CliEval, SeveralPoliciesShareOneTable) {
+  SKIP_WITHOUT_BINARY();
+  const CmdResult r = Uavloc("eval --policy oracle belief --maps test --limit 2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const size_t oracle_row = r.out.find("\noracle "), belief_row = r.out.find("\nbelief ");
+  ASSERT_NE(oracle_row, std::string::npos) << r.out;
+  ASSERT_NE(belief_row, std::string::npos) << r.out;
+  EXPECT_LT(oracle_row, belief_row) << r.out;
+  EXPECT_NE(r.out.find("per layout (belief)"), std::string::npos) << r.out;
+  const CmdResult j = Uavloc("eval --policy oracle belief --maps test --limit 2 --json");
+  ASSERT_EQ(j.code, 0) << j.out;
+  EXPECT_EQ(std::count(j.out.begin(), j.out.end(), '\n'), 2) << j.out;
+  EXPECT_NE(j.out.find("}\n{\"policy\":\"belief\""), std::string::npos) << j.out;
+}
+
 // GIVEN bad arguments WHEN eval or render runs THEN it exits non-zero with
 // one message naming the flag (and the allowed values).
 TEST(CliEval, BadArgumentsNameTheFlag) {
@@ -77,6 +95,7 @@ TEST(CliEval, BadArgumentsNameTheFlag) {
       {"eval --policy belief --maps no_such_suite", "--maps"},
       {"eval --policy belief --maps test --drones 0", "--drones"},
       {"eval --maps test", "--policy"},
+      {"eval --policy oracle belief --maps test --render-dir x", "exactly one --policy"},
       {"render --maps test --scenario 100000 --out x.png", "--scenario"},
       {"render --maps test --out x.gif", "--out"},
   };

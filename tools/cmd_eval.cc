@@ -1,6 +1,7 @@
-// `uavloc eval` (DESIGN §5): runs a baseline or a learned policy on a map suite
-// and prints the paper's table plus a per-layout breakdown, or one JSON object.
-//   uavloc eval --policy P --maps M... [--drones N] [--json] [--config F]
+// `uavloc eval` (DESIGN §5): runs baselines and/or learned policies on a map
+// suite and prints the paper's table (one row per policy) plus a per-layout
+// breakdown of each, or one JSON object per policy (one per line).
+//   uavloc eval --policy P... --maps M... [--drones N] [--json] [--config F]
 //               [--set k=v]... [--placements K] [--seed S] [--limit K]
 //               [--render-dir D]
 // The helpers below (maps and policy from the command line) are shared with
@@ -74,13 +75,14 @@ void RenderEpisodes(const std::string& dir, const std::vector<Scenario>& scenari
 
 int RunEval(int argc, char** argv) {
   CLI::App app("Evaluate a policy on a map suite (paper metrics).", "uavloc eval");
-  std::string policy_spec, config_path, render_dir;
-  std::vector<std::string> maps, sets;
+  std::string config_path, render_dir;
+  std::vector<std::string> policy_specs, maps, sets;
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
   bool json = false;
-  app.add_option("--policy", policy_spec,
-                 std::string("baseline (") + kBaselineNames + ") or checkpoint / policy file")
+  app.add_option("--policy", policy_specs,
+                 std::string("baselines (") + kBaselineNames +
+                     ") and/or checkpoint / policy files; one table row each")
       ->required();
   app.add_option("--maps", maps,
                  "suite name (test, test-large, paper-train), directory or map files")
@@ -108,19 +110,27 @@ int RunEval(int argc, char** argv) {
   const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
   std::vector<Scenario> scenarios = LoadCliMaps(maps, drones, placements, s);
   if (limit > 0 && size_t(limit) < scenarios.size()) scenarios.resize(size_t(limit));
+  if (!render_dir.empty() && policy_specs.size() != 1)
+    throw std::invalid_argument("--render-dir: give exactly one --policy (got " +
+                                std::to_string(policy_specs.size()) + ")");
+  // Every policy is built before any runs, so a bad name fails at once.
   // eval.deterministic (default true): argmax; false samples from the policy.
-  auto policy = MakeCliPolicy(policy_spec, config.env(), s, config.eval().deterministic());
-  const EvalReport report = Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty());
-  if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, report, config.env());
+  std::vector<std::unique_ptr<Policy>> policies;
+  for (const std::string& spec : policy_specs)
+    policies.push_back(MakeCliPolicy(spec, config.env(), s, config.eval().deterministic()));
+  std::vector<EvalReport> reports;
+  for (auto& policy : policies)
+    reports.push_back(Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty()));
+  if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, reports[0], config.env());
 
   std::string maps_joined;
   for (const auto& m : maps) maps_joined += (maps_joined.empty() ? "" : ",") + m;
   if (json) {
-    std::cout << EvalReportJson(report, maps_joined) << "\n";
+    for (const EvalReport& report : reports) std::cout << EvalReportJson(report, maps_joined) << "\n";
   } else {
-    std::cout << "maps: " << maps_joined << "\n"
-              << FormatEvalTable({report}) << "\nper layout:\n"
-              << FormatLayoutTable(report);
+    std::cout << "maps: " << maps_joined << "\n" << FormatEvalTable(reports);
+    for (const EvalReport& report : reports)
+      std::cout << "\nper layout (" << report.policy << "):\n" << FormatLayoutTable(report);
   }
   return 0;
 }
