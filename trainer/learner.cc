@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/nn/serialize.h"
+#include "common/proto_io.h"
 
 namespace uavloc {
 
@@ -29,12 +30,27 @@ double Learner::Apply(float* grad, int64_t env_steps) {
   return norm;
 }
 
-void Learner::Save(proto::Checkpoint* ckpt) const {
+void Learner::Save(proto::Checkpoint* ckpt, const Counters& counters) const {
   proto::PolicyPb* policy = ckpt->mutable_policy();
   *policy->mutable_config() = config_;
   nn::ParamsToProto(net_, policy);
   policy->set_version(version_);
+  policy->set_env_steps(counters.env_steps);
   nn::AdamToProto(adam_, ckpt->mutable_adam());
+  ckpt->set_env_steps(counters.env_steps);
+  ckpt->set_updates(counters.updates);
+  ckpt->set_episodes(counters.episodes);
+  ckpt->set_next_eval_env_steps(counters.next_eval);
+}
+
+void Learner::SavePolicy(const std::string& path, int64_t env_steps) const {
+  proto::Checkpoint full;
+  Save(&full, {.env_steps = env_steps});
+  WriteProtoAtomic(path, full.policy());
+}
+
+Learner::Counters Learner::CountersOf(const proto::Checkpoint& ckpt) {
+  return {ckpt.env_steps(), ckpt.updates(), ckpt.episodes(), ckpt.next_eval_env_steps()};
 }
 
 void Learner::Load(const proto::Checkpoint& ckpt, const std::string& source) {

@@ -28,8 +28,16 @@ class Learner {
   double Apply(float* grad, int64_t env_steps);
   float LearningRate(int64_t env_steps) const;
 
-  // Full optimiser state <-> checkpoint (network, Adam, version).
-  void Save(proto::Checkpoint* ckpt) const;
+  // Full optimiser state <-> checkpoint (network, Adam, version). Save also
+  // writes the progress counters every trainer keeps (in-process and DDS).
+  struct Counters {
+    int64_t env_steps = 0, updates = 0, episodes = 0, next_eval = 0;
+  };
+  void Save(proto::Checkpoint* ckpt, const Counters& counters) const;
+  static Counters CountersOf(const proto::Checkpoint& ckpt);
+  // Weights only (config, parameters, version, env steps), written atomically:
+  // what deployment and `uavloc eval --policy` load.
+  void SavePolicy(const std::string& path, int64_t env_steps) const;
   void Load(const proto::Checkpoint& ckpt, const std::string& source);
 
  private:

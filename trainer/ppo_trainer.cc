@@ -170,16 +170,11 @@ void PpoTrainer::WriteLearningCurve() const {
 
 void PpoTrainer::SaveCheckpoint(const std::string& path) const {
   proto::Checkpoint ckpt;
-  learner_.Save(&ckpt);
-  ckpt.mutable_policy()->set_env_steps(env_steps_);
-  ckpt.set_env_steps(env_steps_);
-  ckpt.set_updates(updates_);
-  ckpt.set_episodes(episodes_);
+  learner_.Save(&ckpt, {env_steps_, updates_, episodes_, next_eval_});
   ckpt.set_rng_state(RngBytes(rng_));
   ckpt.set_return_running_mean(return_stats_.mean);
   ckpt.set_return_running_var(return_stats_.var);
   ckpt.set_return_running_count(return_stats_.count);
-  ckpt.set_next_eval_env_steps(next_eval_);
   WriteProtoAtomic(path, ckpt);
 }
 
@@ -187,14 +182,12 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
   proto::Checkpoint ckpt;
   ReadProto(path, &ckpt);
   learner_.Load(ckpt, path);
-  env_steps_ = ckpt.env_steps();
-  updates_ = ckpt.updates();
-  episodes_ = ckpt.episodes();
+  const Learner::Counters c = Learner::CountersOf(ckpt);
+  env_steps_ = c.env_steps, updates_ = c.updates, episodes_ = c.episodes, next_eval_ = c.next_eval;
   std::istringstream in(ckpt.rng_state());
   in >> rng_;
   if (!in) throw std::invalid_argument(path + ": bad rng_state");
   return_stats_ = {ckpt.return_running_mean(), ckpt.return_running_var(), ckpt.return_running_count()};
-  next_eval_ = ckpt.next_eval_env_steps();
   // Periodic checkpoints sit on segment boundaries and resume bit-identically.
   // The final one of a run (at total_env_steps) may not: resuming it starts a
   // fresh segment there — deterministic, but not what an uninterrupted longer
@@ -220,12 +213,8 @@ std::string PpoTrainer::Run() {
   }
   log_->Progress(env_steps_, total, recent_success_, recent_return_, /*force=*/true);
   SaveCheckpoint(ckpt);
-  // Weights only: what deployment and `uavloc eval --policy` need.
-  proto::Checkpoint full;
-  learner_.Save(&full);
-  full.mutable_policy()->set_env_steps(env_steps_);
   const std::string policy = log_->dir() + "/policy.pb";
-  WriteProtoAtomic(policy, full.policy());
+  learner_.SavePolicy(policy, env_steps_);
   if (!config_.logging().quiet()) std::cerr << "policy written to " << policy << std::endl;
   return policy;
 }

@@ -127,20 +127,13 @@ void TrainerNode::Resume(const std::string& path) {
   proto::Checkpoint ckpt;
   ReadProto(path, &ckpt);
   learner_.Load(ckpt, path);
-  env_steps_ = ckpt.env_steps();
-  updates_ = ckpt.updates();
-  episodes_ = ckpt.episodes();
-  next_eval_ = ckpt.next_eval_env_steps();
+  const Learner::Counters c = Learner::CountersOf(ckpt);
+  env_steps_ = c.env_steps, updates_ = c.updates, episodes_ = c.episodes, next_eval_ = c.next_eval;
 }
 
 void TrainerNode::SaveCheckpoint(const std::string& path) const {
   proto::Checkpoint ckpt;
-  learner_.Save(&ckpt);
-  ckpt.mutable_policy()->set_env_steps(env_steps_);
-  ckpt.set_env_steps(env_steps_);
-  ckpt.set_updates(updates_);
-  ckpt.set_episodes(episodes_);
-  ckpt.set_next_eval_env_steps(next_eval_);
+  learner_.Save(&ckpt, {env_steps_, updates_, episodes_, next_eval_});
   WriteProtoAtomic(path, ckpt);
 }
 
@@ -326,10 +319,7 @@ void TrainerNode::Finish(bool interrupted) {
         log_->dir() + "/checkpoint.pb");
     return;
   }
-  proto::Checkpoint full;  // weights only: what deployment and `uavloc eval` load
-  learner_.Save(&full);
-  full.mutable_policy()->set_env_steps(env_steps_);
-  WriteProtoAtomic(log_->dir() + "/policy.pb", full.policy());
+  learner_.SavePolicy(log_->dir() + "/policy.pb", env_steps_);
   log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_success_, recent_return_,
                  /*force=*/true);
   Log("trained " + std::to_string(env_steps_) + " env steps in " + std::to_string(updates_) +
