@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs every Debian package uavloc needs (only what is missing; apt-get
 # update at most once) and builds into build/. Idempotent.
-#   UAVLOC_NATIVE=1 deploy/setup.sh   tunes for this CPU (-march=native)
+# The build is tuned for this machine's CPU (-march=native: the binaries run
+# where they are built, and the LSTM update is ~3x faster than with SSE2);
+#   UAVLOC_NATIVE=0 deploy/setup.sh   builds portable binaries instead
+# (plain `cmake -B build` is portable too: option UAVLOC_NATIVE, default OFF).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,7 +26,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-native=OFF; [ "${UAVLOC_NATIVE:-0}" = "1" ] && native=ON
+native=ON; [ "${UAVLOC_NATIVE:-1}" = "0" ] && native=OFF
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DUAVLOC_NATIVE=$native > build.log 2>&1 || { cat build.log; exit 1; }
 # Two cores: -j2 keeps the machine usable; the DDS-generated sources are the slow part.
 if ! cmake --build build -j"${UAVLOC_JOBS:-2}" >> build.log 2>&1; then
