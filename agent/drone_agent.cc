@@ -405,12 +405,7 @@ const bus::ActionMsg& DroneAgent::Act() {
     if (s == 0) rollout_episodes_ = 0, rollout_reward_sum_ = rollout_reward_n_ = 0;
   }
   state_.ResetRows(start_);
-  if (s >= 0) {
-    rollout_->StoreState(s, state_);
-    std::copy(obs_.begin(), obs_.end(), rollout_->obs(s));
-    std::copy(start_.begin(), start_.end(), rollout_->episode_start(s));
-    std::copy(valid_.begin(), valid_.end(), rollout_->valid(s));
-  }
+  if (s >= 0) rollout_->StoreInputs(s, state_, obs_, start_, valid_);
   net_.StepRows(obs_.data(), envs_, &state_, &logits_, &values_);
   for (int e = 0; e < envs_; ++e) {
     // logits_ is column-major envs x 8: gather the row.
@@ -419,11 +414,7 @@ const bus::ActionMsg& DroneAgent::Act() {
     int a = 0;
     if (train) {
       const float logp = valid_[e] ? SampleAction(l, &a) : 0.f;
-      if (s >= 0) {
-        rollout_->logp(s)[e] = logp;
-        rollout_->action(s)[e] = a;
-        rollout_->value(s)[e] = values_[e];
-      }
+      if (s >= 0) rollout_->StoreAction(s, e, a, logp, values_[e]);
     } else if (valid_[e]) {
       a = int(std::max_element(l, l + kNumActions) - l);  // first maximum, as Eigen's maxCoeff
     }

@@ -37,6 +37,14 @@ void Rollout::StoreState(int t, const nn::RecurrentState& state) {
   dst.critic_c = state.critic_c;
 }
 
+void Rollout::StoreInputs(int t, const nn::RecurrentState& state, std::span<const float> obs_in,
+                          std::span<const uint8_t> start_in, std::span<const uint8_t> valid_in) {
+  StoreState(t, state);
+  std::copy(obs_in.begin(), obs_in.end(), obs(t));
+  std::copy(start_in.begin(), start_in.end(), episode_start(t));
+  std::copy(valid_in.begin(), valid_in.end(), valid(t));
+}
+
 void Rollout::ComputeAdvantages(const float* last_value, float gamma, float lambda) {
   // Backwards per row. A valid step's successor is step t+1 of the same row
   // unless the step ended the drone's episode: terminal -> no bootstrap,

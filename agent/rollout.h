@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "common/nn/network.h"
@@ -45,6 +46,15 @@ class Rollout {
   float* bootstrap_value(int t) { return bootstrap_.data() + size_t(t) * rows_; }
   // Recurrent state entering step t, stored when t is a sequence start.
   void StoreState(int t, const nn::RecurrentState& state);
+  // What the policy sees at step t, for every row: the entering state (at
+  // sequence starts), observations (rows x obs_dim), episode starts, validity.
+  void StoreInputs(int t, const nn::RecurrentState& state, std::span<const float> obs,
+                   std::span<const uint8_t> episode_start, std::span<const uint8_t> valid);
+  // What the policy did at step t in row r.
+  void StoreAction(int t, int r, int32_t action, float logp, float value) {
+    const size_t i = size_t(t) * rows_ + r;
+    action_[i] = action, logp_[i] = logp, value_[i] = value;
+  }
 
   // GAE(gamma, lambda); `last_value[r]` = V of the observation after the rollout.
   void ComputeAdvantages(const float* last_value, float gamma, float lambda);

@@ -62,19 +62,15 @@ int64_t SwarmCollector::Collect(const nn::Network& net, std::mt19937_64& rng, Ro
   const bool scale = config_.learner().scale_reward();
   for (int t = 0; t < rollout->steps(); ++t) {
     state_.ResetRows(start_);
-    rollout->StoreState(t, state_);
-    std::copy(obs_.begin(), obs_.end(), rollout->obs(t));
-    std::copy(start_.begin(), start_.end(), rollout->episode_start(t));
-    std::copy(valid_.begin(), valid_.end(), rollout->valid(t));
+    rollout->StoreInputs(t, state_, obs_, start_, valid_);
     net.StepRows(obs_.data(), rows_, &state_, &logits_, &values_);
     for (int r = 0; r < rows_; ++r) {
       // logits_ is column-major rows x 8: gather the row.
       float l[kNumActions];
       for (int k = 0; k < kNumActions; ++k) l[k] = logits_(r, k);
-      rollout->logp(t)[r] = valid_[r] ? SampleAction(l, rng, &actions_[r]) : 0.f;
+      const float logp = valid_[r] ? SampleAction(l, rng, &actions_[r]) : 0.f;
       if (!valid_[r]) actions_[r] = 0;
-      rollout->action(t)[r] = actions_[r];
-      rollout->value(t)[r] = values_[r];
+      rollout->StoreAction(t, r, actions_[r], logp, values_[r]);
     }
     world_.Step(actions_);
 
