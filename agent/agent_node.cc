@@ -183,8 +183,18 @@ bool AgentNode::Drain() {
 
 bool AgentNode::Ready() const {
   const bool share = cfg_.env().share_map() && drones_ > 1;
-  return (!train_ || have_latest_) && obs_r_->Matched() >= 1 && action_w_->Matched() >= 1 &&
-         (!share || (delta_w_->Matched() >= drones_ && delta_r_->Matched() >= drones_));
+  if (!((!train_ || have_latest_) && obs_r_->Matched() >= 1 && action_w_->Matched() >= 1 &&
+        (!share || (delta_w_->Matched() >= drones_ && delta_r_->Matched() >= drones_))))
+    return false;
+  if (!share) return true;
+  // Exchange() waits only for the peers it has heard from, so a peer whose
+  // first heartbeat is still in flight at tick 0 would have its first MapDelta
+  // skipped (seen with Fast DDS under load: the replicas then differ from the
+  // in-process run until the next full sync). Hear every peer first.
+  const auto now = Clock::now();
+  for (int p = 0; p < drones_; ++p)
+    if (p != drone_ && !members_.Alive(MemberRole::kAgent, AgentId(world_id_, p), now)) return false;
+  return true;
 }
 
 void AgentNode::ApplyLatest() {
