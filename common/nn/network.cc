@@ -1,10 +1,9 @@
 #include "common/nn/network.h"
 
-#include "common/nn/action_mask.h"
-
 #include <cmath>
 #include <stdexcept>
 
+#include "common/nn/action_mask.h"
 #include "common/nn/init.h"
 
 namespace uavloc::nn {

@@ -1,12 +1,11 @@
 #include "common/nn/ppo_loss.h"
 
-#include "common/nn/action_mask.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "common/nn/action_mask.h"
 #include "common/nn/categorical.h"
 
 namespace uavloc::nn {
@@ -169,8 +168,8 @@ void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& b, PpoWor
   }
   // The mask is a constant of the observation, so the backward pass simply
   // starts from dL/d(actor output) = dL/d(masked logits).
-  ws->logits_ = ws->actor.output();
-  if (config.mask_blocked_actions) MaskBlockedActions<S>(b.obs, &ws->logits_);
+  ws->masked_logits = ws->actor.output();
+  if (config.mask_blocked_actions) MaskBlockedActions<S>(b.obs, &ws->masked_logits);
 }
 
 template <typename S>

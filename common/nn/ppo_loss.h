@@ -57,10 +57,10 @@ template <typename S>
 struct PpoWorkspaceT {
   LstmSequence<S> lstm, critic_lstm;
   MlpHead<S> actor, critic;
-  MatX<S> logits_, logp, dlogits, dvalues, dh, dh_critic;
+  MatX<S> masked_logits, logp, dlogits, dvalues, dh, dh_critic;
   VecX<S> entropy, g_logp, g_entropy, row_scratch;
   // Forward results (after ForwardSequences / ComputePpoGradient).
-  const MatX<S>& logits() const { return logits_; }  // rows x actions, masked if configured
+  const MatX<S>& logits() const { return masked_logits; }  // rows x actions, masked if configured
   auto values() const { return critic.output().col(0); }    // rows
 };
 
