@@ -7,13 +7,13 @@
 #  2. a single-drone policy trained in-process on a short budget (minutes);
 #  3. the table on `test` for 1 and 2 drones: the trained and shipped policies
 #     next to the baselines, then the paper's published numbers.
-#   UAVLOC_TRAIN_STEPS=N   training budget in env steps (default 300000; 0 = skip)
+#   UAVLOC_TRAIN_STEPS=N   training budget in env steps (default 1000000, ~2 min; 0 = skip)
 #   UAVLOC_VENDOR=V        fastdds (default) or cyclonedds for step 1
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh
 U=build/uavloc
-steps="${UAVLOC_TRAIN_STEPS:-300000}"
+steps="${UAVLOC_TRAIN_STEPS:-1000000}"
 vendor="${UAVLOC_VENDOR:-fastdds}"
 swarm_model=deploy/models/two_drones.pb
 
@@ -22,7 +22,9 @@ for drones in 2 1; do
   echo "== DDS runtime ($vendor, loopback): world + $drones agent process(es) running $swarm_model on test"
   deploy/launch --config deploy/configs/two_drones.textproto --vendor "$vendor" \
     --set topology.drones_per_world="$drones" --checkpoint "$swarm_model" --eval-suite test \
-    --run-dir "runs/run_sh_dds_${drones}" 2>/dev/null | sed -n '/^\[world0\] policy /,/^\[world0\] $/p'
+    --run-dir "runs/run_sh_dds_${drones}" 2>/dev/null |
+    sed -n '/^\[world0\] policy /,/^\[world0\] $/p' | grep '^\[world0\] .' | sed 's/^\[world0\] //'
+  echo "(all process logs: runs/run_sh_dds_${drones}/)"
 done
 
 policies=(frontier belief oracle)
