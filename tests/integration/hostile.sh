@@ -5,7 +5,8 @@
 # weights still equal the in-process trainer's bit for bit. (The injector uses
 # the runtime's vendor: cross-vendor discovery can take longer than the run.)
 source "$(dirname "$0")/common.sh"
-updates=30  # long enough for the injector to be matched and heard under ctest -j2
+updates=150  # long enough (~5 s) for the injector to be matched and heard under ctest -j2,
+            # also with the native build (30 updates took under a second and were flaky)
 common=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1
         --set learner.total_env_steps=$((updates * 64)))
 "$bin" train "${common[@]}" --set logging.run_name=inproc > "$tmp/inproc.out" 2>&1 ||
