@@ -43,16 +43,16 @@ TEST(ActionMask, MaskedMovesGetZeroProbabilityInTheNetwork) {
   VecX<float> values;
   // WHEN the network steps
   net.Step(obs, &state, &logits, &values);
-  // THEN N, NE and E have probability exactly 0 and the others share all of it
+  // THEN N, NE and E have probability exactly 0 and every other move keeps some
   const float m = logits.row(0).maxCoeff();
-  double total = 0, blocked = 0;
   for (int k = 0; k < 8; ++k) {
     const double p = std::exp(double(logits(0, k) - m));
-    total += p;
-    if (k <= 2) blocked += p;
+    if (k <= 2) {
+      EXPECT_EQ(p, 0.0) << kMoveName[k];
+    } else {
+      EXPECT_GT(p, 1e-6) << kMoveName[k];
+    }
   }
-  EXPECT_EQ(blocked, 0.0);
-  EXPECT_GT(total, 1.0);
   // AND a row with no open move is left unmasked, so its distribution stays defined
   EXPECT_GT(logits.row(1).minCoeff(), -1e3f);
 }

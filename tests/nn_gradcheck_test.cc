@@ -239,6 +239,9 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
   // smooth at this point but both clipped and unclipped samples occur.
   PpoWorkspaceT<double> ws;
   ForwardSequences(net, b, &ws);
+  if (pc.masked) {  // the mask is really on: some logits of this batch are masked
+    EXPECT_EQ(ws.logits().minCoeff(), kMaskedLogit);
+  }
   MatrixXd logp;
   VectorXd scratch;
   LogSoftmax<double>(ws.logits(), &logp, &scratch);

@@ -30,12 +30,15 @@ double Learner::Apply(float* grad, int64_t env_steps) {
   return norm;
 }
 
-void Learner::Save(proto::Checkpoint* ckpt, const Counters& counters) const {
-  proto::PolicyPb* policy = ckpt->mutable_policy();
+void Learner::PolicyToProto(int64_t env_steps, proto::PolicyPb* policy) const {
   *policy->mutable_config() = config_;
   nn::ParamsToProto(net_, policy);
   policy->set_version(version_);
-  policy->set_env_steps(counters.env_steps);
+  policy->set_env_steps(env_steps);
+}
+
+void Learner::Save(proto::Checkpoint* ckpt, const Counters& counters) const {
+  PolicyToProto(counters.env_steps, ckpt->mutable_policy());
   nn::AdamToProto(adam_, ckpt->mutable_adam());
   ckpt->set_env_steps(counters.env_steps);
   ckpt->set_updates(counters.updates);
@@ -44,12 +47,16 @@ void Learner::Save(proto::Checkpoint* ckpt, const Counters& counters) const {
 }
 
 void Learner::SavePolicy(const std::string& path, int64_t env_steps) const {
-  proto::Checkpoint full;
-  Save(&full, {.env_steps = env_steps});
-  WriteProtoAtomic(path, full.policy());
+  proto::PolicyPb policy;  // no Adam state: it is twice the size of the weights
+  PolicyToProto(env_steps, &policy);
+  WriteProtoAtomic(path, policy);
 }
 
-Learner::Counters Learner::CountersOf(const proto::Checkpoint& ckpt) {
+Learner::Counters Learner::Resume(const std::string& path, proto::Checkpoint* out) {
+  proto::Checkpoint local;
+  proto::Checkpoint& ckpt = out != nullptr ? *out : local;
+  ReadProto(path, &ckpt);
+  Load(ckpt, path);
   return {ckpt.env_steps(), ckpt.updates(), ckpt.episodes(), ckpt.next_eval_env_steps()};
 }
 

@@ -34,13 +34,18 @@ class Learner {
     int64_t env_steps = 0, updates = 0, episodes = 0, next_eval = 0;
   };
   void Save(proto::Checkpoint* ckpt, const Counters& counters) const;
-  static Counters CountersOf(const proto::Checkpoint& ckpt);
+  // Reads the checkpoint at `path`, restores network, Adam and version from it
+  // and returns its counters; `ckpt` (optional) receives the whole message for
+  // the fields a trainer keeps of its own. Throws std::invalid_argument naming
+  // the file.
+  Counters Resume(const std::string& path, proto::Checkpoint* ckpt = nullptr);
   // Weights only (config, parameters, version, env steps), written atomically:
   // what deployment and `uavloc eval --policy` load.
   void SavePolicy(const std::string& path, int64_t env_steps) const;
   void Load(const proto::Checkpoint& ckpt, const std::string& source);
 
  private:
+  void PolicyToProto(int64_t env_steps, proto::PolicyPb* policy) const;
   proto::Config config_;
   nn::Network net_;
   nn::Adam adam_;

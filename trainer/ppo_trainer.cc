@@ -180,9 +180,7 @@ void PpoTrainer::SaveCheckpoint(const std::string& path) const {
 
 void PpoTrainer::LoadCheckpoint(const std::string& path) {
   proto::Checkpoint ckpt;
-  ReadProto(path, &ckpt);
-  learner_.Load(ckpt, path);
-  const Learner::Counters c = Learner::CountersOf(ckpt);
+  const Learner::Counters c = learner_.Resume(path, &ckpt);
   env_steps_ = c.env_steps, updates_ = c.updates, episodes_ = c.episodes, next_eval_ = c.next_eval;
   std::istringstream in(ckpt.rng_state());
   in >> rng_;

@@ -124,10 +124,7 @@ class TrainerNode {
 };
 
 void TrainerNode::Resume(const std::string& path) {
-  proto::Checkpoint ckpt;
-  ReadProto(path, &ckpt);
-  learner_.Load(ckpt, path);
-  const Learner::Counters c = Learner::CountersOf(ckpt);
+  const Learner::Counters c = learner_.Resume(path);
   env_steps_ = c.env_steps, updates_ = c.updates, episodes_ = c.episodes, next_eval_ = c.next_eval;
 }
 
