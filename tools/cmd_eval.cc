@@ -105,14 +105,14 @@ int RunEval(int argc, char** argv) {
     return app.exit(e);
   }
 
+  if (!render_dir.empty() && policy_specs.size() != 1)
+    throw std::invalid_argument("--render-dir: give exactly one --policy (got " +
+                                std::to_string(policy_specs.size()) + ")");
   const proto::Config config = LoadConfig(config_path, sets);
   if (drones == 0) drones = std::max(1, config.topology().drones_per_world());
   const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
   std::vector<Scenario> scenarios = LoadCliMaps(maps, drones, placements, s);
   if (limit > 0 && size_t(limit) < scenarios.size()) scenarios.resize(size_t(limit));
-  if (!render_dir.empty() && policy_specs.size() != 1)
-    throw std::invalid_argument("--render-dir: give exactly one --policy (got " +
-                                std::to_string(policy_specs.size()) + ")");
   // Every policy is built before any runs, so a bad name fails at once.
   // eval.deterministic (default true): argmax; false samples from the policy.
   std::vector<std::unique_ptr<Policy>> policies;
