@@ -128,14 +128,17 @@ void AgentNode::LoadCheckpoint() {
   proto::PolicyPb meta;
   const nn::Network net = LoadPolicyNetwork(opt_.checkpoint, &meta);
   // The checkpoint fixes the architecture; its input width decides whether the
-  // 4 neighbour flags are observed (forced on with several drones).
+  // 4 neighbour flags (forced on with several drones) and the 8 coverage inputs
+  // are observed.
   *cfg_.mutable_learner() = meta.config().learner();
   const int dim = net.config().obs_dim;
-  if (dim == kNeighbourObsDim) cfg_.mutable_env()->set_neighbour_inputs(true);
-  if (ObsDim(NeighbourInputs(cfg_)) != dim)
+  cfg_.mutable_env()->set_coverage_inputs(HasCoverageInputs(dim));
+  if (dim == ObsDim(true, HasCoverageInputs(dim))) cfg_.mutable_env()->set_neighbour_inputs(true);
+  const int observed = ObsDim(NeighbourInputs(cfg_), cfg_.env().coverage_inputs());
+  if (observed != dim)
     throw std::invalid_argument(opt_.checkpoint + ": the policy takes " + std::to_string(dim) +
                                 " inputs, but " + std::to_string(drones_) + " drones observe " +
-                                std::to_string(ObsDim(NeighbourInputs(cfg_))));
+                                std::to_string(observed));
   ckpt_params_.assign(net.params(), net.params() + net.num_params());
   ckpt_version_ = meta.version();
 }

@@ -4,14 +4,37 @@
 #include "agent/drone_view.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+
+#include "common/map_io.h"
 
 namespace uavloc {
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : reward_(env.reward()), obs_dim_(ObsDim(neighbour_inputs)) {}
+    : DroneView(env, neighbour_inputs, env.coverage_inputs()) {}
+
+DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool coverage_inputs)
+    : reward_(env.reward()),
+      obs_dim_(ObsDim(neighbour_inputs, coverage_inputs)),
+      neighbour_(neighbour_inputs),
+      coverage_(coverage_inputs) {
+  if (!coverage_) return;
+  const float radius = env.signal().weak_radius();
+  const int reach = int(std::floor(radius));
+  for (int dr = -reach; dr <= reach; ++dr)
+    for (int dc = -reach; dc <= reach; ++dc)
+      if (float(dr * dr + dc * dc) <= radius * radius) cover_disk_.push_back({dr, dc});
+}
 
 void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   replica_.Reset(first.map_rows, first.map_cols, drones, self, first.episode);
+  if (coverage_) {
+    const size_t cells = size_t(first.map_rows) * size_t(first.map_cols);
+    ruled_out_.assign(cells, 0);
+    stamped_.assign(cells, 0);
+  }
   replica_.RecordVisit(first.position);
   replica_.RecordSensing(first.position, first.obstacle);
 }
@@ -63,11 +86,65 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
     out[size_t(kNumActions + a)] = float(replica_.State(Moved(r.position, a))) / 4.f;
   }
   out[2 * kNumActions] = r.signal;
-  if (obs_dim_ == kNeighbourObsDim) {
-    for (int q = 0; q < kNumQuadrants; ++q) {
-      out[size_t(2 * kNumActions + 1 + q)] = float(r.neighbour[size_t(q)]);
+  size_t next = kBaseObsDim;
+  if (coverage_) {
+    WriteCoverage(r.position, out.subspan(next, kCoverageObsDim));
+    next += kCoverageObsDim;
+  }
+  if (neighbour_) {
+    for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);
+  }
+}
+
+namespace {
+
+// The move direction nearest to the offset (dr, dc) != (0, 0): 45° sectors
+// centred on N, NE, E, ... (action order). tan(22.5°) = sqrt(2) - 1.
+// 1 / d for Chebyshev distances d up to the largest map side.
+const std::vector<float> kInverse = [] {
+  std::vector<float> v(size_t(kMaxMapSide) + 1, 0.f);
+  for (size_t d = 1; d < v.size(); ++d) v[d] = 1.f / float(d);
+  return v;
+}();
+
+int Sector(int dr, int dc) {
+  constexpr float kTan225 = 0.41421356f;
+  const float ar = float(std::abs(dr)), ac = float(std::abs(dc));
+  if (ar <= kTan225 * ac) return dc > 0 ? 2 : 6;  // E / W
+  if (ac <= kTan225 * ar) return dr < 0 ? 0 : 4;  // N / S
+  if (dr < 0) return dc > 0 ? 1 : 7;              // NE / NW
+  return dc > 0 ? 3 : 5;                          // SE / SW
+}
+
+}  // namespace
+
+void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
+  const int rows = replica_.rows(), cols = replica_.cols();
+  // Catch up: every cell some drone has visited rules out its disk.
+  for (int i = 0; i < rows * cols; ++i) {
+    if (stamped_[size_t(i)] || replica_.StateAt(i) < kVisited1) continue;
+    stamped_[size_t(i)] = 1;
+    const int r0 = i / cols, c0 = i % cols;
+    for (const Cell& d : cover_disk_) {
+      const int r = r0 + d.row, c = c0 + d.col;
+      if (r >= 0 && r < rows && c >= 0 && c < cols) ruled_out_[size_t(r * cols + c)] = 1;
     }
   }
+  std::array<float, kNumActions> open{}, all{};
+  for (int r = 0; r < rows; ++r) {
+    const int dr = r - at.row;
+    for (int c = 0; c < cols; ++c) {
+      const int dc = c - at.col;
+      if (dr == 0 && dc == 0) continue;
+      const int k = Sector(dr, dc);
+      const float w = kInverse[size_t(std::max(std::abs(dr), std::abs(dc)))];
+      all[size_t(k)] += w;
+      const int i = r * cols + c;
+      if (!ruled_out_[size_t(i)] && replica_.StateAt(i) != kObstacle) open[size_t(k)] += w;
+    }
+  }
+  for (int k = 0; k < kNumActions; ++k)
+    out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
 }
 
 }  // namespace uavloc

@@ -19,6 +19,7 @@ class LearnedPolicy final : public Policy {
       : net_(std::move(net)), deterministic_(deterministic), rng_(seed), name_(std::move(name)) {}
 
   std::string name() const override { return name_; }
+  int input_dim() const override { return net_.config().obs_dim; }
 
   void Act(int envs, int drones, std::span<const DroneContext> ctx,
            std::span<int> actions) override {

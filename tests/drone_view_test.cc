@@ -137,6 +137,103 @@ TEST(DroneView, ObservationSlots) {
   EXPECT_FLOAT_EQ(o17[10], 0.f);  // E: unknown in its own replica
 }
 
+// Coverage inputs on a 1 x 9 corridor, weak radius 2: a visit at column v rules
+// out columns v-2 .. v+2; input E is the 1/d-weighted share of columns 1..8
+// (d = column) still open.
+TEST(DroneView, CoverageInputsShareOfOpenMapPerDirection) {
+  proto::EnvConfig env;
+  env.set_coverage_inputs(true);
+  env.mutable_signal()->set_weak_radius(2.f);
+  SensorReading r = At({0, 0});
+  r.map_rows = 1;
+  r.map_cols = 9;
+  DroneView v(env, false);
+  ASSERT_EQ(v.obs_dim(), 25);
+  v.OnReset(r, 2, 0);
+  std::vector<float> obs(25, -9.f);
+  v.Observe(r, obs);
+  float all = 0, open = 0;
+  for (int d = 1; d <= 8; ++d) all += 1.f / float(d);
+  for (int d = 3; d <= 8; ++d) open += 1.f / float(d);
+  const int kE = 2;
+  for (int k = 0; k < 8; ++k) {
+    // THEN only E has cells; its share is columns 3..8 (own visit rules out 0..2)
+    EXPECT_FLOAT_EQ(obs[size_t(17 + k)], k == kE ? open / all : 0.f) << kMoveName[size_t(k)];
+  }
+  // WHEN a peer's visit to column 6 arrives (rules out 4..8), only column 3
+  // stays open; once the drone senses an obstacle there, nothing does
+  MapReplica peer;
+  peer.Reset(1, 9, 2, 1, 0);
+  peer.RecordVisit({0, 6});
+  MapDelta d;
+  peer.TakeDelta(&d, true);
+  ASSERT_TRUE(v.replica().Merge(d));
+  v.Observe(r, obs);
+  const float open_col3 = 1.f / 3.f;
+  EXPECT_FLOAT_EQ(obs[17 + kE], open_col3 / all);
+  std::array<uint8_t, kNumActions> wall{};
+  wall[size_t(kE)] = 1;
+  v.replica().RecordSensing({0, 2}, wall);  // obstacle at (0, 3)
+  v.Observe(r, obs);
+  EXPECT_FLOAT_EQ(obs[17 + kE], 0.f);
+}
+
+// With neighbour inputs too: coverage in [17, 25), quadrant flags in [25, 29).
+TEST(DroneView, CoverageThenQuadrantFlags) {
+  proto::EnvConfig env;
+  env.set_coverage_inputs(true);
+  EXPECT_EQ(ObsDim(true, true), 29);
+  EXPECT_TRUE(HasCoverageInputs(25));
+  EXPECT_TRUE(HasCoverageInputs(29));
+  EXPECT_FALSE(HasCoverageInputs(17));
+  EXPECT_FALSE(HasCoverageInputs(21));
+  DroneView v(env, true);
+  ASSERT_EQ(v.obs_dim(), 29);
+  SensorReading r = At({2, 2});
+  r.neighbour = {0, 1, 0, 1};
+  v.OnReset(r, 2, 0);
+  std::vector<float> obs(29, -9.f);
+  v.Observe(r, obs);
+  // 5 x 5, weak radius 6: the start visit rules out every cell
+  for (int k = 17; k < 25; ++k) EXPECT_FLOAT_EQ(obs[size_t(k)], 0.f) << "slot " << k;
+  EXPECT_FLOAT_EQ(obs[25], 0.f);
+  EXPECT_FLOAT_EQ(obs[26], 1.f);
+  EXPECT_FLOAT_EQ(obs[27], 0.f);
+  EXPECT_FLOAT_EQ(obs[28], 1.f);
+  // The explicit flag overrides env.coverage_inputs.
+  DroneView plain(env, false, false);
+  EXPECT_EQ(plain.obs_dim(), 17);
+  EXPECT_FALSE(plain.coverage_inputs());
+}
+
+// An offset counts for the nearest of the 8 directions: (-3, +1) is N (18.4°
+// off), (-3, +2) is NE (11.3° off).
+TEST(DroneView, CoverageSectorsAreNearestDirection) {
+  proto::EnvConfig env;
+  env.set_coverage_inputs(true);
+  env.mutable_signal()->set_weak_radius(0.5f);  // a visit rules out its own cell only
+  SensorReading r = At({3, 3});
+  r.map_rows = 7;
+  r.map_cols = 7;
+  for (const Cell peer_visit : {Cell{0, 4}, Cell{0, 5}}) {
+    DroneView v(env, false);
+    v.OnReset(r, 2, 0);
+    MapReplica peer;
+    peer.Reset(7, 7, 2, 1, 0);
+    peer.RecordVisit(peer_visit);
+    MapDelta d;
+    peer.TakeDelta(&d, true);
+    ASSERT_TRUE(v.replica().Merge(d));
+    std::vector<float> obs(25, -9.f);
+    v.Observe(r, obs);
+    const int hit = peer_visit.col == 4 ? 0 : 1;  // N or NE
+    for (int k = 0; k < 8; ++k) {
+      if (k == hit) EXPECT_LT(obs[size_t(17 + k)], 1.f) << kMoveName[size_t(k)];
+      else EXPECT_FLOAT_EQ(obs[size_t(17 + k)], 1.f) << kMoveName[size_t(k)];
+    }
+  }
+}
+
 TEST(DroneView, ResetCountsStartAndSensing) {
   Scenario s;
   s.name = s.layout = "r";

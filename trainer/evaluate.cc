@@ -34,10 +34,13 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
   const bool neighbour = drones > 1 || env.neighbour_inputs();
-  const int obs_dim = ObsDim(neighbour);
+  // A learned policy gets the inputs it was trained with (coverage or not).
+  const bool coverage =
+      policy.input_dim() > 0 ? HasCoverageInputs(policy.input_dim()) : env.coverage_inputs();
+  const int obs_dim = ObsDim(neighbour, coverage);
 
   std::vector<World> worlds(envs, World(env));
-  std::vector<DroneView> views(size_t(rows), DroneView(env, neighbour));
+  std::vector<DroneView> views(size_t(rows), DroneView(env, neighbour, coverage));
   std::vector<std::mt19937_64> rngs;
   std::vector<DeltaExchange> exchange;
   rngs.reserve(size_t(envs));
