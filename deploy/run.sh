@@ -35,7 +35,9 @@ if [ "$steps" != "0" ]; then
     --set eval.every_env_steps=0 --set logging.run_dir=runs --set logging.run_name=run_sh_single
   policies+=(runs/run_sh_single/policy.pb)
 fi
-for m in deploy/models/single_drone.pb deploy/models/two_drones.pb deploy/models/drones_4.pb; do
+for m in deploy/models/single_drone.pb deploy/models/two_drones.pb \
+         deploy/models/single_drone_design_obs.pb deploy/models/two_drones_design_obs.pb \
+         deploy/models/drones_4.pb; do
   [ -f "$m" ] && policies+=("$m")
 done
 
