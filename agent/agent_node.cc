@@ -134,7 +134,7 @@ void AgentNode::LoadCheckpoint() {
   const int dim = net.config().obs_dim;
   cfg_.mutable_env()->set_coverage_inputs(HasCoverageInputs(dim));
   if (dim == ObsDim(true, HasCoverageInputs(dim))) cfg_.mutable_env()->set_neighbour_inputs(true);
-  const int observed = ObsDim(NeighbourInputs(cfg_), cfg_.env().coverage_inputs());
+  const int observed = ObsDim(cfg_);
   if (observed != dim)
     throw std::invalid_argument(opt_.checkpoint + ": the policy takes " + std::to_string(dim) +
                                 " inputs, but " + std::to_string(drones_) + " drones observe " +

@@ -65,7 +65,7 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
       drone_(drone),
       drones_(drones),
       envs_(envs),
-      obs_dim_(ObsDim(NeighbourInputs(config), config.env().coverage_inputs())),
+      obs_dim_(ObsDim(config)),
       steps_(config.learner().rollout_steps()),
       mode_(mode),
       share_(config.env().share_map() && drones > 1),
@@ -73,7 +73,7 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
       delay_(config.env().map_delta_delay()),
       drop_(config.env().map_delta_drop()),
       scaler_(std::max(1, envs), config.learner().gamma()),
-      net_(nn::NetConfigFromProto(config.learner(), ObsDim(NeighbourInputs(config), config.env().coverage_inputs()))),
+      net_(nn::NetConfigFromProto(config.learner(), obs_dim_)),
       rng_(seed),
       drop_rng_(exchange_seed) {
   Require(world_id >= 0 && world_id < bus::kMaxWorlds,

@@ -98,8 +98,6 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
 
 namespace {
 
-// The move direction nearest to the offset (dr, dc) != (0, 0): 45° sectors
-// centred on N, NE, E, ... (action order). tan(22.5°) = sqrt(2) - 1.
 // 1 / d for Chebyshev distances d up to the largest map side.
 const std::vector<float> kInverse = [] {
   std::vector<float> v(size_t(kMaxMapSide) + 1, 0.f);
@@ -107,6 +105,8 @@ const std::vector<float> kInverse = [] {
   return v;
 }();
 
+// The move direction nearest to the offset (dr, dc) != (0, 0): 45° sectors
+// centred on N, NE, E, ... (action order). tan(22.5°) = sqrt(2) - 1.
 int Sector(int dr, int dc) {
   constexpr float kTan225 = 0.41421356f;
   const float ar = float(std::abs(dr)), ac = float(std::abs(dc));

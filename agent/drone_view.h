@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "common/config.h"
 #include "common/map_replica.h"
 #include "common/proto/config.pb.h"
 #include "common/sensor.h"
@@ -21,6 +22,10 @@ inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, 
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
 inline int ObsDim(bool neighbour_inputs, bool coverage_inputs = false) {
   return (neighbour_inputs ? kNeighbourObsDim : kBaseObsDim) + (coverage_inputs ? kCoverageObsDim : 0);
+}
+// The observation width a training config implies.
+inline int ObsDim(const proto::Config& config) {
+  return ObsDim(NeighbourInputs(config), config.env().coverage_inputs());
 }
 // Whether a policy taking `dim` inputs was trained with env.coverage_inputs
 // (25 = 17 + 8, 29 = 21 + 8).

@@ -12,7 +12,7 @@ SwarmCollector::SwarmCollector(const proto::Config& config, int envs, uint64_t w
       envs_(envs),
       drones_(config.topology().drones_per_world()),
       rows_(envs * drones_),
-      obs_dim_(ObsDim(NeighbourInputs(config), config.env().coverage_inputs())),
+      obs_dim_(ObsDim(config)),
       world_(config.env(), envs, drones_, world_seed, MakeTrainSource(config.env(), world_seed)),
       scaler_(rows_, config.learner().gamma()) {
   views_.assign(size_t(rows_), DroneView(config.env(), NeighbourInputs(config)));

@@ -81,7 +81,7 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
   // GIVEN one drone, the same world seed and the same rng seed on both sides
   const proto::Config c = TinyConfig(1);
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
-  const int obs_dim = ObsDim(NeighbourInputs(c), c.env().coverage_inputs());
+  const int obs_dim = ObsDim(c);
   const uint64_t world_seed = 12345;
   SwarmCollector collector(c, B, world_seed);
   Learner in_process(c, obs_dim), distributed(c, obs_dim);

@@ -45,9 +45,9 @@ double ExplainedVariance(const Rollout& r, int64_t n_total, const float* values,
 PpoTrainer::PpoTrainer(const proto::Config& config, const std::string& resume_dir)
     : config_(config),
       envs_(Envs(config)),
-      learner_(config, ObsDim(NeighbourInputs(config), config.env().coverage_inputs())),
+      learner_(config, ObsDim(config)),
       rollout_(config.learner().rollout_steps(), envs_ * config.topology().drones_per_world(),
-               config.learner().seq_len(), ObsDim(NeighbourInputs(config), config.env().coverage_inputs()),
+               config.learner().seq_len(), ObsDim(config),
                learner_.network().config()),
       rng_(config.seed()) {
   const int64_t per_rollout = int64_t(config.learner().rollout_steps()) * envs_;

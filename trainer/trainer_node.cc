@@ -33,7 +33,7 @@ class TrainerNode {
       : opt_(opt),
         cfg_(opt.config),
         name_(opt.name),
-        learner_(cfg_, ObsDim(NeighbourInputs(cfg_), cfg_.env().coverage_inputs())),
+        learner_(cfg_, ObsDim(cfg_)),
         agg_(learner_.network().num_params()),
         members_(std::chrono::milliseconds(cfg_.topology().member_timeout_ms())),
         stop_(stop) {
