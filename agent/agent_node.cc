@@ -132,8 +132,9 @@ void AgentNode::LoadCheckpoint() {
   // are observed.
   *cfg_.mutable_learner() = meta.config().learner();
   const int dim = net.config().obs_dim;
-  cfg_.mutable_env()->set_coverage_inputs(HasCoverageInputs(dim));
-  if (dim == ObsDim(true, HasCoverageInputs(dim))) cfg_.mutable_env()->set_neighbour_inputs(true);
+  const bool coverage = HasCoverageInputs(dim);
+  cfg_.mutable_env()->set_coverage_inputs(coverage);
+  if (dim == ObsDim(true, coverage)) cfg_.mutable_env()->set_neighbour_inputs(true);
   const int observed = ObsDim(cfg_);
   if (observed != dim)
     throw std::invalid_argument(opt_.checkpoint + ": the policy takes " + std::to_string(dim) +
@@ -185,11 +186,10 @@ bool AgentNode::Drain() {
 }
 
 bool AgentNode::Ready() const {
-  const bool share = cfg_.env().share_map() && drones_ > 1;
-  if (!((!train_ || have_latest_) && obs_r_->Matched() >= 1 && action_w_->Matched() >= 1 &&
-        (!share || (delta_w_->Matched() >= drones_ && delta_r_->Matched() >= drones_))))
-    return false;
-  if (!share) return true;
+  if (train_ && !have_latest_) return false;
+  if (obs_r_->Matched() < 1 || action_w_->Matched() < 1) return false;
+  if (!cfg_.env().share_map() || drones_ <= 1) return true;
+  if (delta_w_->Matched() < drones_ || delta_r_->Matched() < drones_) return false;
   // Exchange() waits only for the peers it has heard from, so a peer whose
   // first heartbeat is still in flight at tick 0 would have its first MapDelta
   // skipped (seen with Fast DDS under load: the replicas then differ from the

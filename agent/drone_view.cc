@@ -33,7 +33,7 @@ void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   if (coverage_) {
     const size_t cells = size_t(first.map_rows) * size_t(first.map_cols);
     ruled_out_.assign(cells, 0);
-    stamped_.assign(cells, 0);
+    stamped_ = 0;
   }
   replica_.RecordVisit(first.position);
   replica_.RecordSensing(first.position, first.obstacle);
@@ -120,10 +120,10 @@ int Sector(int dr, int dc) {
 
 void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
   const int rows = replica_.rows(), cols = replica_.cols();
-  // Catch up: every cell some drone has visited rules out its disk.
-  for (int i = 0; i < rows * cols; ++i) {
-    if (stamped_[size_t(i)] || replica_.StateAt(i) < kVisited1) continue;
-    stamped_[size_t(i)] = 1;
+  // Catch up: every cell some drone has visited since the last call rules out its disk.
+  const std::span<const int32_t> visited = replica_.first_visits();
+  for (; stamped_ < visited.size(); ++stamped_) {
+    const int i = visited[stamped_];
     const int r0 = i / cols, c0 = i % cols;
     for (const Cell& d : cover_disk_) {
       const int r = r0 + d.row, c = c0 + d.col;

@@ -83,7 +83,7 @@ class DroneView {
   // Coverage cache (mutable: Observe is logically const; it only catches up
   // with visits the replica already holds).
   mutable std::vector<uint8_t> ruled_out_;  // [cell]
-  mutable std::vector<uint8_t> stamped_;    // [cell] its disk is in ruled_out_
+  mutable size_t stamped_ = 0;              // replica().first_visits() already in ruled_out_
 };
 
 }  // namespace uavloc

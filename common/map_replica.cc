@@ -39,6 +39,8 @@ void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode
   dirty_flag_.assign(cells, 0);
   dirty_.clear();
   dirty_.reserve(cells);
+  first_visits_.clear();
+  first_visits_.reserve(cells);
 }
 
 void MapReplica::RecordVisit(Cell c) {
@@ -47,7 +49,7 @@ void MapReplica::RecordVisit(Cell c) {
   uint16_t& v = visits_[size_t(self_) * total_.size() + size_t(idx)];
   if (v == std::numeric_limits<uint16_t>::max()) return;
   ++v;
-  ++total_[size_t(idx)];
+  if (total_[size_t(idx)]++ == 0) first_visits_.push_back(idx);  // capacity reserved in Reset
   if (!dirty_flag_[size_t(idx)]) {
     dirty_flag_[size_t(idx)] = 1;
     dirty_.push_back(idx);  // capacity reserved in Reset: no allocation
@@ -95,6 +97,7 @@ bool MapReplica::Merge(const MapDelta& delta) {
     const int32_t idx = delta.cell[i];
     uint16_t& v = visits_[base + size_t(idx)];
     if (delta.visits[i] <= v) continue;
+    if (total_[size_t(idx)] == 0) first_visits_.push_back(idx);
     total_[size_t(idx)] += uint32_t(delta.visits[i] - v);
     v = delta.visits[i];
     touch(idx);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "common/grid.h"
@@ -64,6 +65,11 @@ class MapReplica {
   // Cells whose only change is a sensed obstacle appear in `obstacle` only.
   void TakeDelta(MapDelta* out, bool full);
 
+  // Cell indices in the order some drone first visited them (own visits and
+  // merged deltas alike), since Reset: lets a reader catch up on newly
+  // visited cells without scanning the map.
+  std::span<const int32_t> first_visits() const { return first_visits_; }
+
   CellState State(Cell c) const;  // out of map -> kObstacle
   CellState StateAt(int index) const;
   int TotalVisits(Cell c) const;
@@ -88,6 +94,7 @@ class MapReplica {
   std::vector<uint8_t> any_obstacle_;  // 1 if any drone sensed an obstacle (bits never clear)
   std::vector<int32_t> dirty_;         // owner's changed cells since TakeDelta
   std::vector<uint8_t> dirty_flag_;
+  std::vector<int32_t> first_visits_;  // see first_visits()
 };
 
 }  // namespace uavloc

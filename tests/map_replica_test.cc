@@ -90,6 +90,31 @@ TEST(MapReplica, MergeSumsVisitsOverDrones) {
   EXPECT_TRUE(a.SameContents(before));
 }
 
+TEST(MapReplica, FirstVisitsListEachCellOnceInOrder) {
+  // GIVEN drone 0's replica of a 3x3 map shared with drone 1
+  MapReplica r;
+  r.Reset(3, 3, 2, 0, 7);
+  MapReplica peer;
+  peer.Reset(3, 3, 2, 1, 7);
+  // WHEN drone 0 visits (0,0) twice and (1,1), then drone 1's visits of
+  // (1,1) and (2,2) are merged, twice
+  r.RecordVisit({0, 0});
+  r.RecordVisit({0, 0});
+  r.RecordVisit({1, 1});
+  peer.RecordVisit({1, 1});
+  peer.RecordVisit({2, 2});
+  MapDelta d;
+  peer.TakeDelta(&d, true);
+  ASSERT_TRUE(r.Merge(d));
+  ASSERT_TRUE(r.Merge(d));
+  // THEN each visited cell is listed once, in first-visit order
+  const std::vector<int32_t> got(r.first_visits().begin(), r.first_visits().end());
+  EXPECT_EQ(got, (std::vector<int32_t>{0, 4, 8}));
+  // AND a new episode starts an empty list
+  r.Reset(3, 3, 2, 0, 8);
+  EXPECT_TRUE(r.first_visits().empty());
+}
+
 TEST(MapReplica, MergeRejectsMalformedDeltasWithoutChange) {
   MapReplica r;
   r.Reset(3, 4, 2, 0, 5);
