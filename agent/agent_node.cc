@@ -135,7 +135,6 @@ void AgentNode::LoadCheckpoint() {
   const InputGroups inputs = InputGroupsOfWidth(dim);
   cfg_.mutable_env()->set_coverage_inputs(inputs.coverage);
   cfg_.mutable_env()->set_path_inputs(inputs.path);
-  cfg_.mutable_env()->set_coverage_bands(inputs.bands);
   if (inputs.neighbour) cfg_.mutable_env()->set_neighbour_inputs(true);
   const int observed = ObsDim(cfg_);
   if (observed != dim)

@@ -15,21 +15,19 @@
 namespace uavloc {
 
 InputGroups InputGroupsOfWidth(int dim) {
-  for (const int bands : {1, kCoverageBands})
-    for (const bool path : {false, true})
-      for (const bool coverage : {false, true})
-        for (const bool neighbour : {false, true}) {
-          const InputGroups g{neighbour, coverage, path, bands};
-          if ((!path || coverage) && (coverage || bands == 1) && ObsDim(g) == dim) return g;
-        }
+  for (const bool path : {false, true})
+    for (const bool coverage : {false, true})
+      for (const bool neighbour : {false, true}) {
+        const InputGroups g{neighbour, coverage, path};
+        if ((!path || coverage) && ObsDim(g) == dim) return g;
+      }
   throw std::invalid_argument("a policy with " + std::to_string(dim) +
                               " inputs: no observation has that width (allowed: 17, 21, 25, 29, "
-                              "33, 37, 41, 45, 49, 53)");
+                              "33, 37)");
 }
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.path_inputs(),
-                                 env.coverage_bands()}) {}
+    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.path_inputs()}) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()),
@@ -38,8 +36,6 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
       ruled_out_kept_(inputs.coverage || reward_.ruled_out() != 0.f) {
   if (inputs_.path && !inputs_.coverage)
     throw std::invalid_argument("DroneView: path inputs need coverage inputs");
-  if (inputs_.bands != 1 && inputs_.bands != kCoverageBands)
-    throw std::invalid_argument("DroneView: coverage bands must be 1 or 3");
   if (!ruled_out_kept_) return;
   const float radius = env.signal().weak_radius();
   const int reach = int(std::floor(radius));
@@ -110,8 +106,8 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
   size_t next = kBaseObsDim;
   if (inputs_.coverage) {
     CatchUpRuledOut();
-    WriteCoverage(r.position, out.subspan(next, size_t(kCoverageObsDim * inputs_.bands)));
-    next += size_t(kCoverageObsDim * inputs_.bands);
+    WriteCoverage(r.position, out.subspan(next, kCoverageObsDim));
+    next += kCoverageObsDim;
   }
   if (inputs_.path) {
     WritePath(r.position, out.subspan(next, kPathObsDim));
@@ -141,10 +137,6 @@ int Sector(int dr, int dc) {
   if (dr < 0) return dc > 0 ? 1 : 7;              // NE / NW
   return dc > 0 ? 3 : 5;                          // SE / SW
 }
-
-// Distance band of a Chebyshev distance d >= 1 (env.coverage_bands = 3): within
-// two weak radii, up to five, beyond.
-int Band(int d) { return d <= 12 ? 0 : d <= 30 ? 1 : 2; }
 
 }  // namespace
 
@@ -181,22 +173,20 @@ int DroneView::NewlyRuledOut(Cell at) const {
 
 void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
   const int rows = replica_.rows(), cols = replica_.cols();
-  const bool banded = inputs_.bands == kCoverageBands;
-  std::array<float, kNumActions * kCoverageBands> open{}, all{};
+  std::array<float, kNumActions> open{}, all{};
   for (int r = 0; r < rows; ++r) {
     const int dr = r - at.row;
     for (int c = 0; c < cols; ++c) {
       const int dc = c - at.col;
       if (dr == 0 && dc == 0) continue;
-      const int d = std::max(std::abs(dr), std::abs(dc));
-      const int k = Sector(dr, dc) + (banded ? kNumActions * Band(d) : 0);
-      const float w = kInverse[size_t(d)];
+      const int k = Sector(dr, dc);
+      const float w = kInverse[size_t(std::max(std::abs(dr), std::abs(dc)))];
       all[size_t(k)] += w;
       const int i = r * cols + c;
       if (Open(i)) open[size_t(k)] += w;
     }
   }
-  for (int k = 0; k < kNumActions * inputs_.bands; ++k)
+  for (int k = 0; k < kNumActions; ++k)
     out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
 }
 

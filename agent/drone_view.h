@@ -20,7 +20,6 @@ namespace uavloc {
 inline constexpr int kBaseObsDim = 17;       // 8 obstacle flags, 8 neighbour states / 4, signal
 inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, SE)
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
-inline constexpr int kCoverageBands = 3;     // env.coverage_bands: distances 1..12, 13..30, 31+
 inline constexpr int kPathObsDim = 8;        // env.path_inputs: one per move direction
 
 // The optional input groups of an observation (DESIGN §2 has only the first).
@@ -28,25 +27,22 @@ struct InputGroups {
   bool neighbour = false;  // 4 quadrant flags (forced on with several drones)
   bool coverage = false;   // env.coverage_inputs
   bool path = false;       // env.path_inputs (only together with coverage)
-  int bands = 1;           // env.coverage_bands: 8 coverage inputs per distance band (1 or 3)
   friend bool operator==(const InputGroups&, const InputGroups&) = default;
 };
 inline int ObsDim(InputGroups g) {
-  return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) +
-         (g.coverage ? kCoverageObsDim * g.bands : 0) + (g.path ? kPathObsDim : 0);
+  return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
+         (g.path ? kPathObsDim : 0);
 }
 inline int ObsDim(bool neighbour_inputs, bool coverage_inputs = false) {
-  return ObsDim(InputGroups{neighbour_inputs, coverage_inputs, false, 1});
+  return ObsDim(InputGroups{neighbour_inputs, coverage_inputs, false});
 }
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
-  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().path_inputs(),
-          config.env().coverage_bands()};
+  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().path_inputs()};
 }
 inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
 // The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
-// (+ coverage), 33, 37 (+ path); with 3 coverage bands 41, 45, and 49, 53 with
-// path. Throws std::invalid_argument for any other width.
+// (+ coverage), 33, 37 (+ path). Throws std::invalid_argument for any other width.
 InputGroups InputGroupsOfWidth(int dim);
 
 class DroneView {

@@ -55,7 +55,6 @@ const std::vector<Rule>& Rules() {
       {"env.detection.los_range", [](const C& c) { return c.env().detection().los_range() >= 0; }, ">= 0"},
       {"env.map_delta_drop", [](const C& c) { return c.env().map_delta_drop() >= 0 && c.env().map_delta_drop() <= 1; }, "0..1"},
       {"env.map_delta_delay", [](const C& c) { return c.env().map_delta_delay() >= 0 && c.env().map_delta_delay() <= 1000; }, "0..1000"},
-      {"env.coverage_bands", [](const C& c) { return c.env().coverage_bands() == 1 || c.env().coverage_bands() == 3; }, "1 or 3"},
       {"env.map_full_sync_every", [](const C& c) { return c.env().map_full_sync_every() >= 1; }, ">= 1"},
       {"env.train_suite", [](const C& c) { return c.env().train_suite() == proto::TRAIN || c.env().train_suite() == proto::PAPER_TRAIN; }, "TRAIN or PAPER_TRAIN"},
       {"learner.total_env_steps", [](const C& c) { return c.learner().total_env_steps() >= 0; }, ">= 0"},

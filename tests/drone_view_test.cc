@@ -273,45 +273,6 @@ TEST(DroneView, RuledOutRewardPaysNewlyExcludedCells) {
   EXPECT_FLOAT_EQ(plain.OnStep(r), 2.f);  // new_cell only
 }
 
-// Three coverage bands on a 1 x 40 corridor, weak radius 2, drone at column 0:
-// E of band b is the 1/d-weighted open share of distances 1..12, 13..30, 31..39.
-TEST(DroneView, CoverageBandsSplitNearAndFar) {
-  proto::EnvConfig env;
-  env.set_coverage_inputs(true);
-  env.set_coverage_bands(3);
-  env.mutable_signal()->set_weak_radius(2.f);
-  SensorReading r = At({0, 0});
-  r.map_rows = 1;
-  r.map_cols = 40;
-  DroneView v(env, false);
-  ASSERT_EQ(v.obs_dim(), 41);
-  EXPECT_EQ(InputGroupsOfWidth(41), (InputGroups{false, true, false, 3}));
-  EXPECT_EQ(InputGroupsOfWidth(53), (InputGroups{true, true, true, 3}));
-  v.OnReset(r, 2, 0);
-  MapReplica peer;
-  peer.Reset(1, 40, 2, 1, 0);
-  peer.RecordVisit({0, 20});  // rules out 18..22
-  MapDelta d;
-  peer.TakeDelta(&d, true);
-  ASSERT_TRUE(v.replica().Merge(d));
-  std::vector<float> obs(41, -9.f);
-  v.Observe(r, obs);
-  const auto sum = [](int from, int to) {
-    float w = 0;
-    for (int k = from; k <= to; ++k) w += 1.f / float(k);
-    return w;
-  };
-  const int kE = 2;
-  EXPECT_FLOAT_EQ(obs[17 + kE], sum(3, 12) / sum(1, 12));                     // own visit: 0..2
-  EXPECT_FLOAT_EQ(obs[25 + kE], (sum(13, 17) + sum(23, 30)) / sum(13, 30));  // peer: 18..22
-  EXPECT_FLOAT_EQ(obs[33 + kE], 1.f);
-  for (int b = 0; b < 3; ++b)
-    for (int k = 0; k < 8; ++k)
-      if (k != kE) {
-        EXPECT_FLOAT_EQ(obs[size_t(17 + 8 * b + k)], 0.f) << "band " << b << " " << k;
-      }
-}
-
 // Path inputs on a 3 x 5 map, weak radius 0.5 (a visit rules out its own
 // cell): every cell but the goal (2, 4) visited, the drone at (0, 0).
 class PathInputs : public ::testing::Test {

@@ -35,7 +35,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   const int rows = envs * drones;
   // A learned policy gets the input groups it was trained with (coverage, path);
   // the neighbour flags follow the swarm size.
-  InputGroups inputs{false, env.coverage_inputs(), env.path_inputs(), env.coverage_bands()};
+  InputGroups inputs{false, env.coverage_inputs(), env.path_inputs()};
   if (policy.input_dim() > 0) inputs = InputGroupsOfWidth(policy.input_dim());
   inputs.neighbour = drones > 1 || env.neighbour_inputs();
   const int obs_dim = ObsDim(inputs);
