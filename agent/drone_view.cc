@@ -7,35 +7,20 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <stdexcept>
-#include <string>
 
 #include "common/map_io.h"
 
 namespace uavloc {
 
-InputGroups InputGroupsOfWidth(int dim) {
-  for (const bool path : {false, true})
-    for (const bool coverage : {false, true})
-      for (const bool neighbour : {false, true}) {
-        const InputGroups g{neighbour, coverage, path};
-        if ((!path || coverage) && ObsDim(g) == dim) return g;
-      }
-  throw std::invalid_argument("a policy with " + std::to_string(dim) +
-                              " inputs: no observation has that width (allowed: 17, 21, 25, 29, "
-                              "33, 37)");
-}
-
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.path_inputs()}) {}
+    : DroneView(env, neighbour_inputs, env.coverage_inputs()) {}
 
-DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
+DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool coverage_inputs)
     : reward_(env.reward()),
-      inputs_(inputs),
-      obs_dim_(ObsDim(inputs)),
-      ruled_out_kept_(inputs.coverage || reward_.ruled_out() != 0.f) {
-  if (inputs_.path && !inputs_.coverage)
-    throw std::invalid_argument("DroneView: path inputs need coverage inputs");
+      obs_dim_(ObsDim(neighbour_inputs, coverage_inputs)),
+      neighbour_(neighbour_inputs),
+      coverage_(coverage_inputs),
+      ruled_out_kept_(coverage_inputs || reward_.ruled_out() != 0.f) {
   if (!ruled_out_kept_) return;
   const float radius = env.signal().weak_radius();
   const int reach = int(std::floor(radius));
@@ -104,16 +89,11 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
   }
   out[2 * kNumActions] = r.signal;
   size_t next = kBaseObsDim;
-  if (inputs_.coverage) {
-    CatchUpRuledOut();
+  if (coverage_) {
     WriteCoverage(r.position, out.subspan(next, kCoverageObsDim));
     next += kCoverageObsDim;
   }
-  if (inputs_.path) {
-    WritePath(r.position, out.subspan(next, kPathObsDim));
-    next += kPathObsDim;
-  }
-  if (inputs_.neighbour) {
+  if (neighbour_) {
     for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);
   }
 }
@@ -172,6 +152,7 @@ int DroneView::NewlyRuledOut(Cell at) const {
 }
 
 void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
+  CatchUpRuledOut();
   const int rows = replica_.rows(), cols = replica_.cols();
   std::array<float, kNumActions> open{}, all{};
   for (int r = 0; r < rows; ++r) {
@@ -188,66 +169,6 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
   }
   for (int k = 0; k < kNumActions; ++k)
     out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
-}
-
-// Breadth-first search from the drone over the replica's map, carrying for
-// each cell the set of first moves that reach it on a shortest path. It stops
-// once the layer holding the nearest open cells is complete, so it is cheap
-// while unexplored area is near and scans at most the map when it is not.
-void DroneView::WritePath(Cell at, std::span<float> out) const {
-  std::fill(out.begin(), out.end(), 0.f);
-  const int rows = replica_.rows(), cols = replica_.cols();
-  const size_t cells = size_t(rows) * size_t(cols);
-  if (seen_.size() < cells) {
-    seen_.assign(cells, 0);
-    dist_.resize(cells);
-    first_moves_.resize(cells);
-    search_ = 0;
-  }
-  if (++search_ == 0) {  // stamp wrapped: forget every old search
-    std::fill(seen_.begin(), seen_.end(), 0);
-    search_ = 1;
-  }
-  const auto blocked = [&](Cell c) { return replica_.State(c) == kObstacle; };  // off map too
-  const auto crashes = [&](Cell from, int a) {
-    if (blocked(Moved(from, a))) return true;
-    return IsDiagonal(a) && blocked({from.row + kMoveRow[a], from.col}) &&
-           blocked({from.row, from.col + kMoveCol[a]});
-  };
-  queue_.clear();
-  const int start = at.row * cols + at.col;
-  seen_[size_t(start)] = search_;
-  dist_[size_t(start)] = 0;
-  first_moves_[size_t(start)] = 0;
-  queue_.push_back(start);
-  int goal_dist = -1;
-  uint8_t goal_moves = 0;
-  for (size_t head = 0; head < queue_.size(); ++head) {
-    const int u = queue_[head];
-    const int du = dist_[size_t(u)];
-    if (goal_dist >= 0 && du >= goal_dist) break;  // the goal layer is complete
-    const Cell cu{u / cols, u % cols};
-    for (int a = 0; a < kNumActions; ++a) {
-      if (crashes(cu, a)) continue;
-      const Cell cv = Moved(cu, a);
-      const size_t v = size_t(cv.row * cols + cv.col);
-      const uint8_t via = u == start ? uint8_t(1u << a) : first_moves_[size_t(u)];
-      if (seen_[v] != search_) {
-        seen_[v] = search_;
-        dist_[v] = du + 1;
-        first_moves_[v] = via;
-        queue_.push_back(int(v));
-        if (goal_dist < 0 && Open(int(v))) goal_dist = du + 1;
-      } else if (dist_[v] == du + 1) {
-        first_moves_[v] |= via;
-      }
-    }
-  }
-  if (goal_dist < 0) return;  // nothing left to rule out within reach
-  // Cells at goal_dist were all discovered from complete layers: their move sets are final.
-  for (const int v : queue_)
-    if (dist_[size_t(v)] == goal_dist && Open(v)) goal_moves |= first_moves_[size_t(v)];
-  for (int a = 0; a < kNumActions; ++a) out[size_t(a)] = (goal_moves >> a) & 1u ? 1.f : 0.f;
 }
 
 }  // namespace uavloc

@@ -20,37 +20,25 @@ namespace uavloc {
 inline constexpr int kBaseObsDim = 17;       // 8 obstacle flags, 8 neighbour states / 4, signal
 inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, SE)
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
-inline constexpr int kPathObsDim = 8;        // env.path_inputs: one per move direction
-
-// The optional input groups of an observation (DESIGN §2 has only the first).
-struct InputGroups {
-  bool neighbour = false;  // 4 quadrant flags (forced on with several drones)
-  bool coverage = false;   // env.coverage_inputs
-  bool path = false;       // env.path_inputs (only together with coverage)
-  friend bool operator==(const InputGroups&, const InputGroups&) = default;
-};
-inline int ObsDim(InputGroups g) {
-  return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
-         (g.path ? kPathObsDim : 0);
-}
 inline int ObsDim(bool neighbour_inputs, bool coverage_inputs = false) {
-  return ObsDim(InputGroups{neighbour_inputs, coverage_inputs, false});
+  return (neighbour_inputs ? kNeighbourObsDim : kBaseObsDim) + (coverage_inputs ? kCoverageObsDim : 0);
 }
-// The input groups a training config implies, and their width.
-inline InputGroups InputGroupsOf(const proto::Config& config) {
-  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().path_inputs()};
+// The observation width a training config implies.
+inline int ObsDim(const proto::Config& config) {
+  return ObsDim(NeighbourInputs(config), config.env().coverage_inputs());
 }
-inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
-// The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
-// (+ coverage), 33, 37 (+ path). Throws std::invalid_argument for any other width.
-InputGroups InputGroupsOfWidth(int dim);
+// Whether a policy taking `dim` inputs was trained with env.coverage_inputs
+// (25 = 17 + 8, 29 = 21 + 8).
+inline bool HasCoverageInputs(int dim) {
+  return dim == kBaseObsDim + kCoverageObsDim || dim == kNeighbourObsDim + kCoverageObsDim;
+}
 
 class DroneView {
  public:
-  // Coverage and path inputs as env.coverage_inputs() / env.path_inputs(), or
-  // as `inputs` says (evaluation passes the groups a policy was trained with).
+  // `coverage_inputs` adds the 8 coverage inputs (default: env.coverage_inputs();
+  // evaluation passes true for a policy trained with them).
   DroneView(const proto::EnvConfig& env, bool neighbour_inputs);
-  DroneView(const proto::EnvConfig& env, InputGroups inputs);
+  DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool coverage_inputs);
 
   // First reading of an episode: clears the replica (drones, self), records the
   // start cell as one visit and the sensed obstacles around it.
@@ -65,10 +53,8 @@ class DroneView {
   // Writes obs_dim() floats to out[0..obs_dim()) (nothing if out is shorter).
   // Layout: [0,8) obstacle flags, [8,16) replica state of each neighbour / 4
   // (off map = obstacle = 0.25), [16] signal; with coverage inputs [17,25)
-  // coverage per move direction (below); with path inputs [25,33) path flag per
-  // move (below); then, with neighbour inputs, 4 quadrant flags NE NW SW SE
-  // ([17,21) without the optional groups, [25,29) with coverage, [33,37) with
-  // coverage and path).
+  // coverage per move direction (below); then, with neighbour inputs, 4 quadrant
+  // flags NE NW SW SE ([17,21) without coverage inputs, [25,29) with them).
   //
   // Coverage input k (a deviation from DESIGN §2, env.coverage_inputs): over
   // the map cells c whose direction from the drone is nearest to move k (45°
@@ -78,35 +64,25 @@ class DroneView {
   // signal.weak_radius of it (a zero signal there excludes the target; a
   // non-zero one is the signal input's business) or it is a sensed obstacle.
   // That is the one fact the `belief` searcher reasons with, summarised from
-  // the replica alone; 0 where a sector has no cell.
-  //
-  // Path input k (env.path_inputs, also a deviation): 1 if move k is legal on
-  // the replica's map (unknown cells optimistic, the crash rule of
-  // Grid::MoveCrashes on sensed obstacles) and starts a shortest path to the
-  // nearest cell that is not ruled out; all 0 when no such cell is reachable.
-  // The sectors say where the unexplored area is as the crow flies; this says
-  // how to get out of explored rooms around walls, which is what a drone needs
-  // on maps too big for its memory. Not thread-safe (the ruled-out grid is
-  // updated lazily here, also from merged peer visits, and the search reuses
-  // buffers).
+  // the replica alone; 0 where a sector has no cell. Not thread-safe (the
+  // ruled-out grid is updated lazily here, also from merged peer visits).
   void Observe(const SensorReading& r, std::span<float> out) const;
 
   int obs_dim() const { return obs_dim_; }
-  bool coverage_inputs() const { return inputs_.coverage; }
-  bool path_inputs() const { return inputs_.path; }
+  bool coverage_inputs() const { return coverage_; }
   MapReplica& replica() { return replica_; }
   const MapReplica& replica() const { return replica_; }
 
  private:
   void CatchUpRuledOut() const;
+  bool Open(int index) const;  // not ruled out and not a sensed obstacle
   int NewlyRuledOut(Cell at) const;
   void WriteCoverage(Cell at, std::span<float> out) const;
-  void WritePath(Cell at, std::span<float> out) const;
-  bool Open(int index) const;  // not ruled out and not a sensed obstacle
 
   proto::RewardConfig reward_;
-  InputGroups inputs_;
   int obs_dim_;
+  bool neighbour_;
+  bool coverage_;
   bool ruled_out_kept_;           // coverage inputs or the ruled-out reward need ruled_out_
   std::vector<Cell> cover_disk_;  // offsets within signal.weak_radius
   MapReplica replica_;
@@ -114,11 +90,6 @@ class DroneView {
   // with visits the replica already holds).
   mutable std::vector<uint8_t> ruled_out_;  // [cell]
   mutable size_t stamped_ = 0;              // replica().first_visits() already in ruled_out_
-  // Path search buffers, valid where seen_[cell] == search_ (no clearing per step).
-  mutable std::vector<uint32_t> seen_;
-  mutable std::vector<int32_t> dist_, queue_;
-  mutable std::vector<uint8_t> first_moves_;  // bit k: reachable on a shortest path via move k
-  mutable uint32_t search_ = 0;
 };
 
 }  // namespace uavloc

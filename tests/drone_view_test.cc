@@ -3,9 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <stdexcept>
-
 #include "common/map_io.h"
 #include "world/world.h"
 
@@ -186,13 +183,10 @@ TEST(DroneView, CoverageThenQuadrantFlags) {
   proto::EnvConfig env;
   env.set_coverage_inputs(true);
   EXPECT_EQ(ObsDim(true, true), 29);
-  EXPECT_EQ(InputGroupsOfWidth(17), (InputGroups{false, false, false}));
-  EXPECT_EQ(InputGroupsOfWidth(21), (InputGroups{true, false, false}));
-  EXPECT_EQ(InputGroupsOfWidth(25), (InputGroups{false, true, false}));
-  EXPECT_EQ(InputGroupsOfWidth(29), (InputGroups{true, true, false}));
-  EXPECT_EQ(InputGroupsOfWidth(33), (InputGroups{false, true, true}));
-  EXPECT_EQ(InputGroupsOfWidth(37), (InputGroups{true, true, true}));
-  EXPECT_THROW(InputGroupsOfWidth(18), std::invalid_argument);
+  EXPECT_TRUE(HasCoverageInputs(25));
+  EXPECT_TRUE(HasCoverageInputs(29));
+  EXPECT_FALSE(HasCoverageInputs(17));
+  EXPECT_FALSE(HasCoverageInputs(21));
   DroneView v(env, true);
   ASSERT_EQ(v.obs_dim(), 29);
   SensorReading r = At({2, 2});
@@ -207,7 +201,7 @@ TEST(DroneView, CoverageThenQuadrantFlags) {
   EXPECT_FLOAT_EQ(obs[27], 0.f);
   EXPECT_FLOAT_EQ(obs[28], 1.f);
   // The explicit flag overrides env.coverage_inputs.
-  DroneView plain(env, InputGroups{});
+  DroneView plain(env, false, false);
   EXPECT_EQ(plain.obs_dim(), 17);
   EXPECT_FALSE(plain.coverage_inputs());
 }
@@ -271,103 +265,6 @@ TEST(DroneView, RuledOutRewardPaysNewlyExcludedCells) {
   plain.OnReset(r, 1, 0);
   r.position = {0, 1};
   EXPECT_FLOAT_EQ(plain.OnStep(r), 2.f);  // new_cell only
-}
-
-// Path inputs on a 3 x 5 map, weak radius 0.5 (a visit rules out its own
-// cell): every cell but the goal (2, 4) visited, the drone at (0, 0).
-class PathInputs : public ::testing::Test {
- protected:
-  static constexpr int kE = 2, kSE = 3, kS = 4;
-  PathInputs() {
-    env_.set_coverage_inputs(true);
-    env_.set_path_inputs(true);
-    env_.mutable_signal()->set_weak_radius(0.5f);
-    reading_ = At({0, 0});
-    reading_.map_rows = 3;
-    reading_.map_cols = 5;
-  }
-  // Resets `v`, visits every cell except `open`, senses `walls`; returns the 8 path inputs.
-  std::vector<float> PathAfter(DroneView& v, std::vector<Cell> open, std::vector<Cell> walls) {
-    v.OnReset(reading_, 1, 0);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 5; ++c)
-        if (std::find(open.begin(), open.end(), Cell{r, c}) == open.end() &&
-            std::find(walls.begin(), walls.end(), Cell{r, c}) == walls.end())
-          v.replica().RecordVisit({r, c});
-    for (const Cell w : walls) {
-      // Sensed from a free neighbour: the obstacle flag of the move from there to w.
-      for (int a = 0; a < kNumActions; ++a) {
-        const Cell from{w.row - kMoveRow[size_t(a)], w.col - kMoveCol[size_t(a)]};
-        if (from.row < 0 || from.row >= 3 || from.col < 0 || from.col >= 5) continue;
-        std::array<uint8_t, kNumActions> flags{};
-        flags[size_t(a)] = 1;
-        v.replica().RecordSensing(from, flags);
-        break;
-      }
-    }
-    std::vector<float> obs(size_t(v.obs_dim()), -9.f);
-    v.Observe(reading_, obs);
-    return {obs.begin() + 25, obs.begin() + 33};
-  }
-  static std::vector<float> Moves(std::initializer_list<int> moves) {
-    std::vector<float> want(8, 0.f);
-    for (const int a : moves) want[size_t(a)] = 1.f;
-    return want;
-  }
-  proto::EnvConfig env_;
-  SensorReading reading_;
-};
-
-// Open map: both E and SE start a 4-move path to (2, 4); S needs 5.
-TEST_F(PathInputs, EveryFirstMoveOfAShortestPath) {
-  DroneView v(env_, false);
-  ASSERT_EQ(v.obs_dim(), 33);
-  EXPECT_EQ(PathAfter(v, {{2, 4}}, {}), Moves({kE, kSE}));
-  // Two goals at the same distance: the moves toward either.
-  EXPECT_EQ(PathAfter(v, {{2, 4}, {0, 4}}, {}), Moves({kE, kSE}));
-  // A nearer goal wins.
-  EXPECT_EQ(PathAfter(v, {{2, 4}, {0, 2}}, {}), Moves({kE, kSE}));
-  EXPECT_EQ(PathAfter(v, {{2, 4}, {2, 0}}, {}), Moves({kS, kSE}));
-}
-
-// Sensed walls at (0, 1), (1, 1), (1, 2): E and SE would crash, the way is S.
-TEST_F(PathInputs, AroundSensedWalls) {
-  DroneView v(env_, false);
-  EXPECT_EQ(PathAfter(v, {{2, 4}}, {{0, 1}, {1, 1}, {1, 2}}), Moves({kS}));
-  // Unsensed walls do not exist for the replica: the optimistic path is E / SE.
-  EXPECT_EQ(PathAfter(v, {{2, 4}}, {}), Moves({kE, kSE}));
-}
-
-// Walls at (0, 1) and (1, 0) leave only the diagonal squeeze SE, which crashes:
-// no goal is reachable and every path input is 0. Also 0 once nothing is open.
-TEST_F(PathInputs, ZeroWhenNothingIsReachable) {
-  DroneView v(env_, false);
-  EXPECT_EQ(PathAfter(v, {{2, 4}}, {{0, 1}, {1, 0}}), Moves({}));
-  EXPECT_EQ(PathAfter(v, {}, {}), Moves({}));
-  // The search buffers are reused across steps and episodes without stale state.
-  EXPECT_EQ(PathAfter(v, {{2, 4}}, {}), Moves({kE, kSE}));
-}
-
-// With neighbour inputs the quadrant flags follow the path inputs: [33, 37).
-TEST_F(PathInputs, ThenQuadrantFlags) {
-  DroneView v(env_, true);
-  ASSERT_EQ(v.obs_dim(), 37);
-  reading_.neighbour = {1, 0, 0, 1};
-  EXPECT_EQ(PathAfter(v, {{0, 3}}, {}), Moves({kE, kSE}));
-  std::vector<float> obs(37, -9.f);
-  v.Observe(reading_, obs);
-  EXPECT_FLOAT_EQ(obs[33], 1.f);
-  EXPECT_FLOAT_EQ(obs[34], 0.f);
-  EXPECT_FLOAT_EQ(obs[35], 0.f);
-  EXPECT_FLOAT_EQ(obs[36], 1.f);
-  EXPECT_EQ(std::vector<float>(obs.begin() + 25, obs.begin() + 33), Moves({kE, kSE}));
-}
-
-// Path inputs without coverage inputs are refused.
-TEST(DroneView, PathInputsNeedCoverageInputs) {
-  proto::EnvConfig env;
-  env.set_path_inputs(true);
-  EXPECT_THROW(DroneView(env, false), std::invalid_argument);
 }
 
 TEST(DroneView, ResetCountsStartAndSensing) {

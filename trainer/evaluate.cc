@@ -33,15 +33,14 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   if (drones < 1) throw std::invalid_argument("Evaluate: drones must be >= 1");
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
-  // A learned policy gets the input groups it was trained with (coverage, path);
-  // the neighbour flags follow the swarm size.
-  InputGroups inputs{false, env.coverage_inputs(), env.path_inputs()};
-  if (policy.input_dim() > 0) inputs = InputGroupsOfWidth(policy.input_dim());
-  inputs.neighbour = drones > 1 || env.neighbour_inputs();
-  const int obs_dim = ObsDim(inputs);
+  const bool neighbour = drones > 1 || env.neighbour_inputs();
+  // A learned policy gets the inputs it was trained with (coverage or not).
+  const bool coverage =
+      policy.input_dim() > 0 ? HasCoverageInputs(policy.input_dim()) : env.coverage_inputs();
+  const int obs_dim = ObsDim(neighbour, coverage);
 
   std::vector<World> worlds(envs, World(env));
-  std::vector<DroneView> views(size_t(rows), DroneView(env, inputs));
+  std::vector<DroneView> views(size_t(rows), DroneView(env, neighbour, coverage));
   std::vector<std::mt19937_64> rngs;
   std::vector<DeltaExchange> exchange;
   rngs.reserve(size_t(envs));
