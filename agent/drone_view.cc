@@ -19,9 +19,8 @@ DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool co
     : reward_(env.reward()),
       obs_dim_(ObsDim(neighbour_inputs, coverage_inputs)),
       neighbour_(neighbour_inputs),
-      coverage_(coverage_inputs),
-      ruled_out_kept_(coverage_inputs || reward_.ruled_out() != 0.f) {
-  if (!ruled_out_kept_) return;
+      coverage_(coverage_inputs) {
+  if (!coverage_) return;
   const float radius = env.signal().weak_radius();
   const int reach = int(std::floor(radius));
   for (int dr = -reach; dr <= reach; ++dr)
@@ -31,7 +30,7 @@ DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool co
 
 void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   replica_.Reset(first.map_rows, first.map_cols, drones, self, first.episode);
-  if (ruled_out_kept_) {
+  if (coverage_) {
     const size_t cells = size_t(first.map_rows) * size_t(first.map_cols);
     ruled_out_.assign(cells, 0);
     stamped_ = 0;
@@ -69,7 +68,6 @@ float DroneView::OnStep(const SensorReading& r) {
         reward = reward_.visited_once();
         break;
     }
-    if (reward_.ruled_out() != 0.f) reward += reward_.ruled_out() * float(NewlyRuledOut(r.position));
     if (std::any_of(r.neighbour.begin(), r.neighbour.end(), [](uint8_t f) { return f != 0; })) {
       reward += reward_.proximity();
     }
@@ -120,9 +118,9 @@ int Sector(int dr, int dc) {
 
 }  // namespace
 
-// Every cell some drone has visited since the last call rules out its disk.
-void DroneView::CatchUpRuledOut() const {
+void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
   const int rows = replica_.rows(), cols = replica_.cols();
+  // Catch up: every cell some drone has visited since the last call rules out its disk.
   const std::span<const int32_t> visited = replica_.first_visits();
   for (; stamped_ < visited.size(); ++stamped_) {
     const int i = visited[stamped_];
@@ -132,28 +130,6 @@ void DroneView::CatchUpRuledOut() const {
       if (r >= 0 && r < rows && c >= 0 && c < cols) ruled_out_[size_t(r * cols + c)] = 1;
     }
   }
-}
-
-bool DroneView::Open(int index) const {
-  return !ruled_out_[size_t(index)] && replica_.StateAt(index) != kObstacle;
-}
-
-// Called before the visit to `at` is recorded: the disk around `at` minus what
-// the replica had ruled out already (own and merged peer visits).
-int DroneView::NewlyRuledOut(Cell at) const {
-  CatchUpRuledOut();
-  const int rows = replica_.rows(), cols = replica_.cols();
-  int n = 0;
-  for (const Cell& d : cover_disk_) {
-    const int r = at.row + d.row, c = at.col + d.col;
-    if (r >= 0 && r < rows && c >= 0 && c < cols && Open(r * cols + c)) ++n;
-  }
-  return n;
-}
-
-void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
-  CatchUpRuledOut();
-  const int rows = replica_.rows(), cols = replica_.cols();
   std::array<float, kNumActions> open{}, all{};
   for (int r = 0; r < rows; ++r) {
     const int dr = r - at.row;
@@ -164,7 +140,7 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
       const float w = kInverse[size_t(std::max(std::abs(dr), std::abs(dc)))];
       all[size_t(k)] += w;
       const int i = r * cols + c;
-      if (Open(i)) open[size_t(k)] += w;
+      if (!ruled_out_[size_t(i)] && replica_.StateAt(i) != kObstacle) open[size_t(k)] += w;
     }
   }
   for (int k = 0; k < kNumActions; ++k)

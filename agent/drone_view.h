@@ -43,9 +43,7 @@ class DroneView {
   // First reading of an episode: clears the replica (drones, self), records the
   // start cell as one visit and the sensed obstacles around it.
   void OnReset(const SensorReading& first, int drones, int self);
-  // Reward of the step that produced `r` (DESIGN §2 table, plus reward.ruled_out
-  // x the cells the move newly rules out, as defined for the coverage inputs
-  // below), then records the visit.
+  // Reward of the step that produced `r` (DESIGN §2 table), then records the visit.
   // Finder (r.localized && r.success): exactly reward.success; other active
   // drones on a success step: their step reward + reward.success. A crash pays
   // reward.crash only (nothing recorded); a drone already out pays 0.
@@ -74,16 +72,12 @@ class DroneView {
   const MapReplica& replica() const { return replica_; }
 
  private:
-  void CatchUpRuledOut() const;
-  bool Open(int index) const;  // not ruled out and not a sensed obstacle
-  int NewlyRuledOut(Cell at) const;
   void WriteCoverage(Cell at, std::span<float> out) const;
 
   proto::RewardConfig reward_;
   int obs_dim_;
   bool neighbour_;
   bool coverage_;
-  bool ruled_out_kept_;           // coverage inputs or the ruled-out reward need ruled_out_
   std::vector<Cell> cover_disk_;  // offsets within signal.weak_radius
   MapReplica replica_;
   // Coverage cache (mutable: Observe is logically const; it only catches up

@@ -234,39 +234,6 @@ TEST(DroneView, CoverageSectorsAreNearestDirection) {
   }
 }
 
-// reward.ruled_out on a 1 x 9 corridor, weak radius 2 (a visit at column v
-// rules out v-2 .. v+2): a move is paid for the columns it newly rules out,
-// counting what merged peer visits had ruled out already. Coverage inputs off:
-// the reward keeps its own ruled-out grid.
-TEST(DroneView, RuledOutRewardPaysNewlyExcludedCells) {
-  proto::EnvConfig env;
-  env.mutable_signal()->set_weak_radius(2.f);
-  env.mutable_reward()->set_ruled_out(0.5f);
-  env.mutable_reward()->set_new_cell(0.f);
-  SensorReading r = At({0, 0});
-  r.map_rows = 1;
-  r.map_cols = 9;
-  DroneView v(env, false);
-  ASSERT_EQ(v.obs_dim(), 17);
-  v.OnReset(r, 2, 0);  // start: columns 0..2 ruled out, unpaid
-  r.position = {0, 1};
-  EXPECT_FLOAT_EQ(v.OnStep(r), 0.5f * 1);  // column 3
-  MapReplica peer;
-  peer.Reset(1, 9, 2, 1, 0);
-  peer.RecordVisit({0, 6});  // rules out 4..8
-  MapDelta d;
-  peer.TakeDelta(&d, true);
-  ASSERT_TRUE(v.replica().Merge(d));
-  r.position = {0, 2};
-  EXPECT_FLOAT_EQ(v.OnStep(r), 0.f);  // 0..4: nothing new
-  // Off (the default): no ruled-out term.
-  DroneView plain(proto::EnvConfig{}, false);
-  r.position = {0, 0};
-  plain.OnReset(r, 1, 0);
-  r.position = {0, 1};
-  EXPECT_FLOAT_EQ(plain.OnStep(r), 2.f);  // new_cell only
-}
-
 TEST(DroneView, ResetCountsStartAndSensing) {
   Scenario s;
   s.name = s.layout = "r";
