@@ -17,7 +17,6 @@ DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool coverage_inputs)
     : reward_(env.reward()),
-      obs_dim_(ObsDim(neighbour_inputs, coverage_inputs)),
       neighbour_(neighbour_inputs),
       coverage_(coverage_inputs) {
   if (!coverage_) return;
@@ -79,7 +78,7 @@ float DroneView::OnStep(const SensorReading& r) {
 }
 
 void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
-  if (out.size() < size_t(obs_dim_)) return;  // contract violation: write nothing
+  if (out.size() < size_t(obs_dim())) return;  // contract violation: write nothing
   for (int a = 0; a < kNumActions; ++a) out[size_t(a)] = float(r.obstacle[size_t(a)]);
   for (int a = 0; a < kNumActions; ++a) {
     // Off-map neighbours read as obstacle (state 1).

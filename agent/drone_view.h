@@ -66,7 +66,7 @@ class DroneView {
   // ruled-out grid is updated lazily here, also from merged peer visits).
   void Observe(const SensorReading& r, std::span<float> out) const;
 
-  int obs_dim() const { return obs_dim_; }
+  int obs_dim() const { return ObsDim(neighbour_, coverage_); }
   bool coverage_inputs() const { return coverage_; }
   MapReplica& replica() { return replica_; }
   const MapReplica& replica() const { return replica_; }
@@ -75,7 +75,6 @@ class DroneView {
   void WriteCoverage(Cell at, std::span<float> out) const;
 
   proto::RewardConfig reward_;
-  int obs_dim_;
   bool neighbour_;
   bool coverage_;
   std::vector<Cell> cover_disk_;  // offsets within signal.weak_radius

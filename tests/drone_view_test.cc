@@ -20,6 +20,17 @@ SensorReading At(Cell pos, float signal = 0.f) {
   return r;
 }
 
+// Drone 1's visits reaching drone 0's view the way they do in a swarm: as a
+// full-state MapDelta from drone 1's own replica of the rows x cols map.
+void MergePeerVisits(DroneView& v, int rows, int cols, std::initializer_list<Cell> visits) {
+  MapReplica peer;
+  peer.Reset(rows, cols, 2, 1, 0);
+  for (const Cell c : visits) peer.RecordVisit(c);
+  MapDelta d;
+  peer.TakeDelta(&d, true);
+  ASSERT_TRUE(v.replica().Merge(d));
+}
+
 TEST(DroneView, RewardTable) {
   const proto::EnvConfig env;  // DESIGN §2 defaults
   struct Case {
@@ -90,16 +101,7 @@ TEST(DroneView, ObservationSlots) {
   const SensorReading& r = w.readings()[0];
   v.OnReset(r, 2, 0);
   // drone 1's visits arrive through the shared map: (1,2) twice, (2,2) three times
-  MapReplica peer;
-  peer.Reset(5, 5, 2, 1, 0);
-  peer.RecordVisit({1, 2});
-  peer.RecordVisit({1, 2});
-  peer.RecordVisit({2, 2});
-  peer.RecordVisit({2, 2});
-  peer.RecordVisit({2, 2});
-  MapDelta d;
-  peer.TakeDelta(&d, true);
-  ASSERT_TRUE(v.replica().Merge(d));
+  ASSERT_NO_FATAL_FAILURE(MergePeerVisits(v, 5, 5, {{1, 2}, {1, 2}, {2, 2}, {2, 2}, {2, 2}}));
   std::vector<float> obs(21, -9.f);
   v.Observe(r, obs);
   // THEN: obstacles N NE E SE S SW W NW; states / 4 in the same order; signal; quadrants
@@ -162,12 +164,7 @@ TEST(DroneView, CoverageInputsShareOfOpenMapPerDirection) {
   }
   // WHEN a peer's visit to column 6 arrives (rules out 4..8), only column 3
   // stays open; once the drone senses an obstacle there, nothing does
-  MapReplica peer;
-  peer.Reset(1, 9, 2, 1, 0);
-  peer.RecordVisit({0, 6});
-  MapDelta d;
-  peer.TakeDelta(&d, true);
-  ASSERT_TRUE(v.replica().Merge(d));
+  ASSERT_NO_FATAL_FAILURE(MergePeerVisits(v, 1, 9, {{0, 6}}));
   v.Observe(r, obs);
   const float open_col3 = 1.f / 3.f;
   EXPECT_FLOAT_EQ(obs[17 + kE], open_col3 / all);
@@ -218,12 +215,7 @@ TEST(DroneView, CoverageSectorsAreNearestDirection) {
   for (const Cell peer_visit : {Cell{0, 4}, Cell{0, 5}}) {
     DroneView v(env, false);
     v.OnReset(r, 2, 0);
-    MapReplica peer;
-    peer.Reset(7, 7, 2, 1, 0);
-    peer.RecordVisit(peer_visit);
-    MapDelta d;
-    peer.TakeDelta(&d, true);
-    ASSERT_TRUE(v.replica().Merge(d));
+    ASSERT_NO_FATAL_FAILURE(MergePeerVisits(v, 7, 7, {peer_visit}));
     std::vector<float> obs(25, -9.f);
     v.Observe(r, obs);
     const int hit = peer_visit.col == 4 ? 0 : 1;  // N or NE

@@ -34,9 +34,9 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
   const bool neighbour = drones > 1 || env.neighbour_inputs();
-  // A learned policy gets the inputs it was trained with (coverage or not).
-  const bool coverage =
-      policy.input_dim() > 0 ? HasCoverageInputs(policy.input_dim()) : env.coverage_inputs();
+  // A learned policy gets the inputs it was trained with (coverage or not); the
+  // baselines ignore the observation, so they are spared the coverage scan.
+  const bool coverage = HasCoverageInputs(policy.input_dim());
   const int obs_dim = ObsDim(neighbour, coverage);
 
   std::vector<World> worlds(envs, World(env));
