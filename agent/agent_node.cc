@@ -128,13 +128,14 @@ void AgentNode::LoadCheckpoint() {
   proto::PolicyPb meta;
   const nn::Network net = LoadPolicyNetwork(opt_.checkpoint, &meta);
   // The checkpoint fixes the architecture; its input width decides whether the
-  // 4 neighbour flags (forced on with several drones) and the 8 coverage inputs
-  // are observed.
+  // 4 neighbour flags (forced on with several drones) and the coverage and sweep
+  // inputs are observed.
   *cfg_.mutable_learner() = meta.config().learner();
   const int dim = net.config().obs_dim;
-  const bool coverage = HasCoverageInputs(dim);
-  cfg_.mutable_env()->set_coverage_inputs(coverage);
-  if (dim == ObsDim(true, coverage)) cfg_.mutable_env()->set_neighbour_inputs(true);
+  const InputGroups inputs = InputGroupsOfWidth(dim);
+  cfg_.mutable_env()->set_coverage_inputs(inputs.coverage);
+  cfg_.mutable_env()->set_sweep_inputs(inputs.sweep);
+  if (inputs.neighbour) cfg_.mutable_env()->set_neighbour_inputs(true);
   const int observed = ObsDim(cfg_);
   if (observed != dim)
     throw std::invalid_argument(opt_.checkpoint + ": the policy takes " + std::to_string(dim) +

@@ -7,19 +7,34 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
+#include <string>
 
 #include "common/map_io.h"
 
 namespace uavloc {
 
-DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : DroneView(env, neighbour_inputs, env.coverage_inputs()) {}
+InputGroups InputGroupsOfWidth(int dim) {
+  for (const bool sweep : {false, true})
+    for (const bool coverage : {false, true})
+      for (const bool neighbour : {false, true}) {
+        const InputGroups g{neighbour, coverage, sweep};
+        if ((!sweep || coverage) && ObsDim(g) == dim) return g;
+      }
+  throw std::invalid_argument("a policy with " + std::to_string(dim) +
+                              " inputs: no observation has that width (allowed: 17, 21, 25, 29, "
+                              "33, 37)");
+}
 
-DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool coverage_inputs)
+DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
+    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.sweep_inputs()}) {}
+
+DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()),
-      neighbour_(neighbour_inputs),
-      coverage_(coverage_inputs) {
-  if (!coverage_) return;
+      inputs_(inputs) {
+  if (inputs_.sweep && !inputs_.coverage)
+    throw std::invalid_argument("DroneView: sweep inputs need coverage inputs");
+  if (!inputs_.coverage) return;
   const float radius = env.signal().weak_radius();
   const int reach = int(std::floor(radius));
   for (int dr = -reach; dr <= reach; ++dr)
@@ -29,7 +44,7 @@ DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs, bool co
 
 void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   replica_.Reset(first.map_rows, first.map_cols, drones, self, first.episode);
-  if (coverage_) {
+  if (inputs_.coverage) {
     const size_t cells = size_t(first.map_rows) * size_t(first.map_cols);
     ruled_out_.assign(cells, 0);
     stamped_ = 0;
@@ -86,11 +101,16 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
   }
   out[2 * kNumActions] = r.signal;
   size_t next = kBaseObsDim;
-  if (coverage_) {
+  if (inputs_.coverage) {
+    CatchUpRuledOut();
     WriteCoverage(r.position, out.subspan(next, kCoverageObsDim));
     next += kCoverageObsDim;
   }
-  if (neighbour_) {
+  if (inputs_.sweep) {
+    WriteSweep(r, out.subspan(next, kSweepObsDim));
+    next += kSweepObsDim;
+  }
+  if (inputs_.neighbour) {
     for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);
   }
 }
@@ -103,6 +123,10 @@ const std::vector<float> kInverse = [] {
   for (size_t d = 1; d < v.size(); ++d) v[d] = 1.f / float(d);
   return v;
 }();
+
+// Half-width of the box whose open cells a sweep goal "sees" (the `belief`
+// searcher's kGainRadius: the largest box inside the weak disc).
+constexpr int kSweepBox = 4;
 
 // The move direction nearest to the offset (dr, dc) != (0, 0): 45° sectors
 // centred on N, NE, E, ... (action order). tan(22.5°) = sqrt(2) - 1.
@@ -117,7 +141,7 @@ int Sector(int dr, int dc) {
 
 }  // namespace
 
-void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
+void DroneView::CatchUpRuledOut() const {
   const int rows = replica_.rows(), cols = replica_.cols();
   // Catch up: every cell some drone has visited since the last call rules out its disk.
   const std::span<const int32_t> visited = replica_.first_visits();
@@ -129,6 +153,14 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
       if (r >= 0 && r < rows && c >= 0 && c < cols) ruled_out_[size_t(r * cols + c)] = 1;
     }
   }
+}
+
+bool DroneView::Open(int index) const {
+  return !ruled_out_[size_t(index)] && replica_.StateAt(index) != kObstacle;
+}
+
+void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
+  const int rows = replica_.rows(), cols = replica_.cols();
   std::array<float, kNumActions> open{}, all{};
   for (int r = 0; r < rows; ++r) {
     const int dr = r - at.row;
@@ -139,11 +171,38 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
       const float w = kInverse[size_t(std::max(std::abs(dr), std::abs(dc)))];
       all[size_t(k)] += w;
       const int i = r * cols + c;
-      if (!ruled_out_[size_t(i)] && replica_.StateAt(i) != kObstacle) open[size_t(k)] += w;
+      if (Open(i)) open[size_t(k)] += w;
     }
   }
   for (int k = 0; k < kNumActions; ++k)
     out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
+}
+
+// The `belief` searcher's sweep rule (agent/baseline_belief.cc) on this
+// drone's own ruled-out grid: a breadth-first search over the replica for the
+// reachable cell maximising open cells in its box / (moves + 1), stopping once
+// no farther cell can score better. A summed-area table makes each box O(1).
+void DroneView::WriteSweep(const SensorReading& r, std::span<float> out) const {
+  std::fill(out.begin(), out.end(), 0.f);
+  const int rows = replica_.rows(), cols = replica_.cols(), w = cols + 1;
+  open_sat_.assign(size_t(rows + 1) * size_t(w), 0);
+  for (int row = 0; row < rows; ++row)
+    for (int col = 0; col < cols; ++col)
+      open_sat_[size_t((row + 1) * w + col + 1)] =
+          open_sat_[size_t(row * w + col + 1)] + open_sat_[size_t((row + 1) * w + col)] -
+          open_sat_[size_t(row * w + col)] + (Open(row * cols + col) ? 1 : 0);
+  const auto gain = [&](int i) {
+    const int row = i / cols, col = i % cols;
+    const int r0 = std::max(0, row - kSweepBox), r1 = std::min(rows, row + kSweepBox + 1);
+    const int c0 = std::max(0, col - kSweepBox), c1 = std::min(cols, col + kSweepBox + 1);
+    return open_sat_[size_t(r1 * w + c1)] - open_sat_[size_t(r0 * w + c1)] -
+           open_sat_[size_t(r1 * w + c0)] + open_sat_[size_t(r0 * w + c0)];
+  };
+  constexpr double kMaxGain = (2 * kSweepBox + 1) * (2 * kSweepBox + 1);
+  const ReplicaBfs::Result goal = bfs_.MaxScore(
+      replica_, r, {}, [&](int i, int dist) { return gain(i) / double(dist + 1); },
+      [&](int dist) { return kMaxGain / double(dist + 1); });
+  if (goal.action >= 0) out[size_t(goal.action)] = 1.f;
 }
 
 }  // namespace uavloc

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "agent/drone_view.h"
 #include "common/nn/network.h"
 #include "common/nn/serialize.h"
 #include "common/proto/checkpoint.pb.h"
@@ -101,6 +102,11 @@ nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta) {
   if (first.shape_size() != 2)
     throw std::invalid_argument(path + ": tensor '" + first.name() + "' is not a matrix");
   const int obs_dim = first.shape(1);  // torch layout [out, in]
+  try {
+    InputGroupsOfWidth(obs_dim);  // a width no observation has cannot be run
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
   nn::Network net(nn::NetConfigFromProto(policy.config().learner(), obs_dim));
   try {
     nn::ParamsFromProto(policy, &net);

@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <vector>
+#include <stdexcept>
+
 #include "common/map_io.h"
 #include "world/world.h"
 
@@ -180,10 +185,13 @@ TEST(DroneView, CoverageThenQuadrantFlags) {
   proto::EnvConfig env;
   env.set_coverage_inputs(true);
   EXPECT_EQ(ObsDim(true, true), 29);
-  EXPECT_TRUE(HasCoverageInputs(25));
-  EXPECT_TRUE(HasCoverageInputs(29));
-  EXPECT_FALSE(HasCoverageInputs(17));
-  EXPECT_FALSE(HasCoverageInputs(21));
+  EXPECT_EQ(InputGroupsOfWidth(17), (InputGroups{false, false, false}));
+  EXPECT_EQ(InputGroupsOfWidth(21), (InputGroups{true, false, false}));
+  EXPECT_EQ(InputGroupsOfWidth(25), (InputGroups{false, true, false}));
+  EXPECT_EQ(InputGroupsOfWidth(29), (InputGroups{true, true, false}));
+  EXPECT_EQ(InputGroupsOfWidth(33), (InputGroups{false, true, true}));
+  EXPECT_EQ(InputGroupsOfWidth(37), (InputGroups{true, true, true}));
+  EXPECT_THROW(InputGroupsOfWidth(18), std::invalid_argument);
   DroneView v(env, true);
   ASSERT_EQ(v.obs_dim(), 29);
   SensorReading r = At({2, 2});
@@ -198,7 +206,7 @@ TEST(DroneView, CoverageThenQuadrantFlags) {
   EXPECT_FLOAT_EQ(obs[27], 0.f);
   EXPECT_FLOAT_EQ(obs[28], 1.f);
   // The explicit flag overrides env.coverage_inputs.
-  DroneView plain(env, false, false);
+  DroneView plain(env, InputGroups{});
   EXPECT_EQ(plain.obs_dim(), 17);
   EXPECT_FALSE(plain.coverage_inputs());
 }
@@ -224,6 +232,119 @@ TEST(DroneView, CoverageSectorsAreNearestDirection) {
       else EXPECT_FLOAT_EQ(obs[size_t(17 + k)], 1.f) << kMoveName[size_t(k)];
     }
   }
+}
+
+// Sweep inputs on a rows x cols map, weak radius 0.5 (a visit rules out its own
+// cell only), so the test decides which cells are still open.
+class SweepInputs : public ::testing::Test {
+ protected:
+  static constexpr int kE = 2, kSE = 3, kS = 4, kW = 6;
+  SweepInputs() {
+    env_.set_coverage_inputs(true);
+    env_.set_sweep_inputs(true);
+    env_.mutable_signal()->set_weak_radius(0.5f);
+  }
+  // Resets `v` with the drone at `at`, visits every cell except `open` and
+  // `walls`, senses `walls`; returns the 8 sweep inputs.
+  std::vector<float> SweepAfter(DroneView& v, int rows, int cols, Cell at, std::vector<Cell> open,
+                                std::vector<Cell> walls = {}) {
+    reading_ = At(at);
+    reading_.map_rows = rows;
+    reading_.map_cols = cols;
+    v.OnReset(reading_, 1, 0);
+    const auto in = [](const std::vector<Cell>& cells, Cell c) {
+      return std::find(cells.begin(), cells.end(), c) != cells.end();
+    };
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        if (!in(open, {r, c}) && !in(walls, {r, c})) v.replica().RecordVisit({r, c});
+    for (const Cell w : walls) {
+      // Sensed from a free neighbour: the obstacle flag of the move from there to w.
+      for (int a = 0; a < kNumActions; ++a) {
+        const Cell from{w.row - kMoveRow[size_t(a)], w.col - kMoveCol[size_t(a)]};
+        if (from.row < 0 || from.row >= rows || from.col < 0 || from.col >= cols || in(walls, from))
+          continue;
+        std::array<uint8_t, kNumActions> flags{};
+        flags[size_t(a)] = 1;
+        v.replica().RecordSensing(from, flags);
+        if (from == at) reading_.obstacle[size_t(a)] = 1;  // what the drone itself senses
+      }
+    }
+    std::vector<float> obs(size_t(v.obs_dim()), -9.f);
+    v.Observe(reading_, obs);
+    return {obs.begin() + 25, obs.begin() + 33};
+  }
+  static std::vector<float> Moves(std::initializer_list<int> moves) {
+    std::vector<float> want(8, 0.f);
+    for (const int a : moves) want[size_t(a)] = 1.f;
+    return want;
+  }
+  proto::EnvConfig env_;
+  SensorReading reading_;
+};
+
+// A 1 x 30 corridor, the drone at column 10. West: one open cell at column 0
+// (10 moves away, the nearest open cell). East: columns 22..29 open. The best
+// goal west scores 1 / 7 (column 4 sees column 0 in its box); column 25 scores
+// 8 / 16. More open cells per move beat the nearest open cell.
+TEST_F(SweepInputs, MostOpenCellsPerMoveNotNearest) {
+  DroneView v(env_, false);
+  ASSERT_EQ(v.obs_dim(), 33);
+  std::vector<Cell> open{{0, 0}};
+  for (int c = 22; c < 30; ++c) open.push_back({0, c});
+  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, open), Moves({kE}));
+  // With only column 0 open the way is west.
+  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, {{0, 0}}), Moves({kW}));
+}
+
+// Sensed walls at (0, 1) and (1, 1) on a 3 x 20 map, open cells at the east end:
+// E and SE would crash, the first move is S (then SE past the wall).
+TEST_F(SweepInputs, AroundSensedWalls) {
+  DroneView v(env_, false);
+  const std::vector<Cell> open{{0, 19}, {1, 19}, {2, 19}};
+  EXPECT_EQ(SweepAfter(v, 3, 20, {0, 0}, open, {{0, 1}, {1, 1}}), Moves({kS}));
+  // Without the walls the goal straight east is reached by E or SE; ties go to
+  // the first move in action order.
+  const std::vector<float> free = SweepAfter(v, 3, 20, {0, 0}, open);
+  EXPECT_FLOAT_EQ(free[size_t(kE)] + free[size_t(kSE)], 1.f);
+}
+
+// Nothing open, or nothing open reachable (walls at (0, 1) and (1, 0) leave only
+// the diagonal squeeze SE, which crashes): every sweep input is 0.
+TEST_F(SweepInputs, ZeroWhenNothingIsLeft) {
+  DroneView v(env_, false);
+  EXPECT_EQ(SweepAfter(v, 3, 20, {0, 0}, {}), Moves({}));
+  EXPECT_EQ(SweepAfter(v, 3, 20, {0, 0}, {{2, 19}}, {{0, 1}, {1, 0}}), Moves({}));
+  // The search buffers are reused across steps and episodes without stale state.
+  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, {{0, 0}}), Moves({kW}));
+}
+
+// With neighbour inputs the quadrant flags follow the sweep inputs: [33, 37).
+TEST_F(SweepInputs, ThenQuadrantFlags) {
+  DroneView v(env_, true);
+  ASSERT_EQ(v.obs_dim(), 37);
+  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, {{0, 0}}), Moves({kW}));
+  reading_.neighbour = {1, 0, 0, 1};
+  std::vector<float> obs(37, -9.f);
+  v.Observe(reading_, obs);
+  EXPECT_EQ(std::vector<float>(obs.begin() + 25, obs.begin() + 33), Moves({kW}));
+  EXPECT_EQ(std::vector<float>(obs.begin() + 33, obs.end()), (std::vector<float>{1, 0, 0, 1}));
+}
+
+// Sweep inputs without coverage inputs are refused.
+TEST(DroneView, SweepInputsNeedCoverageInputs) {
+  proto::EnvConfig env;
+  env.set_sweep_inputs(true);
+  EXPECT_THROW(DroneView(env, false), std::invalid_argument);
+}
+
+// Every width an observation can have maps back to its input groups; others are refused.
+TEST(DroneView, InputGroupsOfWidth) {
+  EXPECT_EQ(InputGroupsOfWidth(17), (InputGroups{false, false, false}));
+  EXPECT_EQ(InputGroupsOfWidth(29), (InputGroups{true, true, false}));
+  EXPECT_EQ(InputGroupsOfWidth(33), (InputGroups{false, true, true}));
+  EXPECT_EQ(InputGroupsOfWidth(37), (InputGroups{true, true, true}));
+  EXPECT_THROW(InputGroupsOfWidth(18), std::invalid_argument);
 }
 
 TEST(DroneView, ResetCountsStartAndSensing) {

@@ -33,14 +33,16 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   if (drones < 1) throw std::invalid_argument("Evaluate: drones must be >= 1");
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
-  const bool neighbour = drones > 1 || env.neighbour_inputs();
-  // A learned policy gets the inputs it was trained with (coverage or not); the
-  // baselines ignore the observation, so they are spared the coverage scan.
-  const bool coverage = HasCoverageInputs(policy.input_dim());
-  const int obs_dim = ObsDim(neighbour, coverage);
+  // A learned policy gets the input groups it was trained with (coverage, path);
+  // the baselines ignore the observation, so they are spared the coverage scan.
+  // The neighbour flags follow the swarm size.
+  InputGroups inputs;
+  if (policy.input_dim() > 0) inputs = InputGroupsOfWidth(policy.input_dim());
+  inputs.neighbour = drones > 1 || env.neighbour_inputs();
+  const int obs_dim = ObsDim(inputs);
 
   std::vector<World> worlds(envs, World(env));
-  std::vector<DroneView> views(size_t(rows), DroneView(env, neighbour, coverage));
+  std::vector<DroneView> views(size_t(rows), DroneView(env, inputs));
   std::vector<std::mt19937_64> rngs;
   std::vector<DeltaExchange> exchange;
   rngs.reserve(size_t(envs));
