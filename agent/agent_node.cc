@@ -128,13 +128,13 @@ void AgentNode::LoadCheckpoint() {
   proto::PolicyPb meta;
   const nn::Network net = LoadPolicyNetwork(opt_.checkpoint, &meta);
   // The checkpoint fixes the architecture; its input width decides whether the
-  // 4 neighbour flags (forced on with several drones) and the coverage and sweep
+  // 4 neighbour flags (forced on with several drones) and the coverage and belief
   // inputs are observed.
   *cfg_.mutable_learner() = meta.config().learner();
   const int dim = net.config().obs_dim;
   const InputGroups inputs = InputGroupsOfWidth(dim);
   cfg_.mutable_env()->set_coverage_inputs(inputs.coverage);
-  cfg_.mutable_env()->set_sweep_inputs(inputs.sweep);
+  cfg_.mutable_env()->set_belief_inputs(inputs.belief);
   if (inputs.neighbour) cfg_.mutable_env()->set_neighbour_inputs(true);
   const int observed = ObsDim(cfg_);
   if (observed != dim)

@@ -15,11 +15,11 @@
 namespace uavloc {
 
 InputGroups InputGroupsOfWidth(int dim) {
-  for (const bool sweep : {false, true})
+  for (const bool belief : {false, true})
     for (const bool coverage : {false, true})
       for (const bool neighbour : {false, true}) {
-        const InputGroups g{neighbour, coverage, sweep};
-        if ((!sweep || coverage) && ObsDim(g) == dim) return g;
+        const InputGroups g{neighbour, coverage, belief};
+        if ((!belief || coverage) && ObsDim(g) == dim) return g;
       }
   throw std::invalid_argument("a policy with " + std::to_string(dim) +
                               " inputs: no observation has that width (allowed: 17, 21, 25, 29, "
@@ -27,13 +27,17 @@ InputGroups InputGroupsOfWidth(int dim) {
 }
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.sweep_inputs()}) {}
+    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs()}) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()),
       inputs_(inputs) {
-  if (inputs_.sweep && !inputs_.coverage)
-    throw std::invalid_argument("DroneView: sweep inputs need coverage inputs");
+  if (inputs_.belief && !inputs_.coverage)
+    throw std::invalid_argument("DroneView: belief inputs need coverage inputs");
+  if (inputs_.belief) {
+    searcher_.env = env;
+    searcher_.policy = MakeBeliefPolicy(env, 0);
+  }
   if (!inputs_.coverage) return;
   const float radius = env.signal().weak_radius();
   const int reach = int(std::floor(radius));
@@ -44,6 +48,7 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
 
 void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   replica_.Reset(first.map_rows, first.map_cols, drones, self, first.episode);
+  searcher_.episode_start = true;
   if (inputs_.coverage) {
     const size_t cells = size_t(first.map_rows) * size_t(first.map_cols);
     ruled_out_.assign(cells, 0);
@@ -106,9 +111,9 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
     WriteCoverage(r.position, out.subspan(next, kCoverageObsDim));
     next += kCoverageObsDim;
   }
-  if (inputs_.sweep) {
-    WriteSweep(r, out.subspan(next, kSweepObsDim));
-    next += kSweepObsDim;
+  if (inputs_.belief) {
+    WriteBelief(r, out.subspan(next, kBeliefObsDim));
+    next += kBeliefObsDim;
   }
   if (inputs_.neighbour) {
     for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);
@@ -123,10 +128,6 @@ const std::vector<float> kInverse = [] {
   for (size_t d = 1; d < v.size(); ++d) v[d] = 1.f / float(d);
   return v;
 }();
-
-// Half-width of the box whose open cells a sweep goal "sees" (the `belief`
-// searcher's kGainRadius: the largest box inside the weak disc).
-constexpr int kSweepBox = 4;
 
 // The move direction nearest to the offset (dr, dc) != (0, 0): 45° sectors
 // centred on N, NE, E, ... (action order). tan(22.5°) = sqrt(2) - 1.
@@ -178,31 +179,31 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
     out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
 }
 
-// The `belief` searcher's sweep rule (agent/baseline_belief.cc) on this
-// drone's own ruled-out grid: a breadth-first search over the replica for the
-// reachable cell maximising open cells in its box / (moves + 1), stopping once
-// no farther cell can score better. A summed-area table makes each box O(1).
-void DroneView::WriteSweep(const SensorReading& r, std::span<float> out) const {
+DroneView::Searcher::Searcher(const Searcher& o)
+    : env(o.env), policy(o.policy ? MakeBeliefPolicy(o.env, 0) : nullptr) {}
+
+DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
+  if (this != &o) {
+    env = o.env;
+    policy = o.policy ? MakeBeliefPolicy(o.env, 0) : nullptr;
+    episode_start = false;
+  }
+  return *this;
+}
+
+// Called once per reading (Observe's contract): the searcher adds the reading
+// to its signal belief and plans on the replica as it is after the merge.
+void DroneView::WriteBelief(const SensorReading& r, std::span<float> out) const {
   std::fill(out.begin(), out.end(), 0.f);
-  const int rows = replica_.rows(), cols = replica_.cols(), w = cols + 1;
-  open_sat_.assign(size_t(rows + 1) * size_t(w), 0);
-  for (int row = 0; row < rows; ++row)
-    for (int col = 0; col < cols; ++col)
-      open_sat_[size_t((row + 1) * w + col + 1)] =
-          open_sat_[size_t(row * w + col + 1)] + open_sat_[size_t((row + 1) * w + col)] -
-          open_sat_[size_t(row * w + col)] + (Open(row * cols + col) ? 1 : 0);
-  const auto gain = [&](int i) {
-    const int row = i / cols, col = i % cols;
-    const int r0 = std::max(0, row - kSweepBox), r1 = std::min(rows, row + kSweepBox + 1);
-    const int c0 = std::max(0, col - kSweepBox), c1 = std::min(cols, col + kSweepBox + 1);
-    return open_sat_[size_t(r1 * w + c1)] - open_sat_[size_t(r0 * w + c1)] -
-           open_sat_[size_t(r1 * w + c0)] + open_sat_[size_t(r0 * w + c0)];
-  };
-  constexpr double kMaxGain = (2 * kSweepBox + 1) * (2 * kSweepBox + 1);
-  const ReplicaBfs::Result goal = bfs_.MaxScore(
-      replica_, r, {}, [&](int i, int dist) { return gain(i) / double(dist + 1); },
-      [&](int dist) { return kMaxGain / double(dist + 1); });
-  if (goal.action >= 0) out[size_t(goal.action)] = 1.f;
+  DroneContext ctx;
+  ctx.reading = &r;
+  ctx.replica = &replica_;
+  ctx.episode_start = searcher_.episode_start;
+  searcher_.episode_start = false;
+  if (!Decides(ctx)) return;
+  int action = 0;
+  searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
+  if (action >= 0 && action < kNumActions) out[size_t(action)] = 1.f;
 }
 
 }  // namespace uavloc

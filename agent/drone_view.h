@@ -7,6 +7,7 @@
 //   3. Observe(reading)    the next observation.
 #pragma once
 
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -21,34 +22,34 @@ namespace uavloc {
 inline constexpr int kBaseObsDim = 17;       // 8 obstacle flags, 8 neighbour states / 4, signal
 inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, SE)
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
-inline constexpr int kSweepObsDim = 8;        // env.sweep_inputs: one per move direction
+inline constexpr int kBeliefObsDim = 8;        // env.belief_inputs: one per move direction
 
 // The optional input groups of an observation (DESIGN §2 has only the first).
 struct InputGroups {
   bool neighbour = false;  // 4 quadrant flags (forced on with several drones)
   bool coverage = false;   // env.coverage_inputs
-  bool sweep = false;      // env.sweep_inputs (only together with coverage)
+  bool belief = false;      // env.belief_inputs (only together with coverage)
   friend bool operator==(const InputGroups&, const InputGroups&) = default;
 };
 inline int ObsDim(InputGroups g) {
   return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
-         (g.sweep ? kSweepObsDim : 0);
+         (g.belief ? kBeliefObsDim : 0);
 }
 inline int ObsDim(bool neighbour_inputs, bool coverage_inputs = false) {
   return ObsDim(InputGroups{neighbour_inputs, coverage_inputs, false});
 }
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
-  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().sweep_inputs()};
+  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs()};
 }
 inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
 // The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
-// (+ coverage), 33, 37 (+ sweep). Throws std::invalid_argument for any other width.
+// (+ coverage), 33, 37 (+ belief). Throws std::invalid_argument for any other width.
 InputGroups InputGroupsOfWidth(int dim);
 
 class DroneView {
  public:
-  // Coverage and sweep inputs as env.coverage_inputs() / env.sweep_inputs(), or
+  // Coverage and belief inputs as env.coverage_inputs() / env.belief_inputs(), or
   // as `inputs` says (evaluation passes the groups a policy was trained with).
   DroneView(const proto::EnvConfig& env, bool neighbour_inputs);
   DroneView(const proto::EnvConfig& env, InputGroups inputs);
@@ -64,10 +65,10 @@ class DroneView {
   // Writes obs_dim() floats to out[0..obs_dim()) (nothing if out is shorter).
   // Layout: [0,8) obstacle flags, [8,16) replica state of each neighbour / 4
   // (off map = obstacle = 0.25), [16] signal; with coverage inputs [17,25)
-  // coverage per move direction (below); with sweep inputs [25,33) sweep flag per
+  // coverage per move direction (below); with belief inputs [25,33) belief flag per
   // move (below); then, with neighbour inputs, 4 quadrant flags NE NW SW SE
   // ([17,21) without the optional groups, [25,29) with coverage, [33,37) with
-  // coverage and sweep).
+  // coverage and belief).
   //
   // Coverage input k (a deviation from DESIGN §2, env.coverage_inputs): over
   // the map cells c whose direction from the drone is nearest to move k (45°
@@ -79,27 +80,25 @@ class DroneView {
   // That is the one fact the `belief` searcher reasons with, summarised from
   // the replica alone; 0 where a sector has no cell.
   //
-  // Sweep input k (env.sweep_inputs, also a deviation): 1 for the first move
-  // of a shortest replica path (unknown cells optimistic, the first move checked
-  // against the reading's flags) to the sweep goal: the reachable cell with the
-  // most not-ruled-out cells in its 9 x 9 box per move (gain / (moves + 1)),
-  // the `belief` searcher's sweep rule on this drone's replica; all 0 when
-  // nothing is left to rule out. The sectors say where the unexplored area is
-  // as the crow flies; this says which way a planner would sweep it, around
-  // walls. Not thread-safe (the ruled-out grid is updated lazily here, also
-  // from merged peer visits, and the search reuses buffers).
+  // Belief input k (env.belief_inputs, also a deviation): 1 for the move the
+  // `belief` searcher (agent/baselines.h) would make for this drone alone,
+  // fed with nothing but this drone's own readings and its replica (merged
+  // peer visits included); all 0 when the drone does not decide. The policy
+  // learns when to follow the planner and when not (a residual-policy design;
+  // README, "Design notes"). Not thread-safe (the ruled-out grid is updated
+  // lazily here, also from merged peer visits, and the searcher keeps state).
   void Observe(const SensorReading& r, std::span<float> out) const;
 
   int obs_dim() const { return ObsDim(inputs_); }
   bool coverage_inputs() const { return inputs_.coverage; }
-  bool sweep_inputs() const { return inputs_.sweep; }
+  bool belief_inputs() const { return inputs_.belief; }
   MapReplica& replica() { return replica_; }
   const MapReplica& replica() const { return replica_; }
 
  private:
   void CatchUpRuledOut() const;
   void WriteCoverage(Cell at, std::span<float> out) const;
-  void WriteSweep(const SensorReading& r, std::span<float> out) const;
+  void WriteBelief(const SensorReading& r, std::span<float> out) const;
   bool Open(int index) const;  // not ruled out and not a sensed obstacle
 
   proto::RewardConfig reward_;
@@ -110,9 +109,17 @@ class DroneView {
   // with visits the replica already holds).
   mutable std::vector<uint8_t> ruled_out_;  // [cell]
   mutable size_t stamped_ = 0;              // replica().first_visits() already in ruled_out_
-  // Path input scratch: the goal search and a summed-area table of Open cells.
-  mutable ReplicaBfs bfs_;
-  mutable std::vector<int32_t> open_sat_;
+  // The belief inputs' searcher: one env, one drone. A copy starts a fresh
+  // searcher (it resets at every episode start anyway), so views stay copyable.
+  struct Searcher {
+    proto::EnvConfig env;
+    std::unique_ptr<Policy> policy;  // null without belief inputs
+    bool episode_start = false;      // set by OnReset: the next Observe resets it
+    Searcher() = default;
+    Searcher(const Searcher& o);
+    Searcher& operator=(const Searcher& o);
+  };
+  mutable Searcher searcher_;
 };
 
 }  // namespace uavloc

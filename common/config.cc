@@ -168,10 +168,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
       throw std::invalid_argument(Locate(source, text, r.path) + ": field " + r.path +
                                   " out of range (allowed: " + r.allowed + ")");
   }
-  if (c.env().sweep_inputs() && !c.env().coverage_inputs())
-    throw std::invalid_argument(Locate(source, text, "env.sweep_inputs") +
-                                ": field env.sweep_inputs needs env.coverage_inputs: true "
-                                "(allowed: sweep_inputs false, or both true)");
+  if (c.env().belief_inputs() && !c.env().coverage_inputs())
+    throw std::invalid_argument(Locate(source, text, "env.belief_inputs") +
+                                ": field env.belief_inputs needs env.coverage_inputs: true "
+                                "(allowed: belief_inputs false, or both true)");
   const int seqs_per_rollout = c.topology().envs_per_world() * c.topology().drones_per_world() *
                                (c.learner().rollout_steps() / c.learner().seq_len());
   if (c.learner().minibatches() > seqs_per_rollout)

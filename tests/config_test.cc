@@ -65,7 +65,7 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"topology.drones_per_world=9"}, "topology.drones_per_world out of range (allowed: 1..8)"},
       {"", {"learner.seq_len=33"}, "learner.seq_len"},
       {"", {"topology.domain_id=300"}, "0..232"},
-      {"env {\n  sweep_inputs: true\n}\n", {}, "bad.textproto:2: field env.sweep_inputs needs env.coverage_inputs"},
+      {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
   };
   for (const Case& c : cases) {
     const auto path = WriteTemp("bad.textproto", c.text);

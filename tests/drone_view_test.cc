@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <array>
-#include <vector>
+#include <memory>
 #include <stdexcept>
+#include <vector>
 
+#include "agent/baselines.h"
 #include "common/map_io.h"
 #include "world/world.h"
 
@@ -234,107 +236,92 @@ TEST(DroneView, CoverageSectorsAreNearestDirection) {
   }
 }
 
-// Sweep inputs on a rows x cols map, weak radius 0.5 (a visit rules out its own
-// cell only), so the test decides which cells are still open.
-class SweepInputs : public ::testing::Test {
- protected:
-  static constexpr int kE = 2, kSE = 3, kS = 4, kW = 6;
-  SweepInputs() {
-    env_.set_coverage_inputs(true);
-    env_.set_sweep_inputs(true);
-    env_.mutable_signal()->set_weak_radius(0.5f);
-  }
-  // Resets `v` with the drone at `at`, visits every cell except `open` and
-  // `walls`, senses `walls`; returns the 8 sweep inputs.
-  std::vector<float> SweepAfter(DroneView& v, int rows, int cols, Cell at, std::vector<Cell> open,
-                                std::vector<Cell> walls = {}) {
-    reading_ = At(at);
-    reading_.map_rows = rows;
-    reading_.map_cols = cols;
-    v.OnReset(reading_, 1, 0);
-    const auto in = [](const std::vector<Cell>& cells, Cell c) {
-      return std::find(cells.begin(), cells.end(), c) != cells.end();
-    };
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < cols; ++c)
-        if (!in(open, {r, c}) && !in(walls, {r, c})) v.replica().RecordVisit({r, c});
-    for (const Cell w : walls) {
-      // Sensed from a free neighbour: the obstacle flag of the move from there to w.
-      for (int a = 0; a < kNumActions; ++a) {
-        const Cell from{w.row - kMoveRow[size_t(a)], w.col - kMoveCol[size_t(a)]};
-        if (from.row < 0 || from.row >= rows || from.col < 0 || from.col >= cols || in(walls, from))
-          continue;
-        std::array<uint8_t, kNumActions> flags{};
-        flags[size_t(a)] = 1;
-        v.replica().RecordSensing(from, flags);
-        if (from == at) reading_.obstacle[size_t(a)] = 1;  // what the drone itself senses
-      }
-    }
-    std::vector<float> obs(size_t(v.obs_dim()), -9.f);
-    v.Observe(reading_, obs);
-    return {obs.begin() + 25, obs.begin() + 33};
-  }
-  static std::vector<float> Moves(std::initializer_list<int> moves) {
-    std::vector<float> want(8, 0.f);
-    for (const int a : moves) want[size_t(a)] = 1.f;
-    return want;
-  }
-  proto::EnvConfig env_;
-  SensorReading reading_;
-};
-
-// A 1 x 30 corridor, the drone at column 10. West: one open cell at column 0
-// (10 moves away, the nearest open cell). East: columns 22..29 open. The best
-// goal west scores 1 / 7 (column 4 sees column 0 in its box); column 25 scores
-// 8 / 16. More open cells per move beat the nearest open cell.
-TEST_F(SweepInputs, MostOpenCellsPerMoveNotNearest) {
-  DroneView v(env_, false);
-  ASSERT_EQ(v.obs_dim(), 33);
-  std::vector<Cell> open{{0, 0}};
-  for (int c = 22; c < 30; ++c) open.push_back({0, c});
-  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, open), Moves({kE}));
-  // With only column 0 open the way is west.
-  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, {{0, 0}}), Moves({kW}));
+// A 12 x 16 floor with two walls, the target in the far corner.
+Scenario TwoRooms() {
+  Scenario s;
+  s.name = s.layout = "two_rooms";
+  s.grid = ParseLayoutRows({"................",
+                            "................",
+                            "......#.........",
+                            "......#.........",
+                            "......#.........",
+                            "......#.........",
+                            "......#...######",
+                            "......#.........",
+                            "................",
+                            "................",
+                            "................",
+                            "................"},
+                           "two_rooms");
+  s.target = {10, 14};
+  s.starts = {{1, 1}};
+  return s;
 }
 
-// Sensed walls at (0, 1) and (1, 1) on a 3 x 20 map, open cells at the east end:
-// E and SE would crash, the first move is S (then SE past the wall).
-TEST_F(SweepInputs, AroundSensedWalls) {
-  DroneView v(env_, false);
-  const std::vector<Cell> open{{0, 19}, {1, 19}, {2, 19}};
-  EXPECT_EQ(SweepAfter(v, 3, 20, {0, 0}, open, {{0, 1}, {1, 1}}), Moves({kS}));
-  // Without the walls the goal straight east is reached by E or SE; ties go to
-  // the first move in action order.
-  const std::vector<float> free = SweepAfter(v, 3, 20, {0, 0}, open);
-  EXPECT_FLOAT_EQ(free[size_t(kE)] + free[size_t(kSE)], 1.f);
-}
-
-// Nothing open, or nothing open reachable (walls at (0, 1) and (1, 0) leave only
-// the diagonal squeeze SE, which crashes): every sweep input is 0.
-TEST_F(SweepInputs, ZeroWhenNothingIsLeft) {
-  DroneView v(env_, false);
-  EXPECT_EQ(SweepAfter(v, 3, 20, {0, 0}, {}), Moves({}));
-  EXPECT_EQ(SweepAfter(v, 3, 20, {0, 0}, {{2, 19}}, {{0, 1}, {1, 0}}), Moves({}));
-  // The search buffers are reused across steps and episodes without stale state.
-  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, {{0, 0}}), Moves({kW}));
-}
-
-// With neighbour inputs the quadrant flags follow the sweep inputs: [33, 37).
-TEST_F(SweepInputs, ThenQuadrantFlags) {
-  DroneView v(env_, true);
-  ASSERT_EQ(v.obs_dim(), 37);
-  EXPECT_EQ(SweepAfter(v, 1, 30, {0, 10}, {{0, 0}}), Moves({kW}));
-  reading_.neighbour = {1, 0, 0, 1};
-  std::vector<float> obs(37, -9.f);
-  v.Observe(reading_, obs);
-  EXPECT_EQ(std::vector<float>(obs.begin() + 25, obs.begin() + 33), Moves({kW}));
-  EXPECT_EQ(std::vector<float>(obs.begin() + 33, obs.end()), (std::vector<float>{1, 0, 0, 1}));
-}
-
-// Sweep inputs without coverage inputs are refused.
-TEST(DroneView, SweepInputsNeedCoverageInputs) {
+// The belief inputs are the one-hot move of a `belief` searcher that sees the
+// same readings and replica: flying by them is flying the searcher.
+TEST(DroneView, BeliefInputsAreTheSearchersMove) {
   proto::EnvConfig env;
-  env.set_sweep_inputs(true);
+  env.set_coverage_inputs(true);
+  env.set_belief_inputs(true);
+  const Scenario s = TwoRooms();
+  World w(env);
+  w.Reset(s, 1, 0);
+  DroneView v(env, false);
+  ASSERT_EQ(v.obs_dim(), 33);
+  const std::unique_ptr<Policy> belief = MakeBaselinePolicy("belief", env, 0);
+  v.OnReset(w.readings()[0], 1, 0);
+  std::vector<float> obs(33);
+  for (bool start = true; !w.done(); start = false) {
+    const SensorReading& r = w.readings()[0];
+    if (!start) v.OnStep(r);
+    v.Observe(r, obs);
+    DroneContext ctx{&r, &v.replica(), obs, start, nullptr};
+    int want = -1;
+    belief->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
+    const std::vector<float> hint(obs.begin() + 25, obs.end());
+    ASSERT_EQ(std::count(hint.begin(), hint.end(), 1.f), 1) << "step " << w.step();
+    ASSERT_EQ(hint[size_t(want)], 1.f) << "step " << w.step();
+    w.Step(std::span(&want, 1));
+  }
+  EXPECT_TRUE(w.success());
+  EXPECT_LT(w.step(), 150);
+  // Once the episode is over the drone decides nothing: all 0.
+  v.OnStep(w.readings()[0]);
+  v.Observe(w.readings()[0], obs);
+  EXPECT_EQ(std::count(obs.begin() + 25, obs.end(), 0.f), 8);
+}
+
+// A copied view starts its own searcher: after a reset it gives the same
+// inputs as the original, and each keeps its own state.
+TEST(DroneView, BeliefInputsSurviveCopies) {
+  proto::EnvConfig env;
+  env.set_coverage_inputs(true);
+  env.set_belief_inputs(true);
+  const Scenario s = TwoRooms();
+  World w(env);
+  w.Reset(s, 1, 0);
+  DroneView a(env, true);
+  ASSERT_EQ(a.obs_dim(), 37);
+  a.OnReset(w.readings()[0], 1, 0);
+  std::vector<std::vector<float>> obs(3, std::vector<float>(37));
+  a.Observe(w.readings()[0], obs[0]);
+  DroneView b = a;
+  std::vector<DroneView> views(2, a);
+  b.OnReset(w.readings()[0], 1, 0);
+  b.Observe(w.readings()[0], obs[1]);
+  EXPECT_EQ(obs[0], obs[1]);
+  views[1] = b;
+  views[1].OnReset(w.readings()[0], 1, 0);
+  views[1].Observe(w.readings()[0], obs[2]);
+  EXPECT_EQ(obs[0], obs[2]);
+  EXPECT_EQ(std::count(obs[2].begin() + 25, obs[2].begin() + 33, 1.f), 1);
+}
+
+// Belief inputs without coverage inputs are refused.
+TEST(DroneView, BeliefInputsNeedCoverageInputs) {
+  proto::EnvConfig env;
+  env.set_belief_inputs(true);
   EXPECT_THROW(DroneView(env, false), std::invalid_argument);
 }
 
