@@ -1,6 +1,8 @@
 // Simulator throughput: World::Step + DroneView reward and observation (and,
 // with several drones, the in-process MapDelta exchange) on a 32x32 room map,
 // random actions that avoid sensed obstacles; and VecWorld::Step over 64 envs.
+// BM_SimStep's second argument picks the observation: 0 DESIGN's inputs,
+// 1 + coverage inputs, 2 + coverage and belief inputs (agent/drone_view.h).
 // Reports drone-steps per second (CPU time) and heap allocations per swarm
 // step (counted by replacing operator new in this binary only).
 // Target: >= 5 M drone-steps/s on one core for one drone.
@@ -85,10 +87,13 @@ void BM_SimStep(benchmark::State& state) {
   const int drones = int(state.range(0));
   const Scenario scenario = RoomMap();
   proto::EnvConfig env;
+  env.set_coverage_inputs(state.range(1) >= 1);
+  env.set_belief_inputs(state.range(1) >= 2);
   World world(env);
   std::vector<DroneView> views(size_t(drones), DroneView(env, drones > 1));
+  const size_t obs_dim = size_t(views[0].obs_dim());
   std::vector<int> actions(size_t(drones), 0);
-  std::vector<float> obs(size_t(drones) * kNeighbourObsDim);
+  std::vector<float> obs(size_t(drones) * obs_dim);
   MapDelta delta;
   delta.cell.reserve(4096);
   delta.visits.reserve(4096);
@@ -122,7 +127,7 @@ void BM_SimStep(benchmark::State& state) {
     }
     for (int d = 0; d < drones; ++d) {
       views[size_t(d)].Observe(world.readings()[size_t(d)],
-                               std::span<float>(obs).subspan(size_t(d) * kNeighbourObsDim));
+                               std::span<float>(obs).subspan(size_t(d) * obs_dim, obs_dim));
     }
     benchmark::DoNotOptimize(obs.data());
     allocs_in_loop += g_allocs.load(std::memory_order_relaxed) - before;
@@ -138,7 +143,11 @@ void BM_SimStep(benchmark::State& state) {
   state.counters["allocs/step"] = double(allocs_in_loop) / double(std::max<int64_t>(steps, 1));
   state.counters["steps/episode"] = double(steps) / double(std::max<int64_t>(episodes, 1));
 }
-BENCHMARK(BM_SimStep)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->MinTime(0.5);
+BENCHMARK(BM_SimStep)
+    ->ArgNames({"drones", "inputs"})
+    ->Args({1, 0})->Args({2, 0})->Args({4, 0})->Args({8, 0})
+    ->Args({1, 1})->Args({2, 1})->Args({1, 2})->Args({2, 2})
+    ->MinTime(0.5);
 
 // The same scenario for every episode (a generated source is measured elsewhere).
 class FixedSource : public ScenarioSource {

@@ -36,6 +36,7 @@ if [ "$steps" != "0" ]; then
   policies+=(runs/run_sh_single/policy.pb)
 fi
 for m in deploy/models/single_drone.pb deploy/models/two_drones.pb \
+         deploy/models/single_drone_coverage.pb deploy/models/two_drones_coverage.pb \
          deploy/models/single_drone_design_obs.pb deploy/models/two_drones_design_obs.pb \
          deploy/models/drones_4.pb; do
   [ -f "$m" ] && policies+=("$m")
