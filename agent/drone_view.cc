@@ -186,7 +186,7 @@ DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
   if (this != &o) {
     env = o.env;
     policy = o.policy ? MakeBeliefPolicy(o.env, 0) : nullptr;
-    episode_start = false;
+    episode_start = true;
   }
   return *this;
 }

@@ -22,13 +22,13 @@ namespace uavloc {
 inline constexpr int kBaseObsDim = 17;       // 8 obstacle flags, 8 neighbour states / 4, signal
 inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, SE)
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
-inline constexpr int kBeliefObsDim = 8;        // env.belief_inputs: one per move direction
+inline constexpr int kBeliefObsDim = 8;      // env.belief_inputs: one per move direction
 
 // The optional input groups of an observation (DESIGN §2 has only the first).
 struct InputGroups {
   bool neighbour = false;  // 4 quadrant flags (forced on with several drones)
   bool coverage = false;   // env.coverage_inputs
-  bool belief = false;      // env.belief_inputs (only together with coverage)
+  bool belief = false;     // env.belief_inputs (only together with coverage)
   friend bool operator==(const InputGroups&, const InputGroups&) = default;
 };
 inline int ObsDim(InputGroups g) {
@@ -110,11 +110,13 @@ class DroneView {
   mutable std::vector<uint8_t> ruled_out_;  // [cell]
   mutable size_t stamped_ = 0;              // replica().first_visits() already in ruled_out_
   // The belief inputs' searcher: one env, one drone. A copy starts a fresh
-  // searcher (it resets at every episode start anyway), so views stay copyable.
+  // searcher that resets on the next reading (views are copied before their
+  // first episode; a copy made mid-episode forgets the readings so far), so
+  // views stay copyable.
   struct Searcher {
     proto::EnvConfig env;
     std::unique_ptr<Policy> policy;  // null without belief inputs
-    bool episode_start = false;      // set by OnReset: the next Observe resets it
+    bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     Searcher() = default;
     Searcher(const Searcher& o);
     Searcher& operator=(const Searcher& o);
