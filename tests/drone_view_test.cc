@@ -258,12 +258,17 @@ Scenario TwoRooms() {
   return s;
 }
 
-// The belief inputs are the one-hot move of a `belief` searcher that sees the
-// same readings and replica: flying by them is flying the searcher.
-TEST(DroneView, BeliefInputsAreTheSearchersMove) {
+proto::EnvConfig BeliefInputsEnv() {
   proto::EnvConfig env;
   env.set_coverage_inputs(true);
   env.set_belief_inputs(true);
+  return env;
+}
+
+// The belief inputs are the one-hot move of a `belief` searcher that sees the
+// same readings and replica: flying by them is flying the searcher.
+TEST(DroneView, BeliefInputsAreTheSearchersMove) {
+  const proto::EnvConfig env = BeliefInputsEnv();
   const Scenario s = TwoRooms();
   World w(env);
   w.Reset(s, 1, 0);
@@ -293,11 +298,10 @@ TEST(DroneView, BeliefInputsAreTheSearchersMove) {
 }
 
 // A copied view starts its own searcher: after a reset it gives the same
-// inputs as the original, and each keeps its own state.
+// inputs as the original; copied mid-episode it restarts from the next
+// reading instead of planning on an empty belief.
 TEST(DroneView, BeliefInputsSurviveCopies) {
-  proto::EnvConfig env;
-  env.set_coverage_inputs(true);
-  env.set_belief_inputs(true);
+  const proto::EnvConfig env = BeliefInputsEnv();
   const Scenario s = TwoRooms();
   World w(env);
   w.Reset(s, 1, 0);
@@ -316,6 +320,8 @@ TEST(DroneView, BeliefInputsSurviveCopies) {
   views[1].Observe(w.readings()[0], obs[2]);
   EXPECT_EQ(obs[0], obs[2]);
   EXPECT_EQ(std::count(obs[2].begin() + 25, obs[2].begin() + 33, 1.f), 1);
+  views[0].Observe(w.readings()[0], obs[2]);  // copied after a's Observe, never reset
+  EXPECT_EQ(obs[0], obs[2]);
 }
 
 // Belief inputs without coverage inputs are refused.
