@@ -15,15 +15,17 @@
 namespace uavloc {
 
 InputGroups InputGroupsOfWidth(int dim) {
+  std::string allowed;
   for (const bool belief : {false, true})
     for (const bool coverage : {false, true})
       for (const bool neighbour : {false, true}) {
         const InputGroups g{neighbour, coverage, belief};
-        if ((!belief || coverage) && ObsDim(g) == dim) return g;
+        if (belief && !coverage) continue;
+        if (ObsDim(g) == dim) return g;
+        allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
       }
   throw std::invalid_argument("a policy with " + std::to_string(dim) +
-                              " inputs: no observation has that width (allowed: 17, 21, 25, 29, "
-                              "33, 37)");
+                              " inputs: no observation has that width (allowed: " + allowed + ")");
 }
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)

@@ -35,9 +35,6 @@ inline int ObsDim(InputGroups g) {
   return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
          (g.belief ? kBeliefObsDim : 0);
 }
-inline int ObsDim(bool neighbour_inputs, bool coverage_inputs = false) {
-  return ObsDim(InputGroups{neighbour_inputs, coverage_inputs, false});
-}
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
   return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs()};

@@ -27,8 +27,8 @@ class Policy {
   virtual ~Policy() = default;
   virtual std::string name() const = 0;
   // Observation width a learned policy was trained with (it decides whether
-  // Evaluate computes the coverage inputs); 0 for policies that ignore `obs`,
-  // which then get no coverage inputs.
+  // Evaluate computes the coverage and belief inputs, InputGroupsOfWidth); 0
+  // for policies that ignore `obs`, which then get neither.
   virtual int input_dim() const { return 0; }
   // actions.size() == ctx.size() == envs * drones. Inactive drones' actions are ignored.
   virtual void Act(int envs, int drones, std::span<const DroneContext> ctx,

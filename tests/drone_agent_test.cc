@@ -201,7 +201,7 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
   std::vector<std::unique_ptr<DroneAgent>> agents;
   for (int d = 0; d < N; ++d) {
     agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
-    Learner l(c, ObsDim(true));
+    Learner l(c, ObsDim(InputGroups{.neighbour = true}));
     agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0);
   }
   const std::vector<uint8_t> wait = {1, 1};
@@ -231,7 +231,7 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
         const MapReplica& got = agents[d]->view(e).replica();
         ASSERT_TRUE(got.SameContents(ref.View(e, d).replica()))
             << "tick " << tick << " env " << e << " drone " << d;
-        std::vector<float> want(size_t(ObsDim(true)));
+        std::vector<float> want(size_t(ObsDim(InputGroups{.neighbour = true})));
         // An env that just ended observes the first reading of its next episode.
         const SensorReading& r = world.world().Final(e, d).done ? world.world().Current(e, d)
                                                                 : world.world().Final(e, d);
@@ -319,7 +319,7 @@ TEST(DroneAgent, LateJoinerStartsEnvsAtResetAndCollectsAlignedRollouts) {
   const proto::Config c = TinyConfig(1);
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
   DroneAgent agent(c, 0, 0, 1, B, AgentMode::kTrain, 1, 1);
-  Learner l(c, ObsDim(false));
+  Learner l(c, ObsDim(InputGroups{}));
   agent.SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0);
   WorldHarness world(c, 9);
   for (int t = 0; t < 3; ++t) {

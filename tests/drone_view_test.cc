@@ -186,14 +186,7 @@ TEST(DroneView, CoverageInputsShareOfOpenMapPerDirection) {
 TEST(DroneView, CoverageThenQuadrantFlags) {
   proto::EnvConfig env;
   env.set_coverage_inputs(true);
-  EXPECT_EQ(ObsDim(true, true), 29);
-  EXPECT_EQ(InputGroupsOfWidth(17), (InputGroups{false, false, false}));
-  EXPECT_EQ(InputGroupsOfWidth(21), (InputGroups{true, false, false}));
-  EXPECT_EQ(InputGroupsOfWidth(25), (InputGroups{false, true, false}));
-  EXPECT_EQ(InputGroupsOfWidth(29), (InputGroups{true, true, false}));
-  EXPECT_EQ(InputGroupsOfWidth(33), (InputGroups{false, true, true}));
-  EXPECT_EQ(InputGroupsOfWidth(37), (InputGroups{true, true, true}));
-  EXPECT_THROW(InputGroupsOfWidth(18), std::invalid_argument);
+  EXPECT_EQ(ObsDim(InputGroups{.neighbour = true, .coverage = true}), 29);
   DroneView v(env, true);
   ASSERT_EQ(v.obs_dim(), 29);
   SensorReading r = At({2, 2});
@@ -331,13 +324,23 @@ TEST(DroneView, BeliefInputsNeedCoverageInputs) {
   EXPECT_THROW(DroneView(env, false), std::invalid_argument);
 }
 
-// Every width an observation can have maps back to its input groups; others are refused.
+// Every width an observation can have maps back to its input groups; others
+// are refused with the list of allowed widths.
 TEST(DroneView, InputGroupsOfWidth) {
   EXPECT_EQ(InputGroupsOfWidth(17), (InputGroups{false, false, false}));
+  EXPECT_EQ(InputGroupsOfWidth(21), (InputGroups{true, false, false}));
+  EXPECT_EQ(InputGroupsOfWidth(25), (InputGroups{false, true, false}));
   EXPECT_EQ(InputGroupsOfWidth(29), (InputGroups{true, true, false}));
   EXPECT_EQ(InputGroupsOfWidth(33), (InputGroups{false, true, true}));
   EXPECT_EQ(InputGroupsOfWidth(37), (InputGroups{true, true, true}));
   EXPECT_THROW(InputGroupsOfWidth(18), std::invalid_argument);
+  try {
+    InputGroupsOfWidth(18);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "a policy with 18 inputs: no observation has that width (allowed: 17, 21, 25, "
+                 "29, 33, 37)");
+  }
 }
 
 TEST(DroneView, ResetCountsStartAndSensing) {

@@ -33,7 +33,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   if (drones < 1) throw std::invalid_argument("Evaluate: drones must be >= 1");
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
-  // A learned policy gets the input groups it was trained with (coverage, path);
+  // A learned policy gets the input groups it was trained with (coverage, belief);
   // the baselines ignore the observation, so they are spared the coverage scan.
   // The neighbour flags follow the swarm size.
   InputGroups inputs;
