@@ -14,6 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libpng-dev libcli11-dev
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
+  iproute2 nftables  # multi-host tests: network namespaces, datagram loss (tests/integration/netns.sh)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

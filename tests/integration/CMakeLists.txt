@@ -24,4 +24,24 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)
+
+  # --- multi-host (netns) tests ---
+  # Each "host" is a network namespace on a Linux bridge (netns.sh): needs root,
+  # iproute2 and nftables; where namespaces cannot be made the script says why
+  # and exits 77, which ctest shows as skipped. DDS domains 221..229 (the
+  # namespaces and their subnets are named after the domain).
+  function(uavloc_multihost name domain script)
+    uavloc_integration(${name} ${domain} ${script} ${ARGN})
+    set_tests_properties(integration.${name} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endfunction()
+  uavloc_multihost(multihost_fastdds 221 multihost.sh fastdds)
+  uavloc_multihost(multihost_cyclonedds 222 multihost.sh cyclonedds)
+  uavloc_multihost(multihost_mixed_vendors 223 multihost.sh mixed)
+  uavloc_multihost(multihost_unicast_fastdds 224 multihost.sh unicast_fastdds)
+  uavloc_multihost(multihost_unicast_cyclonedds 225 multihost.sh unicast_cyclonedds)
+  uavloc_multihost(multihost_discovery_server 226 multihost.sh discovery_server)
+  uavloc_multihost(multihost_loss 227 multihost.sh loss)
+  uavloc_multihost(multihost_partition_heal 228 partition.sh heal)
+  uavloc_multihost(multihost_partition_rejoin 229 partition.sh rejoin)
+  # --- end of multi-host (netns) tests ---
 endif()
