@@ -90,6 +90,13 @@ target_link_libraries(uavloc_trainer PUBLIC uavloc_agent uavloc_world uavloc_com
 # --- the bus: interface + in-process backend, vendor backends when enabled ---
 add_subdirectory(common/bus)
 
+# Plumbing the three runtime processes share (heartbeat, stop, logs): below
+# the nodes, above the bus; nothing in it knows a vendor.
+file(GLOB NODE_RUNTIME_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/common/node/*.cc)
+add_library(uavloc_node_runtime STATIC ${NODE_RUNTIME_SRCS})
+uavloc_target_defaults(uavloc_node_runtime)
+target_link_libraries(uavloc_node_runtime PUBLIC uavloc_bus uavloc_proto)
+
 # --- nodes and the one command-line front end ---
 file(GLOB NODE_SRCS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/world/*_node.cc ${PROJECT_SOURCE_DIR}/agent/*_node.cc
@@ -97,7 +104,7 @@ file(GLOB NODE_SRCS CONFIGURE_DEPENDS
 file(GLOB CLI_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
 add_executable(uavloc ${NODE_SRCS} ${CLI_SRCS})
 uavloc_target_defaults(uavloc)
-target_link_libraries(uavloc PRIVATE uavloc_trainer uavloc_bus)
+target_link_libraries(uavloc PRIVATE uavloc_trainer uavloc_node_runtime uavloc_bus)
 
 enable_testing()
 add_subdirectory(tests)

@@ -16,7 +16,7 @@ namespace {
 using bus::MemberRole;
 using bus::MemberState;
 
-enum class Wait { kOk, kStop, kWorldGone };
+enum class Wait { kOk, kStop };
 
 class AgentNode {
  public:
@@ -78,7 +78,11 @@ class AgentNode {
   Wait Exchange();
   Wait Update();
   void ApplyLatest();
-  Wait WorldStatus() const;
+  bool TrainerRestarted() const;
+  Wait DropUpdate();
+  void FollowNewWorld(int64_t incarnation, int64_t tick);
+  void OfferPeerDelta(const bus::MapDeltaMsg& d);
+  void WorldStatus();
   bool WaitInputs(const bus::ReaderBase* first, std::chrono::milliseconds timeout);
   bool GapAllowed() const;
   void PublishEpisodes();
@@ -117,6 +121,24 @@ class AgentNode {
   std::vector<uint8_t> wait_for_;
   int64_t ticks_ = 0, missed_deltas_ = 0, resends_ = 0, bad_weights_ = 0, bad_obs_ = 0;
   int64_t bad_deltas_ = 0;
+  // Crash-recovery (DESIGN §7): the incarnations this agent follows. A world
+  // or trainer with a larger one is a restarted process: the agent resets its
+  // envs for a new world, and drops its rollout for a resumed trainer.
+  int64_t world_incarnation_ = -1;    // of the world whose ticks we answer
+  int64_t world_member_incarnation_ = -1;  // of the world heartbeats we track
+  int64_t trainer_incarnation_ = -1;  // of the weights agent_ runs
+  std::vector<bus::MapDeltaMsg> future_deltas_;  // peers already on a newer world
+  int64_t bad_incarnation_ = 0;  // observations not from the world we hear
+  int64_t world_restarts_ = 0, trainer_restarts_ = 0, dropped_rollouts_ = 0;
+  bool log_first_action_ = false;  // the next action ends a recovery: say how long it took
+  Clock::time_point recover_since_{};
+  std::string first_action_note_;  // "after <what started the recovery>"
+  void StartRecovery(Clock::time_point since, std::string what) {
+    log_first_action_ = true;
+    recover_since_ = since;
+    first_action_note_ = std::move(what);
+  }
+  Clock::time_point world_silent_log_{};
   Clock::time_point last_act_ = Clock::now();
   Clock::time_point world_running_since_{};  // first RUNNING heartbeat of our world
   double compute_ms_ = 0;
@@ -150,8 +172,14 @@ bool AgentNode::Drain() {
   while (member_r_->Take(&member_got_, 64) > 0) {
     for (const bus::MemberMsg& m : member_got_) {
       members_.Observe(m, now);
-      if (m.role == MemberRole::kWorld && m.id == world_id_ && m.state == MemberState::kRunning &&
-          world_running_since_ == Clock::time_point{})
+      if (m.role != MemberRole::kWorld || m.id != world_id_ ||
+          m.incarnation < world_member_incarnation_)
+        continue;
+      if (m.incarnation > world_member_incarnation_) {  // a (re)started world process
+        world_member_incarnation_ = m.incarnation;
+        world_running_since_ = Clock::time_point{};
+      }
+      if (m.state == MemberState::kRunning && world_running_since_ == Clock::time_point{})
         world_running_since_ = now;
     }
   }
@@ -165,7 +193,10 @@ bool AgentNode::Drain() {
               std::to_string(agent_->network().num_params()) + ")");
         continue;
       }
-      if (!have_latest_ || w.version > latest_.version) {
+      // A larger trainer incarnation wins over any version: a resumed trainer
+      // is the truth even when its checkpoint is older than our weights.
+      if (!have_latest_ || w.incarnation > latest_.incarnation ||
+          (w.incarnation == latest_.incarnation && w.version > latest_.version)) {
         std::swap(latest_, w);
         have_latest_ = true;
       }
@@ -174,16 +205,26 @@ bool AgentNode::Drain() {
   while (delta_r_->Take(&delta_got_, 64) > 0) {
     for (const bus::MapDeltaMsg& d : delta_got_) {
       if (d.world_id != world_id_ || d.drone_id == drone_) continue;
-      if (agent_) {
-        if (!agent_->AddPeerDelta(d) && bad_deltas_++ == 0)
-          Log("dropped a MapDelta of unknown drone " + std::to_string(d.drone_id) +
-              " (further ones are counted)");
-      } else if (early_deltas_.size() < 64) {
-        early_deltas_.push_back(d);  // execution: before the first observation sized the agent
+      if (world_incarnation_ >= 0 && d.incarnation < world_incarnation_) continue;  // old world
+      if (world_incarnation_ >= 0 && d.incarnation > world_incarnation_) {
+        // The peer already follows a restarted world we have not heard from yet.
+        if (future_deltas_.size() < 64) future_deltas_.push_back(d);
+        continue;
       }
+      OfferPeerDelta(d);
     }
   }
   return !control_->Poll() && !stop_->stopped();
+}
+
+void AgentNode::OfferPeerDelta(const bus::MapDeltaMsg& d) {
+  if (agent_) {
+    if (!agent_->AddPeerDelta(d) && bad_deltas_++ == 0)
+      Log("dropped a MapDelta of unknown drone " + std::to_string(d.drone_id) +
+          " (further ones are counted)");
+  } else if (early_deltas_.size() < 64) {
+    early_deltas_.push_back(d);  // execution: before the first observation sized the agent
+  }
 }
 
 bool AgentNode::Ready() const {
@@ -202,10 +243,36 @@ bool AgentNode::Ready() const {
 }
 
 void AgentNode::ApplyLatest() {
-  if (have_latest_ && latest_.version > agent_->version()) {
+  if (have_latest_ &&
+      (latest_.incarnation != trainer_incarnation_ || latest_.version > agent_->version())) {
     agent_->SetWeights(latest_.params, latest_.version, latest_.round);
+    trainer_incarnation_ = latest_.incarnation;
     heartbeat_->SetVersion(latest_.version);
   }
+}
+
+// Weights of a newer trainer process have arrived than the ones our rollout
+// was collected with (checked only once we run weights: a first join is no restart).
+bool AgentNode::TrainerRestarted() const {
+  return have_latest_ && trainer_incarnation_ >= 0 && latest_.incarnation > trainer_incarnation_;
+}
+
+// A resumed trainer never acknowledges the versions after its checkpoint:
+// the rollout (and any gradient of it) built on them is dropped, and the next
+// rollout, at the next multiple of T — the same tick for every agent of the
+// world, which steps in lockstep — uses the trainer's weights.
+Wait AgentNode::DropUpdate() {
+  ++trainer_restarts_;
+  ++dropped_rollouts_;
+  Log("trainer restarted (its weights are version " + std::to_string(latest_.version) +
+      ", round " + std::to_string(latest_.round) + "): dropping the rollout of version " +
+      std::to_string(agent_->version()) + " (" +
+      std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
+      " env steps) and following it");
+  agent_->FinishUpdate();
+  ApplyLatest();
+  StartRecovery(Clock::now(), "after the resumed trainer's weights arrived");
+  return Wait::kOk;
 }
 
 // Blocks until `first` or any input Drain() consumes has data: deltas,
@@ -234,10 +301,48 @@ bool AgentNode::GapAllowed() const {
   return world_running_since_ != Clock::time_point{} && now - world_running_since_ > timeout;
 }
 
-Wait AgentNode::WorldStatus() const {
+// A world that left cleanly ends the run for us; a silent one may be
+// restarted (DESIGN §7): wait for it, saying so every 10 s.
+void AgentNode::WorldStatus() {
+  const auto now = Clock::now();
   const bus::MemberMsg* w = members_.Last(MemberRole::kWorld, world_id_);
-  if (w == nullptr || members_.Alive(MemberRole::kWorld, world_id_, Clock::now())) return Wait::kOk;
-  return w->state == MemberState::kLeaving ? Wait::kStop : Wait::kWorldGone;
+  if (w == nullptr || members_.Alive(MemberRole::kWorld, world_id_, now)) return;
+  if (w->state == MemberState::kLeaving) return;
+  if (now - world_silent_log_ < std::chrono::seconds(10)) return;
+  world_silent_log_ = now;
+  Log("world " + std::to_string(world_id_) + " silent for " +
+      std::to_string(members_.SilentMs(MemberRole::kWorld, world_id_, now)) +
+      " ms: waiting for it to come back (a restarted world resets our envs)");
+}
+
+// A restarted world (a larger incarnation) starts its envs afresh: this
+// drone's envs, LSTM states, replicas and the rollout in progress go, and the
+// agent follows the new world from its tick 0 as a fresh agent would.
+void AgentNode::FollowNewWorld(int64_t incarnation, int64_t tick) {
+  ++world_restarts_;
+  const bool rollout = train_ && agent_ && agent_->collecting();
+  if (rollout) ++dropped_rollouts_;
+  Log("world " + std::to_string(world_id_) + " restarted (its tick " + std::to_string(tick) +
+      "): resetting envs, LSTM states and map replicas" +
+      (rollout ? std::string("; the rollout in progress is dropped") : std::string()));
+  world_incarnation_ = incarnation;
+  if (train_) {
+    agent_ = std::make_unique<DroneAgent>(
+        cfg_, world_id_, drone_, drones_, cfg_.topology().envs_per_world(), AgentMode::kTrain,
+        cfg_.seed() + uint64_t(agent_id_) * 0x9E3779B97F4A7C15ULL + uint64_t(world_restarts_),
+        cfg_.seed() * 7919 + 1 + uint64_t(world_restarts_));
+    trainer_incarnation_ = -1;  // ApplyLatest sets the current weights
+    ApplyLatest();
+    agent_->SetWorldIncarnation(incarnation);
+  } else {
+    agent_.reset();  // re-created from the new world's first observation
+  }
+  heartbeat_->SetState(MemberState::kReady);  // not in rounds until it collects again
+  std::vector<bus::MapDeltaMsg> early;
+  early.swap(future_deltas_);
+  for (const bus::MapDeltaMsg& d : early)
+    if (d.incarnation == incarnation) OfferPeerDelta(d);
+  StartRecovery(Clock::now(), "after the restarted world's first observation");
 }
 
 // Takes observations until one starts a tick of ours (then agent_ is in it).
@@ -246,6 +351,27 @@ Wait AgentNode::NextTick() {
     while (obs_next_ < obs_got_.size()) {
       const bus::ObservationMsg& m = obs_got_[obs_next_++];
       if (m.world_id != world_id_ || m.drone_id != drone_) continue;
+      // Only the world process whose heartbeat we hear: a dead world's last
+      // words, or a forged sample, are dropped (a world re-sends unanswered
+      // observations every 2 s, so one that beat its first heartbeat here
+      // costs at most that).
+      if (m.incarnation != world_member_incarnation_) {
+        if (bad_incarnation_++ == 0)
+          Log("dropped an observation of world incarnation " + std::to_string(m.incarnation) +
+              " (its heartbeat says " + std::to_string(world_member_incarnation_) +
+              "; further ones are counted)");
+        continue;
+      }
+      if (world_incarnation_ < 0) {
+        world_incarnation_ = m.incarnation;
+        if (agent_) agent_->SetWorldIncarnation(m.incarnation);
+        if (m.tick != 0)  // a restarted agent rejoining a running world
+          StartRecovery(Clock::now() - std::chrono::milliseconds(MsSinceStart()),
+                        "after start (joined world " + std::to_string(world_id_) + " at tick " +
+                            std::to_string(m.tick) + ")");
+      } else if (m.incarnation > world_incarnation_) {
+        FollowNewWorld(m.incarnation, m.tick);
+      }
       if (!agent_) {                         // execution: B is what the world runs
         if (m.tick != 0 && !GapAllowed()) {  // not the start of our world: a wrong tick
           if (bad_obs_++ == 0)
@@ -257,6 +383,7 @@ Wait AgentNode::NextTick() {
             cfg_, world_id_, drone_, drones_, int(m.reading.size()), AgentMode::kExecute,
             cfg_.seed(), cfg_.seed() * 7919 + uint64_t(agent_id_));
         agent_->SetWeights(ckpt_params_, ckpt_version_, 0);
+        agent_->SetWorldIncarnation(world_incarnation_);
         heartbeat_->SetVersion(ckpt_version_);
         for (const bus::MapDeltaMsg& d : early_deltas_) agent_->AddPeerDelta(d);
         early_deltas_.clear();
@@ -274,7 +401,7 @@ Wait AgentNode::NextTick() {
     obs_next_ = 0;
     if (obs_r_->Take(&obs_got_, 16) > 0) continue;
     if (!Drain()) return Wait::kStop;
-    if (const Wait w = WorldStatus(); w != Wait::kOk) return w;
+    WorldStatus();
     if (obs_r_->HasData()) continue;
     if (!WaitInputs(obs_r_.get(), std::chrono::milliseconds(500))) return Wait::kStop;
   }
@@ -313,6 +440,7 @@ Wait AgentNode::Exchange() {
 Wait AgentNode::Update() {
   const auto resend = std::chrono::milliseconds(std::max(2000, 4 * cfg_.topology().heartbeat_ms()));
   for (int k = 0; k < agent_->rounds_per_update(); ++k) {
+    if (TrainerRestarted()) return DropUpdate();
     ApplyLatest();
     const auto t0 = Clock::now();
     agent_->ComputeGradient(k, &grad_);
@@ -322,12 +450,14 @@ Wait AgentNode::Update() {
     grad_.world_id = world_id_;
     grad_.drone_id = drone_;
     grad_.policy_version = agent_->version();
+    grad_.trainer_incarnation = trainer_incarnation_;
     grad_.round = agent_->round();
     grad_w_->Write(grad_);
     auto sent = Clock::now();
     bool trainer_logged = false;
     for (;;) {
       if (!Drain()) return Wait::kStop;
+      if (TrainerRestarted()) return DropUpdate();
       if (have_latest_ && latest_.version > grad_.policy_version) break;
       const auto now = Clock::now();
       if (now - sent > resend) {  // a lost gradient must not stall the round
@@ -395,19 +525,17 @@ int AgentNode::Run() {
       PublishEpisodes();
       if (agent_->rollout_ready()) w = Update();
     }
-    if (w != Wait::kOk) {
-      if (w == Wait::kWorldGone) {
-        Log("world " + std::to_string(world_id_) + " vanished (no heartbeat for " +
-            std::to_string(cfg_.topology().member_timeout_ms()) + " ms); exiting");
-        code = 3;
-      }
-      break;
-    }
+    if (w != Wait::kOk) break;
     // Weights change only between rollouts (a late joiner's first aligned tick).
     if (train_ && agent_->tick() % cfg_.learner().rollout_steps() == 0) ApplyLatest();
     const auto t1 = Clock::now();
     action_w_->Write(agent_->Act());
     last_act_ = Clock::now();
+    if (log_first_action_) {
+      log_first_action_ = false;
+      const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(last_act_ - recover_since_);
+      Log("recovered: first action " + std::to_string(ms.count()) + " ms " + first_action_note_);
+    }
     compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
     ++ticks_;
     if (!train_ || agent_->collecting()) heartbeat_->SetState(MemberState::kRunning);
@@ -420,13 +548,16 @@ int AgentNode::Run() {
   if (agent_ && agent_->dropped_deltas() > 0)
     o << "; peer deltas dropped " << agent_->dropped_deltas();
   if (missed_deltas_ > 0) o << "; ticks without a peer's delta " << missed_deltas_;
-  if (bad_obs_ + bad_weights_ + bad_deltas_ > 0)
-    o << "; dropped " << bad_obs_ << " observations, " << bad_weights_ << " weights, "
+  if (bad_obs_ + bad_incarnation_ + bad_weights_ + bad_deltas_ > 0)
+    o << "; dropped " << bad_obs_ + bad_incarnation_ << " observations, " << bad_weights_ << " weights, "
       << bad_deltas_ << " deltas";
   if (rounds_ > 0)
     o << "; " << rounds_ << " rounds, gradient to new weights p50 " << round_wait_.Percentile(0.5)
       << " ms p99 " << round_wait_.Percentile(0.99) << " ms";
   if (resends_ > 0) o << "; gradients re-sent " << resends_;
+  if (world_restarts_ + trainer_restarts_ > 0)
+    o << "; followed " << world_restarts_ << " world and " << trainer_restarts_
+      << " trainer restarts, rollouts dropped " << dropped_rollouts_;
   Log(o.str());
   heartbeat_.reset();
   LogPeakRss();

@@ -19,7 +19,7 @@
 // stop (the world process is gone); prints its peak RSS at exit.
 #pragma once
 
-#include "tools/node_runtime.h"
+#include "common/node/node_runtime.h"
 
 namespace uavloc::node {
 

@@ -109,6 +109,8 @@ class DroneAgent {
   bool exchanging() const { return phase_ >= 0; }
   bool shares_map() const { return share_; }
   const bus::MapDeltaMsg& outgoing() const { return out_; }
+  // Stamped on outgoing(): the incarnation of the world these episodes belong to.
+  void SetWorldIncarnation(int64_t incarnation) { out_.incarnation = incarnation; }
   int phase() const { return phase_; }
   int64_t tick() const { return tick_; }
   // Buffers a peer's MapDeltaMsg; false (ignored) for another world, this

@@ -4,7 +4,9 @@
 // from our own steady clock when we see it, so no two hosts' clocks are ever
 // compared, and a heartbeat that sat in a queue while we were busy does not
 // keep a dead process alive for longer than one extra timeout. A member that
-// announces MEMBER_LEAVING is gone at once. Bus-free; not thread-safe.
+// announces MEMBER_LEAVING is gone at once. A restarted process (same role
+// and id, larger MemberMsg::incarnation) replaces the old one; a heartbeat of
+// an older incarnation that arrives late is ignored. Bus-free; not thread-safe.
 #pragma once
 
 #include <chrono>
@@ -27,6 +29,7 @@ class Membership {
 
   void Observe(const bus::MemberMsg& m, Clock::time_point now) {
     Entry& e = members_[Key(m.role, m.id)];
+    if (e.seen && m.incarnation < e.last.incarnation) return;  // the dead process's last words
     if (!e.seen || m.heartbeat != e.last.heartbeat || m.state != e.last.state) e.changed = now;
     e.seen = true;
     e.last = m;

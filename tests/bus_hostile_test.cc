@@ -94,15 +94,15 @@ TEST_P(BusHostile, HugeSequenceLengthIsRejectedWithoutAllocating) {
   auto raw = MakeRawWriterForTest(domain_, Topic::kWeights);
   ASSERT_TRUE(raw->WaitForMatched(1, Millis(8000)));
   // WHEN a weights sample claims 4 billion floats but carries two, then a good one follows
-  std::vector<uint8_t> b(36, 0);
+  std::vector<uint8_t> b(44, 0);
   Put<int64_t>(&b, 0, 9);              // version
-  Put<uint32_t>(&b, 24, 0xFFFFFFF0u);  // params length
+  Put<uint32_t>(&b, 32, 0xFFFFFFF0u);  // params length (after version, round, env_steps, incarnation)
   ASSERT_TRUE(raw->Write(b));
   std::this_thread::sleep_for(Millis(50));
-  std::vector<uint8_t> ok(40, 0);
+  std::vector<uint8_t> ok(48, 0);
   Put<int64_t>(&ok, 0, 10);
-  Put<uint32_t>(&ok, 24, 3);
-  Put<float>(&ok, 28, 1.f), Put<float>(&ok, 32, 2.f), Put<float>(&ok, 36, 3.f);
+  Put<uint32_t>(&ok, 32, 3);
+  Put<float>(&ok, 36, 1.f), Put<float>(&ok, 40, 2.f), Put<float>(&ok, 44, 3.f);
   ASSERT_TRUE(raw->Write(ok));
   // THEN the reader survives and delivers only the good one
   std::vector<PolicyWeightsMsg> got;

@@ -55,6 +55,8 @@ proto::Config ResolveForNode(const Common& c) {
 // Runs a node with SIGINT / SIGTERM turned into a clean stop. SignalWake is
 // created before the node (whose DDS participant starts threads).
 int RunNode(int (*run)(const node::NodeOptions&, node::StopSignal*), const node::NodeOptions& o) {
+  node::MsSinceStart();  // the clock of the log lines and the recovery times starts here
+  node::Incarnation();   // fixed once, before any heartbeat
   node::StopSignal stop;
   bus::SignalWake wake([&] { stop.Stop(); });
   return run(o, &stop);

@@ -28,9 +28,10 @@ RoundAggregator::RoundAggregator(int64_t num_params) : num_params_(num_params) {
                                 " must be >= 1");
 }
 
-void RoundAggregator::Begin(int64_t version, int64_t round) {
+void RoundAggregator::Begin(int64_t version, int64_t round, int64_t incarnation) {
   version_ = version;
   round_ = round;
+  incarnation_ = incarnation;
   accepted_.clear();
 }
 
@@ -40,7 +41,8 @@ OfferResult RoundAggregator::Offer(const bus::GradientMsg& msg) {
     ++wrong_size_;
     return OfferResult::kWrongSize;
   }
-  if (msg.policy_version != version_ || msg.round != round_) {
+  if (msg.policy_version != version_ || msg.round != round_ ||
+      msg.trainer_incarnation != incarnation_) {
     ++stale_;
     return OfferResult::kStale;
   }

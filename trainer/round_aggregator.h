@@ -7,8 +7,9 @@
 // summed in ascending agent id (in double) so the result does not depend on
 // arrival order. With one agent the weight is exactly 1.0 and g equals g_a
 // bit for bit (what makes a 1-drone DDS run equal the in-process trainer).
-// Gradients of the wrong size (checked first), of another version or round
-// (stale), or a second one from the same agent are refused and counted; the bus has already
+// Gradients of the wrong size (checked first), of another version, round or
+// trainer incarnation (stale: a resumed trainer repeats version numbers, so
+// the version alone cannot tell its rounds from a dead trainer's), or a second one from the same agent are refused and counted; the bus has already
 // dropped non-finite ones. Bus-free; not thread-safe. Gradient buffers are
 // pooled: a steady stream of rounds allocates nothing.
 #pragma once
@@ -28,8 +29,9 @@ class RoundAggregator {
  public:
   explicit RoundAggregator(int64_t num_params);
 
-  // Starts collecting gradients of `version` / `round` (drops what was held).
-  void Begin(int64_t version, int64_t round);
+  // Starts collecting gradients of `version` / `round` computed with the
+  // weights of trainer `incarnation` (drops what was held).
+  void Begin(int64_t version, int64_t round, int64_t incarnation = 0);
   OfferResult Offer(const bus::GradientMsg& msg);
 
   int count() const { return int(accepted_.size()); }
@@ -61,7 +63,7 @@ class RoundAggregator {
     std::vector<float> grad;
   };
   int64_t num_params_;
-  int64_t version_ = -1, round_ = -1;
+  int64_t version_ = -1, round_ = -1, incarnation_ = 0;
   std::vector<Slot> pool_;        // recycled buffers
   std::vector<size_t> accepted_;  // indices into pool_, ascending agent id
   int64_t stale_ = 0, wrong_size_ = 0, duplicates_ = 0;

@@ -121,11 +121,16 @@ class TrainerNode {
   double explained_variance_ = 0;
   Clock::time_point last_republish_, last_joining_check_;
   int64_t republished_ = 0;
+  bool resumed_ = false;        // started from a checkpoint (--resume)
+  bool first_round_ = true;     // no round closed yet by this process
 };
 
 void TrainerNode::Resume(const std::string& path) {
   const Learner::Counters c = learner_.Resume(path);
   env_steps_ = c.env_steps, updates_ = c.updates, episodes_ = c.episodes, next_eval_ = c.next_eval;
+  resumed_ = true;
+  Log("resumed from " + path + " at version " + std::to_string(learner_.version()) + ", " +
+      std::to_string(env_steps_) + " env steps; agents drop work on later versions");
 }
 
 void TrainerNode::SaveCheckpoint(const std::string& path) const {
@@ -138,6 +143,7 @@ void TrainerNode::PublishWeights() {
   weights_.version = learner_.version();
   weights_.round = round_;
   weights_.env_steps = env_steps_;
+  weights_.incarnation = Incarnation();
   const nn::Network& net = learner_.network();
   weights_.params.assign(net.params(), net.params() + net.num_params());
   weights_w_->Write(weights_);
@@ -170,12 +176,18 @@ void TrainerNode::TakeGradients() {
       // An answer to an older version means that agent missed our latest
       // weights (the topic is keyless, depth 1: another writer's sample can
       // replace ours before it is read): send them again, at most once a second.
-      if (r == OfferResult::kStale && g.policy_version < learner_.version() &&
+      // An answer to weights of an earlier trainer process (we are a restart)
+      // means the same: it has not seen ours yet.
+      const bool behind = g.policy_version < learner_.version() ||
+                          g.trainer_incarnation != Incarnation();
+      if (r == OfferResult::kStale && behind &&
           Clock::now() - last_republish_ > std::chrono::seconds(1)) {
         last_republish_ = Clock::now();
         if (republished_++ == 0)
           Log("agent " + std::to_string(g.agent_id) + " answered version " +
-              std::to_string(g.policy_version) + " < " + std::to_string(learner_.version()) +
+              std::to_string(g.policy_version) +
+              (g.trainer_incarnation != Incarnation() ? " of an earlier trainer process"
+                                                      : " < " + std::to_string(learner_.version())) +
               ": re-sending the weights (further re-sends are counted)");
         PublishWeights();
       }
@@ -228,8 +240,14 @@ void TrainerNode::CloseRound(bool timed_out) {
   timeouts_ += timed_out;
   ++rounds_;
   ++round_;
+  if (first_round_) {
+    first_round_ = false;
+    if (resumed_)
+      Log("recovered: first round closed " + std::to_string(MsSinceStart()) +
+          " ms after start (version " + std::to_string(learner_.version()) + ")");
+  }
   PublishWeights();
-  agg_.Begin(learner_.version(), round_);
+  agg_.Begin(learner_.version(), round_, Incarnation());
   round_open_ = false;
   if (++round_in_update_ >= L.epochs() * L.minibatches()) {
     explained_variance_ = s.explained_variance;
@@ -360,7 +378,7 @@ int TrainerNode::Run() {
   }
   PublishWeights();
   heartbeat_->SetState(MemberState::kRunning);
-  agg_.Begin(learner_.version(), round_);
+  agg_.Begin(learner_.version(), round_, Incarnation());
   update_start_ = last_wait_log_ = Clock::now();
   const auto timeout = std::chrono::milliseconds(cfg_.topology().round_timeout_ms());
   bool done = false, interrupted = false;

@@ -21,7 +21,7 @@
 // counters; the agents' reward statistics restart).
 #pragma once
 
-#include "tools/node_runtime.h"
+#include "common/node/node_runtime.h"
 
 namespace uavloc::node {
 

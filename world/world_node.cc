@@ -80,6 +80,7 @@ class WorldNode {
     for (int d = 0; d < drones_; ++d) {
       obs_[size_t(d)].world_id = world_id_;
       obs_[size_t(d)].drone_id = d;
+      obs_[size_t(d)].incarnation = Incarnation();
       obs_[size_t(d)].reading.resize(size_t(envs_));
     }
     actions_.assign(size_t(envs_) * drones_, 0);
@@ -120,6 +121,7 @@ class WorldNode {
   StopSignal* stop_;
 
   int64_t tick_ = 0;
+  bool rejoined_ = false;  // the agents were running when we started: we are a restart
   std::vector<bus::ObservationMsg> obs_;
   std::vector<bus::ActionMsg> act_got_;
   std::vector<bus::MemberMsg> member_got_;
@@ -169,11 +171,14 @@ bool WorldNode::WaitForAgents() {
     if (!Drain() || stop_->stopped()) return false;
     const auto now = Clock::now();
     std::string missing;
+    rejoined_ = false;
     for (int d = 0; d < drones_; ++d) {
       const bus::MemberMsg* m = members_.Last(MemberRole::kAgent, AgentId(world_id_, d));
       const bool ready = m && members_.Alive(MemberRole::kAgent, AgentId(world_id_, d), now) &&
                          (m->state == MemberState::kReady || m->state == MemberState::kRunning);
       if (!ready) missing += " " + std::to_string(d);
+      // An agent that is already running was stepping an earlier world with our id.
+      rejoined_ |= ready && m->state == MemberState::kRunning;
     }
     const bool matched = obs_w_->Matched() >= drones_ && act_r_->Matched() >= drones_;
     if (missing.empty() && matched) {
@@ -398,6 +403,10 @@ int WorldNode::Run() {
   st.world_id = world_id_;
   bool finished = false;
   while (!finished && CollectActions()) {
+    if (tick_ == 0)
+      Log(std::string(rejoined_ ? "recovered: " : "") + "first tick answered " +
+          std::to_string(MsSinceStart()) + " ms after start" +
+          (rejoined_ ? " (the running agents reset their envs and follow this world)" : ""));
     world_->Step(actions_);
     ++tick_;
     for (const EpisodeSummary& s : world_->finished()) {

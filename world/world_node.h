@@ -25,7 +25,7 @@
 // throughput, step round-trip percentiles and its peak RSS at exit.
 #pragma once
 
-#include "tools/node_runtime.h"
+#include "common/node/node_runtime.h"
 
 namespace uavloc::node {
 

@@ -27,6 +27,7 @@ struct ObservationMsg {
   int32_t world_id = 0;  // @key
   int32_t drone_id = 0;  // @key
   int64_t tick = 0;
+  int64_t incarnation = 0;  // the world's (MemberMsg::incarnation); larger = restarted world
   std::vector<SensorReading> reading;  // [env]
   std::vector<EnvReset> reset;         // exactly the envs with reading[env].done, ascending
 };
@@ -51,6 +52,7 @@ struct MapDeltaMsg {
   int32_t world_id = 0;  // @key
   int32_t drone_id = 0;  // @key
   int64_t tick = 0;
+  int64_t incarnation = 0;  // of the world whose episodes these cells belong to
   std::vector<EnvMapDelta> env;  // at most one entry per env
 };
 
@@ -72,6 +74,7 @@ struct GradientMsg {
   int32_t world_id = 0;
   int32_t drone_id = 0;
   int64_t policy_version = 0;
+  int64_t trainer_incarnation = 0;  // PolicyWeightsMsg::incarnation of the weights used
   int64_t round = 0;
   int64_t samples = 0;
   std::vector<float> grad;
@@ -83,6 +86,7 @@ struct PolicyWeightsMsg {
   int64_t version = 0;
   int64_t round = 0;
   int64_t env_steps = 0;
+  int64_t incarnation = 0;  // the trainer's: a larger one replaces any version (resumed trainer)
   std::vector<float> params;
 };
 
@@ -112,6 +116,7 @@ struct MemberMsg {
   int64_t heartbeat = 0;
   MemberState state = MemberState::kJoining;
   int64_t policy_version = -1;
+  int64_t incarnation = 0;  // microseconds since the epoch at process start (DESIGN §7)
 };
 
 enum class ControlCommand : int32_t {

@@ -114,6 +114,7 @@ bool Validate(const SensorReading& r, std::string* why) {
 
 bool Validate(const ObservationMsg& m, std::string* why) {
   if (!CheckIds(m.world_id, m.drone_id, m.tick, why)) return false;
+  if (m.incarnation < 0) return Bad(why, "incarnation", m.incarnation, ">= 0");
   const size_t envs = m.reading.size();
   if (envs < 1 || envs > size_t(kMaxEnvs)) return Bad(why, "reading", envs, "[1, 4096] entries");
   size_t done = 0;
@@ -155,6 +156,7 @@ bool Validate(const ActionMsg& m, std::string* why) {
 
 bool Validate(const MapDeltaMsg& m, std::string* why) {
   if (!CheckIds(m.world_id, m.drone_id, m.tick, why)) return false;
+  if (m.incarnation < 0) return Bad(why, "incarnation", m.incarnation, ">= 0");
   if (m.env.size() > size_t(kMaxEnvs)) return Bad(why, "env", m.env.size(), "<= 4096 entries");
   int32_t prev = -1;
   for (size_t i = 0; i < m.env.size(); ++i) {
@@ -181,6 +183,8 @@ bool Validate(const GradientMsg& m, std::string* why) {
     return Bad(why, "agent_id", m.agent_id, "[0, 1024 * 255)");
   if (!CheckIds(m.world_id, m.drone_id, 0, why)) return false;
   if (m.policy_version < 0) return Bad(why, "policy_version", m.policy_version, ">= 0");
+  if (m.trainer_incarnation < 0)
+    return Bad(why, "trainer_incarnation", m.trainer_incarnation, ">= 0");
   if (m.round < 0) return Bad(why, "round", m.round, ">= 0");
   if (m.samples <= 0) return Bad(why, "samples", m.samples, "> 0");
   if (!CheckParams(m.grad, "grad", why)) return false;
@@ -198,6 +202,7 @@ bool Validate(const PolicyWeightsMsg& m, std::string* why) {
   if (m.version < 0) return Bad(why, "version", m.version, ">= 0");
   if (m.round < 0) return Bad(why, "round", m.round, ">= 0");
   if (m.env_steps < 0) return Bad(why, "env_steps", m.env_steps, ">= 0");
+  if (m.incarnation < 0) return Bad(why, "incarnation", m.incarnation, ">= 0");
   return CheckParams(m.params, "params", why);
 }
 
@@ -226,6 +231,7 @@ bool Validate(const MemberMsg& m, std::string* why) {
   if (state < 0 || state >= kNumMemberStates)
     return Bad(why, "state", state, "JOINING, READY, RUNNING, LEAVING");
   if (m.policy_version < -1) return Bad(why, "policy_version", m.policy_version, ">= -1");
+  if (m.incarnation < 0) return Bad(why, "incarnation", m.incarnation, ">= 0");
   return true;
 }
 

@@ -24,6 +24,14 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)
+  # --- restart any role (crash-recovery, DESIGN §7) ---
+  # One domain for all six: RESOURCE_LOCK runs them one after another.
+  foreach(vendor fastdds cyclonedds)
+    foreach(role world trainer agent)
+      uavloc_integration(restart_${role}_${vendor} 218 restart.sh ${role} ${vendor})
+      set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES RESOURCE_LOCK domain218)
+    endforeach()
+  endforeach()
 
   # --- multi-host (netns) tests ---
   # Each "host" is a network namespace on a Linux bridge (netns.sh): needs root,

@@ -81,6 +81,7 @@ struct Traits<ObservationMsg> {
     o->world_id = m.world_id;
     o->drone_id = m.drone_id;
     o->tick = m.tick;
+    o->incarnation = m.incarnation;
     s->reading.resize(m.reading.size());
     for (size_t e = 0; e < m.reading.size(); ++e)
       cyclone_backend::ToWire(m.reading[e], &s->reading[e]);
@@ -96,6 +97,7 @@ struct Traits<ObservationMsg> {
     m->world_id = i.world_id;
     m->drone_id = i.drone_id;
     m->tick = i.tick;
+    m->incarnation = i.incarnation;
     m->reading.resize(i.reading._length);
     for (size_t e = 0; e < m->reading.size(); ++e)
       cyclone_backend::FromWire(i.reading._buffer[e], &m->reading[e]);
@@ -137,6 +139,7 @@ struct Traits<MapDeltaMsg> {
     o->world_id = m.world_id;
     o->drone_id = m.drone_id;
     o->tick = m.tick;
+    o->incarnation = m.incarnation;
     s->env.resize(m.env.size());
     for (size_t k = 0; k < m.env.size(); ++k) {
       const MapDelta& d = m.env[k].delta;
@@ -152,6 +155,7 @@ struct Traits<MapDeltaMsg> {
     m->world_id = i.world_id;
     m->drone_id = i.drone_id;
     m->tick = i.tick;
+    m->incarnation = i.incarnation;
     m->env.resize(i.env._length);
     for (size_t k = 0; k < m->env.size(); ++k) {
       const uavloc_wire_EnvMapDelta& d = i.env._buffer[k];
@@ -175,6 +179,7 @@ struct Traits<GradientMsg> {
     o->world_id = m.world_id;
     o->drone_id = m.drone_id;
     o->policy_version = m.policy_version;
+    o->trainer_incarnation = m.trainer_incarnation;
     o->round = m.round;
     o->samples = m.samples;
     Borrow(&o->grad, m.grad.data(), m.grad.size());
@@ -187,6 +192,7 @@ struct Traits<GradientMsg> {
     m->world_id = i.world_id;
     m->drone_id = i.drone_id;
     m->policy_version = i.policy_version;
+    m->trainer_incarnation = i.trainer_incarnation;
     m->round = i.round;
     m->samples = i.samples;
     CopySeq(i.grad, &m->grad);
@@ -205,12 +211,14 @@ struct Traits<PolicyWeightsMsg> {
     o->version = m.version;
     o->round = m.round;
     o->env_steps = m.env_steps;
+    o->incarnation = m.incarnation;
     Borrow(&o->params, m.params.data(), m.params.size());
   }
   static void FromWire(const Wire& i, PolicyWeightsMsg* m) {
     m->version = i.version;
     m->round = i.round;
     m->env_steps = i.env_steps;
+    m->incarnation = i.incarnation;
     CopySeq(i.params, &m->params);
   }
 };
@@ -243,6 +251,7 @@ struct Traits<MemberMsg> {
     o->heartbeat = m.heartbeat;
     o->state = static_cast<uavloc_wire_MemberState>(m.state);
     o->policy_version = m.policy_version;
+    o->incarnation = m.incarnation;
   }
   static void FromWire(const Wire& i, MemberMsg* m) {
     *m = {static_cast<MemberRole>(int32_t(i.role)),
@@ -251,7 +260,8 @@ struct Traits<MemberMsg> {
           i.drone_id,
           i.heartbeat,
           static_cast<MemberState>(int32_t(i.state)),
-          i.policy_version};
+          i.policy_version,
+          i.incarnation};
   }
 };
 

@@ -59,6 +59,7 @@ struct Traits<ObservationMsg> {
     o->world_id(m.world_id);
     o->drone_id(m.drone_id);
     o->tick(m.tick);
+    o->incarnation(m.incarnation);
     o->reading().resize(m.reading.size());
     for (size_t e = 0; e < m.reading.size(); ++e)
       fastdds_backend::ToWire(m.reading[e], &o->reading()[e]);
@@ -72,6 +73,7 @@ struct Traits<ObservationMsg> {
     m->world_id = i.world_id();
     m->drone_id = i.drone_id();
     m->tick = i.tick();
+    m->incarnation = i.incarnation();
     m->reading.resize(i.reading().size());
     for (size_t e = 0; e < m->reading.size(); ++e)
       fastdds_backend::FromWire(i.reading()[e], &m->reading[e]);
@@ -109,6 +111,7 @@ struct Traits<MapDeltaMsg> {
     o->world_id(m.world_id);
     o->drone_id(m.drone_id);
     o->tick(m.tick);
+    o->incarnation(m.incarnation);
     o->env().resize(m.env.size());
     for (size_t k = 0; k < m.env.size(); ++k) {
       w::EnvMapDelta& d = o->env()[k];
@@ -123,6 +126,7 @@ struct Traits<MapDeltaMsg> {
     m->world_id = i.world_id();
     m->drone_id = i.drone_id();
     m->tick = i.tick();
+    m->incarnation = i.incarnation();
     m->env.resize(i.env().size());
     for (size_t k = 0; k < m->env.size(); ++k) {
       const w::EnvMapDelta& d = i.env()[k];
@@ -145,6 +149,7 @@ struct Traits<GradientMsg> {
     o->world_id(m.world_id);
     o->drone_id(m.drone_id);
     o->policy_version(m.policy_version);
+    o->trainer_incarnation(m.trainer_incarnation);
     o->round(m.round);
     o->samples(m.samples);
     o->grad() = m.grad;
@@ -164,6 +169,7 @@ struct Traits<GradientMsg> {
     m->world_id = i.world_id();
     m->drone_id = i.drone_id();
     m->policy_version = i.policy_version();
+    m->trainer_incarnation = i.trainer_incarnation();
     m->round = i.round();
     m->samples = i.samples();
     m->grad = i.grad();
@@ -182,12 +188,14 @@ struct Traits<PolicyWeightsMsg> {
     o->version(m.version);
     o->round(m.round);
     o->env_steps(m.env_steps);
+    o->incarnation(m.incarnation);
     o->params() = m.params;
   }
   static void FromWire(const Wire& i, PolicyWeightsMsg* m) {
     m->version = i.version();
     m->round = i.round();
     m->env_steps = i.env_steps();
+    m->incarnation = i.incarnation();
     m->params = i.params();
   }
 };
@@ -224,6 +232,7 @@ struct Traits<MemberMsg> {
     o->heartbeat(m.heartbeat);
     o->state(static_cast<w::MemberState>(m.state));
     o->policy_version(m.policy_version);
+    o->incarnation(m.incarnation);
   }
   static void FromWire(const Wire& i, MemberMsg* m) {
     // Out-of-range enum values survive the cast (fixed underlying type) and
@@ -234,7 +243,8 @@ struct Traits<MemberMsg> {
           i.drone_id(),
           i.heartbeat(),
           static_cast<MemberState>(int32_t(i.state())),
-          i.policy_version()};
+          i.policy_version(),
+          i.incarnation()};
   }
 };
 

@@ -1,5 +1,5 @@
 // Plumbing shared by the runtime processes (contract in node_runtime.h).
-#include "tools/node_runtime.h"
+#include "common/node/node_runtime.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -7,6 +7,13 @@
 #include <stdexcept>
 
 namespace uavloc::node {
+
+int64_t Incarnation() {
+  static const int64_t value = std::chrono::duration_cast<std::chrono::microseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count();
+  return value;
+}
 
 void StopSignal::Attach(bus::Bus* bus) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -28,6 +35,7 @@ void StopSignal::Stop() {
 // ---------------------------------------------------------------- heartbeat
 Heartbeat::Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::milliseconds period)
     : writer_(bus.Writer<bus::MemberMsg>(bus::Topic::kMember)), period_(period), msg_(self) {
+  msg_.incarnation = Incarnation();
   thread_ = std::thread([this] {
     std::unique_lock<std::mutex> lock(mu_);
     while (!quit_) {
@@ -103,9 +111,19 @@ void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq) {
 }
 
 // ---------------------------------------------------------------- logs
-void Log(const std::string& message) {
+// The process's start as the nodes see it: the first call (main() calls
+// Log() before it builds a node).
+static Clock::time_point StartTime() {
   static const Clock::time_point start = Clock::now();
-  const double t = std::chrono::duration<double>(Clock::now() - start).count();
+  return start;
+}
+
+int64_t MsSinceStart() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - StartTime()).count();
+}
+
+void Log(const std::string& message) {
+  const double t = std::chrono::duration<double>(Clock::now() - StartTime()).count();
   // No process name: deploy/launch prefixes every line with it.
   std::fprintf(stderr, "+%.3fs %s\n", t, message.c_str());
   std::fflush(stderr);

@@ -1,9 +1,9 @@
 // Plumbing shared by the three DDS runtime processes (world/world_node.cc,
 // agent/agent_node.cc, trainer/trainer_node.cc): their command-line options,
-// the Member heartbeat thread, shutdown on SIGINT / SIGTERM / Control STOP,
-// log lines, latency percentiles and the peak-RSS report printed at exit.
-// Part of the `uavloc` executable only (it talks to the bus); the algorithms
-// the nodes wire up live in the plain libraries.
+// the process incarnation, the Member heartbeat thread, shutdown on SIGINT /
+// SIGTERM / Control STOP, log lines, latency percentiles and the peak-RSS
+// report printed at exit. It talks to the bus, never to a vendor; the
+// algorithms the nodes wire up live in the plain libraries.
 #pragma once
 
 #include <atomic>
@@ -38,6 +38,14 @@ struct NodeOptions {
   int limit = 0;           // --limit: world evaluates only the first K scenarios
 };
 
+// This process's incarnation (DESIGN §7, crash-recovery): microseconds since
+// the Unix epoch when it was first asked for, the same value for the life of
+// the process. A process restarted with the same role and id has a larger
+// one, so peers tell "restarted" from "late" by comparing two numbers. It
+// assumes the hosts' clocks differ by less than a restart takes (seconds);
+// NTP-synchronised hosts do.
+int64_t Incarnation();
+
 // Shutdown request shared by the SignalWake thread and a node: Stop() sets the
 // flag and wakes the attached bus (every wait on it then returns false).
 class StopSignal {
@@ -55,7 +63,8 @@ class StopSignal {
 
 // Publishes this process's Member heartbeat every topology.heartbeat_ms from
 // its own thread (so a node busy computing a gradient or an evaluation stays
-// alive), and MEMBER_LEAVING once when destroyed. Thread-safe setters.
+// alive), and MEMBER_LEAVING once when destroyed. It stamps Incarnation() on
+// every heartbeat. Thread-safe setters.
 class Heartbeat {
  public:
   Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::milliseconds period);
@@ -98,6 +107,9 @@ void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq);
 // "+12.345s message" on stderr (seconds since the first line), one write per
 // line; deploy/launch prefixes each line with the process name.
 void Log(const std::string& message);
+// Milliseconds since the process started (the clock of those log lines):
+// what the "recovered: ..." lines report.
+int64_t MsSinceStart();
 
 // Percentiles of the most recent samples (a fixed ring: no allocation after construction).
 class Latency {

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Restart any role (DESIGN §7, crash-recovery): trainer, world and two agents
+# started by hand, as a user would; after two updates one process of role $1
+# is killed with kill -9 and started again 3 s later with the same command line
+# (the trainer with --resume of its run dir). The run must go on: training
+# reaches its budget, every process exits 0, and the restarted process or its
+# peers print how long the recovery took.
+#   restart.sh world|trainer|agent fastdds|cyclonedds
+source "$(dirname "$0")/common.sh"
+role="${1:?role}" vendor="${2:?vendor}"
+updates=100
+run="$tmp/runs/restart"
+c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --vendor "$vendor"
+   --set learner.total_env_steps=$((updates * 64)) --set logging.checkpoint_every_env_steps=64)
+declare -A pid
+cleanup() { for p in "${pid[@]}"; do kill -KILL "$p" 2>/dev/null; done; }
+trap cleanup EXIT
+start() {  # start NAME ARGS...: one uavloc process, its log appended to NAME.log
+  local n="$1"; shift
+  "$bin" "$@" >> "$tmp/$n.log" 2>&1 &
+  pid[$n]=$!
+}
+start_role() {
+  case "$1" in
+    trainer) start trainer trainer "${c[@]}" --set logging.run_name=restart ${2:-} ;;
+    world) start world world "${c[@]}" ;;
+    agent0) start agent0 agent "${c[@]}" --drone 0 ;;
+    agent1) start agent1 agent "${c[@]}" --drone 1 ;;
+  esac
+}
+for r in trainer world agent0 agent1; do start_role "$r"; done
+metrics="$run/metrics.csv"
+# GIVEN a run that has finished two updates
+for _ in $(seq 300); do [ "$(csv_rows "$metrics")" -ge 2 ] && break; sleep 0.1; done
+[ "$(csv_rows "$metrics")" -ge 2 ] || { tail "$tmp"/*.log; fail "no two updates within 30 s"; }
+# WHEN one process dies without a word and comes back 3 s later
+victim="$role"; [ "$role" = agent ] && victim=agent1
+kill -KILL "${pid[$victim]}"
+wait "${pid[$victim]}" 2>/dev/null
+echo "killed $victim at $(csv_last "$metrics" env_steps) env steps"
+sleep 3
+[ "$victim" = trainer ] && [ -s "$run/checkpoint.pb" ] || [ "$victim" != trainer ] ||
+  fail "the trainer wrote no checkpoint before it was killed"
+start_role "$victim" "--resume $run"
+# THEN training reaches its budget and everyone exits cleanly
+for n in trainer world agent0 agent1; do
+  for _ in $(seq 600); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "${pid[$n]}" 2>/dev/null && { tail -n 30 "$tmp"/*.log; fail "$n still running 60 s after the restart"; }
+  wait "${pid[$n]}"; rc=$?
+  [ "$rc" -eq 0 ] || { tail -n 30 "$tmp/$n.log"; fail "$n exited $rc"; }
+done
+tail -n 4 "$tmp"/*.log
+expect_in "$tmp/trainer.log" "trained $((updates * 64)) env steps" "training finished"
+case "$victim" in
+  world)
+    expect_in "$tmp/agent0.log" "world 0 restarted" "agent 0 follows the new world"
+    expect_in "$tmp/agent1.log" "world 0 restarted" "agent 1 follows the new world"
+    expect_in "$tmp/world.log" "recovered: first tick answered" "the world reports its recovery" ;;
+  trainer)
+    expect_in "$tmp/trainer.log" "resumed from .*checkpoint.pb at version" "the trainer resumed"
+    expect_in "$tmp/trainer.log" "recovered: first round closed" "the trainer reports its recovery"
+    expect_in "$tmp/agent0.log" "trainer restarted" "agent 0 follows the resumed trainer" ;;
+  agent1)
+    expect_in "$tmp/agent1.log" "recovered: first action" "the agent reports its recovery" ;;
+esac
+grep -h "recovered:" "$tmp"/*.log
+echo "PASS: the run survived kill -9 and a restart of the $role ($vendor)"
