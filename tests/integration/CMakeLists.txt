@@ -54,14 +54,18 @@ if(UAVLOC_WITH_DDS)
   # --- end of multi-host (netns) tests ---
   # --- supervisor tests ---
   # deploy/launch --restart on-failure (supervise.sh, docs/supervision.md): kill -9
-  # of an agent and of the trainer mid-run, a process that keeps failing. DDS
-  # domains 231..235. systemd_units.sh runs `systemd-analyze verify` on the
-  # units in deploy/systemd/ (exit 77 = skipped where systemd-analyze is missing).
+  # of an agent and of the trainer mid-run, a process that keeps failing.
+  # topology.domain_id stops at 232 (Fast DDS' port formula), so of 231..235
+  # only 231 and 232 exist: the two tests on 232 hold a RESOURCE_LOCK on it.
+  # systemd_units.sh (no DDS) runs `systemd-analyze verify` on the units in
+  # deploy/systemd/ (exit 77 = skipped where systemd-analyze is missing).
   uavloc_integration(supervise_agent_restart 231 supervise.sh agent)
   uavloc_integration(supervise_trainer_restart 232 supervise.sh trainer)
-  uavloc_integration(supervise_give_up 233 supervise.sh give-up)
-  uavloc_integration(systemd_units 234 systemd_units.sh)
+  uavloc_integration(supervise_give_up 232 supervise.sh give-up)
+  uavloc_integration(systemd_units 0 systemd_units.sh)
   set_tests_properties(integration.supervise_agent_restart integration.supervise_trainer_restart
     integration.supervise_give_up integration.systemd_units PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77)
+  set_tests_properties(integration.supervise_trainer_restart integration.supervise_give_up
+    PROPERTIES RESOURCE_LOCK uavloc_dds_domain_232)
   # --- end of supervisor tests ---
 endif()
