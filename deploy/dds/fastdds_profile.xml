@@ -52,10 +52,37 @@
     </participant>
 
     <data_writer profile_name="uavloc_writer" is_default_profile="true">
+      <!--
+        Reliable-writer timings for lossy links (bench/bench_loss.sh, docs/multihost.md:
+        with the defaults, 10 % datagram loss between hosts cut training from ~1,700 to
+        ~170 env steps/s; with these it keeps ~87 %).
+        - heartbeatPeriod 10 ms (default 3 s): a 1.2 MB gradient / weights sample is ~19
+          fragments, so at 10 % loss most samples lose one; when the piggybacked
+          heartbeat, the reader's ACKNACK or the repair itself is lost too, nothing
+          asks for the rest until the next periodic heartbeat, and every training
+          round (32 per update) waited seconds for it. Periodic heartbeats go out
+          only while a sample is unacknowledged: an idle trainer sent as many
+          datagrams with 10 ms as with 3 s (277 / 263 in 5 s); a loss-free training
+          run sends more (~1.9x datagrams, each heartbeat ~100 bytes) because
+          1.2 MB samples stay unacknowledged for a few periods each.
+        - nackResponseDelay 0 (default 5 ms): repair as soon as a reader asks; each
+          repair round of a round trip otherwise adds 5 ms to it.
+      -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
 
     <data_reader profile_name="uavloc_reader" is_default_profile="true">
+      <!--
+        heartbeatResponseDelay 0 (default 5 ms): answer a heartbeat with the ACKNACK
+        (the list of missing fragments) at once; see the writer's timings above.
+      -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
   </profiles>

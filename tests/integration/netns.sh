@@ -16,12 +16,13 @@
 #                                $tmp/NAME.log; its pid in NH_PID[NAME]
 #   nh_wait NAME SECONDS         wait for NAME to exit (status in $nh_rc); 1 if it did not
 #   nh_loss I PCT                drop PCT % of the UDP datagrams host I sends on eth0
-#                                (nftables, output hook, numgen random)
+#                                (nftables, output hook, numgen random; 0: none), and
+#                                count them (resets both counters)
 #   nh_block_multicast           the bridge drops IPv4 multicast between hosts
 #                                (each host still reaches itself)
 #   nh_link I down|up            unplug / replug host I (its bridge port; the host keeps
 #                                its address and routes, packets to others are lost)
-#   nh_counter host I            datagrams nh_loss dropped on host I so far
+#   nh_counter host I [sent]     datagrams nh_loss dropped (sent: counted) on host I so far
 #   nh_counter bridge            multicast packets nh_block_multicast dropped so far
 #
 # Fast DDS's shared-memory transport (and data sharing) would connect two
@@ -120,11 +121,14 @@ nh_wait() {
 
 nh_loss() {
   local i="$1" pct="$2"
+  nh_exec "$i" nft delete table inet uavloc_loss 2> /dev/null
   nh_exec "$i" nft -f - <<EOF
 table inet uavloc_loss {
+  counter sent {}
   counter drops {}
   chain out {
     type filter hook output priority 0; policy accept;
+    oifname "eth0" meta l4proto udp counter name sent
     oifname "eth0" meta l4proto udp numgen random mod 100 < $pct counter name drops drop
   }
 }
@@ -150,9 +154,9 @@ EOF
   done
   fail "the bridge does not drop multicast (nft counter ${n:-none})"
 }
-nh_counter() {  # nh_counter host I | nh_counter bridge
+nh_counter() {  # nh_counter host I [drops|sent] | nh_counter bridge
   if [ "$1" = host ]; then
-    nh_exec "$2" nft list counter inet uavloc_loss drops
+    nh_exec "$2" nft list counter inet uavloc_loss "${3:-drops}"
   else
     ip netns exec "${NH_PREFIX}br" nft list counter bridge uavloc_mcast drops
   fi | grep -o 'packets [0-9]*' | awk '{ print $2 }'
