@@ -32,7 +32,7 @@ finish() {
   tail -n 12 "$out"
 }
 # pid_of ROLE-PATTERN: the uavloc pid of this test's process (domain-unique).
-pid_of() { pgrep -f -- "uavloc $1 --config .*topology.domain_id=$domain .*${2:-}" | head -n 1; }
+pid_of() { pgrep -f -- "uavloc[^ ]* $1 --config .*topology.domain_id=$domain .*${2:-}" | head -n 1; }
 wait_rows() {  # wait_rows N [FILE]: until the run has N metrics rows (20 s at most)
   local i
   for ((i = 0; i < 200; i++)); do
