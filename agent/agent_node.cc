@@ -128,7 +128,8 @@ class AgentNode {
   int64_t world_member_incarnation_ = -1;  // of the world heartbeats we track
   int64_t trainer_incarnation_ = -1;  // of the weights agent_ runs
   std::vector<bus::MapDeltaMsg> future_deltas_;  // peers already on a newer world
-  int64_t bad_incarnation_ = 0;  // observations not from the world we hear
+  int64_t bad_incarnation_ = 0;
+  int64_t answers_resent_ = 0;  // actions sent again for a tick the world re-sent  // observations not from the world we hear
   int64_t world_restarts_ = 0, trainer_restarts_ = 0, dropped_rollouts_ = 0;
   bool log_first_action_ = false;  // the next action ends a recovery: say how long it took
   Clock::time_point recover_since_{};
@@ -392,6 +393,10 @@ Wait AgentNode::NextTick() {
       if (s == TickStatus::kOk) return Wait::kOk;
       if (s == TickStatus::kDuplicate) {
         action_w_->Write(agent_->last_action());  // the world re-sent: our answer was lost
+        if (answers_resent_++ % 50 == 0)
+          Log("tick " + std::to_string(m.tick) + " re-sent by the world: answering again (" +
+              std::to_string(answers_resent_) + " so far; action matched by " +
+              std::to_string(action_w_->Matched()) + " readers)");
       } else if (s != TickStatus::kStale && bad_obs_++ == 0) {
         Log(std::string("dropped an observation of tick ") + std::to_string(m.tick) + ": " +
             TickStatusName(s) + " (further ones are counted)");

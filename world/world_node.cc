@@ -305,7 +305,9 @@ bool WorldNode::CollectActions() {
       Log("tick " + std::to_string(tick_) + ": waiting " + std::to_string(int(Ms(now - t0))) +
           " ms " +
           (waiting.empty() ? std::string("for an agent to come back (all are gone)")
-                           : "for drones" + waiting + " (alive, e.g. in a PPO update)"));
+                           : "for drones" + waiting + " (alive, e.g. in a PPO update)") +
+          "; observations matched by " + std::to_string(obs_w_->Matched()) +
+          " readers, actions by " + std::to_string(act_r_->Matched()) + " writers");
     }
     bus_->WaitAny({act_r_.get(), member_r_.get(), control_->reader()},
                   std::chrono::milliseconds(100));

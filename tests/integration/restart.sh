@@ -37,7 +37,8 @@ for _ in $(seq 300); do [ "$(csv_rows "$metrics")" -ge 2 ] && break; sleep 0.1; 
 victim="$role"; [ "$role" = agent ] && victim=agent1
 kill -KILL "${pid[$victim]}"
 wait "${pid[$victim]}" 2>/dev/null
-echo "killed $victim at $(csv_last "$metrics" env_steps) env steps"
+killed_at=$(csv_last "$metrics" env_steps)
+echo "killed $victim at $killed_at env steps"
 sleep 3
 [ "$victim" = trainer ] && [ -s "$run/checkpoint.pb" ] || [ "$victim" != trainer ] ||
   fail "the trainer wrote no checkpoint before it was killed"
@@ -63,5 +64,20 @@ case "$victim" in
   agent1)
     expect_in "$tmp/agent1.log" "recovered: first action" "the agent reports its recovery" ;;
 esac
-grep -h "recovered:" "$tmp"/*.log
+# One summary line (bench/bench_faults.sh tabulates it): the restarted side's
+# recovery time, and what the fault cost in env steps of training.
+recovery_ms=$(grep -ho "recovered: first [a-z ]* [0-9]* ms" "$tmp"/*.log | grep -o "[0-9]* ms" | sort -n | tail -n 1)
+case "$victim" in
+  trainer)
+    resumed=$(grep -o "resumed from .* at version [0-9]*, [0-9]* env steps" "$tmp/trainer.log" | grep -o "[0-9]* env steps" | grep -o "[0-9]*")
+    lost="$((killed_at - resumed)) env steps trained since the last checkpoint" ;;
+  world)
+    dropped=$(grep -ho "rollouts dropped [0-9]*" "$tmp"/agent*.log | awk '{ n += $3 } END { print n + 0 }')
+    lost="$dropped rollouts in progress dropped (T x B = 64 env steps each)" ;;
+  agent1)
+    alone=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "runtime/agents_per_round") k = i; next }
+                     $k < 2 { n++ } END { print n + 0 }' "$metrics")
+    lost="$alone of $updates updates without agent 1's gradients" ;;
+esac
+echo "fault: role=$role vendor=$vendor recovery=${recovery_ms:-?} lost=$lost"
 echo "PASS: the run survived kill -9 and a restart of the $role ($vendor)"
