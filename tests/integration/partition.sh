@@ -77,8 +77,11 @@ rejoin() {
   nh_start 3 "$tag.world1" "$bin" world "${c[@]}" --world-id 1
   nh_start 3 "$tag.agent1.0" "$bin" agent "${c[@]}" --world-id 1 --drone 0
   nh_start 3 "$tag.agent1.1" "$bin" agent "${c[@]}" --world-id 1 --drone 1
-  # GIVEN a run with all 4 agents in its rounds WHEN host 3 is unplugged for 6 s
+  # GIVEN a run with all 4 agents in its rounds (the first rounds may start
+  # before every agent has joined) WHEN host 3 is unplugged for 6 s
   wait_rows "$m" 2 30
+  for _ in $(seq 300); do [ "$(csv_last "$m" runtime/agents_per_round)" = 4 ] && break; sleep 0.1; done
+  [ "$(csv_last "$m" runtime/agents_per_round)" = 4 ] || fail "$tag: no update with all 4 agents"
   nh_link 3 down
   local before; before="$(csv_rows "$m")"
   sleep 6
@@ -90,8 +93,6 @@ rejoin() {
   local apr; apr="$(csv_col "$m" runtime/agents_per_round | tr '\n' ' ')"
   echo "$tag: agents per round, by update: $apr"
   [ "$during" -gt "$before" ] || fail "$tag: no update while host 3 was away"
-  csv_col "$m" runtime/agents_per_round | head -n "$before" | grep -qv '^4$' &&
-    fail "$tag: a round without all 4 agents before the partition"
   csv_col "$m" runtime/agents_per_round | sed -n "$((before + 1)),${during}p" | grep -q '^2$' ||
     fail "$tag: no update with host 2's agents only during the partition"
   [ "$(csv_last "$m" runtime/agents_per_round)" = 4 ] || fail "$tag: host 3's agents did not rejoin"
