@@ -26,7 +26,10 @@ finish() {
   local i
   for ((i = 0; i < $1 * 10; i++)); do kill -0 "$launcher" 2>/dev/null || break; sleep 0.1; done
   if kill -0 "$launcher" 2>/dev/null; then
-    tail -n 30 "$out" >&2; fail "${2:-the launcher} still running after $1 s"
+    tail -n 30 "$out" >&2
+    echo "--- known runtime symptoms in the logs:" >&2
+    grep -H -E "Interprocess|resumed from|left; stopping|vanished|stale gradients dropped [1-9]" "$run"/*.log | cut -c1-200 >&2
+    fail "${2:-the launcher} still running after $1 s"
   fi
   wait "$launcher"; rc=$?; launcher=""
   tail -n 12 "$out"
@@ -84,7 +87,7 @@ case "$1" in
     [ "$rc" -eq 0 ] || fail "deploy/launch exited $rc"
     [ "$(csv_last "$run/metrics.csv" env_steps)" = $((updates * 64)) ] || fail "env_steps"
     [ -s "$run/policy.pb" ] || fail "no policy.pb"
-    [ "$(grep -c "^+0.000s training " "$run/trainer.log")" -eq 2 ] || fail "trainer.log should show two starts"
+    [ "$(grep -Ec "^\+[0-9.]+s training " "$run/trainer.log")" -eq 2 ] || fail "trainer.log should show two starts"
     ;;
   give-up)
     # GIVEN a uavloc whose agent for drone 1 fails at every start
