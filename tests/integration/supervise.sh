@@ -68,7 +68,8 @@ case "$1" in
     [ "$rc" -eq 0 ] || fail "deploy/launch exited $rc"
     [ "$(grep -c "training: agent 1 = world 0 drone 1" "$run/agent0.1.log")" -eq 2 ] ||
       fail "agent0.1.log should show two starts"
-    expect_in "$run/world0.log" "drone 1: its agent is back" "the world takes the restarted agent back"
+    # (the world logs "its agent is back" only if it had declared the drone gone)
+    expect_in "$run/agent0.1.log" "stopped after [1-9][0-9]* ticks" "the restarted agent acts"
     [ "$(csv_last "$run/metrics.csv" runtime/agents_per_round)" = 2 ] || fail "both agents in the last rounds"
     [ "$(csv_last "$run/metrics.csv" env_steps)" = $((updates * 64)) ] || fail "env_steps"
     expect_in "$out" "^\[launch\] done" "clean end"
