@@ -66,6 +66,6 @@ if(UAVLOC_WITH_DDS)
   set_tests_properties(integration.supervise_agent_restart integration.supervise_trainer_restart
     integration.supervise_give_up integration.systemd_units PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77)
   set_tests_properties(integration.supervise_trainer_restart integration.supervise_give_up
-    PROPERTIES RESOURCE_LOCK uavloc_dds_domain_232)
+    PROPERTIES RESOURCE_LOCK domain232)
   # --- end of supervisor tests ---
 endif()
