@@ -61,10 +61,22 @@ peers_fastdds() {  # a UDP-only profile whose initial peers are both hosts (no m
   grep -q initialPeersList "$tmp/fastdds_peers.xml" || fail "could not add peers to fastdds_udp.xml"
   export FASTRTPS_DEFAULT_PROFILES_FILE="$tmp/fastdds_peers.xml"
 }
-peers_cyclonedds() {
-  export CYCLONEDDS_URI="$CYCLONEDDS_URI,<CycloneDDS><Domain id=\"any\"><General>\
-<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>\
-<Peers><Peer address=\"$(nh_addr 1)\"/><Peer address=\"$(nh_addr 2)\"/></Peers></Discovery></Domain></CycloneDDS>"
+peers_cyclonedds() {  # the peer file of docs/multihost.md, after cyclonedds.xml
+  cat > "$tmp/cyclone_peers.xml" <<EOF
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain id="any">
+    <General><AllowMulticast>false</AllowMulticast></General>
+    <Discovery>
+      <ParticipantIndex>auto</ParticipantIndex>
+      <Peers>
+        <Peer address="$(nh_addr 1)"/>
+        <Peer address="$(nh_addr 2)"/>
+      </Peers>
+    </Discovery>
+  </Domain>
+</CycloneDDS>
+EOF
+  export CYCLONEDDS_URI="$CYCLONEDDS_URI,file://$tmp/cyclone_peers.xml"
 }
 multicast_blocked() {  # report what the bridge dropped (nh_block_multicast proved it drops)
   echo "$mode: the bridge dropped $(nh_counter bridge) multicast packets (1 of them the probe)"
