@@ -19,11 +19,9 @@
       </Watermarks>
     </Internal>
     <!--
-      Optional explicit unicast peer (robust where multicast is unavailable):
-    <Discovery>
-      <ParticipantIndex>auto</ParticipantIndex>
-      <Peers><Peer address="127.0.0.1"/></Peers>
-    </Discovery>
+      Where multicast is unavailable, list the peers in a second file appended to
+      CYCLONEDDS_URI (AllowMulticast false, ParticipantIndex auto, Peers): the
+      tested form is in docs/multihost.md (integration.multihost_unicast_cyclonedds).
     -->
   </Domain>
 </CycloneDDS>
