@@ -16,7 +16,7 @@ cleanup() { [ -n "$launcher" ] && kill -TERM "$launcher" 2>/dev/null; wait 2>/de
 trap cleanup EXIT
 
 launch_bg() {  # launch_bg ARGS...: the supervised launcher in the background
-  "$launch" --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 \
+  "$launch" --uavloc "$bin" --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 \
     --set learner.total_env_steps=$((updates * 64)) --vendor fastdds --run-dir "$run" --grace 10 \
     --restart on-failure --restart-delay 1 "$@" > "$out" 2>&1 &
   launcher=$!
