@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -158,6 +159,32 @@ static std::string Locate(const std::string& source, const std::string& text, co
   return found ? source + ":" + std::to_string(found) : source;
 }
 
+// security.dir must name a PKI directory (deploy/security/make_pki.sh) when
+// security is on; the files in it are checked by the bus (common/bus/security.h)
+// when a process knows which identity is its own.
+static void ValidateSecurity(const proto::Config& c, const std::string& source,
+                             const std::string& text) {
+  if (!c.security().enabled()) return;
+  const std::string& dir = c.security().dir();
+  const std::string where = Locate(source, text, "security.dir");
+  if (dir.empty())
+    throw std::invalid_argument(where + ": field security.dir is empty but security.enabled is "
+                                "true (allowed: a directory made by deploy/security/make_pki.sh)");
+  if (c.topology().domain_id() > 230)
+    throw std::invalid_argument(Locate(source, text, "topology.domain_id") +
+                                ": field topology.domain_id " +
+                                std::to_string(c.topology().domain_id()) +
+                                " out of range with security.enabled (allowed: 0..230; Cyclone DDS "
+                                "0.10 refuses larger ids in governance and permissions documents)");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw std::invalid_argument(where + ": field security.dir '" + dir +
+                                "' is not a directory (make one with deploy/security/make_pki.sh)");
+  if (!std::filesystem::is_regular_file(std::filesystem::path(dir) / "identity_ca.pem", ec))
+    throw std::invalid_argument(where + ": field security.dir '" + dir +
+                                "' has no identity_ca.pem (not made by deploy/security/make_pki.sh)");
+}
+
 void ValidateConfig(const proto::Config& c, const std::string& source) {
   ValidateConfigText(c, source, "");
 }
@@ -172,6 +199,7 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.belief_inputs") +
                                 ": field env.belief_inputs needs env.coverage_inputs: true "
                                 "(allowed: belief_inputs false, or both true)");
+  ValidateSecurity(c, source, text);
   const int seqs_per_rollout = c.topology().envs_per_world() * c.topology().drones_per_world() *
                                (c.learner().rollout_steps() / c.learner().seq_len());
   if (c.learner().minibatches() > seqs_per_rollout)

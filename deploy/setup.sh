@@ -15,6 +15,7 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   iproute2 nftables  # multi-host tests: network namespaces, datagram loss (tests/integration/netns.sh)
+  openssl libssl-dev tcpdump  # DDS Security: make_pki.sh, the bus's file checks, the capture test
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

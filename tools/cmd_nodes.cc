@@ -14,6 +14,8 @@
 #include <sstream>
 
 #include "agent/agent_node.h"
+#include "common/bus/bus.h"
+#include "common/bus/security.h"
 #include "common/bus/signal_wake.h"
 #include "common/config.h"
 #include "tools/commands.h"
@@ -52,6 +54,25 @@ proto::Config ResolveForNode(const Common& c) {
   return config;
 }
 
+// A secure process (security.enabled) loads the identity named after its role
+// and ids, the names deploy/security/make_pki.sh gives them, and checks its
+// files before any participant exists (bus/security.h). Its vendor is
+// topology.vendor: a --vendor that disagrees would let one process of a
+// swarm pair Fast DDS with Cyclone DDS, whose secure handshake fails when
+// Fast DDS initiates (docs/security.md) — a hang, not an error, so refuse it here.
+void EnableSecurity(const Common& c, const proto::Config& config, const std::string& identity) {
+  if (!config.security().enabled()) return;
+  const proto::Config file_config = LoadConfig(c.config_path, c.sets);
+  if (file_config.topology().vendor() != config.topology().vendor())
+    throw std::invalid_argument(
+        "--vendor " + c.vendor + " disagrees with topology.vendor " +
+        proto::Vendor_Name(file_config.topology().vendor()) + " of " + c.config_path +
+        ": a secure run uses one vendor for every process (Fast DDS 2.9 and Cyclone DDS 0.10 "
+        "fail secure handshakes when Fast DDS initiates; docs/security.md). Set topology.vendor "
+        "instead, e.g. --set topology.vendor=" + bus::VendorName(config.topology().vendor()));
+  bus::SetProcessSecurity(config.security().dir(), identity);
+}
+
 // Runs a node with SIGINT / SIGTERM turned into a clean stop. SignalWake is
 // created before the node (whose DDS participant starts threads).
 int RunNode(int (*run)(const node::NodeOptions&, node::StopSignal*), const node::NodeOptions& o) {
@@ -80,6 +101,7 @@ int RunWorld(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   o.config = ResolveForNode(c);
   o.name = c.name.empty() ? "world" + std::to_string(o.world_id) : c.name;
+  EnableSecurity(c, o.config, "world" + std::to_string(o.world_id));
   return RunNode(node::RunWorldNode, o);
 }
 
@@ -95,6 +117,7 @@ int RunAgent(int argc, char** argv) {
   o.config = ResolveForNode(c);
   o.name = c.name.empty() ? "agent" + std::to_string(o.world_id) + "." + std::to_string(o.drone)
                           : c.name;
+  EnableSecurity(c, o.config, "agent" + std::to_string(o.world_id) + "." + std::to_string(o.drone));
   return RunNode(node::RunAgentNode, o);
 }
 
@@ -107,6 +130,7 @@ int RunTrainer(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   o.config = ResolveForNode(c);
   o.name = c.name.empty() ? "trainer" : c.name;
+  EnableSecurity(c, o.config, "trainer");
   return RunNode(node::RunTrainerNode, o);
 }
 

@@ -8,6 +8,9 @@ file(GLOB BUS_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(uavloc_bus STATIC ${BUS_SRCS})
 uavloc_target_defaults(uavloc_bus)
 target_link_libraries(uavloc_bus PUBLIC uavloc_proto Threads::Threads)
+# security.cc checks the DDS Security files with OpenSSL (what both vendors' plugins use).
+find_package(OpenSSL REQUIRED)
+target_link_libraries(uavloc_bus PRIVATE OpenSSL::Crypto)
 # dds_config.cc finds deploy/dds/ in the source tree as a fallback.
 target_compile_definitions(uavloc_bus PRIVATE UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -6,6 +6,7 @@
 #include "common/bus/backends.h"
 #include "common/bus/notifier.h"
 #include "common/bus/raw_writer.h"
+#include "common/bus/security.h"
 
 namespace uavloc::bus {
 
@@ -154,9 +155,15 @@ std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id,
       return MakeInprocBus(domain_id, participant_name);
 #if UAVLOC_WITH_DDS
     case proto::FASTDDS:
-      return MakeFastDdsBus(domain_id, participant_name);
-    case proto::CYCLONEDDS:
-      return MakeCycloneDdsBus(domain_id, participant_name);
+    case proto::CYCLONEDDS: {
+      auto bus = vendor == proto::FASTDDS ? MakeFastDdsBus(domain_id, participant_name)
+                                          : MakeCycloneDdsBus(domain_id, participant_name);
+      if (const auto& sec = ProcessSecurity())  // the backends made it secure or threw
+        std::fprintf(stderr, "uavloc bus: DDS Security on: identity %s, %s participant '%s' "
+                     "(PKI %s)\n", sec->identity.c_str(), VendorName(vendor),
+                     participant_name.c_str(), sec->dir.c_str());
+      return bus;
+    }
 #else
     case proto::FASTDDS:
     case proto::CYCLONEDDS:

@@ -222,6 +222,9 @@ class Bus {
 // in (UAVLOC_WITH_DDS=OFF), std::runtime_error if the vendor refuses.
 // The DDS backends load deploy/dds/{fastdds_profile,cyclonedds}.xml unless
 // FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI are set (dds_config.h).
+// After SetProcessSecurity() (security.h) every DDS participant is created with
+// DDS Security from those files, or not at all: a vendor that refuses them
+// throws std::runtime_error, never falls back to an insecure participant.
 std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id,
                              const std::string& participant_name);
 

@@ -11,11 +11,13 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <utility>
 
 #include "common/bus/backends.h"
 #include "common/bus/cyclonedds/cyclone_convert.h"
 #include "common/bus/dds_config.h"
 #include "common/bus/notifier.h"
+#include "common/bus/security.h"
 
 namespace uavloc::bus {
 namespace cyclone_backend {
@@ -54,9 +56,13 @@ BusError FromVendor(dds_return_t rc) {
 }
 
 dds_entity_t Check(dds_entity_t rc, const std::string& what) {
-  if (FromVendor(rc) != BusError::kOk)
-    throw std::runtime_error("Cyclone DDS: " + what + " failed: " + BusErrorName(FromVendor(rc)));
-  return rc;
+  if (FromVendor(rc) == BusError::kOk) return rc;
+  // DDS_RETCODE_NOT_ALLOWED_BY_SECURITY: access control refused this endpoint.
+  const auto& sec = ProcessSecurity();
+  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY && sec)
+    throw std::runtime_error("Cyclone DDS: " + what + " not allowed by security (not granted by " +
+                             sec->permissions + ")");
+  throw std::runtime_error("Cyclone DDS: " + what + " failed: " + BusErrorName(FromVendor(rc)));
 }
 
 // Explicitly created domains (with our XML), shared by all buses of an id.
@@ -264,6 +270,30 @@ class CycloneReader final : public TopicReader<T> {
   std::array<dds_sample_info_t, 64> infos_{};
 };
 
+// DDS Security with Cyclone's builtin plugins (libdds_security_{auth,ac,crypto},
+// found on the library path) from the checked files (security.h). Properties on
+// the participant QoS take precedence over any <Security> in the XML.
+void AddSecurityProperties(const SecurityFiles& sec, dds_qos_t* qos) {
+  const std::pair<const char*, std::string> props[] = {
+      {"dds.sec.auth.library.path", "dds_security_auth"},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.access.library.path", "dds_security_ac"},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.crypto.library.path", "dds_security_crypto"},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+      {"dds.sec.auth.identity_ca", "file:" + sec.identity_ca},
+      {"dds.sec.auth.identity_certificate", "file:" + sec.certificate},
+      {"dds.sec.auth.private_key", "file:" + sec.private_key},
+      {"dds.sec.access.permissions_ca", "file:" + sec.permissions_ca},
+      {"dds.sec.access.governance", "file:" + sec.governance},
+      {"dds.sec.access.permissions", "file:" + sec.permissions},
+  };
+  for (const auto& [k, v] : props) dds_qset_prop(qos, k, v.c_str());
+}
+
 class CycloneBus final : public Bus {
  public:
   CycloneBus(int domain_id, const std::string& name)
@@ -272,9 +302,15 @@ class CycloneBus final : public Bus {
     core_->domain_ref = Domains::Acquire(domain_id);
     QosPtr qos(dds_create_qos(), &dds_delete_qos);
     dds_qset_entity_name(qos.get(), name.c_str());
-    core_->participant =
-        Check(dds_create_participant(dds_domainid_t(domain_id), qos.get(), nullptr),
-              "dds_create_participant(domain " + std::to_string(domain_id) + ")");
+    const std::optional<SecurityFiles>& sec = ProcessSecurity();
+    if (sec) AddSecurityProperties(*sec, qos.get());
+    const dds_entity_t p = dds_create_participant(dds_domainid_t(domain_id), qos.get(), nullptr);
+    if (sec && FromVendor(p) != BusError::kOk)  // never an insecure participant instead
+      throw std::runtime_error("Cyclone DDS: dds_create_participant(domain " +
+                               std::to_string(domain_id) + ") refused the security files of '" +
+                               sec->identity + "' in " + sec->dir + ": " +
+                               BusErrorName(FromVendor(p)) + " (the plugin's reason is logged above)");
+    core_->participant = Check(p, "dds_create_participant(domain " + std::to_string(domain_id) + ")");
   }
 
  protected:

@@ -27,6 +27,7 @@
 #include "common/bus/fastdds/fastdds_common.h"
 #include "common/bus/fastdds/fastdds_convert.h"
 #include "common/bus/notifier.h"
+#include "common/bus/security.h"
 
 namespace uavloc::bus {
 namespace fastdds_backend {
@@ -87,6 +88,12 @@ void LoadProfilesOnce() {
 namespace {
 
 [[noreturn]] void Fail(const std::string& what) { throw std::runtime_error("Fast DDS: " + what); }
+
+// With DDS Security on, the likely reason an endpoint cannot be created.
+std::string Denied() {
+  const auto& sec = ProcessSecurity();
+  return sec ? " (not granted by " + sec->permissions + "?)" : "";
+}
 
 // Hostile bytes must not escape as exceptions from deserialisation (fastcdr
 // throws BadParamException for e.g. a boolean byte of 7, which the generated
@@ -177,7 +184,7 @@ class FastWriter final : public TopicWriter<T> {
     listener_ = core_->writer_listeners.back().get();
     writer_ = core_->publisher->create_datawriter(topic, qos, listener_,
                                                   dds::StatusMask::publication_matched());
-    if (writer_ == nullptr) Fail(std::string("create_datawriter on ") + spec.name + " failed");
+    if (writer_ == nullptr) Fail(std::string("create_datawriter on ") + spec.name + " failed" + Denied());
   }
   ~FastWriter() override {
     std::lock_guard<std::mutex> lock(core_->mu);
@@ -221,7 +228,7 @@ class FastReader final : public TopicReader<T> {
     reader_ = core_->subscriber->create_datareader(topic, qos, listener_,
                                                    dds::StatusMask::data_available()
                                                        << dds::StatusMask::subscription_matched());
-    if (reader_ == nullptr) Fail(std::string("create_datareader on ") + spec.name + " failed");
+    if (reader_ == nullptr) Fail(std::string("create_datareader on ") + spec.name + " failed" + Denied());
   }
   ~FastReader() override {
     std::lock_guard<std::mutex> lock(core_->mu);
@@ -255,6 +262,23 @@ class FastReader final : public TopicReader<T> {
   typename Traits<T>::Wire wire_;  // reused: no allocation once warmed up
 };
 
+// DDS Security with the builtin plugins (authentication PKI-DH, access control
+// Access-Permissions, crypto AES-GCM-GMAC) from the checked files (security.h).
+void AddSecurityProperties(const SecurityFiles& sec, dds::DomainParticipantQos* qos) {
+  auto& p = qos->properties().properties();
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back(auth + "identity_ca", "file://" + sec.identity_ca);
+  p.emplace_back(auth + "identity_certificate", "file://" + sec.certificate);
+  p.emplace_back(auth + "private_key", "file://" + sec.private_key);
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back(access + "permissions_ca", "file://" + sec.permissions_ca);
+  p.emplace_back(access + "governance", "file://" + sec.governance);
+  p.emplace_back(access + "permissions", "file://" + sec.permissions);
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastBus final : public Bus {
  public:
   FastBus(int domain_id, const std::string& name)
@@ -263,7 +287,13 @@ class FastBus final : public Bus {
     dds::DomainParticipantFactory* f = dds::DomainParticipantFactory::get_instance();
     dds::DomainParticipantQos qos = f->get_default_participant_qos();
     qos.name(name);
+    const std::optional<SecurityFiles>& sec = ProcessSecurity();
+    if (sec) AddSecurityProperties(*sec, &qos);
     core_->participant = f->create_participant(domain_id, qos);
+    if (core_->participant == nullptr && sec)  // never an insecure participant instead
+      Fail("create_participant(domain " + std::to_string(domain_id) + ", '" + name +
+           "') refused the security files of '" + sec->identity + "' in " + sec->dir +
+           " (the plugin's reason is logged above)");
     if (core_->participant == nullptr)
       Fail("create_participant(domain " + std::to_string(domain_id) + ", '" + name + "') failed");
     core_->publisher = core_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);

@@ -1,0 +1,183 @@
+#!/usr/bin/env bash
+# Makes the PKI of one swarm for DDS Security (docs/security.md, DESIGN §7 "Trust"):
+#   deploy/security/make_pki.sh DIR [--config F] [--set k=v]... [--worlds N --drones M]
+#                               [--days D] [--uavloc PATH]
+# Writes, with openssl (EC P-256 keys, SHA-256 signatures):
+#   DIR/ca/identity_ca.key, DIR/ca/permissions_ca.key   the two CA keys (0600): keep them
+#                                        off the drones; re-running reuses them
+#   DIR/identity_ca.pem, DIR/permissions_ca.pem         the two CA certificates
+#   DIR/governance.xml + .p7s            every topic access-controlled, discovery,
+#                                        liveliness, RTPS messages and data encrypted
+#   DIR/NAME/identity.pem, identity.key  one identity per process (key 0600): trainer,
+#                                        worldW, agentW.D for the config's topology
+#   DIR/NAME/permissions.xml + .p7s      what that role may publish / subscribe
+# .xml files are the readable sources; processes load the signed .p7s (S/MIME,
+# `openssl smime -sign -text`, signed by the permissions CA).
+# The topology comes from --config (default deploy/configs/two_drones.textproto,
+# read with `uavloc config`) or from --worlds / --drones. Certificates and
+# permissions are valid for --days (default 365) from now.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+uavloc="${UAVLOC_BIN:-$here/../../build/uavloc}"
+config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir=""
+die() { echo "make_pki: $*" >&2; exit 2; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --config) config="$2"; shift 2 ;;
+    --set) sets+=(--set "$2"); shift 2 ;;
+    --worlds) worlds="$2"; shift 2 ;;
+    --drones) drones="$2"; shift 2 ;;
+    --days) days="$2"; shift 2 ;;
+    --uavloc) uavloc="$2"; shift 2 ;;
+    -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) die "unknown option '$1' (see --help)" ;;
+    *) [ -z "$dir" ] || die "one DIR only ('$dir', then '$1')"; dir="$1"; shift ;;
+  esac
+done
+[ -n "$dir" ] || die "usage: make_pki.sh DIR [--config F] [--worlds N --drones M] (see --help)"
+command -v openssl > /dev/null || die "openssl not found (apt-get install openssl)"
+[[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] || die "--days takes a whole number >= 1, not '$days'"
+if [ -z "$worlds" ] || [ -z "$drones" ]; then
+  [ -x "$uavloc" ] || die "no uavloc binary at $uavloc to read $config (pass --uavloc, or --worlds and --drones)"
+  get() { "$uavloc" config --config "$config" "${sets[@]}" --get "$1"; }
+  [ -n "$worlds" ] || worlds="$(get topology.worlds)" || die "cannot read $config"
+  [ -n "$drones" ] || drones="$(get topology.drones_per_world)" || die "cannot read $config"
+fi
+[[ "$worlds:$drones" =~ ^[0-9]+:[0-9]+$ ]] && [ "$worlds" -ge 1 ] && [ "$drones" -ge 1 ] ||
+  die "--worlds and --drones take whole numbers >= 1"
+
+umask 077  # keys are born private; certificates and documents are chmod 0644 below
+mkdir -p "$dir/ca"
+dir="$(cd "$dir" && pwd)"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+q() { "$@" > "$work/openssl.log" 2>&1 || { cat "$work/openssl.log" >&2; die "failed: $*"; }; }
+public() { chmod 0644 "$@"; }
+
+# ---- the two CAs (reused when present, so that re-running adds identities to a swarm)
+ca() {  # ca NAME SUBJECT
+  if [ ! -f "$dir/ca/$1.key" ]; then
+    q openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca/$1.key"
+    q openssl req -x509 -new -sha256 -key "$dir/ca/$1.key" -subj "$2" -days $((days + 1)) \
+      -addext basicConstraints=critical,CA:TRUE -addext keyUsage=critical,keyCertSign,cRLSign,digitalSignature \
+      -out "$dir/$1.pem"
+    public "$dir/$1.pem"
+  fi
+  chmod 0600 "$dir/ca/$1.key"
+}
+ca identity_ca "/O=uavloc swarm/CN=uavloc identity CA"
+ca permissions_ca "/O=uavloc swarm/CN=uavloc permissions CA"
+sign() {  # sign XML: XML -> XML.p7s (S/MIME clear-signed by the permissions CA)
+  q openssl smime -sign -text -in "$1" -out "${1%.xml}.p7s" \
+    -signer "$dir/permissions_ca.pem" -inkey "$dir/ca/permissions_ca.key"
+  public "$1" "${1%.xml}.p7s"
+}
+
+# ---- governance: one rule for domains 0..230 (Cyclone DDS 0.10 rejects larger ids in
+# governance and permissions documents; a secure config must keep topology.domain_id <= 230)
+cat > "$dir/governance.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- uavloc swarm governance (deploy/security/make_pki.sh). Only authenticated
+     participants join; discovery, liveliness and every RTPS message are encrypted;
+     every topic is access-controlled and its data encrypted. Metadata protection is
+     off: RTPS protection already encrypts whole messages, submessage headers included. -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>230</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>NONE</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+XML
+sign "$dir/governance.xml"
+
+# ---- per-role grants (common/bus/topics.h names the topics; DESIGN §7 the roles)
+T_OBS=uavloc/world/obs T_ACT=uavloc/agent/action T_DELTA=uavloc/agent/map_delta
+T_GRAD=uavloc/agent/gradient T_W=uavloc/trainer/weights T_STATS=uavloc/world/episode_stats
+T_MEMBER=uavloc/member T_CTL=uavloc/control
+# Everyone heartbeats (Member) and watches Control (the trainer's orders). A
+# world that evaluates a checkpoint (no trainer) publishes the STOP that ends
+# its agents, so worlds may publish Control too.
+publish_of() {
+  case "$1" in
+    trainer) echo "$T_W $T_CTL $T_MEMBER" ;;
+    world*) echo "$T_OBS $T_STATS $T_MEMBER $T_CTL" ;;
+    agent*) echo "$T_ACT $T_DELTA $T_GRAD $T_STATS $T_MEMBER" ;;
+  esac
+}
+subscribe_of() {
+  case "$1" in
+    trainer) echo "$T_GRAD $T_STATS $T_MEMBER $T_CTL" ;;
+    world*) echo "$T_ACT $T_MEMBER $T_CTL" ;;
+    agent*) echo "$T_OBS $T_DELTA $T_W $T_MEMBER $T_CTL" ;;
+  esac
+}
+topics_xml() { local t; for t in "$@"; do printf '          <topic>%s</topic>\n' "$t"; done; }
+not_before="$(date -u +%Y-%m-%dT%H:%M:%S)"
+not_after="$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)"
+
+identity() {  # identity NAME: key, certificate and signed permissions of one process
+  local n="$1" d="$dir/$1"
+  mkdir -p "$d"
+  [ -f "$d/identity.key" ] || q openssl ecparam -name prime256v1 -genkey -noout -out "$d/identity.key"
+  chmod 0600 "$d/identity.key"
+  q openssl req -new -sha256 -key "$d/identity.key" -subj "/CN=$n" -out "$work/$n.csr"
+  printf 'basicConstraints=critical,CA:FALSE\nkeyUsage=critical,digitalSignature,keyAgreement\n' \
+    > "$work/ext"
+  q openssl x509 -req -sha256 -in "$work/$n.csr" -CA "$dir/identity_ca.pem" \
+    -CAkey "$dir/ca/identity_ca.key" -set_serial "0x$(openssl rand -hex 8)" -days "$days" \
+    -extfile "$work/ext" -out "$d/identity.pem"
+  public "$d/identity.pem"
+  cat > "$d/permissions.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Permissions of $n (deploy/security/make_pki.sh): only what its role needs. -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="$n">
+      <subject_name>CN=$n</subject_name>
+      <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>230</max></id_range></domains>
+        <publish><topics>
+$(topics_xml $(publish_of "$n"))
+        </topics></publish>
+        <subscribe><topics>
+$(topics_xml $(subscribe_of "$n"))
+        </topics></subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+XML
+  sign "$d/permissions.xml"
+}
+
+names=(trainer)
+for ((w = 0; w < worlds; w++)); do
+  names+=("world$w")
+  for ((k = 0; k < drones; k++)); do names+=("agent$w.$k"); done
+done
+for n in "${names[@]}"; do identity "$n"; done
+printf '%s\n' "${names[@]}" > "$dir/identities.txt"
+public "$dir/identities.txt"
+echo "make_pki: $dir: identity CA, permissions CA, governance and ${#names[@]} identities" \
+  "(${names[*]}), valid $days days; CA keys in $dir/ca (keep them off the drones)"

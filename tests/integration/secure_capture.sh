@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# A loopback packet capture (tcpdump) of a secure 2-drone run shows no topic
+# name, type name or payload in plaintext: every RTPS message but the SPDP
+# announcements and the authentication handshake (plaintext by design) is
+# RTPS-protected (secure_pcap.py). The same capture of an insecure run shows
+# all three, so the analyser is not blind. $1: fastdds | cyclonedds. Needs
+# root and tcpdump (deploy/setup.sh installs it); exit 77 = skipped without.
+source "$(dirname "$0")/common.sh"
+vendor="${1:-}"
+case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure_capture.sh fastdds|cyclonedds" ;; esac
+command -v tcpdump > /dev/null || { echo "SKIP: no tcpdump (apt-get install tcpdump)"; exit 77; }
+[ "$(id -u)" -eq 0 ] || { echo "SKIP: capturing on lo needs root"; exit 77; }
+pcap_py="$(dirname "$0")/secure_pcap.py"
+pki="$tmp/pki"
+"$src/deploy/security/make_pki.sh" "$pki" --worlds 1 --drones 2 > /dev/null || fail "make_pki.sh"
+# RTPS ports of this domain only (7400 + 250 * domain + up to 250): other tests
+# may run at the same time on other domains.
+ports="$((7400 + 250 * domain))-$((7400 + 250 * domain + 249))"
+updates=3
+
+# capture NAME [launch args...]: a 2-drone run while tcpdump writes $tmp/NAME.pcap.
+capture() {
+  local name="$1" tpid rc; shift
+  tcpdump -i lo -U -s 0 -w "$tmp/$name.pcap" udp portrange "$ports" > "$tmp/$name.tcpdump" 2>&1 &
+  tpid=$!
+  sleep 1
+  "$launch" --uavloc "$bin" --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 \
+    --set learner.total_env_steps=$((updates * 64)) --vendor "$vendor" --run-dir "$tmp/$name" \
+    --grace 10 "$@" > "$tmp/$name.out" 2>&1
+  rc=$?
+  sleep 0.5
+  kill -INT $tpid; wait $tpid
+  tail -n 3 "$tmp/$name.out"
+  [ "$rc" -eq 0 ] || fail "$name run exited $rc"
+  [ "$(csv_rows "$tmp/$name/metrics.csv")" -eq "$updates" ] || fail "$name: expected $updates updates"
+}
+
+# GIVEN tcpdump on lo WHEN a secure run trains
+capture secure --secure "$pki"
+# THEN nothing but SPDP and handshakes is readable
+python3 "$pcap_py" "$tmp/secure.pcap" || fail "plaintext in the secure capture"
+# AND the same run without security is readable (the check can see a leak)
+capture insecure
+python3 "$pcap_py" "$tmp/insecure.pcap" --expect-plaintext ||
+  fail "the insecure capture shows no plaintext: the analyser would miss a leak"
+echo "PASS: secure capture $vendor shows no topic, type or payload in plaintext"
