@@ -69,3 +69,31 @@ if(UAVLOC_WITH_DDS)
     PROPERTIES RESOURCE_LOCK domain232)
   # --- end of supervisor tests ---
 endif()
+# --- security tests ---
+# DDS Security (docs/security.md): a PKI from deploy/security/make_pki.sh, secure
+# training, an outsider and a process with an agent's permissions attacking the
+# run, bad security files, a loopback capture (tcpdump), the mixed-vendor refusal.
+# DDS domains 201..210 (the bus unit tests draw from 1..200, the tests above
+# from 211..232). uavloc_secure_probe is the attacker (secure_probe.cc).
+add_executable(uavloc_secure_probe secure_probe.cc)
+uavloc_target_defaults(uavloc_secure_probe)
+target_link_libraries(uavloc_secure_probe PRIVATE uavloc_bus)
+if(UAVLOC_WITH_DDS)
+  function(uavloc_secure name domain script)
+    uavloc_integration(${name} ${domain} ${script} ${ARGN})
+    set_property(TEST integration.${name} APPEND PROPERTY ENVIRONMENT
+      "UAVLOC_SECURE_PROBE=$<TARGET_FILE:uavloc_secure_probe>")
+    set_tests_properties(integration.${name} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endfunction()
+  uavloc_secure(secure_train_fastdds 201 secure.sh train fastdds)
+  uavloc_secure(secure_train_cyclonedds 202 secure.sh train cyclonedds)
+  uavloc_secure(secure_outsider_fastdds 203 secure.sh outsider fastdds)
+  uavloc_secure(secure_outsider_cyclonedds 204 secure.sh outsider cyclonedds)
+  uavloc_secure(secure_agent_permissions_fastdds 205 secure.sh rogue fastdds)
+  uavloc_secure(secure_agent_permissions_cyclonedds 206 secure.sh rogue cyclonedds)
+  uavloc_secure(secure_bad_files 207 secure_files.sh)
+  uavloc_secure(secure_capture_fastdds 208 secure_capture.sh fastdds)
+  uavloc_secure(secure_capture_cyclonedds 209 secure_capture.sh cyclonedds)
+  uavloc_secure(secure_mixed_vendors 210 secure_mixed.sh)
+endif()
+# --- end of security tests ---
