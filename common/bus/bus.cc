@@ -156,6 +156,7 @@ std::unique_ptr<Bus> MakeBus(proto::Vendor vendor, int domain_id,
 #if UAVLOC_WITH_DDS
     case proto::FASTDDS:
     case proto::CYCLONEDDS: {
+      if (const auto& sec = ProcessSecurity()) CheckSecurityDomain(*sec, domain_id);
       auto bus = vendor == proto::FASTDDS ? MakeFastDdsBus(domain_id, participant_name)
                                           : MakeCycloneDdsBus(domain_id, participant_name);
       if (const auto& sec = ProcessSecurity())  // the backends made it secure or threw

@@ -12,6 +12,7 @@
 #include <sys/stat.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -213,9 +214,54 @@ SecurityFiles CheckSecurityFiles(const std::string& dir_in, const std::string& n
   if (X509_check_private_key(cert.get(), key.get()) != 1)
     Fail(f.private_key, "does not match the certificate " + f.certificate);
 
-  const std::string xml = VerifySigned(f.permissions, permissions_ca.get(), f.permissions_ca);
-  CheckPermissions(f.permissions, xml, cert.get());
+  f.governance_xml = VerifySigned(f.governance, permissions_ca.get(), f.permissions_ca);
+  f.permissions_xml = VerifySigned(f.permissions, permissions_ca.get(), f.permissions_ca);
+  CheckPermissions(f.permissions, f.permissions_xml, cert.get());
   return f;
+}
+
+namespace {
+
+// True if a <domains> list of `xml` (ids and id ranges, DDS Security 1.1 form)
+// contains `id`; *lists gets what the lists name, for the error line.
+bool CoversDomain(const std::string& xml, int id, std::string* lists) {
+  size_t at = 0;
+  bool found = false;
+  while ((at = xml.find("<domains>", at)) != std::string::npos) {
+    const size_t end = xml.find("</domains>", at);
+    if (end == std::string::npos) break;
+    const std::string list = xml.substr(at, end - at);
+    at = end;
+    for (size_t i = 0; (i = list.find('<', i)) != std::string::npos; ++i) {
+      if (list.compare(i, 4, "<id>") == 0) {
+        const int v = std::atoi(list.c_str() + i + 4);
+        *lists += (lists->empty() ? "" : ", ") + std::to_string(v);
+        found = found || v == id;
+      } else if (list.compare(i, 10, "<id_range>") == 0) {
+        const size_t close = list.find("</id_range>", i);
+        const std::string r = list.substr(i, close == std::string::npos ? close : close - i);
+        const std::string lo_s = Element(r, "min"), hi_s = Element(r, "max");
+        const int lo = std::atoi(lo_s.c_str());
+        const int hi = hi_s.empty() ? 1 << 30 : std::atoi(hi_s.c_str());
+        *lists += (lists->empty() ? "" : ", ") + lo_s + ".." + hi_s;
+        found = found || (id >= lo && id <= hi);
+      }
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+void CheckSecurityDomain(const SecurityFiles& f, int domain_id) {
+  for (const auto& [file, xml] : {std::pair{&f.governance, &f.governance_xml},
+                                  std::pair{&f.permissions, &f.permissions_xml}}) {
+    std::string lists;
+    if (!CoversDomain(*xml, domain_id, &lists))
+      throw std::runtime_error("security: " + *file + ": no rule for domain " +
+                               std::to_string(domain_id) + " (its rules name domains " +
+                               (lists.empty() ? "none" : lists) + ")");
+  }
 }
 
 void SetProcessSecurity(const std::string& dir, const std::string& name) {

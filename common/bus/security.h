@@ -28,6 +28,7 @@ struct SecurityFiles {
   std::string certificate;     // DIR/NAME/identity.pem (issued by the identity CA)
   std::string private_key;     // DIR/NAME/identity.key (mode 0600, matches the certificate)
   std::string permissions;     // DIR/NAME/permissions.p7s (signed, for CN=NAME, in validity)
+  std::string governance_xml, permissions_xml;  // their verified contents
 };
 
 // Checks the files of identity `name` in `dir` and returns their paths. Throws
@@ -39,6 +40,11 @@ struct SecurityFiles {
 // permissions_ca.pem (tampered, or signed by another CA); permissions for
 // another subject or outside their validity.
 SecurityFiles CheckSecurityFiles(const std::string& dir, const std::string& name);
+
+// Throws (naming the file) unless both the governance and the permissions have
+// a rule for `domain_id`. Fast DDS 2.9 creates a participant on a domain its
+// governance does not cover, with no protection at all: hence this check.
+void CheckSecurityDomain(const SecurityFiles& files, int domain_id);
 
 // The process-wide setting the DDS backends of MakeBus use: every participant
 // this process creates afterwards is secure with these files (none = insecure,

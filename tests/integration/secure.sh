@@ -2,11 +2,13 @@
 # DDS Security by attack (docs/security.md). $1 is the case, $2 the vendor:
 #   train    a secure 2-drone training run (deploy/launch --secure) completes;
 #   outsider a participant without credentials (uavloc_secure_probe) forges
-#            STOP, weights, actions and deltas during a secure 1-drone run, and
-#            a credential-less `uavloc agent` for the same world and drone is
-#            started by hand: neither matches any endpoint of the run, and the
-#            weights equal the undisturbed in-process run's bit for bit. The
-#            same probe against an insecure run shows the forgeries do bite;
+#            STOP, weights, actions and deltas during a secure 1-drone run: it
+#            matches no endpoint of the run, and the weights equal the
+#            undisturbed in-process run's bit for bit. Then a credential-less
+#            `uavloc agent` for the same world and drone, started by hand next
+#            to a second secure run, never gets a tick, and the weights are
+#            again the undisturbed ones. (Two runs: the two outsiders would match
+#            each other.) The probe against an insecure run shows the forgeries bite;
 #   rogue    a process with a valid identity but an agent's permissions
 #            (agent0.1, not in the run) cannot create writers of weights or
 #            control (refused by access control) and the run is unchanged.
@@ -56,40 +58,43 @@ outsider | rogue)
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
             --pki "$pki" --identity agent0.1 --publish weights,control --subscribe weights,obs)
   fi
-  # GIVEN the attacker (and, for the outsider, a credential-less agent 0.0) on the run's domain
-  "$probe" "${attack[@]}" > "$tmp/probe.out" 2>&1 &
-  probe_pid=$!
-  intruder_pid=""
+  # attacked NAME CMD...: a secure 1-drone run into $tmp/NAME while CMD runs beside it
+  # (output in $tmp/NAME.attacker); the run must complete with the undisturbed weights.
+  attacked() {
+    local name="$1" rc; shift
+    "$@" > "$tmp/$name.attacker" 2>&1 &
+    apid=$!
+    trap 'kill -TERM $apid 2>/dev/null' EXIT
+    sleep 2
+    run_secure "$name" "${one[@]}"
+    rc=$?
+    kill -TERM $apid 2>/dev/null; wait $apid 2>/dev/null
+    tail -n 4 "$tmp/$name.out"
+    [ "$rc" -eq 0 ] || fail "$name: deploy/launch --secure exited $rc"
+    [ "$(csv_rows "$tmp/$name/metrics.csv")" -eq "$updates" ] || fail "$name: expected $updates metrics rows"
+    "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/$name/policy.pb" | tee "$tmp/$name.diff"
+    grep -q "^identical" "$tmp/$name.diff" || fail "$name: weights differ from the undisturbed run"
+  }
+  # GIVEN the attacker on the run's domain WHEN the secure run trains next to it
+  attacked run "$probe" "${attack[@]}"
+  cat "$tmp/run.attacker"
+  # THEN it matched nothing (outsider) or was refused its writers (rogue), and the
+  # run is the undisturbed one (checked by attacked)
   if [ "$case" = outsider ]; then
-    "$bin" agent --config "$config" "${TINY[@]}" "${one[@]}" --vendor "$vendor" --world-id 0 \
-      --drone 0 > "$tmp/intruder.log" 2>&1 &
-    intruder_pid=$!
-  fi
-  trap 'kill -TERM $probe_pid $intruder_pid 2>/dev/null' EXIT
-  sleep 2
-  # WHEN the secure run trains next to them
-  run_secure run "${one[@]}"
-  rc=$?
-  kill -INT $probe_pid 2>/dev/null; kill -TERM $intruder_pid 2>/dev/null
-  wait $probe_pid $intruder_pid 2>/dev/null
-  tail -n 8 "$tmp/run.out"
-  [ "$rc" -eq 0 ] || fail "deploy/launch --secure exited $rc"
-  cat "$tmp/probe.out"
-  # THEN the attacker matched nothing (outsider) or was refused its writers (rogue) ...
-  if [ "$case" = outsider ]; then
-    probe_summary "$tmp/probe.out" | grep -q "matched 0 endpoints, received 0 samples" ||
+    probe_summary "$tmp/run.attacker" | grep -q "matched 0 endpoints, received 0 samples" ||
       fail "the outsider matched or received something"
-    expect_in "$tmp/intruder.log" "waiting for" "the intruding agent waits"
-    ! grep -q "stopped after" "$tmp/intruder.log" || fail "the intruding agent ran ticks"
+    # GIVEN a credential-less agent for world 0 drone 0 WHEN a secure run trains
+    attacked intruded "$bin" agent --config "$config" "${TINY[@]}" "${one[@]}" --vendor "$vendor" \
+      --world-id 0 --drone 0
+    # THEN it never got past waiting (no tick), and the run is undisturbed
+    expect_in "$tmp/intruded.attacker" "waiting for" "the intruding agent waits"
+    ! grep -q "stopped after" "$tmp/intruded.attacker" || fail "the intruding agent ran ticks"
+    echo "intruder: $(grep -c "waiting for" "$tmp/intruded.attacker") 'waiting' lines, no tick"
   else
-    probe_summary "$tmp/probe.out" |
+    probe_summary "$tmp/run.attacker" |
       grep -q "refused 2 endpoints: writer uavloc/trainer/weights, writer uavloc/control" ||
       fail "agent0.1's permissions did not refuse weights and control writers"
   fi
-  # ... and the run is the undisturbed one
-  [ "$(csv_rows "$tmp/run/metrics.csv")" -eq "$updates" ] || fail "expected $updates metrics rows"
-  "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/run/policy.pb" | tee "$tmp/diff.out"
-  grep -q "^identical" "$tmp/diff.out" || fail "weights differ from the undisturbed run"
   if [ "$case" = outsider ]; then
     # CONTROL: the same forgeries against an insecure run are heard and change it.
     "$probe" "${attack[@]}" --seconds 30 > "$tmp/probe_insecure.out" 2>&1 &
@@ -98,14 +103,16 @@ outsider | rogue)
     timeout 25 "$launch" --uavloc "$bin" --config "$config" "${TINY[@]}" "${one[@]}" \
       --vendor "$vendor" --run-dir "$tmp/insecure" --grace 5 > "$tmp/insecure.out" 2>&1
     irc=$?
-    kill -INT $probe_pid 2>/dev/null; wait $probe_pid 2>/dev/null
+    kill -TERM $probe_pid 2>/dev/null; wait $probe_pid 2>/dev/null
     probe_summary "$tmp/probe_insecure.out"
-    effect="launch exited $irc"
-    if [ "$irc" -eq 0 ]; then
+    rows="$(csv_rows "$tmp/insecure/metrics.csv")"; [ "$rows" -ge 0 ] || rows=0
+    effect="launch exited $irc after $rows of $updates updates"
+    if [ "$irc" -eq 0 ] && [ "$rows" -eq "$updates" ]; then
       "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/insecure/policy.pb" > "$tmp/idiff.out" 2>&1 &&
         fail "control: the insecure run was not disturbed (the attack proves nothing)"
       effect="weights differ: $(head -n 1 "$tmp/idiff.out")"
     fi
+    ! grep -q "STOP\|stop" "$tmp/insecure/trainer.log" || effect="$effect; trainer: $(grep -i -m1 stop "$tmp/insecure/trainer.log")"
     probe_summary "$tmp/probe_insecure.out" | grep -q "matched 0 endpoints" &&
       fail "control: the probe matched nothing on an insecure run"
     echo "control: without security the same probe matched the run and disturbed it ($effect)"

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# A loopback packet capture (tcpdump) of a secure 2-drone run shows no topic
+# A packet capture (tcpdump, this host only) of a secure 2-drone run shows no topic
 # name, type name or payload in plaintext: every RTPS message but the SPDP
 # announcements and the authentication handshake (plaintext by design) is
 # RTPS-protected (secure_pcap.py). The same capture of an insecure run shows
 # all three, so the analyser is not blind. $1: fastdds | cyclonedds. Needs
 # root and tcpdump (deploy/setup.sh installs it); exit 77 = skipped without.
+# (The permissions documents that the handshakes carry name the granted topics:
+# secure_pcap.py counts those apart; docs/security.md says so.)
 source "$(dirname "$0")/common.sh"
 vendor="${1:-}"
 case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure_capture.sh fastdds|cyclonedds" ;; esac
@@ -16,12 +18,18 @@ pki="$tmp/pki"
 # RTPS ports of this domain only (7400 + 250 * domain + up to 250): other tests
 # may run at the same time on other domains.
 ports="$((7400 + 250 * domain))-$((7400 + 250 * domain + 249))"
+# Cyclone DDS picks random unicast ports unless participants take an index.
+if [ "$vendor" = cyclonedds ]; then
+  export CYCLONEDDS_URI="file://$src/deploy/dds/cyclonedds.xml,<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex></Discovery>"
+fi
 updates=3
 
 # capture NAME [launch args...]: a 2-drone run while tcpdump writes $tmp/NAME.pcap.
 capture() {
   local name="$1" tpid rc; shift
-  tcpdump -i lo -U -s 0 -w "$tmp/$name.pcap" udp portrange "$ports" > "$tmp/$name.tcpdump" 2>&1 &
+  # Every interface: Cyclone DDS sends to this host's own multicast-capable
+  # interface (looped-back multicast shows on eth0, not lo).
+  tcpdump -i any -U -s 0 -w "$tmp/$name.pcap" udp portrange "$ports" > "$tmp/$name.tcpdump" 2>&1 &
   tpid=$!
   sleep 1
   "$launch" --uavloc "$bin" --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 \
@@ -35,7 +43,7 @@ capture() {
   [ "$(csv_rows "$tmp/$name/metrics.csv")" -eq "$updates" ] || fail "$name: expected $updates updates"
 }
 
-# GIVEN tcpdump on lo WHEN a secure run trains
+# GIVEN tcpdump on this host's interfaces WHEN a secure run trains
 capture secure --secure "$pki"
 # THEN nothing but SPDP and handshakes is readable
 python3 "$pcap_py" "$tmp/secure.pcap" || fail "plaintext in the secure capture"

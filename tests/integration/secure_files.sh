@@ -18,7 +18,7 @@ n=0 vendors=(fastdds cyclonedds)
 check() {
   local name="$1" pattern="$2" role="${3:-trainer}"; shift 3 2>/dev/null || shift $#
   local vendor="${vendors[$((n++ % 2))]}" out="$tmp/$name.out" rc start=$SECONDS
-  timeout 20 "$bin" "$role" --config "$config" "${TINY[@]}" --vendor "$vendor" \
+  timeout 20 "$bin" "$role" --config "$config" "${TINY[@]}" --set topology.vendor="$vendor" \
     --set security.enabled=true --set security.dir="$tmp/$name" "$@" > "$out" 2>&1
   rc=$?
   [ "$rc" -ne 0 ] || fail "$name: the process started ($vendor)"
@@ -80,11 +80,17 @@ check foreign_permissions_ca "governance.p7s: signature does not verify against"
 copy open_key; chmod 0644 "$tmp/open_key/trainer/identity.key"
 check open_key "trainer/identity.key: private key readable by group or others (mode 0644)"
 
-# Files that pass these checks but that the vendor refuses: a governance without
-# a rule for this domain. The participant is not created, and that is an error.
+copy other_domain  # Fast DDS 2.9 would run such a participant unprotected
+sed -i 's|<min>0</min><max>230</max>|<min>0</min><max>9</max>|' "$tmp/other_domain/governance.xml"
+resign "$tmp/other_domain" governance.xml
+check other_domain "governance.p7s: no rule for domain $domain (its rules name domains 0..9)"
+
+# Files that pass these checks but that the vendor refuses: a governance with a
+# protection kind that does not exist. The participant is not created, and that
+# is an error (never an insecure participant instead).
 for v in fastdds cyclonedds; do
   copy "vendor_refuses_$v"
-  sed -i 's|<min>0</min><max>232</max>|<min>0</min><max>0</max>|' "$tmp/vendor_refuses_$v/governance.xml"
+  sed -i 's|<rtps_protection_kind>ENCRYPT|<rtps_protection_kind>STRONG|' "$tmp/vendor_refuses_$v/governance.xml"
   resign "$tmp/vendor_refuses_$v" governance.xml
   n=$([ $v = fastdds ] && echo 0 || echo 1)
   check "vendor_refuses_$v" "refused the security files of 'trainer'"

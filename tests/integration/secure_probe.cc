@@ -1,6 +1,7 @@
 // uavloc_secure_probe: a participant for the DDS Security tests (secure*.sh).
 //   uavloc_secure_probe --vendor V --domain D [--pki DIR --identity NAME]
 //       [--seconds S] [--publish LIST] [--subscribe LIST] [--params N] [--envs B]
+//       [--until-matched M]
 // Without --pki it is an outsider (no credentials); with --pki it is a process
 // holding that identity's certificate and permissions. LIST is a comma list of
 // obs, action, map_delta, gradient, weights, episode_stats, member, control
@@ -14,8 +15,8 @@
 // it prints per topic what it matched and received, then
 //   probe: matched M endpoints, received R samples, refused K endpoints: ...
 // and exits 0 (2 on bad arguments, 1 if its own participant cannot start).
-// SIGINT / SIGTERM end the forging early (the summary is still printed).
-#include <algorithm>
+// SIGINT / SIGTERM end the forging early (the summary is still printed), and so
+// does --until-matched M once its readers have M matches together (pairing bench).
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -100,7 +101,7 @@ struct Probe {
 
 int main(int argc, char** argv) {
   proto::Vendor vendor = proto::FASTDDS;
-  int domain = -1, envs = 4, seconds = 8;
+  int domain = -1, envs = 4, seconds = 8, until_matched = 0;
   size_t params = 0;
   std::string pki, identity, publish = "action,map_delta,weights,control",
                              subscribe = "obs,action,map_delta,gradient,weights,episode_stats,"
@@ -116,6 +117,7 @@ int main(int argc, char** argv) {
     else if (k == "--subscribe") subscribe = v;
     else if (k == "--params") params = size_t(std::atoll(v.c_str()));
     else if (k == "--envs") envs = std::atoi(v.c_str());
+    else if (k == "--until-matched") until_matched = std::atoi(v.c_str());
   }
   if (domain < 0 || pki.empty() != identity.empty()) {
     std::fprintf(stderr, "usage: uavloc_secure_probe --vendor V --domain D [--pki DIR --identity "
@@ -130,9 +132,7 @@ int main(int argc, char** argv) {
       VisitKind(Spec(t).kind, [&]<class T>(Tag<T>) { p.AddWriter<T>(t); });
     }
     for (Topic t : ParseList(subscribe)) {
-      if (p.writers.count(t) || std::count(p.refused.begin(), p.refused.end(),
-                                           std::string("writer ") + Spec(t).name))
-        continue;  // its own writer would match (and feed) it: the writer's count tells
+      if (p.writers.count(t)) continue;  // its own writer would match (and feed) it
       VisitKind(Spec(t).kind, [&]<class T>(Tag<T>) { p.AddReader<T>(t); });
     }
   } catch (const std::exception& e) {
@@ -175,7 +175,12 @@ int main(int argc, char** argv) {
     delta.tick = act.tick;
     if (auto* x = p.W<MapDeltaMsg>(Topic::kMapDelta)) x->Write(delta);
     for (auto& [t, e] : p.writers) p.max_matched_w[t] = std::max(p.max_matched_w[t], e->Matched());
-    for (auto& [t, e] : p.readers) p.max_matched_r[t] = std::max(p.max_matched_r[t], e->Matched());
+    int readers_matched = 0;
+    for (auto& [t, e] : p.readers) {
+      p.max_matched_r[t] = std::max(p.max_matched_r[t], e->Matched());
+      readers_matched += e->Matched();
+    }
+    if (until_matched > 0 && readers_matched >= until_matched) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   int matched = 0, received = 0;

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# What DDS Security costs, and which secure vendor pairings work (docs/security.md).
+# Prints markdown:
+#   1. training env steps/s, 1 world x 2 agents + trainer (B = 32, T = 128, the
+#      default learner), median over updates after the first, without and with
+#      security, per vendor;
+#   2. step round trip world -> agent -> world (p50 / p99 over 255 ticks, 1 drone)
+#      for B = 1 and B = 64, without and with security, per vendor;
+#   3. secure pairings: a world0 probe (uavloc_secure_probe) publishing and a
+#      probe with another identity reading, each vendor on each side, for three
+#      certificate pairs: matched (and how fast) or not within 15 s.
+# Usage: bench/bench_security.sh [BUILD_DIR] [UPDATES]   (default build, 4)
+# A few minutes on 2 cores; the load it ran under is printed at start and end.
+set -uo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+build="${1:-$here/build}"
+updates="${2:-4}"
+bin="$build/uavloc" probe="$build/tests/integration/uavloc_secure_probe"
+[ -x "$bin" ] && [ -x "$probe" ] || { echo "no $bin or $probe (build first)" >&2; exit 2; }
+tmp="$(mktemp -d /tmp/uavloc_bench_security.XXXXXX)"
+trap 'rm -rf "$tmp"' EXIT
+config="$here/deploy/configs/loopback_fastdds.textproto"
+domain=$((100 + $$ % 100))
+T=128 B=32
+base=(--config "$config" --set eval.every_env_steps=0 --set logging.checkpoint_every_env_steps=0
+      --set logging.quiet=true --set topology.envs_per_world=$B --set learner.rollout_steps=$T
+      --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs")
+"$here/deploy/security/make_pki.sh" "$tmp/pki" --worlds 1 --drones 2 > /dev/null || exit 1
+echo "load before: $(uptime | sed 's/.*load/load/')"
+echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"
+
+median_col() {  # median of a RunLog column over rows 2.. (the first update includes start-up)
+  awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next }
+                     NR > 2 { print $k }' "$1" | sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : 0) }'
+}
+pct() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%+.0f %%", 100 * (a - b) / b }'; }
+# run NAME VENDOR SECURE(0|1) [args]: deploy/launch into $tmp/runs/NAME.
+run() {
+  local name="$1" v="$2" s="$3" sec=(); shift 3
+  [ "$s" = 1 ] && sec=(--secure "$tmp/pki")
+  "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --vendor "$v" "${sec[@]}" \
+    --run-dir "$tmp/runs/$name" "$@" > "$tmp/$name.out" 2>&1 || { tail -20 "$tmp/$name.out"; exit 1; }
+}
+
+echo
+echo "| vendor | steps/s without security | with security | change |"
+echo "| --- | --- | --- | --- |"
+for v in fastdds cyclonedds; do
+  for s in 0 1; do
+    run "train$v$s" "$v" "$s" --set topology.drones_per_world=2 \
+      --set learner.total_env_steps=$((updates * T * B))
+    r[$s]="$(median_col "$tmp/runs/train$v$s/metrics.csv" perf/steps_per_s)"
+  done
+  echo "| $v | ${r[0]%.*} | ${r[1]%.*} | $(pct "${r[1]}" "${r[0]}") |"
+done
+
+echo
+echo "| vendor | B | round trip p50 / p99 (ms) without | with security | p50 change |"
+echo "| --- | --- | --- | --- | --- |"
+for v in fastdds cyclonedds; do
+  for b in 1 64; do
+    for s in 0 1; do
+      # 1 drone, 1 update of T = 256 steps: 255 plain step ticks, then the update.
+      run "rtt$v$b$s" "$v" "$s" --set topology.drones_per_world=1 --set topology.envs_per_world=$b \
+        --set learner.rollout_steps=256 --set learner.total_env_steps=$((256 * b))
+      line="$(grep -o 'step round trip p50 [0-9.]* ms p99 [0-9.]* ms' "$tmp/runs/rtt$v$b$s/world0.log")"
+      p50[$s]="$(echo "$line" | awk '{ print $5 }')" p99[$s]="$(echo "$line" | awk '{ print $8 }')"
+    done
+    echo "| $v | $b | ${p50[0]} / ${p99[0]} | ${p50[1]} / ${p99[1]} | $(pct "${p50[1]}" "${p50[0]}") |"
+  done
+done
+
+echo
+echo "| world0 on | agent identity | agent on | secure match | time to match |"
+echo "| --- | --- | --- | --- | --- |"
+# A pairing: world0 publishes readings (episode stats for the trainer, which may
+# not read readings) and the other identity reads them, for at most 15 s.
+pair() {
+  local wv="$1" id="$2" av="$3" topic=obs name=uavloc/world/obs t0 line wp
+  [ "$id" = trainer ] && topic=episode_stats name=uavloc/world/episode_stats
+  t0="$(date +%s.%N)"
+  "$probe" --vendor "$wv" --domain "$domain" --pki "$tmp/pki" --identity world0 --seconds 15 \
+    --publish "$topic" --subscribe member > "$tmp/w.out" 2>&1 &
+  wp=$!
+  "$probe" --vendor "$av" --domain "$domain" --pki "$tmp/pki" --identity "$id" --seconds 15 \
+    --publish member --subscribe "$topic" --until-matched 1 > "$tmp/a.out" 2>&1
+  line="$(grep "$name " "$tmp/a.out")"
+  kill -TERM $wp 2>/dev/null; wait $wp 2>/dev/null
+  if echo "$line" | grep -q "reader matched [1-9]"; then
+    echo "| $wv | $id | $av | yes | $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f s", b - a }') |"
+  else
+    echo "| $wv | $id | $av | **no** (15 s) | - |"
+  fi
+}
+for id in agent0.0 agent0.1 trainer; do
+  for wv in fastdds cyclonedds; do
+    for av in fastdds cyclonedds; do pair "$wv" "$id" "$av"; done
+  done
+done
+echo
+echo "load after: $(uptime | sed 's/.*load/load/')"
