@@ -57,10 +57,11 @@ target_compile_options(uavloc_proto PRIVATE -O2)
 
 # --- plain libraries: no DDS header in any of them ---
 # Files are globbed so that adding a source needs no CMake edit; node files
-# (*_node.cc) wire a library to the bus and live in uavloc_nodes.
+# (*_node.cc, *_node_<part>.cc) wire a library to the bus and are built into the
+# uavloc executable.
 macro(uavloc_library name dir)
   file(GLOB ${name}_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cc)
-  list(FILTER ${name}_SRCS EXCLUDE REGEX ".*_node\\.cc$")
+  list(FILTER ${name}_SRCS EXCLUDE REGEX ".*_node(_[a-z]+)?\\.cc$")
   if(NOT ${name}_SRCS)  # a library still being written
     file(WRITE ${PROJECT_BINARY_DIR}/${name}_empty.cc "")
     set(${name}_SRCS ${PROJECT_BINARY_DIR}/${name}_empty.cc)
@@ -100,7 +101,8 @@ target_link_libraries(uavloc_node_runtime PUBLIC uavloc_bus uavloc_proto)
 # --- nodes and the one command-line front end ---
 file(GLOB NODE_SRCS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/world/*_node.cc ${PROJECT_SOURCE_DIR}/agent/*_node.cc
-  ${PROJECT_SOURCE_DIR}/trainer/*_node.cc)
+  ${PROJECT_SOURCE_DIR}/trainer/*_node.cc ${PROJECT_SOURCE_DIR}/world/*_node_*.cc
+  ${PROJECT_SOURCE_DIR}/agent/*_node_*.cc ${PROJECT_SOURCE_DIR}/trainer/*_node_*.cc)
 file(GLOB CLI_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
 add_executable(uavloc ${NODE_SRCS} ${CLI_SRCS})
 uavloc_target_defaults(uavloc)

@@ -15,8 +15,11 @@
 // applied by version (older ones ignored) and only between rollouts or rounds.
 // Execution (--checkpoint P, no trainer): the policy of P, deterministic
 // argmax; used for deployment and for decentralized evaluation.
-// Exits 0 on COMMAND_STOP / SIGINT / SIGTERM, 3 when its world's heartbeats
-// stop (the world process is gone); prints its peak RSS at exit.
+// Crash-recovery (DESIGN §7, docs/faults.md): a silent world is waited for; a
+// restarted one (larger incarnation) resets this drone's envs, LSTM states and
+// replicas; weights of a resumed trainer replace any version, and the rollout
+// built on later versions is dropped.
+// Exits 0 on COMMAND_STOP / SIGINT / SIGTERM; prints its peak RSS at exit.
 #pragma once
 
 #include "common/node/node_runtime.h"

@@ -7,7 +7,7 @@
 #include <functional>
 
 #include "common/map_io.h"
-#include "trainer/report.h"
+#include "common/eval_format.h"
 
 namespace uavloc {
 namespace {

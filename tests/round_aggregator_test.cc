@@ -9,7 +9,7 @@
 #include <cstring>
 #include <random>
 
-#include "agent/membership.h"
+#include "common/node/membership.h"
 
 namespace uavloc {
 namespace {

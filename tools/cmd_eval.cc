@@ -17,7 +17,7 @@
 #include "common/render.h"
 #include "tools/commands.h"
 #include "trainer/evaluate.h"
-#include "trainer/report.h"
+#include "common/eval_format.h"
 #include "world/suites.h"
 
 namespace uavloc::cli {

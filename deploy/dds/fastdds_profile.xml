@@ -4,8 +4,13 @@
   Loaded by common/bus/fastdds/ unless FASTRTPS_DEFAULT_PROFILES_FILE points
   elsewhere; topic QoS (reliability, durability, depth) is set in code from
   common/bus/topics.h, on top of these defaults.
-  - SHM segment 16 MB: the 512 KB default makes a 1.2 MB round trip ~35 ms,
-    16 MB gives ~1 ms between Fast DDS processes.
+  - UDP only, no shared-memory transport and no data sharing, even on one
+    machine: Fast DDS 2.9's SHM transport does not survive a kill -9 of a
+    peer. A world killed and restarted under tests/integration/chaos.sh never
+    received its agents' actions again through SHM (the agents wrote them,
+    the world waited), while over UDP every restart recovered. DDS_NOTES
+    measured UDP on loopback within ~20 % of SHM for 1.2 MB round trips
+    (1.1-1.3 ms against 1.0 ms). Same transports as fastdds_udp.xml.
   - UDP socket buffers 4 MiB (net.core.rmem_max here): the ~208 KB default
     loses fragments of 1.2 MB samples across vendors and makes round trips
     0.3-0.7 s.
@@ -15,11 +20,6 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>uavloc_shm</transport_id>
-        <type>SHM</type>
-        <segment_size>16777216</segment_size>
-      </transport_descriptor>
       <transport_descriptor>
         <transport_id>uavloc_udp</transport_id>
         <type>UDPv4</type>
@@ -32,7 +32,6 @@
       <rtps>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>uavloc_shm</transport_id>
           <transport_id>uavloc_udp</transport_id>
         </userTransports>
         <sendSocketBufferSize>4194304</sendSocketBufferSize>
@@ -52,6 +51,9 @@
     </participant>
 
     <data_writer profile_name="uavloc_writer" is_default_profile="true">
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
       <!--
         Reliable-writer timings for lossy links (bench/bench_loss.sh, docs/multihost.md:
         with the defaults, 10 % datagram loss between hosts cut training from ~1,700 to
@@ -76,6 +78,9 @@
     </data_writer>
 
     <data_reader profile_name="uavloc_reader" is_default_profile="true">
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
       <!--
         heartbeatResponseDelay 0 (default 5 ms): answer a heartbeat with the ACKNACK
         (the list of missing fragments) at once; see the writer's timings above.

@@ -32,6 +32,12 @@ if(UAVLOC_WITH_DDS)
       set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES RESOURCE_LOCK domain218)
     endforeach()
   endforeach()
+  # Chaos: 2 worlds x 2 drones under the supervisor, kill -9 every ~10 s (a few
+  # minutes each on 2 cores; one domain, run one after the other).
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(chaos_${vendor} 219 chaos.sh ${vendor})
+    set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 480 RESOURCE_LOCK domain219)
+  endforeach()
 
   # --- multi-host (netns) tests ---
   # Each "host" is a network namespace on a Linux bridge (netns.sh): needs root,

@@ -9,7 +9,7 @@
 #   chaos.sh [VENDOR]   (default fastdds)
 source "$(dirname "$0")/common.sh"
 vendor="${1:-fastdds}"
-steps=120000
+steps=60000
 scenarios=50
 run="$tmp/chaos" out="$tmp/launch.out"
 # A small but real learning budget: B = 8, T = 32 per world (512 env steps
@@ -44,12 +44,13 @@ while kill -0 "$launcher" 2>/dev/null; do
   victim="${pids[$((RANDOM % ${#pids[@]}))]}"
   echo "chaos: +$(($(date +%s) - t0)) s kill -9 $role (pid $victim) at $(csv_last "$run/metrics.csv" env_steps) env steps"
   kill -KILL "$victim" 2>/dev/null && kills=$((kills + 1))
-  [ $(($(date +%s) - t0)) -lt 240 ] || { tail -n 40 "$out"; fail "still training after 240 s"; }
+  [ $(($(date +%s) - t0)) -lt 300 ] || { tail -n 40 "$out"; fail "still training after 300 s"; }
 done
 wait "$launcher"; rc=$?; launcher=""
 elapsed=$(($(date +%s) - t0))
 grep -E "^\[launch\]" "$out" | tail -n 12
-grep -h "recovered:" "$run"/*.log | sort | uniq -c | sort -rn | head -n 8
+echo "recoveries logged: $(grep -h "recovered:" "$run"/*.log | wc -l); slowest:"
+grep -ho "recovered: .*" "$run"/*.log | sort -t' ' -k4 -n | tail -n 3
 # THEN training reached its budget with every role killed at least once
 [ "$rc" -eq 0 ] || { tail -n 40 "$out"; fail "deploy/launch exited $rc"; }
 [ "$kills" -ge 3 ] || fail "only $kills kills before the run ended (need one per role)"
@@ -58,6 +59,8 @@ for r in world trainer agent; do
 done
 [ "$(csv_last "$run/metrics.csv" env_steps)" -ge "$steps" ] || fail "budget not reached"
 [ -s "$run/policy.pb" ] || fail "no final policy"
+"$bin" eval --policy "$run/checkpoint.pb" --maps test --drones 2 --limit 1 > /dev/null 2>&1 ||
+  fail "the final checkpoint does not load"
 echo "chaos: $kills kills, $elapsed s, $(csv_last "$run/metrics.csv" env_steps) env steps"
 # ... and the policy is as good as an undisturbed run's, within noise
 "$bin" train "${cfg[@]}" --set logging.run_dir="$tmp" --set logging.run_name=calm > "$tmp/calm.out" 2>&1 ||

@@ -6,12 +6,28 @@
 # reaches its budget, every process exits 0, and the restarted process or its
 # peers print how long the recovery took.
 #   restart.sh world|trainer|agent fastdds|cyclonedds
+# With UAVLOC_RESTART_CONFIG=F (bench/bench_faults.sh --config F) it runs F as
+# shipped instead of the tiny test budget — the issue's "as a new user would"
+# — for UAVLOC_RESTART_STEPS env steps, killing the process after
+# UAVLOC_RESTART_KILL_AFTER seconds (default 20).
 source "$(dirname "$0")/common.sh"
 role="${1:?role}" vendor="${2:?vendor}"
-updates=100
 run="$tmp/runs/restart"
-c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --vendor "$vendor"
-   --set learner.total_env_steps=$((updates * 64)) --set logging.checkpoint_every_env_steps=64)
+if [ -n "${UAVLOC_RESTART_CONFIG:-}" ]; then
+  steps="${UAVLOC_RESTART_STEPS:-300000}"
+  c=(--config "$UAVLOC_RESTART_CONFIG" --vendor "$vendor" --set topology.domain_id="$domain"
+     --set logging.run_dir="$tmp/runs" --set learner.total_env_steps="$steps"
+     --set eval.every_env_steps=0)
+  rollout=$(( $("$bin" config "${c[@]}" --get learner.rollout_steps) *
+              $("$bin" config "${c[@]}" --get topology.envs_per_world) ))
+  c+=(--set logging.checkpoint_every_env_steps="$rollout")
+  kill_after="${UAVLOC_RESTART_KILL_AFTER:-20}"
+else
+  rollout=64 steps=6400 kill_after=""  # T x B of the tiny budget; 100 updates
+  c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --vendor "$vendor"
+     --set learner.total_env_steps=$steps --set logging.checkpoint_every_env_steps=$rollout)
+fi
+updates=$((steps / rollout))
 declare -A pid
 cleanup() { for p in "${pid[@]}"; do kill -KILL "$p" 2>/dev/null; done; }
 trap cleanup EXIT
@@ -30,9 +46,10 @@ start_role() {
 }
 for r in trainer world agent0 agent1; do start_role "$r"; done
 metrics="$run/metrics.csv"
-# GIVEN a run that has finished two updates
+# GIVEN a run that has finished two updates (or run for kill_after seconds)
 for _ in $(seq 300); do [ "$(csv_rows "$metrics")" -ge 2 ] && break; sleep 0.1; done
 [ "$(csv_rows "$metrics")" -ge 2 ] || { tail "$tmp"/*.log; fail "no two updates within 30 s"; }
+[ -n "$kill_after" ] && sleep "$kill_after"
 # WHEN one process dies without a word and comes back 3 s later
 victim="$role"; [ "$role" = agent ] && victim=agent1
 kill -KILL "${pid[$victim]}"
@@ -45,13 +62,13 @@ sleep 3
 start_role "$victim" "--resume $run"
 # THEN training reaches its budget and everyone exits cleanly
 for n in trainer world agent0 agent1; do
-  for _ in $(seq 600); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
-  kill -0 "${pid[$n]}" 2>/dev/null && { tail -n 30 "$tmp"/*.log; fail "$n still running 60 s after the restart"; }
+  for _ in $(seq $((kill_after ? 6000 : 600))); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "${pid[$n]}" 2>/dev/null && { tail -n 30 "$tmp"/*.log; fail "$n still running long after the restart"; }
   wait "${pid[$n]}"; rc=$?
   [ "$rc" -eq 0 ] || { tail -n 30 "$tmp/$n.log"; fail "$n exited $rc"; }
 done
 tail -n 4 "$tmp"/*.log
-expect_in "$tmp/trainer.log" "trained $((updates * 64)) env steps" "training finished"
+expect_in "$tmp/trainer.log" "trained $steps env steps" "training finished"
 case "$victim" in
   world)
     expect_in "$tmp/agent0.log" "world 0 restarted" "agent 0 follows the new world"
@@ -70,10 +87,13 @@ recovery_ms=$(grep -ho "recovered: first [a-z ]* [0-9]* ms" "$tmp"/*.log | grep 
 case "$victim" in
   trainer)
     resumed=$(grep -o "resumed from .* at version [0-9]*, [0-9]* env steps" "$tmp/trainer.log" | grep -o "[0-9]* env steps" | grep -o "[0-9]*")
-    lost="$((killed_at - resumed)) env steps trained since the last checkpoint" ;;
+    lost="$((killed_at - resumed)) env steps trained since the last checkpoint"
+    [ $((killed_at - resumed)) -le "$rollout" ] ||
+      fail "the resumed trainer lost $((killed_at - resumed)) env steps (checkpoints every $rollout)" ;;
   world)
     dropped=$(grep -ho "rollouts dropped [0-9]*" "$tmp"/agent*.log | awk '{ n += $3 } END { print n + 0 }')
-    lost="$dropped rollouts in progress dropped (T x B = 64 env steps each)" ;;
+    lost="$dropped rollouts in progress dropped (T x B = $rollout env steps each)"
+    [ "$dropped" -le 2 ] || fail "a world restart dropped $dropped rollouts (at most one per agent)" ;;
   agent1)
     alone=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "runtime/agents_per_round") k = i; next }
                      $k < 2 { n++ } END { print n + 0 }' "$metrics")

@@ -1,11 +1,11 @@
-// Printing evaluation results (trainer/evaluate.h): the paper's table as text
+// Printing evaluation results (common/eval_report.h): the paper's table as text
 // and one JSON object for scripts (`uavloc eval --json`, DESIGN §5).
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "trainer/evaluate.h"
+#include "common/eval_report.h"
 
 namespace uavloc {
 

@@ -1,7 +1,7 @@
-// Text table and JSON for evaluation reports (contract in trainer/report.h).
+// Text table and JSON for evaluation reports (contract in common/eval_format.h).
 // JSON is written by hand: the schema is flat and fixed, and the project has
 // no JSON library among its Debian dependencies.
-#include "trainer/report.h"
+#include "common/eval_format.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,0 +1,88 @@
+// The agent process: an update's rounds with the trainer — gradients out,
+// weights in, following a resumed trainer (class in agent_node_internal.h).
+#include "agent/agent_node_internal.h"
+
+namespace uavloc::node {
+
+void AgentNode::ApplyLatest() {
+  if (have_latest_ &&
+      (latest_.incarnation != trainer_incarnation_ || latest_.version > agent_->version())) {
+    agent_->SetWeights(latest_.params, latest_.version, latest_.round);
+    trainer_incarnation_ = latest_.incarnation;
+    heartbeat_->SetVersion(latest_.version);
+  }
+}
+
+// Weights of a newer trainer process have arrived than the ones our rollout
+// was collected with (checked only once we run weights: a first join is no restart).
+bool AgentNode::TrainerRestarted() const {
+  return have_latest_ && trainer_incarnation_ >= 0 && latest_.incarnation > trainer_incarnation_;
+}
+
+// A resumed trainer never acknowledges the versions after its checkpoint:
+// the rollout (and any gradient of it) built on them is dropped, and the next
+// rollout, at the next multiple of T — the same tick for every agent of the
+// world, which steps in lockstep — uses the trainer's weights.
+Wait AgentNode::DropUpdate() {
+  ++trainer_restarts_;
+  ++dropped_rollouts_;
+  Log("trainer restarted (its weights are version " + std::to_string(latest_.version) +
+      ", round " + std::to_string(latest_.round) + "): dropping the rollout of version " +
+      std::to_string(agent_->version()) + " (" +
+      std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
+      " env steps) and following it");
+  agent_->FinishUpdate();
+  ApplyLatest();
+  StartRecovery(Clock::now(), "after the resumed trainer's weights arrived");
+  return Wait::kOk;
+}
+
+Wait AgentNode::Update() {
+  const auto resend = std::chrono::milliseconds(std::max(2000, 4 * cfg_.topology().heartbeat_ms()));
+  for (int k = 0; k < agent_->rounds_per_update(); ++k) {
+    if (TrainerRestarted()) return DropUpdate();
+    ApplyLatest();
+    const auto t0 = Clock::now();
+    agent_->ComputeGradient(k, &grad_);
+    ++rounds_;
+    compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    grad_.agent_id = agent_id_;
+    grad_.world_id = world_id_;
+    grad_.drone_id = drone_;
+    grad_.policy_version = agent_->version();
+    grad_.trainer_incarnation = trainer_incarnation_;
+    grad_.round = agent_->round();
+    grad_w_->Write(grad_);
+    late_join_ = false;
+    auto sent = Clock::now();
+    bool trainer_logged = false;
+    for (;;) {
+      if (!Drain()) return Wait::kStop;
+      if (TrainerRestarted()) return DropUpdate();
+      if (have_latest_ && latest_.version > grad_.policy_version) break;
+      const auto now = Clock::now();
+      // A lost gradient, or weights displaced by a foreign sample, must not
+      // stall the round: the trainer answers a re-sent gradient with its weights.
+      const bool displaced = weights_displaced_ && now - sent > std::chrono::milliseconds(100);
+      if (displaced || now - sent > resend) {
+        weights_displaced_ = false;
+        grad_w_->Write(grad_);
+        sent = now;
+        ++resends_;
+      }
+      if (!trainer_logged && members_.Seen(MemberRole::kTrainer, 0) &&
+          !members_.Alive(MemberRole::kTrainer, 0, now)) {
+        trainer_logged = true;
+        Log("the trainer's heartbeats stopped; waiting for PolicyWeights of version " +
+            std::to_string(grad_.policy_version + 1));
+      }
+      if (!WaitInputs(weights_r_.get(), std::chrono::milliseconds(200))) return Wait::kStop;
+    }
+    round_wait_.Add(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  ApplyLatest();
+  agent_->FinishUpdate();
+  return Wait::kOk;
+}
+
+}  // namespace uavloc::node

@@ -1,0 +1,151 @@
+// The trainer process: closing a round (average, Adam, weights out) and an
+// update (metrics, checkpoint, evaluation), and the end of the run (class in
+// trainer_node_internal.h).
+#include <sstream>
+
+#include "agent/learned_policy.h"
+#include "trainer/trainer_node_internal.h"
+
+namespace uavloc::node {
+
+void TrainerNode::CloseRound(bool timed_out) {
+  if (round_in_update_ == 0) {
+    // One rollout of T steps x B envs from each world that took part.
+    env_steps_ += int64_t(cfg_.learner().rollout_steps()) * cfg_.topology().envs_per_world() *
+                  std::max(1, agg_.worlds());
+  }
+  agents_sum_ += agg_.count();
+  agg_.Average(grad_);
+  const bus::RolloutStats s = agg_.MeanStats();
+  grad_norm_ += learner_.Apply(grad_.data(), env_steps_);
+  const auto& L = cfg_.learner();
+  loss_[0] += s.policy_loss + L.value_coef() * s.value_loss - L.entropy_coef() * s.entropy;
+  loss_[1] += s.policy_loss, loss_[2] += s.value_loss, loss_[3] += s.entropy;
+  loss_[4] += s.approx_kl, loss_[5] += s.clip_fraction;
+  round_ms_ += 1000 * Seconds(Clock::now() - round_first_);
+  timeouts_ += timed_out;
+  ++rounds_;
+  ++round_;
+  if (first_round_) {
+    first_round_ = false;
+    if (resumed_)
+      Log("recovered: first round closed " + std::to_string(MsSinceStart()) +
+          " ms after start (version " + std::to_string(learner_.version()) + ")");
+  }
+  PublishWeights();
+  agg_.Begin(learner_.version(), round_, Incarnation());
+  round_open_ = false;
+  if (++round_in_update_ >= L.epochs() * L.minibatches()) {
+    explained_variance_ = s.explained_variance;
+    EndUpdate();
+  }
+}
+
+void TrainerNode::EndUpdate() {
+  ++updates_;
+  round_in_update_ = 0;
+  episodes_ += ep_;
+  if (ep_ > 0) {  // ~100-episode exponential window, as PpoTrainer's progress line
+    const double w = std::min(1.0, ep_ / 100.0);
+    recent_success_ = (1 - w) * recent_success_ + w * double(ep_success_) / ep_;
+  }
+  if (ret_n_ > 0) {
+    const double w = std::min(1.0, ret_n_ / 100.0);
+    recent_return_ = (1 - w) * recent_return_ + w * ret_sum_ / ret_n_;
+  }
+  const double k = 1.0 / std::max(1, rounds_);
+  const auto now = Clock::now();
+  const double seconds = Seconds(now - update_start_);
+  log_->Metrics(
+      {{"env_steps", double(env_steps_)},
+       {"updates", double(updates_)},
+       {"episodes", double(episodes_)},
+       {"charts/success_rate", recent_success_},
+       {"charts/episodic_return", recent_return_},
+       {"charts/episode_length", ep_ ? ep_length_ / ep_ : 0.0},
+       {"charts/learning_rate", learner_.LearningRate(env_steps_)},
+       {"losses/loss", loss_[0] * k},
+       {"losses/policy_loss", loss_[1] * k},
+       {"losses/value_loss", loss_[2] * k},
+       {"losses/entropy", loss_[3] * k},
+       {"losses/approx_kl", loss_[4] * k},
+       {"losses/clip_fraction", loss_[5] * k},
+       {"losses/explained_variance", explained_variance_},
+       {"losses/grad_norm", grad_norm_ * k},
+       {"perf/update_s", seconds},
+       {"perf/round_ms", round_ms_ * k},
+       {"perf/steps_per_s", seconds > 0 ? double(env_steps_ - steps_at_update_) / seconds : 0.0},
+       {"runtime/agents_per_round", agents_sum_ * k},
+       {"runtime/round_timeouts", double(timeouts_)},
+       {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
+  stale_at_update_ = agg_.stale();
+  steps_at_update_ = env_steps_;
+  for (double& l : loss_) l = 0;
+  grad_norm_ = round_ms_ = 0;
+  rounds_ = timeouts_ = agents_sum_ = 0;
+  ep_ = ep_success_ = ret_n_ = 0;
+  ep_length_ = ret_sum_ = 0;
+  update_start_ = now;
+  log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_success_, recent_return_);
+  if (env_steps_ >= next_ckpt_) {
+    SaveCheckpoint(log_->dir() + "/checkpoint.pb");
+    while (next_ckpt_ <= env_steps_) next_ckpt_ += cfg_.logging().checkpoint_every_env_steps();
+  }
+  if (next_eval_ > 0 && env_steps_ >= next_eval_) {
+    Evaluate();
+    while (next_eval_ <= env_steps_) next_eval_ += cfg_.eval().every_env_steps();
+  }
+}
+
+// The current weights on the eval suite, in this process (PpoTrainer::
+// EvaluateNow): the agents collect the next rollout meanwhile.
+void TrainerNode::Evaluate() {
+  if (eval_scenarios_.empty()) return;
+  auto policy =
+      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned");
+  const EvalReport r =
+      uavloc::Evaluate(*policy, eval_scenarios_, cfg_.topology().drones_per_world(), cfg_.env());
+  const EvalSummary& s = r.overall;
+  log_->Eval(env_steps_, s);
+  std::ostringstream o;
+  o << "eval @ " << env_steps_ << " steps: success " << 100 * s.success_rate << "%  avg steps "
+    << s.avg_steps << "  steps/oracle " << s.steps_over_oracle;
+  Log(o.str());
+}
+
+void TrainerNode::Finish(bool interrupted) {
+  SaveCheckpoint(log_->dir() + "/checkpoint.pb");
+  if (interrupted) {
+    Log("interrupted at " + std::to_string(env_steps_) + " env steps; checkpoint written to " +
+        log_->dir() + "/checkpoint.pb");
+    return;
+  }
+  learner_.SavePolicy(log_->dir() + "/policy.pb", env_steps_);
+  log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_success_, recent_return_,
+                 /*force=*/true);
+  Log("trained " + std::to_string(env_steps_) + " env steps in " + std::to_string(updates_) +
+      " updates; policy written to " + log_->dir() + "/policy.pb; stopping the runtime");
+  WriteStop(*control_w_, 1);
+  // Linger (our transient-local STOP lives with its writer) until every world
+  // and agent has left, at most 10 s, repeating the order: the topic is
+  // keyless with depth 1, so another writer's sample could replace it.
+  const auto until = Clock::now() + std::chrono::seconds(10);
+  auto last_stop = Clock::now();
+  while (Clock::now() < until) {
+    Drain();
+    if (Clock::now() - last_stop > std::chrono::milliseconds(500)) {
+      last_stop = Clock::now();
+      WriteStop(*control_w_, 1);
+    }
+    int alive = 0;
+    const auto now = Clock::now();
+    members_.ForEachAlive(MemberRole::kAgent, now,
+                          [&](const bus::MemberMsg& m) { alive += Known(m); });
+    members_.ForEachAlive(MemberRole::kWorld, now,
+                          [&](const bus::MemberMsg& m) { alive += Known(m); });
+    if (alive == 0) break;
+    bus_->WaitAny({member_r_.get()}, std::chrono::milliseconds(100));
+  }
+}
+
+}  // namespace uavloc::node
