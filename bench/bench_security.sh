@@ -6,15 +6,19 @@
 #      security, per vendor;
 #   2. step round trip world -> agent -> world (p50 / p99 over 255 ticks, 1 drone)
 #      for B = 1 and B = 64, without and with security, per vendor;
-#   3. secure pairings: a world0 probe (uavloc_secure_probe) publishing and a
+#   3. secure pairings: a world0 probe (uavloc_secure_probe) heartbeating and a
 #      probe with another identity reading, each vendor on each side, for three
-#      certificate pairs: matched (and how fast) or not within 15 s.
-# Usage: bench/bench_security.sh [BUILD_DIR] [UPDATES]   (default build, 4)
+#      certificate pairs: matched (and how fast) or not within 15 s, and which
+#      side's certificate has the lower subject hash (it starts the handshake).
+# Usage: bench/bench_security.sh [BUILD_DIR] [UPDATES] [all|cost|pairing]
+#        (default build, 4, all). Table 3 names the subject hashes when python3
+#        has the cryptography module (Debian python3-cryptography).
 # A few minutes on 2 cores; the load it ran under is printed at start and end.
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build}"
 updates="${2:-4}"
+what="${3:-all}"  # all | cost (tables 1-2) | pairing (table 3)
 bin="$build/uavloc" probe="$build/tests/integration/uavloc_secure_probe"
 [ -x "$bin" ] && [ -x "$probe" ] || { echo "no $bin or $probe (build first)" >&2; exit 2; }
 tmp="$(mktemp -d /tmp/uavloc_bench_security.XXXXXX)"
@@ -25,7 +29,7 @@ T=128 B=32
 base=(--config "$config" --set eval.every_env_steps=0 --set logging.checkpoint_every_env_steps=0
       --set logging.quiet=true --set topology.envs_per_world=$B --set learner.rollout_steps=$T
       --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs")
-"$here/deploy/security/make_pki.sh" "$tmp/pki" --worlds 1 --drones 2 > /dev/null || exit 1
+"$here/deploy/security/make_pki.sh" "$tmp/pki" --worlds 2 --drones 2 > /dev/null || exit 1
 echo "load before: $(uptime | sed 's/.*load/load/')"
 echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"
 
@@ -42,6 +46,7 @@ run() {
     --run-dir "$tmp/runs/$name" "$@" > "$tmp/$name.out" 2>&1 || { tail -20 "$tmp/$name.out"; exit 1; }
 }
 
+if [ "$what" != pairing ]; then
 echo
 echo "| vendor | steps/s without security | with security | change |"
 echo "| --- | --- | --- | --- |"
@@ -70,32 +75,44 @@ for v in fastdds cyclonedds; do
   done
 done
 
+fi
+
+if [ "$what" != cost ]; then
 echo
-echo "| world0 on | agent identity | agent on | secure match | time to match |"
+echo "| world0 (subject hash) on | other identity (subject hash) on | lower hash (initiates) | secure match | time to match |"
 echo "| --- | --- | --- | --- | --- |"
-# A pairing: world0 publishes readings (episode stats for the trainer, which may
-# not read readings) and the other identity reads them, for at most 15 s.
+# The first 6 bytes of SHA-256 over the DER subject of NAME's certificate: DDS
+# Security derives the GUID prefix from it, and the lower GUID starts the handshake.
+subject_hash() {
+  python3 -c 'import sys, hashlib; from cryptography import x509
+c = x509.load_pem_x509_certificate(open(sys.argv[1], "rb").read())
+print(hashlib.sha256(c.subject.public_bytes()).hexdigest()[:12])' "$tmp/pki/$1/identity.pem" 2>/dev/null || echo "?"
+}
+# A pairing: world0 heartbeats (Member), the other identity reads them, for at most 15 s.
 pair() {
-  local wv="$1" id="$2" av="$3" topic=obs name=uavloc/world/obs t0 line wp
-  [ "$id" = trainer ] && topic=episode_stats name=uavloc/world/episode_stats
+  local wv="$1" id="$2" av="$3" t0 line wp hw ha low
+  hw="$(subject_hash world0)" ha="$(subject_hash "$id")"
+  low="$([[ "$hw" < "$ha" ]] && echo "world0 ($wv)" || echo "$id ($av)")"
   t0="$(date +%s.%N)"
   "$probe" --vendor "$wv" --domain "$domain" --pki "$tmp/pki" --identity world0 --seconds 15 \
-    --publish "$topic" --subscribe member > "$tmp/w.out" 2>&1 &
+    --publish member --subscribe "" > "$tmp/w.out" 2>&1 &
   wp=$!
   "$probe" --vendor "$av" --domain "$domain" --pki "$tmp/pki" --identity "$id" --seconds 15 \
-    --publish member --subscribe "$topic" --until-matched 1 > "$tmp/a.out" 2>&1
-  line="$(grep "$name " "$tmp/a.out")"
+    --publish "" --subscribe member --until-matched 1 > "$tmp/a.out" 2>&1
+  line="$(grep "uavloc/member " "$tmp/a.out")"
   kill -TERM $wp 2>/dev/null; wait $wp 2>/dev/null
+  local row="| $wv ($hw) | $id ($ha) on $av | $low"
   if echo "$line" | grep -q "reader matched [1-9]"; then
-    echo "| $wv | $id | $av | yes | $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f s", b - a }') |"
+    echo "$row | yes | $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f s", b - a }') |"
   else
-    echo "| $wv | $id | $av | **no** (15 s) | - |"
+    echo "$row | **no** (15 s) | - |"
   fi
 }
-for id in agent0.0 agent0.1 trainer; do
+for id in agent0.0 agent1.0 trainer; do
   for wv in fastdds cyclonedds; do
     for av in fastdds cyclonedds; do pair "$wv" "$id" "$av"; done
   done
 done
+fi
 echo
 echo "load after: $(uptime | sed 's/.*load/load/')"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Makes the PKI of one swarm for DDS Security (docs/security.md, DESIGN §7 "Trust"):
 #   deploy/security/make_pki.sh DIR [--config F] [--set k=v]... [--worlds N --drones M]
-#                               [--days D] [--uavloc PATH]
+#                               [--days D] [--without NAME]... [--uavloc PATH]
 # Writes, with openssl (EC P-256 keys, SHA-256 signatures):
 #   DIR/ca/identity_ca.key, DIR/ca/permissions_ca.key   the two CA keys (0600): keep them
 #                                        off the drones; re-running reuses them
@@ -15,11 +15,14 @@
 # `openssl smime -sign -text`, signed by the permissions CA).
 # The topology comes from --config (default deploy/configs/two_drones.textproto,
 # read with `uavloc config`) or from --worlds / --drones. Certificates and
-# permissions are valid for --days (default 365) from now.
+# permissions are valid for --days (default 365) from now. --without NAME skips
+# an identity: revoking a drone is a new DIR (new CAs, so every old certificate
+# is worthless) made --without it, copied to the others (docs/security.md;
+# neither vendor's plugin here checks revocation lists in the same way).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 uavloc="${UAVLOC_BIN:-$here/../../build/uavloc}"
-config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir=""
+config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir="" without=" "
 die() { echo "make_pki: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -28,6 +31,7 @@ while [ $# -gt 0 ]; do
     --worlds) worlds="$2"; shift 2 ;;
     --drones) drones="$2"; shift 2 ;;
     --days) days="$2"; shift 2 ;;
+    --without) without+="$2 "; shift 2 ;;
     --uavloc) uavloc="$2"; shift 2 ;;
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
@@ -176,7 +180,12 @@ for ((w = 0; w < worlds; w++)); do
   names+=("world$w")
   for ((k = 0; k < drones; k++)); do names+=("agent$w.$k"); done
 done
-for n in "${names[@]}"; do identity "$n"; done
+kept=()
+for n in "${names[@]}"; do
+  if [[ "$without" == *" $n "* ]]; then rm -rf "${dir:?}/$n"; continue; fi  # revoked / not wanted
+  identity "$n"; kept+=("$n")
+done
+names=("${kept[@]}")
 printf '%s\n' "${names[@]}" > "$dir/identities.txt"
 public "$dir/identities.txt"
 echo "make_pki: $dir: identity CA, permissions CA, governance and ${#names[@]} identities" \
