@@ -5,7 +5,7 @@
 # nftables): the trainer on host 1, world 0 + 2 agents on host 2,
 # deploy/configs/two_drones.textproto. Loss = nftables drops PCT % of the UDP
 # datagrams each host sends on its link (both directions). Fast DDS runs UDP
-# only (deploy/dds/fastdds_udp.xml). For every repeat and vendor the no-loss
+# only (deploy/dds/fastdds_profile.xml). For every repeat and vendor the no-loss
 # and the loss run go back to back; the table shows medians over repeats of:
 #   env steps/s     median perf/steps_per_s of the updates after the first
 #   ratio           to the same vendor's no-loss figure
@@ -18,7 +18,7 @@
 #        (defaults: build, 100000 env steps, 3 repeats, 10 %)
 # UAVLOC_BIN overrides BUILD_DIR/uavloc; VENDORS="fastdds" (or "cyclonedds")
 # runs one vendor only; UAVLOC_FASTDDS_XML=F gives Fast DDS profile F instead of
-# deploy/dds/fastdds_udp.xml (A/B of QoS settings). A run that has not finished after
+# deploy/dds/fastdds_profile.xml (A/B of QoS settings). A run that has not finished after
 # 10 minutes is stopped and shown as such.
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -32,7 +32,7 @@ tmp="$(mktemp -d /tmp/uavloc_bench_loss.XXXXXX)"
 fail() { echo "bench_loss: $*" >&2; exit 1; }
 csv_rows() { [ -f "$1" ] && echo $(( $(wc -l < "$1") - 1 )) || echo 0; }
 source "$here/tests/integration/netns.sh"
-# A/B of Fast DDS profiles: UAVLOC_FASTDDS_XML=other.xml (default fastdds_udp.xml)
+# A/B of Fast DDS profiles: UAVLOC_FASTDDS_XML=other.xml (default fastdds_profile.xml)
 [ -n "${UAVLOC_FASTDDS_XML:-}" ] && export FASTRTPS_DEFAULT_PROFILES_FILE="$UAVLOC_FASTDDS_XML"
 netns_up 2 || exit 1
 trap 'nh_cleanup; rm -rf "$tmp"' EXIT

@@ -125,27 +125,16 @@ void TrainerNode::Finish(bool interrupted) {
                  /*force=*/true);
   Log("trained " + std::to_string(env_steps_) + " env steps in " + std::to_string(updates_) +
       " updates; policy written to " + log_->dir() + "/policy.pb; stopping the runtime");
-  WriteStop(*control_w_, 1);
-  // Linger (our transient-local STOP lives with its writer) until every world
-  // and agent has left, at most 10 s, repeating the order: the topic is
-  // keyless with depth 1, so another writer's sample could replace it.
-  const auto until = Clock::now() + std::chrono::seconds(10);
-  auto last_stop = Clock::now();
-  while (Clock::now() < until) {
-    Drain();
-    if (Clock::now() - last_stop > std::chrono::milliseconds(500)) {
-      last_stop = Clock::now();
-      WriteStop(*control_w_, 1);
-    }
-    int alive = 0;
-    const auto now = Clock::now();
-    members_.ForEachAlive(MemberRole::kAgent, now,
-                          [&](const bus::MemberMsg& m) { alive += Known(m); });
-    members_.ForEachAlive(MemberRole::kWorld, now,
-                          [&](const bus::MemberMsg& m) { alive += Known(m); });
-    if (alive == 0) break;
-    bus_->WaitAny({member_r_.get()}, std::chrono::milliseconds(100));
-  }
+  // Until every world and agent of this topology has left, at most 10 s.
+  StopAndLinger(
+      *bus_, *control_w_, member_r_.get(), std::chrono::seconds(10), [&] { Drain(); },
+      [&] {
+        int alive = 0;
+        const auto now = Clock::now();
+        for (MemberRole role : {MemberRole::kAgent, MemberRole::kWorld})
+          members_.ForEachAlive(role, now, [&](const bus::MemberMsg& m) { alive += Known(m); });
+        return alive == 0;
+      });
 }
 
 }  // namespace uavloc::node

@@ -115,22 +115,15 @@ int WorldNode::Run() {
   Log(o.str());
   if (eval_ && n_recorded_ == envs_) {
     Report();
-    WriteStop(*control_w_, 1);
-    // Linger so the agents receive the order before our writer disappears.
-    const auto until = Clock::now() + std::chrono::seconds(5);
-    auto last_stop = Clock::now();
-    while (Clock::now() < until) {
-      Drain();
-      if (Clock::now() - last_stop > std::chrono::milliseconds(500)) {
-        last_stop = Clock::now();
-        WriteStop(*control_w_, 1);  // keyless, depth 1: repeat in case it was replaced
-      }
-      bool any = false;
-      for (int d = 0; d < drones_; ++d)
-        any |= members_.Alive(MemberRole::kAgent, AgentId(world_id_, d), Clock::now());
-      if (!any) break;
-      bus_->WaitAny({member_r_.get()}, std::chrono::milliseconds(100));
-    }
+    // Until our agents have left, at most 5 s.
+    StopAndLinger(
+        *bus_, *control_w_, member_r_.get(), std::chrono::seconds(5), [&] { Drain(); },
+        [&] {
+          for (int d = 0; d < drones_; ++d)
+            if (members_.Alive(MemberRole::kAgent, AgentId(world_id_, d), Clock::now()))
+              return false;
+          return true;
+        });
   }
   heartbeat_.reset();
   LogPeakRss();

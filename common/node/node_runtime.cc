@@ -110,6 +110,23 @@ void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq) {
   w.Write(m);
 }
 
+void StopAndLinger(bus::Bus& bus, bus::TopicWriter<bus::ControlMsg>& w,
+                   const bus::ReaderBase* members, std::chrono::seconds limit,
+                   const std::function<void()>& drain, const std::function<bool()>& gone) {
+  WriteStop(w, 1);
+  const auto until = Clock::now() + limit;
+  auto last_stop = Clock::now();
+  while (Clock::now() < until) {
+    drain();
+    if (Clock::now() - last_stop > std::chrono::milliseconds(500)) {
+      last_stop = Clock::now();
+      WriteStop(w, 1);
+    }
+    if (gone()) break;
+    bus.WaitAny({members}, std::chrono::milliseconds(100));
+  }
+}
+
 // ---------------------------------------------------------------- logs
 // The process's start as the nodes see it: the first call (main() calls
 // Log() before it builds a node).

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -103,6 +104,17 @@ class ControlWatch {
 // Publishes COMMAND_STOP on uavloc/control. The writer is TRANSIENT_LOCAL, so
 // keep `w` alive for a while after writing: late joiners then still see it.
 void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq);
+
+// Ends a run from the process that owns it (the trainer, or the world of a
+// decentralized evaluation): publishes COMMAND_STOP, then lingers — our
+// TRANSIENT_LOCAL order lives with its writer — repeating it every 500 ms (the
+// topic is keyless with depth 1: another writer's sample could replace it)
+// until gone() says the others have left or `limit` has passed. drain() runs
+// each turn (it takes the Member heartbeats gone() looks at); `members` is the
+// reader whose data wakes the wait.
+void StopAndLinger(bus::Bus& bus, bus::TopicWriter<bus::ControlMsg>& w,
+                   const bus::ReaderBase* members, std::chrono::seconds limit,
+                   const std::function<void()>& drain, const std::function<bool()>& gone);
 
 // "+12.345s message" on stderr (seconds since the first line), one write per
 // line; deploy/launch prefixes each line with the process name.

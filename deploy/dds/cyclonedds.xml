@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  Cyclone DDS 0.10 configuration for uavloc (measured in /work/shared/DDS_NOTES.md).
+  Cyclone DDS 0.10 configuration for uavloc (the facts behind each setting: docs/dds-notes.md).
   Loaded by common/bus/cyclonedds/ unless CYCLONEDDS_URI is set; topic QoS is
   set in code from common/bus/topics.h.
   64 KB fragments, a 4 MB socket receive buffer and an 8 MB writer history

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  Fast DDS 2.9 profile for uavloc (measured in /work/shared/DDS_NOTES.md).
+  Fast DDS 2.9 profile for uavloc (the facts behind each setting: docs/dds-notes.md).
   Loaded by common/bus/fastdds/ unless FASTRTPS_DEFAULT_PROFILES_FILE points
   elsewhere; topic QoS (reliability, durability, depth) is set in code from
   common/bus/topics.h, on top of these defaults.
@@ -8,9 +8,10 @@
     machine: Fast DDS 2.9's SHM transport does not survive a kill -9 of a
     peer. A world killed and restarted under tests/integration/chaos.sh never
     received its agents' actions again through SHM (the agents wrote them,
-    the world waited), while over UDP every restart recovered. DDS_NOTES
+    the world waited), while over UDP every restart recovered. docs/dds-notes.md
     measured UDP on loopback within ~20 % of SHM for 1.2 MB round trips
-    (1.1-1.3 ms against 1.0 ms). Same transports as fastdds_udp.xml.
+    (1.1-1.3 ms against 1.0 ms). It also keeps hosts that share /dev/shm
+    (containers, the multi-host tests' network namespaces) on the network.
   - UDP socket buffers 4 MiB (net.core.rmem_max here): the ~208 KB default
     loses fragments of 1.2 MB samples across vendors and makes round trips
     0.3-0.7 s.
@@ -37,7 +38,7 @@
         <sendSocketBufferSize>4194304</sendSocketBufferSize>
         <listenSocketBufferSize>4194304</listenSocketBufferSize>
         <!--
-          Optional explicit unicast peer (DDS_NOTES: the robust choice when
+          Optional explicit unicast peer (docs/dds-notes.md: the robust choice when
           multicast is unavailable). Listing initial peers replaces the default
           multicast discovery locator, so keep both:
         <builtin>

@@ -6,7 +6,7 @@
 // bad enum). The runtime must drop, count and log them and train exactly as
 // without them. It never sends a message that is right for the current
 // round or tick: those are indistinguishable from a genuine peer (that is
-// what DDS Security is for, DDS_NOTES).
+// what DDS Security is for, docs/dds-notes.md).
 #include <chrono>
 #include <cmath>
 #include <cstdio>

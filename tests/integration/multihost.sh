@@ -57,8 +57,8 @@ peers_fastdds() {  # a UDP-only profile whose initial peers are both hosts (no m
   sed "s#<sendSocketBufferSize>#<builtin><initialPeersList>\
 <locator><udpv4><address>$(nh_addr 1)</address></udpv4></locator>\
 <locator><udpv4><address>$(nh_addr 2)</address></udpv4></locator>\
-</initialPeersList></builtin><sendSocketBufferSize>#" "$src/deploy/dds/fastdds_udp.xml" > "$tmp/fastdds_peers.xml"
-  grep -q initialPeersList "$tmp/fastdds_peers.xml" || fail "could not add peers to fastdds_udp.xml"
+</initialPeersList></builtin><sendSocketBufferSize>#" "$src/deploy/dds/fastdds_profile.xml" > "$tmp/fastdds_peers.xml"
+  grep -q initialPeersList "$tmp/fastdds_peers.xml" || fail "could not add peers to fastdds_profile.xml"
   export FASTRTPS_DEFAULT_PROFILES_FILE="$tmp/fastdds_peers.xml"
 }
 peers_cyclonedds() {  # the peer file of docs/multihost.md, after cyclonedds.xml

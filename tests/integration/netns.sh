@@ -27,7 +27,7 @@
 #
 # Fast DDS's shared-memory transport (and data sharing) would connect two
 # namespaces through the shared /dev/shm and hide the network, so every Fast
-# DDS process gets deploy/dds/fastdds_udp.xml; every Cyclone DDS process gets
+# DDS process gets deploy/dds/fastdds_profile.xml; every Cyclone DDS process gets
 # deploy/dds/cyclonedds.xml plus an inline fragment that pins it to eth0.
 # Tests may override FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI after
 # netns_up (unicast peer lists, discovery server).
@@ -36,7 +36,7 @@ NH_PREFIX="ul${domain}"
 NH_SUBNET="10.251.$((domain % 256))"
 NH_HOSTS=0
 declare -A NH_PID
-export FASTRTPS_DEFAULT_PROFILES_FILE="$src/deploy/dds/fastdds_udp.xml"
+export FASTRTPS_DEFAULT_PROFILES_FILE="$src/deploy/dds/fastdds_profile.xml"
 NH_CYCLONE_IFACE='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="eth0"/></Interfaces></General></Domain></CycloneDDS>'
 export CYCLONEDDS_URI="file://$src/deploy/dds/cyclonedds.xml,$NH_CYCLONE_IFACE"
 

@@ -1,6 +1,6 @@
 # Cyclone DDS backend. idlc (via Cyclone's idlc_generate) writes the C types into
 # this directory's build dir; every struct is final, so Cyclone writes XCDR1,
-# which Fast DDS 2.9 reads (/work/shared/DDS_NOTES.md).
+# which Fast DDS 2.9 reads (docs/dds-notes.md).
 idlc_generate(TARGET uavloc_idl_cyclone FILES ${UAVLOC_IDL} DEFAULT_EXTENSIBILITY final)
 
 file(GLOB SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)

@@ -1,5 +1,5 @@
 # Fast DDS backend. fastddsgen (no -typeobject: it breaks interop with Cyclone,
-# see /work/shared/DDS_NOTES.md) writes the C++ types into fastdds_gen/.
+# see docs/dds-notes.md) writes the C++ types into fastdds_gen/.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 set(GEN ${CMAKE_CURRENT_BINARY_DIR}/fastdds_gen)
 file(MAKE_DIRECTORY ${GEN})
