@@ -59,6 +59,45 @@ TEST_P(BusConformance, DeliversEverySampleInOrderPerWriter) {
   EXPECT_EQ(r->dropped(), 0);
 }
 
+// A sample of T through a fresh writer and reader of `topic` (written three
+// times: the heartbeat topic is best-effort).
+template <class T>
+T RoundTrip(Bus* from, Bus* to, Topic topic, const T& msg) {
+  auto w = from->Writer<T>(topic);
+  auto r = to->Reader<T>(topic);
+  EXPECT_TRUE(w->WaitForMatched(1, Millis(8000)));
+  EXPECT_TRUE(r->WaitForMatched(1, Millis(8000)));
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(w->Write(msg));
+  std::vector<T> got;
+  EXPECT_TRUE(testing::TakeAtLeast(r.get(), 1, &got));
+  return got.empty() ? T{} : got.back();
+}
+
+TEST_P(BusConformance, CarriesIncarnations) {
+  // GIVEN messages stamped with their sender's incarnation (crash-recovery)
+  auto a = NewBus("sender"), b = NewBus("receiver");
+  ObservationMsg obs = testing::Observation(0, 0, 3, 2);
+  obs.incarnation = 1797000000000001;
+  MapDeltaMsg delta = testing::MapDeltas(0, 1, 3);
+  delta.incarnation = 1797000000000002;
+  PolicyWeightsMsg weights = testing::Weights(4, 10);
+  weights.incarnation = 1797000000000003;
+  GradientMsg grad;
+  grad.samples = 1;
+  grad.grad.assign(10, 0.25f);
+  grad.trainer_incarnation = 1797000000000004;
+  MemberMsg member;
+  member.incarnation = 1797000000000005;
+  // WHEN each crosses the bus THEN the incarnation arrives unchanged
+  EXPECT_EQ(RoundTrip(a.get(), b.get(), Topic::kObservation, obs).incarnation, obs.incarnation);
+  EXPECT_EQ(RoundTrip(a.get(), b.get(), Topic::kMapDelta, delta).incarnation, delta.incarnation);
+  EXPECT_EQ(RoundTrip(a.get(), b.get(), Topic::kWeights, weights).incarnation,
+            weights.incarnation);
+  EXPECT_EQ(RoundTrip(a.get(), b.get(), Topic::kGradient, grad).trainer_incarnation,
+            grad.trainer_incarnation);
+  EXPECT_EQ(RoundTrip(a.get(), b.get(), Topic::kMember, member).incarnation, member.incarnation);
+}
+
 TEST_P(BusConformance, CarriesTwoMegabyteSamples) {
   // GIVEN a gradient writer and reader (reliable, ~1.2 MB in production)
   auto a = NewBus("agent"), b = NewBus("trainer");

@@ -44,6 +44,7 @@ TEST(BusValidate, ObservationRejectsEveryInconsistency) {
           {"world id", [](auto* m) { m->world_id = -1; }, "world_id"},
           {"drone id", [](auto* m) { m->drone_id = 255; }, "drone_id"},
           {"tick", [](auto* m) { m->tick = -5; }, "tick"},
+          {"incarnation", [](auto* m) { m->incarnation = -1; }, "incarnation"},
           {"no envs", [](auto* m) { m->reading.clear(); }, "reading"},
           {"too many envs", [](auto* m) { m->reading.resize(5000, m->reading[0]); }, "reading"},
           {"inf signal", [](auto* m) { m->reading[2].signal = kInf; }, "reading[2].signal"},
@@ -90,6 +91,7 @@ TEST(BusValidate, ActionAndMapDelta) {
           {"obstacle out of range", [](auto* m) { m->env[1].delta.obstacle[0] = 1 << 21; },
            "obstacle"},
           {"episode", [](auto* m) { m->env[0].delta.episode = -1; }, "episode"},
+          {"incarnation", [](auto* m) { m->incarnation = -7; }, "incarnation"},
       });
 }
 
@@ -106,6 +108,8 @@ TEST(BusValidate, GradientAndWeights) {
              {"agent id", [](auto* m) { m->agent_id = -1; }, "agent_id"},
              {"inf loss", [](auto* m) { m->stats.value_loss = kInf; }, "stats"},
              {"clip fraction", [](auto* m) { m->stats.clip_fraction = 2.f; }, "clip_fraction"},
+             {"trainer incarnation", [](auto* m) { m->trainer_incarnation = -1; },
+              "trainer_incarnation"},
          });
   ExpectAllRejected<PolicyWeightsMsg>(
       testing::Weights(2, 100),
@@ -113,6 +117,7 @@ TEST(BusValidate, GradientAndWeights) {
           {"nan param", [](auto* m) { m->params[3] = kNan; }, "params[3]"},
           {"too many", [](auto* m) { m->params.resize(size_t(kMaxParams) + 1, 0.f); }, "params"},
           {"version", [](auto* m) { m->version = -1; }, "version"},
+          {"incarnation", [](auto* m) { m->incarnation = -1; }, "incarnation"},
       });
 }
 
@@ -129,6 +134,8 @@ TEST(BusValidate, StatsMemberControlEnumsAndRanges) {
                                    {"role", [](auto* m) { m->role = MemberRole(3); }, "role"},
                                    {"state", [](auto* m) { m->state = MemberState(-1); }, "state"},
                                    {"heartbeat", [](auto* m) { m->heartbeat = -1; }, "heartbeat"},
+                                   {"incarnation", [](auto* m) { m->incarnation = -1; },
+                                    "incarnation"},
                                });
   ExpectAllRejected<ControlMsg>(
       ControlMsg{}, {

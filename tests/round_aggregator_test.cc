@@ -145,5 +145,44 @@ TEST(Membership, AliveWhileHeartbeatsChangeGoneAfterTimeoutOrLeaving) {
   EXPECT_EQ(alive, 0);
 }
 
+TEST(RoundAggregator, AGradientOfAnEarlierTrainerProcessIsStale) {
+  // GIVEN a resumed trainer (incarnation 200) back at version 5, round 5
+  RoundAggregator agg(3);
+  agg.Begin(5, 5, 200);
+  bus::GradientMsg g = Grad(1, 4, {1, 2, 3}, 5, 5);
+  // WHEN an agent answers version 5 of the dead trainer (incarnation 100)
+  g.trainer_incarnation = 100;
+  // THEN the equal version number does not make it count
+  EXPECT_EQ(agg.Offer(g), OfferResult::kStale);
+  g.trainer_incarnation = 200;
+  EXPECT_EQ(agg.Offer(g), OfferResult::kAccepted);
+}
+
+TEST(Membership, ARestartedProcessReplacesTheOldOneWhoseLateWordsAreIgnored) {
+  using namespace std::chrono_literals;
+  Membership m(100ms);
+  const auto t0 = Membership::Clock::now();
+  bus::MemberMsg old_world;
+  old_world.role = bus::MemberRole::kWorld;
+  old_world.state = bus::MemberState::kRunning;
+  old_world.heartbeat = 40;
+  old_world.incarnation = 1000;
+  m.Observe(old_world, t0);
+  // GIVEN the world restarted: a new incarnation, heartbeats from 0, JOINING
+  bus::MemberMsg new_world = old_world;
+  new_world.incarnation = 2000;
+  new_world.heartbeat = 0;
+  new_world.state = bus::MemberState::kJoining;
+  m.Observe(new_world, t0 + 10ms);
+  // WHEN a heartbeat of the dead process arrives late
+  old_world.heartbeat = 41;
+  m.Observe(old_world, t0 + 20ms);
+  // THEN the member is the new process
+  ASSERT_NE(m.Last(bus::MemberRole::kWorld, 0), nullptr);
+  EXPECT_EQ(m.Last(bus::MemberRole::kWorld, 0)->incarnation, 2000);
+  EXPECT_EQ(m.Last(bus::MemberRole::kWorld, 0)->state, bus::MemberState::kJoining);
+  EXPECT_EQ(m.SilentMs(bus::MemberRole::kWorld, 0, t0 + 20ms), 10) << "the late word refreshed nothing";
+}
+
 }  // namespace
 }  // namespace uavloc

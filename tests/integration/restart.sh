@@ -68,7 +68,8 @@ for n in trainer world agent0 agent1; do
   [ "$rc" -eq 0 ] || { tail -n 30 "$tmp/$n.log"; fail "$n exited $rc"; }
 done
 tail -n 4 "$tmp"/*.log
-expect_in "$tmp/trainer.log" "trained $steps env steps" "training finished"
+expect_in "$tmp/trainer.log" "trained [0-9]+ env steps" "training finished"
+[ "$(csv_last "$metrics" env_steps)" -ge "$steps" ] || fail "training stopped short of $steps env steps"
 case "$victim" in
   world)
     expect_in "$tmp/agent0.log" "world 0 restarted" "agent 0 follows the new world"
