@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Makes the PKI of one swarm for DDS Security (docs/security.md, DESIGN §7 "Trust"):
 #   deploy/security/make_pki.sh DIR [--config F] [--set k=v]... [--worlds N --drones M]
-#                               [--days D] [--without NAME]... [--uavloc PATH]
+#                               [--days D] [--without NAME]... [--data-protection KIND]
+#                               [--uavloc PATH]
 # Writes, with openssl (EC P-256 keys, SHA-256 signatures):
 #   DIR/ca/identity_ca.key, DIR/ca/permissions_ca.key   the two CA keys (0600): keep them
 #                                        off the drones; re-running reuses them
 #   DIR/identity_ca.pem, DIR/permissions_ca.pem         the two CA certificates
 #   DIR/governance.xml + .p7s            every topic access-controlled, discovery,
 #                                        liveliness, RTPS messages and data encrypted
+#                                        (data: see --data-protection)
 #   DIR/NAME/identity.pem, identity.key  one identity per process (key 0600): trainer,
 #                                        worldW, agentW.D for the config's topology
 #   DIR/NAME/permissions.xml + .p7s      what that role may publish / subscribe
@@ -19,10 +21,13 @@
 # an identity: revoking a drone is a new DIR (new CAs, so every old certificate
 # is worthless) made --without it, copied to the others (docs/security.md;
 # neither vendor's plugin here checks revocation lists in the same way).
+# --data-protection ENCRYPT (default) | SIGN | NONE: what is done to each sample
+# on top of RTPS protection, which encrypts every message anyway; NONE costs
+# Fast DDS less (docs/security.md, "Cost").
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 uavloc="${UAVLOC_BIN:-$here/../../build/uavloc}"
-config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir="" without=" "
+config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir="" without=" " data_protection=ENCRYPT
 die() { echo "make_pki: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -32,6 +37,7 @@ while [ $# -gt 0 ]; do
     --drones) drones="$2"; shift 2 ;;
     --days) days="$2"; shift 2 ;;
     --without) without+="$2 "; shift 2 ;;
+    --data-protection) data_protection="$2"; shift 2 ;;
     --uavloc) uavloc="$2"; shift 2 ;;
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
@@ -40,6 +46,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$dir" ] || die "usage: make_pki.sh DIR [--config F] [--worlds N --drones M] (see --help)"
 command -v openssl > /dev/null || die "openssl not found (apt-get install openssl)"
+[[ "$data_protection" =~ ^(ENCRYPT|SIGN|NONE)$ ]] || die "--data-protection is ENCRYPT, SIGN or NONE, not '$data_protection'"
 [[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] || die "--days takes a whole number >= 1, not '$days'"
 if [ -z "$worlds" ] || [ -z "$drones" ]; then
   [ -x "$uavloc" ] || die "no uavloc binary at $uavloc to read $config (pass --uavloc, or --worlds and --drones)"
@@ -83,8 +90,9 @@ cat > "$dir/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- uavloc swarm governance (deploy/security/make_pki.sh). Only authenticated
      participants join; discovery, liveliness and every RTPS message are encrypted;
-     every topic is access-controlled and its data encrypted. Metadata protection is
-     off: RTPS protection already encrypts whole messages, submessage headers included. -->
+     every topic is access-controlled; samples themselves: $data_protection. Metadata
+     protection is off: RTPS protection already encrypts whole messages, submessage
+     headers included. -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
@@ -103,7 +111,7 @@ cat > "$dir/governance.xml" <<XML
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>NONE</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>$data_protection</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
