@@ -39,12 +39,20 @@ bool AgentNode::Drain() {
       if (m.role != MemberRole::kWorld || m.id != world_id_ ||
           m.incarnation < world_member_incarnation_)
         continue;
-      if (m.incarnation > world_member_incarnation_) {  // a (re)started world process
+      const bool first_word = m.incarnation > world_member_incarnation_;
+      if (first_word) {  // a (re)started world process
         world_member_incarnation_ = m.incarnation;
         world_running_since_ = Clock::time_point{};
       }
-      if (m.state == MemberState::kRunning && world_running_since_ == Clock::time_point{})
-        world_running_since_ = now;
+      if (m.state == MemberState::kRunning && world_running_since_ == Clock::time_point{}) {
+        // A world runs only once every agent of it was ready: running at its
+        // first word means it runs without us (we are a restarted agent), so
+        // its next tick may be followed at once; otherwise it started with
+        // us, and a gap is allowed only after a member timeout (GapAllowed).
+        world_running_since_ =
+            first_word ? now - std::chrono::milliseconds(cfg_.topology().member_timeout_ms() + 1)
+                       : now;
+      }
     }
   }
   while (weights_r_ && weights_r_->Take(&weights_got_, 4) > 0) {
@@ -166,6 +174,9 @@ int AgentNode::Run() {
     }
     compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
     ++ticks_;
+    heartbeat_->SetProgress(ticks_);
+    heartbeat_->SetDropped(bad_obs_ + bad_incarnation_ + bad_weights_ + bad_deltas_ +
+                           (agent_ ? agent_->dropped_deltas() : 0));
     // A late joiner is no round member until its first gradient: it may start
     // collecting at the very tick its peers stop for an update, and a trainer
     // waiting for it would wait for a rollout its world cannot step.

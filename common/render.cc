@@ -151,8 +151,10 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
     img.Disc(cx(s), cy(s), px * 0.38, {255, 255, 255});
     img.Disc(cx(s), cy(s), px * 0.30, DroneColour(k));
   }
-  img.Star(cx(t), cy(t), px * 0.75, {255, 255, 255});
-  img.Star(cx(t), cy(t), px * 0.6, kTargetRed);
+  if (d.show_target) {
+    img.Star(cx(t), cy(t), px * 0.75, {255, 255, 255});
+    img.Star(cx(t), cy(t), px * 0.6, kTargetRed);
+  }
   return img;
 }
 
@@ -214,13 +216,15 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
     o << "<circle cx=\"" << cx(s) << "\" cy=\"" << cy(s) << "\" r=\"" << Num(px * 0.3)
       << "\" fill=\"" << Hex(DroneColour(k)) << "\" stroke=\"#ffffff\" stroke-width=\"1.5\"/>\n";
   }
-  o << "<polygon fill=\"" << Hex(kTargetRed)
-    << "\" stroke=\"#ffffff\" stroke-width=\"1\" points=\"";
-  for (auto [x, y] :
-       StarVertices(margin + (t.col + 0.5) * px, top + (t.row + 0.5) * px, px * 0.6)) {
-    o << Num(x) << ',' << Num(y) << ' ';
+  if (d.show_target) {
+    o << "<polygon fill=\"" << Hex(kTargetRed)
+      << "\" stroke=\"#ffffff\" stroke-width=\"1\" points=\"";
+    for (auto [x, y] :
+         StarVertices(margin + (t.col + 0.5) * px, top + (t.row + 0.5) * px, px * 0.6)) {
+      o << Num(x) << ',' << Num(y) << ' ';
+    }
+    o << "\"/>\n";
   }
-  o << "\"/>\n";
   // Legend: states, drones, target and radii.
   int lx = margin, ly = top + g.rows() * px + margin + 6;
   auto key = [&](Rgb c, const std::string& label) {
@@ -239,7 +243,7 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   ly += 22;
   for (size_t k = 0; k < d.paths.size(); ++k)
     key(DroneColour(int(k)), "drone " + std::to_string(k));
-  key(kTargetRed, "target (circles r = 1, 3, 6)");
+  if (d.show_target) key(kTargetRed, "target (circles r = 1, 3, 6)");
   o << "</svg>\n";
   return o.str();
 }

@@ -62,6 +62,9 @@ struct EpisodeDrawing {
   std::vector<double> radii = {1, 3, 6};  // circles around the target, cells
   std::string title;                      // SVG only
   int cell_px = 0;                        // 0: fit the longer side into ~960 px
+  // False: no star and no radii — `uavloc watch` draws what the wire carries,
+  // and no message names the target cell.
+  bool show_target = true;
 };
 
 // The merged replica a fully shared swarm ends with: visit counts of the path

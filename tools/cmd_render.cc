@@ -3,8 +3,9 @@
 // target and signal radii) as PNG or SVG.
 //   uavloc render --maps M... --scenario NAME|INDEX --policy P [--drones N]
 //                 --out FILE.png|FILE.svg [--config F] [--set k=v]...
-//                 [--placements K] [--seed S]
+//                 [--placements K] [--seed S] [--cells FILE [--cells-step S]]
 #include <CLI/CLI.hpp>
+#include <fstream>
 #include <iostream>
 #include <stdexcept>
 
@@ -54,6 +55,24 @@ bool HasPictureExtension(const std::string& path) {
   return ends(".png") || ends(".svg");
 }
 
+// The in-process counterpart of `uavloc watch --cells`: the replica a fully
+// sharing swarm holds after `step` (paths are start + one cell per active
+// step, so the first step + 1 entries; -1 = all), same format.
+void WriteCellStates(const std::string& path, const Grid& grid,
+                     std::vector<std::vector<Cell>> paths, int step) {
+  if (step >= 0)
+    for (auto& p : paths)
+      if (p.size() > size_t(step) + 1) p.resize(size_t(step) + 1);
+  const std::vector<uint8_t> states = StatesFromPaths(grid, paths);
+  std::ofstream o(path);
+  o << "step " << step << " rows " << grid.rows() << " cols " << grid.cols() << "\n";
+  for (int r = 0; r < grid.rows(); ++r) {
+    for (int c = 0; c < grid.cols(); ++c) o << int(states[size_t(grid.Index({r, c}))]);
+    o << "\n";
+  }
+  if (!o) throw std::invalid_argument("--cells '" + path + "': cannot write");
+}
+
 }  // namespace
 
 int RunRender(int argc, char** argv) {
@@ -76,6 +95,14 @@ int RunRender(int argc, char** argv) {
   app.add_option("--placements", placements, "placements per bare .map file")
       ->check(CLI::Range(1, 1000));
   app.add_option("--seed", seed, "seed of the policy and of placements (default: config seed)")
+      ->check(CLI::NonNegativeNumber);
+  std::string cells;
+  int cells_step = -1;
+  app.add_option("--cells", cells,
+                 "also write the merged replica's cell states (0-4, the format of uavloc watch "
+                 "--cells) here");
+  app.add_option("--cells-step", cells_step,
+                 "... as they were after this step (default: the episode's end)")
       ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
@@ -104,6 +131,7 @@ int RunRender(int argc, char** argv) {
             std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
   RenderEpisode(out, d);
   std::cout << d.title << " -> " << out << "\n";
+  if (!cells.empty()) WriteCellStates(cells, one.front().grid, r.paths, cells_step);
   return 0;
 }
 

@@ -12,5 +12,8 @@ int RunAgent(int argc, char** argv);    // tools/cmd_nodes.cc
 int RunTrainer(int argc, char** argv);  // tools/cmd_nodes.cc
 int RunConfig(int argc, char** argv);   // tools/cmd_nodes.cc: print resolved config fields
 int RunGenSuites(int argc, char** argv);  // tools/cmd_gensuites.cc: regenerate world/suites
+int RunStatus(int argc, char** argv);   // tools/cmd_status.cc: who is in a running swarm
+int RunCtl(int argc, char** argv);      // tools/cmd_ctl.cc: pause, resume, checkpoint, eval, stop
+int RunWatch(int argc, char** argv);    // tools/cmd_watch.cc: the shared map from the wire
 
 }  // namespace uavloc::cli

@@ -23,6 +23,9 @@ const Command kCommands[] = {
     {"trainer", uavloc::cli::RunTrainer, "DDS runtime: the learner process"},
     {"config", uavloc::cli::RunConfig, "print the resolved config or one field (--get a.b)"},
     {"gen-suites", uavloc::cli::RunGenSuites, "regenerate the checked-in map suites"},
+    {"status", uavloc::cli::RunStatus, "members of a running swarm (read-only)"},
+    {"ctl", uavloc::cli::RunCtl, "pause, resume, checkpoint, eval or stop a running swarm"},
+    {"watch", uavloc::cli::RunWatch, "draw a running world's shared map every second"},
 };
 
 void Usage() {

@@ -134,6 +134,7 @@ int TrainerNode::Run() {
       break;
     }
     TakeGradients();
+    Operate();
     const auto now = Clock::now();
     if (now - last_joining_check_ > std::chrono::seconds(1)) {
       // An agent still without weights after a second (ours were replaced

@@ -83,6 +83,8 @@ class TrainerNode {
   void CloseRound(bool timed_out);
   void EndUpdate();
   void Evaluate();
+  bool EvaluateSuite(const std::string& suite, std::string* note);
+  void Operate();  // carries out and acknowledges `uavloc ctl` checkpoint / eval
   void Finish(bool interrupted);
 
   const NodeOptions& opt_;

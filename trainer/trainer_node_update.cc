@@ -113,8 +113,78 @@ void TrainerNode::Evaluate() {
   Log(o.str());
 }
 
+// `uavloc ctl checkpoint | eval` (docs/operating.md): carried out between
+// rounds, acknowledged in our heartbeat. PAUSE and START are the worlds'.
+void TrainerNode::Operate() {
+  heartbeat_->SetProgress(round_);
+  heartbeat_->SetDropped(agg_.stale() + agg_.wrong_size() + agg_.duplicates());
+  bus::ControlMsg c;
+  while (control_->Next(&c)) {
+    std::string note;
+    bool ok = true;
+    if (c.command == bus::ControlCommand::kCheckpoint) {
+      const std::string path = log_->dir() + "/checkpoint.pb";
+      try {
+        SaveCheckpoint(path);
+        note = path + " at " + std::to_string(env_steps_) + " env steps, version " +
+               std::to_string(learner_.version());
+      } catch (const std::exception& e) {
+        ok = false;
+        note = e.what();
+      }
+    } else if (c.command == bus::ControlCommand::kEval) {
+      ok = EvaluateSuite(c.suite, &note);
+    } else {
+      continue;  // the worlds' commands
+    }
+    Log(std::string("operator: ") + (c.command == bus::ControlCommand::kEval ? "eval" : "checkpoint") +
+        (ok ? ": " : " failed: ") + note);
+    heartbeat_->Ack(c.seq, ok, note);
+  }
+}
+
+// The current weights on `suite` ("" = eval.suite of the config, capped at
+// eval.max_scenarios like the scheduled evaluations), one row in eval.csv.
+bool TrainerNode::EvaluateSuite(const std::string& suite, std::string* note) {
+  std::vector<Scenario> scenarios;
+  try {
+    scenarios = suite.empty() ? LoadSuite(cfg_.eval().suite()) : LoadSuite(suite);
+  } catch (const std::exception& e) {
+    *note = std::string("suite: ") + e.what();
+    return false;
+  }
+  if (cfg_.eval().max_scenarios() > 0 && int(scenarios.size()) > cfg_.eval().max_scenarios())
+    scenarios.resize(size_t(cfg_.eval().max_scenarios()));
+  if (scenarios.empty()) {
+    *note = "suite '" + suite + "' has no scenario";
+    return false;
+  }
+  auto policy =
+      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned");
+  const EvalReport r =
+      uavloc::Evaluate(*policy, scenarios, cfg_.topology().drones_per_world(), cfg_.env());
+  log_->Eval(env_steps_, r.overall);
+  std::ostringstream o;
+  o << (suite.empty() ? std::string("eval.suite") : suite) << " (" << scenarios.size()
+    << " scenarios) at " << env_steps_ << " env steps: success " << 100 * r.overall.success_rate
+    << "%, avg steps " << r.overall.avg_steps << "; row added to " << log_->dir() << "/eval.csv";
+  *note = o.str();
+  return true;
+}
+
 void TrainerNode::Finish(bool interrupted) {
   SaveCheckpoint(log_->dir() + "/checkpoint.pb");
+  const int64_t stop = control_->stop_seq();
+  if (interrupted && stop > 1) {
+    // `uavloc ctl stop`: a clean end — the policy too — acknowledged in the
+    // heartbeats that announce LEAVING. The others heard the same STOP.
+    learner_.SavePolicy(log_->dir() + "/policy.pb", env_steps_);
+    const std::string note = "stopped at " + std::to_string(env_steps_) +
+                             " env steps; checkpoint.pb and policy.pb written to " + log_->dir();
+    Log("operator: " + note);
+    heartbeat_->Ack(stop, true, note);
+    return;
+  }
   if (interrupted) {
     Log("interrupted at " + std::to_string(env_steps_) + " env steps; checkpoint written to " +
         log_->dir() + "/checkpoint.pb");

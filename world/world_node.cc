@@ -45,6 +45,40 @@ bool WorldNode::WaitForAgents() {
   }
 }
 
+// Between ticks (this tick's actions are in, the next readings not yet out):
+// carries out pause / resume and holds while paused. Holding only drains
+// inputs — heartbeats go on from their own thread, so nobody declares us or
+// our agents gone, and the agents simply wait for the next tick (they have no
+// tick timeout); the trainer's round timeout runs only once a round has a
+// gradient, and every agent of a held world is mid-rollout or mid-update.
+bool WorldNode::Operate() {
+  heartbeat_->SetProgress(tick_);
+  heartbeat_->SetDropped(unknown_drone_ + bad_shape_ + wrong_tick_);
+  auto last_log = Clock::now();
+  for (;;) {
+    bus::ControlMsg c;
+    while (control_->Next(&c)) {
+      if (c.command != bus::ControlCommand::kPause && c.command != bus::ControlCommand::kStart)
+        continue;  // the trainer's commands
+      const bool pause = c.command == bus::ControlCommand::kPause;
+      const std::string note = std::string(pause == paused_ ? "already " : "") +
+                               (pause ? "paused before tick " : "running from tick ") +
+                               std::to_string(tick_ + 1);
+      paused_ = pause;
+      heartbeat_->SetPaused(paused_);
+      heartbeat_->Ack(c.seq, true, note);
+      Log("operator: " + note);
+    }
+    if (!paused_) return true;
+    if (!Drain() || stop_->stopped()) return false;
+    if (Clock::now() - last_log > std::chrono::seconds(30)) {
+      last_log = Clock::now();
+      Log("paused at tick " + std::to_string(tick_) + " (uavloc ctl resume continues)");
+    }
+    bus_->WaitAny({member_r_.get(), control_->reader()}, std::chrono::milliseconds(200));
+  }
+}
+
 int WorldNode::Run() {
   Log(std::string(eval_ ? "evaluation of " + opt_.eval_suite : "training") + " world " +
       std::to_string(world_id_) + ": " + std::to_string(envs_) + " envs x " +
@@ -76,7 +110,7 @@ int WorldNode::Run() {
   bus::EpisodeStatsMsg st;
   st.world_id = world_id_;
   bool finished = false;
-  while (!finished && CollectActions()) {
+  while (!finished && CollectActions() && Operate()) {
     if (tick_ == 0)
       Log(std::string(rejoined_ ? "recovered: " : "") + "first tick answered " +
           std::to_string(MsSinceStart()) + " ms after start" +

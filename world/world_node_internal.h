@@ -97,6 +97,7 @@ class WorldNode {
   bool Drain();  // false on STOP
   bool WaitForAgents();
   bool CollectActions();
+  bool Operate();  // `uavloc ctl pause | resume`; false on STOP
   void Publish(bool only_missing);
   void FillObservations();
   void RecordEval();
@@ -121,6 +122,7 @@ class WorldNode {
   StopSignal* stop_;
 
   int64_t tick_ = 0;
+  bool paused_ = false;  // held between ticks by COMMAND_PAUSE until COMMAND_START
   bool rejoined_ = false;  // the agents were running when we started: we are a restart
   std::vector<bus::ObservationMsg> obs_;
   std::vector<bus::ActionMsg> act_got_;

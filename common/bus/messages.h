@@ -117,7 +117,18 @@ struct MemberMsg {
   MemberState state = MemberState::kJoining;
   int64_t policy_version = -1;
   int64_t incarnation = 0;  // microseconds since the epoch at process start (DESIGN §7)
+  // For `uavloc status` and the `uavloc ctl` acknowledgement (IDL Member).
+  std::string host;
+  int32_t pid = 0;
+  int64_t progress = 0;  // ticks (world, agent) or rounds (trainer)
+  float rate = 0.f;      // progress per second
+  int64_t dropped_invalid = 0, dropped_other = 0;
+  bool paused = false;
+  int64_t control_seq = -1;  // last Control.seq carried out
+  bool control_ok = false;
+  std::string control_note;
 };
+inline constexpr size_t kMaxHostName = 64, kMaxControlNote = 256, kMaxSuiteName = 128;
 
 enum class ControlCommand : int32_t {
   kStart = 0,
@@ -132,6 +143,7 @@ struct ControlMsg {
   int64_t seq = 0;
   ControlCommand command = ControlCommand::kStart;
   int64_t argument = 0;
+  std::string suite;  // COMMAND_EVAL: "" = the config's eval.suite
 };
 
 // ---------------------------------------------------------------- kinds

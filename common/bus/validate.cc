@@ -232,6 +232,15 @@ bool Validate(const MemberMsg& m, std::string* why) {
     return Bad(why, "state", state, "JOINING, READY, RUNNING, LEAVING");
   if (m.policy_version < -1) return Bad(why, "policy_version", m.policy_version, ">= -1");
   if (m.incarnation < 0) return Bad(why, "incarnation", m.incarnation, ">= 0");
+  if (m.host.size() > kMaxHostName) return Bad(why, "host length", m.host.size(), "<= 64");
+  if (m.pid < 0) return Bad(why, "pid", m.pid, ">= 0");
+  if (m.progress < 0) return Bad(why, "progress", m.progress, ">= 0");
+  if (!Finite(m.rate) || m.rate < 0) return Bad(why, "rate", m.rate, "finite, >= 0");
+  if (m.dropped_invalid < 0) return Bad(why, "dropped_invalid", m.dropped_invalid, ">= 0");
+  if (m.dropped_other < 0) return Bad(why, "dropped_other", m.dropped_other, ">= 0");
+  if (m.control_seq < -1) return Bad(why, "control_seq", m.control_seq, ">= -1");
+  if (m.control_note.size() > kMaxControlNote)
+    return Bad(why, "control_note length", m.control_note.size(), "<= 256");
   return true;
 }
 
@@ -240,6 +249,7 @@ bool Validate(const ControlMsg& m, std::string* why) {
   if (m.seq < 0) return Bad(why, "seq", m.seq, ">= 0");
   if (command < 0 || command >= kNumControlCommands)
     return Bad(why, "command", command, "START, STOP, PAUSE, EVAL, CHECKPOINT");
+  if (m.suite.size() > kMaxSuiteName) return Bad(why, "suite length", m.suite.size(), "<= 128");
   return true;
 }
 

@@ -52,6 +52,15 @@ class Membership {
     if (!e) return -1;
     return std::chrono::duration_cast<std::chrono::milliseconds>(now - e->changed).count();
   }
+  // f(const MemberMsg&, bool alive, int64_t silent_ms) for every member ever
+  // seen (its latest incarnation), ascending (role, id): `uavloc status`
+  // shows the gone ones too.
+  template <class F>
+  void ForEach(Clock::time_point now, F&& f) const {
+    for (const auto& [key, e] : members_)
+      f(e.last, Fresh(e, now),
+        int64_t(std::chrono::duration_cast<std::chrono::milliseconds>(now - e.changed).count()));
+  }
   // f(const MemberMsg&) for every live member of `role`, ascending id.
   template <class F>
   void ForEachAlive(bus::MemberRole role, Clock::time_point now, F&& f) const {

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include <unistd.h>
+
 namespace uavloc::node {
 
 int64_t Incarnation() {
@@ -36,9 +38,15 @@ void StopSignal::Stop() {
 Heartbeat::Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::milliseconds period)
     : writer_(bus.Writer<bus::MemberMsg>(bus::Topic::kMember)), period_(period), msg_(self) {
   msg_.incarnation = Incarnation();
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) == 0) msg_.host = host;
+  if (msg_.host.size() > bus::kMaxHostName) msg_.host.resize(bus::kMaxHostName);
+  msg_.pid = int32_t(getpid());
+  rate_time_ = std::chrono::steady_clock::now();
   thread_ = std::thread([this] {
     std::unique_lock<std::mutex> lock(mu_);
     while (!quit_) {
+      Stamp(&msg_);
       bus::MemberMsg m = msg_;
       ++msg_.heartbeat;
       lock.unlock();
@@ -66,10 +74,52 @@ void Heartbeat::Publish(bus::MemberState s) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     msg_.state = s;
+    Stamp(&msg_);
     m = msg_;
     ++msg_.heartbeat;
   }
   writer_->Write(m);
+}
+
+void Heartbeat::Stamp(bus::MemberMsg* m) {
+  const auto now = std::chrono::steady_clock::now();
+  const int64_t p = progress_.load(std::memory_order_relaxed);
+  const double dt = std::chrono::duration<double>(now - rate_time_).count();
+  // A rate over at least half a period: a transition published at once must
+  // not turn two ticks in a millisecond into thousands per second.
+  if (dt >= 0.5 * std::chrono::duration<double>(period_).count()) {
+    m->rate = float(std::max<int64_t>(0, p - rate_progress_) / dt);
+    rate_progress_ = p;
+    rate_time_ = now;
+  }
+  m->progress = p;
+  int64_t invalid = 0;
+  for (int k = 0; k < bus::kNumMsgKinds; ++k) invalid += bus::InvalidCount(bus::MsgKind(k));
+  m->dropped_invalid = invalid;
+  m->dropped_other = dropped_other_.load(std::memory_order_relaxed);
+}
+
+void Heartbeat::SetPaused(bool paused) {
+  bus::MemberState s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (msg_.paused == paused) return;
+    msg_.paused = paused;
+    s = msg_.state;
+  }
+  Publish(s);  // at once: `uavloc status` and the acknowledgement follow
+}
+
+void Heartbeat::Ack(int64_t seq, bool ok, const std::string& note) {
+  bus::MemberState s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    msg_.control_seq = seq;
+    msg_.control_ok = ok;
+    msg_.control_note = note.substr(0, bus::kMaxControlNote);
+    s = msg_.state;
+  }
+  Publish(s);
 }
 
 void Heartbeat::SetState(bus::MemberState s) {
@@ -96,11 +146,27 @@ bool ControlWatch::Poll() {
     for (const bus::ControlMsg& c : got_) {
       // STOP is idempotent, so it needs no ordering: a stray command with a
       // high seq from another operator must not make a later STOP a "repeat".
-      if (c.command == bus::ControlCommand::kStop) stop_ = true;
-      last_seq_ = c.seq;
+      if (c.command == bus::ControlCommand::kStop) {
+        if (!stop_) stop_seq_ = c.seq;
+        stop_ = true;
+        continue;
+      }
+      // The latched sample comes again to every new reader and after each
+      // rematch: carry out each seq once.
+      if (std::find(seen_.begin(), seen_.end(), c.seq) != seen_.end()) continue;
+      seen_.push_back(c.seq);
+      pending_.push_back(c);
     }
   }
   return stop_;
+}
+
+bool ControlWatch::Next(bus::ControlMsg* out) {
+  Poll();
+  if (pending_.empty()) return false;
+  *out = pending_.front();
+  pending_.erase(pending_.begin());
+  return true;
 }
 
 void WriteStop(bus::TopicWriter<bus::ControlMsg>& w, int64_t seq) {

@@ -74,30 +74,53 @@ class Heartbeat {
   Heartbeat& operator=(const Heartbeat&) = delete;
   void SetState(bus::MemberState s);
   void SetVersion(int64_t v);
+  // What `uavloc status` shows. Progress (ticks or rounds so far) is a plain
+  // atomic store, cheap enough for every tick; the heartbeat thread turns it
+  // into a rate per period. dropped_other = the node's own drops (stale,
+  // wrong tick or size); the bus's invalid-sample count is added here.
+  void SetProgress(int64_t count) { progress_.store(count, std::memory_order_relaxed); }
+  void SetDropped(int64_t dropped_other) {
+    dropped_other_.store(dropped_other, std::memory_order_relaxed);
+  }
+  void SetPaused(bool paused);
+  // Acknowledges Control `seq` (published at once, then in every heartbeat).
+  void Ack(int64_t seq, bool ok, const std::string& note);
 
  private:
   void Publish(bus::MemberState s);
+  void Stamp(bus::MemberMsg* m);  // progress, rate, drops; holds mu_
   std::unique_ptr<bus::TopicWriter<bus::MemberMsg>> writer_;
   std::chrono::milliseconds period_;
   std::mutex mu_;
   std::condition_variable cv_;
   bus::MemberMsg msg_;
   bool quit_ = false;
+  std::atomic<int64_t> progress_{0}, dropped_other_{0};
+  int64_t rate_progress_ = 0;  // progress at rate_time_
+  std::chrono::steady_clock::time_point rate_time_;
   std::thread thread_;
 };
 
-// Reads uavloc/control; true once a COMMAND_STOP (any seq) has been seen.
-// Other commands are not acted upon by the runtime processes (yet).
+// Reads uavloc/control. Poll() is true once a COMMAND_STOP (any seq) has been
+// seen; every other command is queued once per seq (repeats of the latched
+// sample are ignored) for the node to carry out and acknowledge (Heartbeat::Ack).
 class ControlWatch {
  public:
   explicit ControlWatch(bus::Bus& bus);
   bool Poll();
+  // The next command to carry out, oldest first; false when none is pending.
+  bool Next(bus::ControlMsg* out);
+  // The seq of the first STOP seen (-1: none) — an operator's (uavloc ctl stop)
+  // unless it equals the runtime's own end-of-run STOP seq 1.
+  int64_t stop_seq() const { return stop_seq_; }
   const bus::ReaderBase* reader() const { return reader_.get(); }
 
  private:
   std::unique_ptr<bus::TopicReader<bus::ControlMsg>> reader_;
   std::vector<bus::ControlMsg> got_;
-  int64_t last_seq_ = -1;
+  std::vector<bus::ControlMsg> pending_;
+  std::vector<int64_t> seen_;  // seqs already queued (a few per run)
+  int64_t stop_seq_ = -1;
   bool stop_ = false;
 };
 

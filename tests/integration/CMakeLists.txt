@@ -103,3 +103,17 @@ if(UAVLOC_WITH_DDS)
   uavloc_secure(secure_mixed_vendors 210 secure_mixed.sh)
 endif()
 # --- end of security tests ---
+# --- operator tools (docs/operating.md) ---
+# uavloc status / ctl / watch against a running two-drone swarm, and the
+# launcher on an INPROC config. One domain (230), one test at a time.
+if(UAVLOC_WITH_DDS)
+  foreach(vendor fastdds cyclonedds)
+    foreach(mode status ctl watch)
+      uavloc_integration(operating_${mode}_${vendor} 230 operating.sh ${mode} ${vendor})
+      set_tests_properties(integration.operating_${mode}_${vendor} PROPERTIES TIMEOUT 120 RESOURCE_LOCK domain230)
+    endforeach()
+  endforeach()
+  uavloc_integration(operating_launch_inproc 230 operating.sh launch_inproc fastdds)
+  set_tests_properties(integration.operating_launch_inproc PROPERTIES TIMEOUT 120 RESOURCE_LOCK domain230)
+endif()
+# --- end of operator tools ---

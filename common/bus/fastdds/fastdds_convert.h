@@ -233,18 +233,38 @@ struct Traits<MemberMsg> {
     o->state(static_cast<w::MemberState>(m.state));
     o->policy_version(m.policy_version);
     o->incarnation(m.incarnation);
+    o->host(m.host);
+    o->pid(m.pid);
+    o->progress(m.progress);
+    o->rate(m.rate);
+    o->dropped_invalid(m.dropped_invalid);
+    o->dropped_other(m.dropped_other);
+    o->paused(m.paused);
+    o->control_seq(m.control_seq);
+    o->control_ok(m.control_ok);
+    o->control_note(m.control_note);
   }
   static void FromWire(const Wire& i, MemberMsg* m) {
     // Out-of-range enum values survive the cast (fixed underlying type) and
     // are rejected by Validate().
-    *m = {static_cast<MemberRole>(int32_t(i.role())),
-          i.id(),
-          i.world_id(),
-          i.drone_id(),
-          i.heartbeat(),
-          static_cast<MemberState>(int32_t(i.state())),
-          i.policy_version(),
-          i.incarnation()};
+    m->role = static_cast<MemberRole>(int32_t(i.role()));
+    m->id = i.id();
+    m->world_id = i.world_id();
+    m->drone_id = i.drone_id();
+    m->heartbeat = i.heartbeat();
+    m->state = static_cast<MemberState>(int32_t(i.state()));
+    m->policy_version = i.policy_version();
+    m->incarnation = i.incarnation();
+    m->host = i.host();
+    m->pid = i.pid();
+    m->progress = i.progress();
+    m->rate = i.rate();
+    m->dropped_invalid = i.dropped_invalid();
+    m->dropped_other = i.dropped_other();
+    m->paused = i.paused();
+    m->control_seq = i.control_seq();
+    m->control_ok = i.control_ok();
+    m->control_note = i.control_note();
   }
 };
 
@@ -256,9 +276,10 @@ struct Traits<ControlMsg> {
     o->seq(m.seq);
     o->command(static_cast<w::ControlCommand>(m.command));
     o->argument(m.argument);
+    o->suite(m.suite);
   }
   static void FromWire(const Wire& i, ControlMsg* m) {
-    *m = {i.seq(), static_cast<ControlCommand>(int32_t(i.command())), i.argument()};
+    *m = {i.seq(), static_cast<ControlCommand>(int32_t(i.command())), i.argument(), i.suite()};
   }
 };
 

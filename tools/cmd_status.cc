@@ -1,0 +1,81 @@
+// `uavloc status`: who is in the run, from the Member heartbeats alone
+// (read-only: one Member reader, no writer, so nothing in the run waits for it).
+//   uavloc status --config F [--set k=v]... [--vendor V] [--watch | --json]
+//                 [--listen-ms MS]
+// Members that stopped heartbeating stay in the table as "gone" (or "left"
+// after a clean exit); a new incarnation of the same role and id replaces its
+// predecessor.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "common/bus/signal_wake.h"
+#include "common/node/node_runtime.h"
+#include "tools/commands.h"
+#include "tools/operating.h"
+
+namespace uavloc::cli {
+
+int RunStatus(int argc, char** argv) {
+  CLI::App app("List the members of a running swarm (read-only).", "uavloc status");
+  std::string config_path, vendor;
+  std::vector<std::string> sets;
+  bool watch = false, json = false;
+  int listen_ms = 0;
+  app.add_option("--config", config_path, "the run's config (text-format proto)")->required();
+  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
+  app.add_option("--vendor", vendor,
+                 "fastdds or cyclonedds (default topology.vendor; INPROC configs: fastdds, as "
+                 "deploy/launch); either hears a run of both");
+  app.add_flag("--watch", watch, "refresh the table in place every second until Ctrl-C");
+  app.add_flag("--json", json, "print one StatusReport (common/proto/operating.proto) as JSON");
+  app.add_option("--listen-ms", listen_ms,
+                 "listen this long before the first report (default 3 heartbeat periods, at "
+                 "least 3000 ms: discovery of a new participant can take a couple of "
+                 "announcement rounds, plus one heartbeat of everyone)")
+      ->check(CLI::Range(0, 600000));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (watch && json) throw std::invalid_argument("--watch and --json: pick one");
+  const proto::Config config = ResolveToolConfig(config_path, sets, vendor);
+  if (listen_ms == 0) listen_ms = std::max(3000, 3 * config.topology().heartbeat_ms());
+
+  std::unique_ptr<bus::Bus> bus;
+  bus::SignalWake on_signal([&] {
+    if (bus) bus->Wake();
+  });
+  bus = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(), "uavloc-status");
+  MemberTable table(config, *bus);
+  const auto t0 = node::Clock::now();
+  table.Listen(std::chrono::milliseconds(listen_ms));
+  auto report = [&] {
+    proto::StatusReport r;
+    r.set_vendor(bus::VendorName(config.topology().vendor()));
+    r.set_domain_id(config.topology().domain_id());
+    r.set_listened_ms(std::chrono::duration_cast<std::chrono::milliseconds>(node::Clock::now() - t0)
+                          .count());
+    for (proto::MemberStatus& m : table.Rows()) *r.add_members() = std::move(m);
+    return r;
+  };
+  if (json) {
+    std::cout << ToJson(report()) << std::endl;
+    return 0;
+  }
+  if (!watch) {
+    const proto::StatusReport r = report();
+    std::cout << FormatStatusTable(r) << std::flush;
+    return r.members_size() > 0 ? 0 : 3;  // 3: nobody heard (wrong domain or vendor?)
+  }
+  while (!bus->woken()) {
+    // Home + clear: the table is redrawn in place, like top.
+    std::cout << "\x1b[H\x1b[2J" << FormatStatusTable(report())
+              << "(uavloc status --watch: every second; Ctrl-C ends)\n"
+              << std::flush;
+    table.Listen(std::chrono::milliseconds(1000));
+  }
+  return 0;
+}
+
+}  // namespace uavloc::cli

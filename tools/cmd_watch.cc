@@ -1,0 +1,219 @@
+// `uavloc watch`: the swarm's shared map as the wire carries it, redrawn
+// every second (read-only: MapDelta, Observation and Member readers).
+//   uavloc watch --config F [--set k=v]... [--vendor V] --world-id W --out live.png|live.svg
+//                [--env E] [--every-ms MS] [--cells FILE]
+// The map is rebuilt from the agents' MapDeltas with the drones' own CRDT
+// (common/map_replica.h: per-(drone, cell) maximum), the paths from the
+// world's Observations; one replica per episode of env E, so the trailing
+// deltas of an episode that just ended still land in it. The picture is
+// drawn like `uavloc render` (cell states, paths, starts) but without the
+// target: no message names its cell — the title says when it was found.
+// Each frame is written to a temporary file and renamed, so an image viewer
+// that reloads on change (eog, feh --reload 1, a browser tab for .svg) never
+// shows half a picture. It ends on Ctrl-C or when world W has left;
+// --cells then writes the last episode's cell states (a test compares them
+// with `uavloc render --cells` of the same episode in-process).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+
+#include "common/bus/signal_wake.h"
+#include "common/node/node_runtime.h"
+#include "common/render.h"
+#include "tools/commands.h"
+#include "tools/operating.h"
+
+namespace uavloc::cli {
+namespace {
+
+struct Episode {
+  MapReplica replica;
+  std::vector<std::vector<Cell>> paths;  // per drone, start first (as trainer/evaluate.cc)
+  int step = 0;                          // latest step seen
+  bool done = false, success = false;
+};
+
+class Watcher {
+ public:
+  Watcher(int world_id, int env, int drones) : world_id_(world_id), env_(env), drones_(drones) {}
+
+  void OnObservation(const bus::ObservationMsg& m) {
+    if (m.world_id != world_id_ || m.drone_id >= drones_ || size_t(env_) >= m.reading.size())
+      return;
+    if (m.incarnation < incarnation_) return;  // a dead world's last words
+    if (m.incarnation > incarnation_) {        // a (re)started world: start afresh
+      incarnation_ = m.incarnation;
+      episodes_.clear();
+    }
+    tick_ = std::max(tick_, m.tick);
+    Record(m.drone_id, m.reading[size_t(env_)]);
+    for (const bus::EnvReset& r : m.reset)
+      if (r.env == env_) Record(m.drone_id, r.reading);
+  }
+
+  void OnDelta(const bus::MapDeltaMsg& m) {
+    if (m.world_id != world_id_ || m.incarnation != incarnation_) return;
+    for (const bus::EnvMapDelta& e : m.env) {
+      if (e.env != env_) continue;
+      auto it = episodes_.find(e.delta.episode);
+      if (it != episodes_.end()) {
+        it->second.replica.Merge(e.delta);
+      } else if (pending_.size() < 256) {
+        pending_.push_back(e.delta);  // its episode's first observation is still in flight
+      }
+    }
+  }
+
+  // The newest episode (nullptr before the first observation).
+  const Episode* Current(int64_t* id) const {
+    if (episodes_.empty()) return nullptr;
+    *id = episodes_.rbegin()->first;
+    return &episodes_.rbegin()->second;
+  }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  int64_t tick() const { return tick_; }
+
+ private:
+  void Record(int drone, const SensorReading& r) {
+    if (r.map_rows < 1 || r.map_cols < 1) return;
+    auto [it, fresh] = episodes_.try_emplace(r.episode);
+    Episode& ep = it->second;
+    if (fresh) {
+      rows_ = r.map_rows, cols_ = r.map_cols;
+      ep.replica.Reset(rows_, cols_, drones_, /*self=*/0, r.episode);
+      ep.paths.assign(size_t(drones_), {});
+      while (episodes_.size() > 2) episodes_.erase(episodes_.begin());
+      for (size_t i = 0; i < pending_.size();) {
+        if (pending_[i].episode == r.episode) {
+          ep.replica.Merge(pending_[i]);
+          pending_.erase(pending_.begin() + ptrdiff_t(i));
+        } else {
+          ++i;
+        }
+      }
+    }
+    ep.step = std::max(ep.step, r.step);
+    if (r.step == 0 || r.active) ep.paths[size_t(drone)].push_back(r.position);
+    if (r.done) ep.done = true, ep.success = r.success;
+  }
+
+  int world_id_, env_, drones_;
+  int64_t incarnation_ = -1, tick_ = -1;
+  int rows_ = 0, cols_ = 0;
+  std::map<int64_t, Episode> episodes_;
+  std::vector<MapDelta> pending_;
+};
+
+void WriteFrame(const Watcher& w, int world_id, int env, const std::string& out) {
+  int64_t id = 0;
+  const Episode* ep = w.Current(&id);
+  if (ep == nullptr) return;
+  Scenario s;  // only what the wire tells: the plan's size and the starts
+  s.name = "world " + std::to_string(world_id);
+  s.grid = Grid(w.rows(), w.cols());
+  EpisodeDrawing d;
+  d.scenario = &s;
+  d.paths = ep->paths;
+  d.states.resize(size_t(w.rows()) * w.cols());
+  for (size_t i = 0; i < d.states.size(); ++i) d.states[i] = ep->replica.StateAt(int(i));
+  d.radii = {};
+  d.show_target = false;
+  d.title = "world " + std::to_string(world_id) + " env " + std::to_string(env) + " episode " +
+            std::to_string(id) + ", step " + std::to_string(ep->step) + " (tick " +
+            std::to_string(w.tick()) + "): " +
+            (ep->done ? (ep->success ? "target localized" : "ended, not localized")
+                      : "searching");
+  // Same extension, so RenderEpisode picks the format; rename is atomic.
+  const size_t slash = out.find_last_of('/');
+  const std::string tmp = out.substr(0, slash + 1) + ".watch-tmp-" + out.substr(slash + 1);
+  RenderEpisode(tmp, d);
+  if (std::rename(tmp.c_str(), out.c_str()) != 0)
+    throw std::runtime_error(out + ": cannot rename " + tmp + " onto it");
+}
+
+void WriteCells(const Watcher& w, const std::string& path) {
+  int64_t id = 0;
+  const Episode* ep = w.Current(&id);
+  std::ofstream o(path);
+  if (ep == nullptr) throw std::runtime_error("--cells: no episode of this env was seen");
+  o << "episode " << id << " step " << ep->step << " rows " << w.rows() << " cols " << w.cols()
+    << "\n";
+  for (int r = 0; r < w.rows(); ++r) {
+    for (int c = 0; c < w.cols(); ++c) o << int(ep->replica.State({r, c}));
+    o << "\n";
+  }
+  if (!o) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace
+
+int RunWatch(int argc, char** argv) {
+  CLI::App app("Draw the swarm's shared map from the wire, every second (read-only).",
+               "uavloc watch");
+  std::string config_path, vendor, out, cells;
+  std::vector<std::string> sets;
+  int world_id = 0, env = 0, every_ms = 1000;
+  app.add_option("--config", config_path, "the run's config (text-format proto)")->required();
+  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
+  app.add_option("--vendor", vendor, "fastdds or cyclonedds (default as uavloc status)");
+  app.add_option("--world-id", world_id, "the world to watch")->check(CLI::Range(0, 1023));
+  app.add_option("--env", env, "env of a vectorised world (default 0)")->check(CLI::Range(0, 4095));
+  app.add_option("--out", out, "picture, .png or .svg, rewritten every frame")->required();
+  app.add_option("--every-ms", every_ms, "frame period (default 1000)")->check(CLI::Range(100, 60000));
+  app.add_option("--cells", cells, "at the end, write the episode's cell states (0-4) here");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  const proto::Config config = ResolveToolConfig(config_path, sets, vendor);
+  const int drones = config.topology().drones_per_world();
+
+  std::unique_ptr<bus::Bus> bus;
+  bus::SignalWake on_signal([&] {
+    if (bus) bus->Wake();
+  });
+  bus = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(), "uavloc-watch");
+  auto obs_r = bus->Reader<bus::ObservationMsg>(bus::Topic::kObservation);
+  auto delta_r = bus->Reader<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
+  MemberTable members(config, *bus);
+  Watcher w(world_id, env, drones);
+  std::vector<bus::ObservationMsg> obs;
+  std::vector<bus::MapDeltaMsg> deltas;
+  auto drain = [&] {
+    // Observations first: they create the episode a delta belongs to.
+    while (obs_r->Take(&obs, 64) > 0)
+      for (const auto& m : obs) w.OnObservation(m);
+    while (delta_r->Take(&deltas, 64) > 0)
+      for (const auto& m : deltas) w.OnDelta(m);
+    members.Drain();
+  };
+  auto next_frame = node::Clock::now();
+  int64_t frames = 0;
+  std::optional<node::Clock::time_point> left;
+  for (;;) {
+    drain();
+    const auto now = node::Clock::now();
+    const bus::MemberMsg* world = members.membership().Last(bus::MemberRole::kWorld, world_id);
+    // Its last deltas follow the world's LEAVING: linger half a second for them.
+    if (!left && world && world->state == bus::MemberState::kLeaving && w.tick() >= 0) left = now;
+    const bool end = bus->woken() || (left && now - *left > std::chrono::milliseconds(500));
+    if (now >= next_frame || end) {
+      next_frame = now + std::chrono::milliseconds(every_ms);
+      WriteFrame(w, world_id, env, out);
+      frames += w.tick() >= 0;
+    }
+    if (end) break;
+    bus->WaitAny({obs_r.get(), delta_r.get(), members.reader()}, std::chrono::milliseconds(100));
+  }
+  if (!cells.empty()) WriteCells(w, cells);
+  std::cout << "uavloc watch: " << frames << " frames of world " << world_id << " env " << env
+            << " written to " << out << "\n";
+  return 0;
+}
+
+}  // namespace uavloc::cli

@@ -1,0 +1,156 @@
+// Shared by the operator tools (contract in tools/operating.h).
+#include "tools/operating.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "common/config.h"
+#include "common/node/node_runtime.h"
+
+namespace uavloc::cli {
+
+proto::Config ResolveToolConfig(const std::string& config_path, const std::vector<std::string>& sets,
+                                const std::string& vendor) {
+  proto::Config config = LoadConfig(config_path, sets);
+  if (!vendor.empty()) {
+    config.mutable_topology()->set_vendor(node::ParseVendor(vendor));
+  } else if (config.topology().vendor() == proto::INPROC) {
+    config.mutable_topology()->set_vendor(proto::FASTDDS);  // as deploy/launch
+  }
+  if (config.topology().vendor() == proto::INPROC)
+    throw std::invalid_argument(
+        "--vendor inproc: a tool in its own process hears nobody; pass --vendor fastdds or "
+        "cyclonedds (the run's processes interoperate with either)");
+  return config;
+}
+
+std::string RoleName(bus::MemberRole role) {
+  switch (role) {
+    case bus::MemberRole::kWorld:
+      return "world";
+    case bus::MemberRole::kAgent:
+      return "agent";
+    case bus::MemberRole::kTrainer:
+      return "trainer";
+  }
+  return "?";
+}
+
+static std::string StateName(const bus::MemberMsg& m, bool alive) {
+  if (m.state == bus::MemberState::kLeaving) return "left";
+  if (!alive) return "gone";
+  if (m.paused) return "paused";
+  switch (m.state) {
+    case bus::MemberState::kJoining:
+      return "joining";
+    case bus::MemberState::kReady:
+      return "ready";
+    case bus::MemberState::kRunning:
+      return "running";
+    case bus::MemberState::kLeaving:
+      break;
+  }
+  return "left";
+}
+
+proto::MemberStatus ToStatus(const bus::MemberMsg& m, bool alive, int64_t silent_ms) {
+  proto::MemberStatus s;
+  s.set_role(RoleName(m.role));
+  s.set_id(m.id);
+  s.set_world_id(m.world_id);
+  s.set_drone_id(m.drone_id);
+  s.set_host(m.host);
+  s.set_pid(m.pid);
+  s.set_state(StateName(m, alive));
+  s.set_policy_version(m.policy_version);
+  s.set_heartbeat_age_ms(silent_ms);
+  s.set_progress(m.progress);
+  s.set_rate(alive ? m.rate : 0.0);
+  s.set_dropped_invalid(m.dropped_invalid);
+  s.set_dropped_other(m.dropped_other);
+  s.set_gone(!alive);
+  s.set_incarnation(m.incarnation);
+  s.set_control_seq(m.control_seq);
+  s.set_control_ok(m.control_ok);
+  s.set_control_note(m.control_note);
+  return s;
+}
+
+MemberTable::MemberTable(const proto::Config& config, bus::Bus& bus)
+    : bus_(bus),
+      members_(std::chrono::milliseconds(config.topology().member_timeout_ms())),
+      reader_(bus.Reader<bus::MemberMsg>(bus::Topic::kMember)) {}
+
+void MemberTable::Drain() {
+  const auto now = Membership::Clock::now();
+  while (reader_->Take(&got_, 64) > 0)
+    for (const bus::MemberMsg& m : got_) members_.Observe(m, now);
+}
+
+void MemberTable::Listen(std::chrono::milliseconds ms) {
+  const auto until = Membership::Clock::now() + ms;
+  for (;;) {
+    Drain();
+    const auto now = Membership::Clock::now();
+    if (now >= until || bus_.woken()) return;
+    bus_.WaitAny({reader_.get()},
+                 std::chrono::duration_cast<std::chrono::milliseconds>(until - now));
+  }
+}
+
+std::vector<proto::MemberStatus> MemberTable::Rows() const {
+  std::vector<proto::MemberStatus> rows;
+  members_.ForEach(Membership::Clock::now(), [&](const bus::MemberMsg& m, bool alive, int64_t ms) {
+    rows.push_back(ToStatus(m, alive, ms));
+  });
+  auto rank = [](const proto::MemberStatus& s) {
+    return s.role() == "trainer" ? 0 : s.role() == "world" ? 1 : 2;
+  };
+  std::stable_sort(rows.begin(), rows.end(), [&](const auto& a, const auto& b) {
+    return rank(a) != rank(b) ? rank(a) < rank(b) : a.id() < b.id();
+  });
+  return rows;
+}
+
+std::string FormatStatusTable(const proto::StatusReport& r) {
+  std::ostringstream o;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-8s %6s %-16s %7s %-8s %7s %8s %9s %9s %11s\n", "ROLE", "ID",
+                "HOST", "PID", "STATE", "VERSION", "AGE", "RATE/s", "PROGRESS", "DROPPED");
+  o << line;
+  for (const proto::MemberStatus& m : r.members()) {
+    std::string id = std::to_string(m.id());
+    if (m.role() == "agent")
+      id = std::to_string(m.world_id()) + "." + std::to_string(m.drone_id());
+    const std::string age = std::to_string(m.heartbeat_age_ms() / 1000) + "." +
+                            std::to_string(m.heartbeat_age_ms() % 1000 / 100) + "s";
+    const std::string dropped =
+        std::to_string(m.dropped_invalid()) + "/" + std::to_string(m.dropped_other());
+    std::snprintf(line, sizeof line, "%-8s %6s %-16.16s %7d %-8s %7lld %8s %9.1f %9lld %11s\n",
+                  m.role().c_str(), id.c_str(), m.host().c_str(), m.pid(), m.state().c_str(),
+                  static_cast<long long>(m.policy_version()), age.c_str(), m.rate(),
+                  static_cast<long long>(m.progress()), dropped.c_str());
+    o << line;
+  }
+  int gone = 0;
+  for (const proto::MemberStatus& m : r.members()) gone += m.gone();
+  o << r.members_size() << " members (" << gone << " gone) on " << r.vendor() << " domain "
+    << r.domain_id() << "; RATE = ticks/s (world, agent) or rounds/s (trainer); DROPPED = "
+    << "invalid/stale samples\n";
+  return o.str();
+}
+
+std::string ToJson(const google::protobuf::Message& m) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string out;
+  const auto status = google::protobuf::util::MessageToJsonString(m, &out, options);
+  if (!status.ok()) throw std::runtime_error("JSON printer: " + status.ToString());
+  return out;
+}
+
+}  // namespace uavloc::cli

@@ -1,0 +1,57 @@
+// Shared by the operator tools `uavloc status`, `ctl` and `watch`
+// (docs/operating.md, DESIGN §7 "Operation"): they are ordinary participants
+// on the run's domain. status and watch only read; ctl writes Control and
+// reads Member. None of them is waited for by the runtime: the nodes count
+// only members of their topology, so a tool that is slow or vanishes cannot
+// stall a run.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/bus/bus.h"
+#include "common/node/membership.h"
+#include "common/proto/config.pb.h"
+#include "common/proto/operating.pb.h"
+
+namespace uavloc::cli {
+
+// --config, --set and --vendor as the runtime processes resolve them, except
+// that a config naming INPROC gets Fast DDS: what deploy/launch starts the
+// processes of such a config with (deploy/launch --help says why).
+proto::Config ResolveToolConfig(const std::string& config_path, const std::vector<std::string>& sets,
+                                const std::string& vendor);
+
+// The members a tool has heard, by their Member heartbeats.
+class MemberTable {
+ public:
+  explicit MemberTable(const proto::Config& config, bus::Bus& bus);
+  // Takes every pending heartbeat.
+  void Drain();
+  // Drains and waits up to `ms` for heartbeats (returns early on Wake()).
+  void Listen(std::chrono::milliseconds ms);
+  // Everyone heard so far, gone ones included, trainer first, then worlds
+  // and agents by id.
+  std::vector<proto::MemberStatus> Rows() const;
+  const Membership& membership() const { return members_; }
+  const bus::ReaderBase* reader() const { return reader_.get(); }
+
+ private:
+  bus::Bus& bus_;
+  Membership members_;
+  std::unique_ptr<bus::TopicReader<bus::MemberMsg>> reader_;
+  std::vector<bus::MemberMsg> got_;
+};
+
+// A heartbeat as a report row.
+proto::MemberStatus ToStatus(const bus::MemberMsg& m, bool alive, int64_t silent_ms);
+std::string RoleName(bus::MemberRole role);
+
+// The aligned table `uavloc status` prints.
+std::string FormatStatusTable(const proto::StatusReport& report);
+// One line of JSON (protobuf's printer, proto field names, defaults included).
+std::string ToJson(const google::protobuf::Message& m);
+
+}  // namespace uavloc::cli
