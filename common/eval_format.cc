@@ -1,11 +1,21 @@
 // Text table and JSON for evaluation reports (contract in common/eval_format.h).
-// JSON is written by hand: the schema is flat and fixed, and the project has
-// no JSON library among its Debian dependencies.
+// JSON comes from protobuf's printer with the report as a message
+// (common/proto/eval_report.proto), not from hand-built strings.
 #include "common/eval_format.h"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/type_resolver_util.h>
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
+
+#include "common/proto/eval_report.pb.h"
 
 namespace uavloc {
 namespace {
@@ -13,13 +23,6 @@ namespace {
 std::string Fixed(double v, int digits) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
 }
 
@@ -104,52 +107,73 @@ std::string JsonString(const std::string& s) {
 
 namespace {
 
-void SummaryFields(std::ostringstream& o, const EvalSummary& s) {
-  o << "\"episodes\":" << s.episodes << ",\"successes\":" << s.successes
-    << ",\"success_rate\":" << JsonNumber(s.success_rate)
-    << ",\"avg_steps\":" << JsonNumber(s.avg_steps)
-    << ",\"wilson_low\":" << JsonNumber(s.wilson_low)
-    << ",\"wilson_high\":" << JsonNumber(s.wilson_high)
-    << ",\"steps_over_oracle\":" << JsonNumber(s.steps_over_oracle)
-    << ",\"crashes_per_episode\":" << JsonNumber(s.crashes_per_episode)
-    << ",\"redundancy\":" << JsonNumber(s.redundancy);
+template <class Pb>
+void FillSummary(const EvalSummary& s, Pb* o) {
+  o->set_episodes(s.episodes);
+  o->set_successes(s.successes);
+  o->set_success_rate(s.success_rate);
+  o->set_avg_steps(s.avg_steps);
+  o->set_wilson_low(s.wilson_low);
+  o->set_wilson_high(s.wilson_high);
+  o->set_steps_over_oracle(s.steps_over_oracle);
+  o->set_crashes_per_episode(s.crashes_per_episode);
+  o->set_redundancy(s.redundancy);
+}
+
+// protobuf's JSON printer over a deterministic serialization: map entries
+// (per_layout) then come in key order, so two processes print the same bytes
+// for the same report (tests/integration/eval.sh compares them).
+std::string ProtoJson(const google::protobuf::Message& m) {
+  std::string binary;
+  {
+    google::protobuf::io::StringOutputStream raw(&binary);
+    google::protobuf::io::CodedOutputStream out(&raw);
+    out.SetSerializationDeterministic(true);
+    m.SerializeToCodedStream(&out);
+  }
+  static const std::unique_ptr<google::protobuf::util::TypeResolver> resolver(
+      google::protobuf::util::NewTypeResolverForDescriptorPool(
+          "type.googleapis.com", google::protobuf::DescriptorPool::generated_pool()));
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  const auto status = google::protobuf::util::BinaryToJsonString(
+      resolver.get(), "type.googleapis.com/" + m.GetDescriptor()->full_name(), binary, &json,
+      options);
+  if (!status.ok()) throw std::runtime_error("JSON printer: " + status.ToString());
+  return json;
 }
 
 }  // namespace
 
 std::string EvalSummaryJson(const EvalSummary& summary) {
-  std::ostringstream o;
-  o << "{";
-  SummaryFields(o, summary);
-  o << "}";
-  return o.str();
+  proto::EvalSummaryPb pb;
+  FillSummary(summary, &pb);
+  return ProtoJson(pb);
 }
 
 std::string EvalReportJson(const EvalReport& report, const std::string& maps, bool with_episodes) {
-  std::ostringstream o;
-  o << "{\"policy\":" << JsonString(report.policy) << ",\"drones\":" << report.drones
-    << ",\"maps\":" << JsonString(maps) << ",";
-  SummaryFields(o, report.overall);
-  o << ",\"per_layout\":{";
-  for (size_t i = 0; i < report.per_layout.size(); ++i) {
-    o << (i ? "," : "") << JsonString(report.per_layout[i].first) << ":"
-      << EvalSummaryJson(report.per_layout[i].second);
-  }
-  o << "}";
+  proto::EvalReportPb pb;
+  pb.set_policy(report.policy);
+  pb.set_drones(report.drones);
+  pb.set_maps(maps);
+  FillSummary(report.overall, &pb);
+  for (const auto& [layout, summary] : report.per_layout)
+    FillSummary(summary, &(*pb.mutable_per_layout())[layout]);
   if (with_episodes) {
-    o << ",\"episode_results\":[";
-    for (size_t i = 0; i < report.episodes.size(); ++i) {
-      const EpisodeResult& e = report.episodes[i];
-      o << (i ? "," : "") << "{\"scenario\":" << JsonString(e.scenario)
-        << ",\"layout\":" << JsonString(e.layout)
-        << ",\"success\":" << (e.success ? "true" : "false") << ",\"steps\":" << e.steps
-        << ",\"oracle\":" << e.oracle << ",\"crashes\":" << e.crashes
-        << ",\"redundancy\":" << JsonNumber(e.redundancy) << "}";
+    for (const EpisodeResult& e : report.episodes) {
+      proto::EpisodeResultPb* o = pb.add_episode_results();
+      o->set_scenario(e.scenario);
+      o->set_layout(e.layout);
+      o->set_success(e.success);
+      o->set_steps(e.steps);
+      o->set_oracle(e.oracle);
+      o->set_crashes(e.crashes);
+      o->set_redundancy(e.redundancy);
     }
-    o << "]";
   }
-  o << "}";
-  return o.str();
+  return ProtoJson(pb);
 }
 
 }  // namespace uavloc

@@ -21,7 +21,9 @@ std::string FormatLayoutTable(const EvalReport& report);
 //  "crashes_per_episode", "redundancy", "per_layout": {layout: {same summary
 //  keys}}, and with `with_episodes` "episode_results": [{"scenario", "layout",
 //  "success", "steps", "oracle", "crashes", "redundancy"}]}. One line, no
-//  trailing newline. Rates are fractions in [0, 1]; non-finite numbers -> null.
+//  trailing newline. Rates are fractions in [0, 1]. Printed by protobuf's
+//  JSON printer (common/proto/eval_report.proto; non-finite numbers as "NaN" /
+//  "Infinity" strings), per_layout in key order.
 std::string EvalReportJson(const EvalReport& report, const std::string& maps = "",
                            bool with_episodes = false);
 std::string EvalSummaryJson(const EvalSummary& summary);

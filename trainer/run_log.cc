@@ -50,6 +50,7 @@ RunLog::RunLog(const proto::Config& config, const std::string& resume_dir) : con
   metrics_.open(dir_ + "/metrics.csv", std::ios::out | mode);
   eval_.open(dir_ + "/eval.csv", std::ios::out | mode);
   if (!metrics_ || !eval_) throw std::runtime_error(dir_ + ": cannot write metrics files");
+  if (config.logging().tensorboard()) events_ = std::make_unique<EventFileWriter>(dir_);
   start_ = last_print_ = std::chrono::steady_clock::now();
 }
 
@@ -67,9 +68,26 @@ void RunLog::Append(std::ofstream& out, bool* has_header,
 
 void RunLog::Metrics(const std::vector<std::pair<std::string, double>>& row) {
   Append(metrics_, &metrics_header_, row);
+  Scalars(row, "");
+}
+
+void RunLog::Scalars(const std::vector<std::pair<std::string, double>>& row,
+                     const std::string& prefix) {
+  if (!events_) return;
+  int64_t step = 0;
+  std::vector<std::pair<std::string, double>> values;
+  for (const auto& [name, v] : row) {
+    if (name == "env_steps") {
+      step = int64_t(v);
+      continue;  // the x axis
+    }
+    values.emplace_back(prefix + name, v);
+  }
+  events_->Scalars(step, values);
 }
 void RunLog::Eval(const std::vector<std::pair<std::string, double>>& row) {
   Append(eval_, &eval_header_, row);
+  Scalars(row, "eval/");
 }
 
 void RunLog::Eval(int64_t env_steps, const EvalSummary& s) {

@@ -1,16 +1,19 @@
 // A training run's directory and what goes into it: the resolved config,
-// metrics.csv (one row per update), eval.csv (one row per evaluation) and the
-// live progress line on stderr (steps, steps/s, success rate, return, ETA).
+// metrics.csv (one row per update), eval.csv (one row per evaluation), the
+// same rows as TensorBoard scalars (logging.tensorboard, common/tb_events.h)
+// and the live progress line on stderr (steps, steps/s, success rate, return, ETA).
 // Run names follow cleanrl: {suite}__{experiment}__{seed}__{unixtime}.
 #pragma once
 
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/proto/config.pb.h"
+#include "common/tb_events.h"
 #include "trainer/evaluate.h"
 
 namespace uavloc {
@@ -37,7 +40,10 @@ class RunLog {
               const std::vector<std::pair<std::string, double>>& row);
   proto::Config config_;
   std::string dir_;
+  // Scalars at x = the row's env_steps; eval.csv's columns as eval/<name>.
+  void Scalars(const std::vector<std::pair<std::string, double>>& row, const std::string& prefix);
   std::ofstream metrics_, eval_;
+  std::unique_ptr<EventFileWriter> events_;  // null unless logging.tensorboard
   bool metrics_header_ = false, eval_header_ = false;
   std::chrono::steady_clock::time_point start_, last_print_;
   int64_t start_steps_ = -1;
