@@ -131,9 +131,13 @@ Wait AgentNode::NextTick() {
 Wait AgentNode::Exchange() {
   const auto timeout = std::chrono::milliseconds(cfg_.topology().member_timeout_ms());
   wait_for_.assign(size_t(drones_), 0);
+  // The first tick of a late join: the peers sent that tick's deltas before
+  // we were there to hear them, so there is nothing to wait for (their next
+  // full sync fills the replica).
+  const bool late_first_tick = agent_->acted_tick() < 0 && agent_->tick() > 0;
   while (agent_->exchanging()) {
     if (agent_->shares_map()) delta_w_->Write(agent_->outgoing());
-    const auto deadline = Clock::now() + timeout;
+    const auto deadline = late_first_tick ? Clock::now() : Clock::now() + timeout;
     for (;;) {
       if (!Drain()) return Wait::kStop;
       const auto now = Clock::now();
