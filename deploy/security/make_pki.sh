@@ -11,7 +11,8 @@
 #                                        liveliness, RTPS messages and data encrypted
 #                                        (data: see --data-protection)
 #   DIR/NAME/identity.pem, identity.key  one identity per process (key 0600): trainer,
-#                                        worldW, agentW.D for the config's topology
+#                                        worldW, agentW.D for the config's topology, and
+#                                        the operator tools' monitor (read-only) and ctl
 #   DIR/NAME/permissions.xml + .p7s      what that role may publish / subscribe
 # .xml files are the readable sources; processes load the signed .p7s (S/MIME,
 # `openssl smime -sign -text`, signed by the permissions CA).
@@ -127,8 +128,12 @@ T_MEMBER=uavloc/member T_CTL=uavloc/control
 # Everyone heartbeats (Member) and watches Control (the trainer's orders). A
 # world that evaluates a checkpoint (no trainer) publishes the STOP that ends
 # its agents, so worlds may publish Control too.
+# Operator tools (DESIGN §7): `monitor` (uavloc status / watch) only reads;
+# `ctl` (uavloc ctl) publishes Control and reads the acknowledgements in Member.
 publish_of() {
   case "$1" in
+    monitor) echo "" ;;
+    ctl) echo "$T_CTL" ;;
     trainer) echo "$T_W $T_CTL $T_MEMBER" ;;
     world*) echo "$T_OBS $T_STATS $T_MEMBER $T_CTL" ;;
     agent*) echo "$T_ACT $T_DELTA $T_GRAD $T_STATS $T_MEMBER" ;;
@@ -136,12 +141,19 @@ publish_of() {
 }
 subscribe_of() {
   case "$1" in
+    monitor) echo "$T_OBS $T_DELTA $T_STATS $T_MEMBER $T_CTL" ;;
+    ctl) echo "$T_MEMBER $T_CTL" ;;
     trainer) echo "$T_GRAD $T_STATS $T_MEMBER $T_CTL" ;;
     world*) echo "$T_ACT $T_MEMBER $T_CTL" ;;
     agent*) echo "$T_OBS $T_DELTA $T_W $T_MEMBER $T_CTL" ;;
   esac
 }
 topics_xml() { local t; for t in "$@"; do printf '          <topic>%s</topic>\n' "$t"; done; }
+rules() {  # rules publish|subscribe TOPIC...: the element, or nothing when no topic (monitor)
+  local kind="$1"; shift
+  [ $# -gt 0 ] || return 0
+  printf '        <%s><topics>\n%s\n        </topics></%s>\n' "$kind" "$(topics_xml "$@")" "$kind"
+}
 not_before="$(date -u +%Y-%m-%dT%H:%M:%S)"
 not_after="$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)"
 
@@ -168,9 +180,7 @@ identity() {  # identity NAME: key, certificate and signed permissions of one pr
       <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
-        <publish><topics>
-$(topics_xml $(publish_of "$n"))
-        </topics></publish>
+$(rules publish $(publish_of "$n"))
         <subscribe><topics>
 $(topics_xml $(subscribe_of "$n"))
         </topics></subscribe>
@@ -183,7 +193,7 @@ XML
   sign "$d/permissions.xml"
 }
 
-names=(trainer)
+names=(trainer monitor ctl)
 for ((w = 0; w < worlds; w++)); do
   names+=("world$w")
   for ((k = 0; k < drones; k++)); do names+=("agent$w.$k"); done
