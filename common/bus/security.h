@@ -43,7 +43,7 @@ SecurityFiles CheckSecurityFiles(const std::string& dir, const std::string& name
 
 // Throws (naming the file) unless both the governance and the permissions have
 // a rule for `domain_id`. Fast DDS 2.9 creates a participant on a domain its
-// governance does not cover, with no protection at all: hence this check.
+// governance does not cover without any error (Cyclone refuses): hence this check.
 void CheckSecurityDomain(const SecurityFiles& files, int domain_id);
 
 // The process-wide setting the DDS backends of MakeBus use: every participant
