@@ -16,6 +16,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   iproute2 nftables  # multi-host tests: network namespaces, datagram loss (tests/integration/netns.sh)
   openssl libssl-dev tcpdump  # DDS Security: make_pki.sh, the bus's file checks, the capture test
+  python3-minimal  # test helpers only (the capture checker, JSON checks); nothing in the product
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
