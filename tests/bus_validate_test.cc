@@ -136,11 +136,24 @@ TEST(BusValidate, StatsMemberControlEnumsAndRanges) {
                                    {"heartbeat", [](auto* m) { m->heartbeat = -1; }, "heartbeat"},
                                    {"incarnation", [](auto* m) { m->incarnation = -1; },
                                     "incarnation"},
+                                   // What `uavloc status` and `ctl` read (operating.md).
+                                   {"host", [](auto* m) { m->host.assign(65, 'h'); }, "host"},
+                                   {"pid", [](auto* m) { m->pid = -1; }, "pid"},
+                                   {"progress", [](auto* m) { m->progress = -1; }, "progress"},
+                                   {"rate nan", [](auto* m) { m->rate = kNan; }, "rate"},
+                                   {"rate < 0", [](auto* m) { m->rate = -1.f; }, "rate"},
+                                   {"dropped", [](auto* m) { m->dropped_invalid = -1; },
+                                    "dropped_invalid"},
+                                   {"control_seq", [](auto* m) { m->control_seq = -2; },
+                                    "control_seq"},
+                                   {"note", [](auto* m) { m->control_note.assign(257, 'n'); },
+                                    "control_note"},
                                });
   ExpectAllRejected<ControlMsg>(
       ControlMsg{}, {
                         {"command", [](auto* m) { m->command = ControlCommand(5); }, "command"},
                         {"seq", [](auto* m) { m->seq = -2; }, "seq"},
+                        {"suite", [](auto* m) { m->suite.assign(129, 's'); }, "suite"},
                     });
 }
 

@@ -91,9 +91,9 @@ int RunCtl(int argc, char** argv) {
   };
 
   // Who must answer: hear everyone first (one discovery plus a heartbeat).
-  const MemberRole acker = cmd == ControlCommand::kPause || cmd == ControlCommand::kStart
-                               ? MemberRole::kWorld
-                               : MemberRole::kTrainer;
+  MemberRole acker = cmd == ControlCommand::kPause || cmd == ControlCommand::kStart
+                         ? MemberRole::kWorld
+                         : MemberRole::kTrainer;
   auto alive_ackers = [&] {
     std::vector<int32_t> ids;
     table.membership().ForEachAlive(acker, node::Clock::now(),
@@ -103,6 +103,12 @@ int RunCtl(int argc, char** argv) {
   const auto hear_until = t0 + std::chrono::milliseconds(std::max(3000, 3 * config.topology().heartbeat_ms()));
   while (node::Clock::now() < hear_until && !bus->woken()) table.Listen(std::chrono::milliseconds(100));
   std::vector<int32_t> ackers = alive_ackers();
+  if (ackers.empty() && cmd == ControlCommand::kStop) {
+    // A decentralized evaluation has no trainer: its worlds stop it (they
+    // acknowledge by leaving; the loop below then waits for everyone to leave).
+    acker = MemberRole::kWorld;
+    ackers = alive_ackers();
+  }
   while (ackers.empty() && node::Clock::now() < deadline && !bus->woken()) {
     table.Listen(std::chrono::milliseconds(200));
     ackers = alive_ackers();
@@ -130,9 +136,11 @@ int RunCtl(int argc, char** argv) {
     for (int32_t id : ackers) {
       const bus::MemberMsg* m = table.membership().Last(acker, id);
       const bool alive = table.membership().Alive(acker, id, now);
-      if (m != nullptr && m->control_seq == c.seq) {
+      const bool left_on_stop = cmd == ControlCommand::kStop && acker == MemberRole::kWorld &&
+                                m != nullptr && m->state == bus::MemberState::kLeaving;
+      if (m != nullptr && (m->control_seq == c.seq || left_on_stop)) {
         *report.add_acks() = ToStatus(*m, alive, table.membership().SilentMs(acker, id, now));
-        if (!m->control_ok) {
+        if (m->control_seq == c.seq && !m->control_ok) {
           failed = true;
           failures += " " + RoleName(acker) + " " + std::to_string(id) + ": " + m->control_note;
         }
