@@ -136,8 +136,10 @@ int RunCtl(int argc, char** argv) {
     for (int32_t id : ackers) {
       const bus::MemberMsg* m = table.membership().Last(acker, id);
       const bool alive = table.membership().Alive(acker, id, now);
-      const bool left_on_stop = cmd == ControlCommand::kStop && acker == MemberRole::kWorld &&
-                                m != nullptr && m->state == bus::MemberState::kLeaving;
+      // On stop, a member that has left (LEAVING, or silent: the best-effort
+      // LEAVING heartbeats can all be lost) has done what was asked.
+      const bool left_on_stop = cmd == ControlCommand::kStop && m != nullptr &&
+                                (m->state == bus::MemberState::kLeaving || !alive);
       if (m != nullptr && (m->control_seq == c.seq || left_on_stop)) {
         *report.add_acks() = ToStatus(*m, alive, table.membership().SilentMs(acker, id, now));
         if (m->control_seq == c.seq && !m->control_ok) {

@@ -10,7 +10,8 @@
 // target: no message names its cell — the title says when it was found.
 // Each frame is written to a temporary file and renamed, so an image viewer
 // that reloads on change (eog, feh --reload 1, a browser tab for .svg) never
-// shows half a picture. It ends on Ctrl-C or when world W has left;
+// shows half a picture. It ends on Ctrl-C or when world W has left (or
+// been silent for topology.member_timeout_ms);
 // --cells then writes the last episode's cell states (a test compares them
 // with `uavloc render --cells` of the same episode in-process).
 #include <CLI/CLI.hpp>
@@ -198,9 +199,13 @@ int RunWatch(int argc, char** argv) {
   for (;;) {
     drain();
     const auto now = node::Clock::now();
-    const bus::MemberMsg* world = members.membership().Last(bus::MemberRole::kWorld, world_id);
-    // Its last deltas follow the world's LEAVING: linger half a second for them.
-    if (!left && world && world->state == bus::MemberState::kLeaving && w.tick() >= 0) left = now;
+    // The world has left (LEAVING, or silent for member_timeout_ms: LEAVING is
+    // best-effort and may be lost). Its agents' last deltas may still be in
+    // flight: linger half a second for them.
+    const bool world_seen = members.membership().Seen(bus::MemberRole::kWorld, world_id);
+    if (!left && world_seen && w.tick() >= 0 &&
+        !members.membership().Alive(bus::MemberRole::kWorld, world_id, now))
+      left = now;
     const bool end = bus->woken() || (left && now - *left > std::chrono::milliseconds(500));
     if (now >= next_frame || end) {
       next_frame = now + std::chrono::milliseconds(every_ms);

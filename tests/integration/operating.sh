@@ -2,7 +2,7 @@
 # The operator tools against a running two-drone swarm on loopback DDS
 # (docs/operating.md): $1 = status | ctl | watch | launch_inproc, $2 = vendor.
 #   status         every member listed with its role, host, pid and version; a
-#                  killed agent shown as gone, not hidden
+#                  silent (SIGSTOPped) agent shown as gone, not hidden
 #   ctl            checkpoint (file appears), eval (a row in eval.csv), pause
 #                  (ticks stop, nobody gone), resume (ticks go on), stop (every
 #                  process exits 0, final checkpoint)
@@ -60,18 +60,19 @@ status)
   cat "$tmp/table.out"
   expect_in "$tmp/table.out" "^agent +0\.1 " "agent 0.1 in the table"
   expect_in "$tmp/table.out" "^4 members \(0 gone\)" "the summary line"
-  # WHEN agent 0.1 is killed while a status listens THEN it is shown gone, not hidden
+  # WHEN agent 0.1 freezes (SIGSTOP: silent, yet no exit that would make the
+  # launcher stop the others) while a status listens THEN it is shown gone, not hidden
   victim="$(member agent 1 pid)"
   "$bin" status "${tool[@]}" --json --listen-ms 5000 > "$tmp/status_kill.json" &
   status_pid=$!
   sleep 1.5
+  kill -STOP "$victim"
+  wait "$status_pid" || fail "status while an agent is silent"
   kill -9 "$victim"
-  wait "$status_pid" || fail "status while an agent dies"
   mv "$tmp/status_kill.json" "$tmp/status.json"
-  # (the launcher then stops the others: they may show as left, never as gone)
   [ "$(member agent 1 gone)" = True ] && [ "$(member agent 1 state)" = gone ] ||
-    fail "killed agent 0.1 not shown as gone: $(cat "$tmp/status.json")"
-  [ "$(member agent 0 state)" != gone ] || fail "agent 0.0 shown as gone too"
+    fail "silent agent 0.1 not shown as gone: $(cat "$tmp/status.json")"
+  [ "$(member agent 0 state)" = running ] || fail "agent 0.0 not running: $(cat "$tmp/status.json")"
   stop_run
   ;;
 ctl)
