@@ -37,6 +37,12 @@ start_run() {
   done
   tail -n 30 "$tmp/launch.out"; fail "the run did not start"
 }
+# world_ticks: world 0's progress, asking again when a status missed it (a
+# fresh participant's discovery can take longer than one listen under load).
+world_ticks() {
+  local t
+  for _ in 1 2 3 4; do status_json; t="$(member world 0 progress)"; [ -n "$t" ] && { echo "$t"; return; }; done
+}
 stop_run() { [ -n "${launch_pid:-}" ] && kill "$launch_pid" 2>/dev/null && wait "$launch_pid" 2>/dev/null; launch_pid=""; }
 # A failing check must not leave a run behind on the shared domain.
 trap 'stop_run; [ -n "${watch_pid:-}" ] && kill "$watch_pid" 2>/dev/null' EXIT
@@ -88,17 +94,17 @@ ctl)
   [ "$(rows "$run/eval.csv")" -eq $((before + 1)) ] || fail "ctl eval added no row to eval.csv"
   # pause: ticks stop, heartbeats go on, nobody is declared gone
   ctl pause
-  status_json; t1="$(member world 0 progress)"
+  t1="$(world_ticks)"
   sleep 3
-  status_json; t2="$(member world 0 progress)"
+  t2="$(world_ticks)"
   echo "paused: world ticks $t1 -> $t2"
-  [ "$t1" = "$t2" ] || fail "ticks advanced while paused ($t1 -> $t2)"
+  [ -n "$t1" ] && [ "$t1" = "$t2" ] || fail "ticks advanced while paused ($t1 -> $t2)"
   [ "$(member world 0 state)" = paused ] || fail "world state $(member world 0 state)"
   for m in "trainer 0" "agent 0" "agent 1"; do [ "$(member $m gone)" = False ] || fail "$m gone while paused"; done
   # resume: ticks go on
   ctl resume
   sleep 2
-  status_json; t3="$(member world 0 progress)"
+  t3="$(world_ticks)"
   echo "resumed: world ticks $t2 -> $t3"
   [ "$t3" -gt "$t2" ] || fail "ticks did not resume ($t2 -> $t3)"
   # stop: a clean end, every process exits 0, final checkpoint and policy
