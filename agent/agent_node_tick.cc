@@ -53,6 +53,7 @@ void AgentNode::FollowNewWorld(int64_t incarnation, int64_t tick) {
   } else {
     agent_.reset();  // re-created from the new world's first observation
   }
+  late_join_ = false;  // every agent of the new world starts at its tick 0: in step
   heartbeat_->SetState(MemberState::kReady);  // not in rounds until it collects again
   std::vector<bus::MapDeltaMsg> early;
   early.swap(future_deltas_);

@@ -29,7 +29,8 @@ if(UAVLOC_WITH_DDS)
   foreach(vendor fastdds cyclonedds)
     foreach(role world trainer agent)
       uavloc_integration(restart_${role}_${vendor} 218 restart.sh ${role} ${vendor})
-      set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES RESOURCE_LOCK domain218)
+      set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES TIMEOUT 120
+                           RESOURCE_LOCK domain218)
     endforeach()
   endforeach()
   # Chaos: 2 worlds x 2 drones under the supervisor, kill -9 every ~10 s (a few

@@ -8,6 +8,9 @@
 # same algorithm without faults). Both figures are printed.
 #   chaos.sh [VENDOR]   (default fastdds)
 source "$(dirname "$0")/common.sh"
+# Processes an earlier run on this domain left behind (a run killed by ctest's
+# timeout never reaches its cleanup) would talk to this one: stop them first.
+pkill -KILL -f -- "uavloc [a-z]+ --config .*topology.domain_id=$domain( |$)" 2>/dev/null && sleep 1
 vendor="${1:-fastdds}"
 steps=60000
 scenarios=50

@@ -11,6 +11,9 @@
 # — for UAVLOC_RESTART_STEPS env steps, killing the process after
 # UAVLOC_RESTART_KILL_AFTER seconds (default 20).
 source "$(dirname "$0")/common.sh"
+# Processes an earlier run on this domain left behind (a run killed by ctest's
+# timeout never reaches its cleanup) would talk to this one: stop them first.
+pkill -KILL -f -- "uavloc [a-z]+ --config .*topology.domain_id=$domain( |$)" 2>/dev/null && sleep 1
 role="${1:?role}" vendor="${2:?vendor}"
 run="$tmp/runs/restart"
 if [ -n "${UAVLOC_RESTART_CONFIG:-}" ]; then

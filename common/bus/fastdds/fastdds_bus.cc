@@ -235,7 +235,14 @@ class FastReader final : public TopicReader<T> {
     core_->subscriber->delete_datareader(reader_);
   }
 
-  bool HasData() const override { return reader_->get_unread_count() > 0; }
+  // Not get_unread_count(): Fast DDS 2.9.1 asserts inside it (DataReaderHistory.cpp:566,
+  // "ret_val == counters_.samples_unread") once a KEEP_LAST instance has replaced
+  // an unread sample — seen in the trainer under load. We only ever take, so
+  // "an untaken sample" is the same question.
+  bool HasData() const override {
+    dds::SampleInfo info;
+    return reader_->get_first_untaken_info(&info) == ReturnCode_t::RETCODE_OK;
+  }
   int Matched() const override { return listener_->matched.load(); }
 
   int Take(std::vector<T>* out, int max) override {
