@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Chaos (DESIGN §7, crash-recovery): two worlds x two drones + trainer on
 # loopback under `deploy/launch --restart on-failure`, and a kill -9 of a
-# random process every ~10 s — the first three are a world, the trainer and an
-# agent, so each role dies at least once. Training must reach its budget, the
+# random process every ~10 s — the first three, 4-6 s apart, are a world, the
+# trainer and an agent, so each role dies at least once. Training must reach its budget, the
 # final policy must load, and it must evaluate within noise of an undisturbed
 # run of the same budget (the in-process trainer, same config and seed: the
 # same algorithm without faults). Both figures are printed.
@@ -38,7 +38,9 @@ RANDOM=7
 order=(world trainer agent)
 kills=0
 while kill -0 "$launcher" 2>/dev/null; do
-  sleep $((8 + RANDOM % 5))
+  # The first three kills (one per role) come every 4-6 s, so a fast run on a
+  # quiet machine (~30 s) still loses each role; then every 8-12 s.
+  if [ "$kills" -lt 3 ]; then sleep $((4 + RANDOM % 3)); else sleep $((8 + RANDOM % 5)); fi
   kill -0 "$launcher" 2>/dev/null || break
   role="${order[$kills]:-}"
   [ -n "$role" ] || role="${order[$((RANDOM % 3))]}"
