@@ -54,6 +54,7 @@ Wait AgentNode::Update() {
     grad_.round = agent_->round();
     grad_w_->Write(grad_);
     late_join_ = false;
+    weights_displaced_ = false;  // only a displacement after this send can hide our weights
     auto sent = Clock::now();
     bool trainer_logged = false;
     for (;;) {
