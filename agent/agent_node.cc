@@ -209,7 +209,9 @@ int AgentNode::Run() {
 
 int RunAgentNode(const NodeOptions& options, StopSignal* stop) {
   AgentNode node(options, stop);
-  return node.Run();
+  const int code = node.Run();
+  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
+  return code;
 }
 
 }  // namespace uavloc::node

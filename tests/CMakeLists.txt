@@ -4,7 +4,7 @@ file(GLOB TEST_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 list(FILTER TEST_SRCS INCLUDE REGEX "${UAVLOC_TEST_FILTER}")
 add_executable(uavloc_tests ${TEST_SRCS})
 uavloc_target_defaults(uavloc_tests)
-target_link_libraries(uavloc_tests PRIVATE uavloc_trainer uavloc_bus GTest::gtest_main GTest::gmock)
+target_link_libraries(uavloc_tests PRIVATE uavloc_trainer uavloc_node_runtime uavloc_bus GTest::gtest_main GTest::gmock)
 target_compile_definitions(uavloc_tests PRIVATE
   UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UAVLOC_PAPER_MAPS_DIR="${PROJECT_SOURCE_DIR}/world/suites/paper_train")

@@ -73,12 +73,15 @@ void EnableSecurity(const Common& c, const proto::Config& config, const std::str
   bus::SetProcessSecurity(config.security().dir(), identity);
 }
 
-// Runs a node with SIGINT / SIGTERM turned into a clean stop. SignalWake is
-// created before the node (whose DDS participant starts threads).
+// Runs a node with SIGINT / SIGTERM turned into a clean stop, and its DDS
+// teardown bounded to 5 s (TeardownDeadline). SignalWake is created before the
+// node (whose DDS participant starts threads).
 int RunNode(int (*run)(const node::NodeOptions&, node::StopSignal*), const node::NodeOptions& o) {
   node::MsSinceStart();  // the clock of the log lines and the recovery times starts here
   node::Incarnation();   // fixed once, before any heartbeat
+  node::TeardownDeadline teardown(std::chrono::seconds(5));
   node::StopSignal stop;
+  stop.OnFinished([&](int code) { teardown.Arm(code); });
   bus::SignalWake wake([&] { stop.Stop(); });
   return run(o, &stop);
 }

@@ -29,9 +29,10 @@ int RunStatus(int argc, char** argv) {
   app.add_flag("--watch", watch, "refresh the table in place every second until Ctrl-C");
   app.add_flag("--json", json, "print one StatusReport (common/proto/operating.proto) as JSON");
   app.add_option("--listen-ms", listen_ms,
-                 "listen this long before the first report (default 3 heartbeat periods, at "
-                 "least 3000 ms: discovery of a new participant can take a couple of "
-                 "announcement rounds, plus one heartbeat of everyone)")
+                 "listen exactly this long before the first report (default: at least 3 "
+                 "heartbeat periods and 3000 ms, then on until nobody new was heard for 2 "
+                 "heartbeat periods, 15 s at most: under load, discovery of busy peers can "
+                 "take seconds)")
       ->check(CLI::Range(0, 600000));
   try {
     app.parse(argc, argv);
@@ -40,7 +41,7 @@ int RunStatus(int argc, char** argv) {
   }
   if (watch && json) throw std::invalid_argument("--watch and --json: pick one");
   const proto::Config config = ResolveToolConfig(config_path, sets, vendor);
-  if (listen_ms == 0) listen_ms = std::max(3000, 3 * config.topology().heartbeat_ms());
+  const int heartbeat_ms = config.topology().heartbeat_ms();
 
   std::unique_ptr<bus::Bus> bus;
   bus::SignalWake on_signal([&] {
@@ -49,7 +50,13 @@ int RunStatus(int argc, char** argv) {
   bus = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(), "uavloc-status");
   MemberTable table(config, *bus);
   const auto t0 = node::Clock::now();
-  table.Listen(std::chrono::milliseconds(listen_ms));
+  if (listen_ms > 0) {
+    table.Listen(std::chrono::milliseconds(listen_ms));
+  } else {
+    using ms = std::chrono::milliseconds;
+    table.ListenSettled(ms(std::max(3000, 3 * heartbeat_ms)), ms(2 * heartbeat_ms),
+                        ms(std::max(15000, 6 * heartbeat_ms)));
+  }
   auto report = [&] {
     proto::StatusReport r;
     r.set_vendor(bus::VendorName(config.topology().vendor()));

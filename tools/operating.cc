@@ -101,6 +101,20 @@ void MemberTable::Listen(std::chrono::milliseconds ms) {
   }
 }
 
+void MemberTable::ListenSettled(std::chrono::milliseconds min, std::chrono::milliseconds quiet,
+                                std::chrono::milliseconds max) {
+  const auto t0 = Membership::Clock::now();
+  auto last_new = t0;
+  size_t heard = 0;
+  for (;;) {
+    Listen(std::chrono::milliseconds(100));
+    const auto now = Membership::Clock::now();
+    if (const size_t n = Rows().size(); n > heard) heard = n, last_new = now;
+    if (bus_.woken() || now - t0 >= max) return;
+    if (now - t0 >= min && heard > 0 && now - last_new >= quiet) return;
+  }
+}
+
 std::vector<proto::MemberStatus> MemberTable::Rows() const {
   std::vector<proto::MemberStatus> rows;
   members_.ForEach(Membership::Clock::now(), [&](const bus::MemberMsg& m, bool alive, int64_t ms) {

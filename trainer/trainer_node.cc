@@ -184,7 +184,9 @@ int TrainerNode::Run() {
 
 int RunTrainerNode(const NodeOptions& options, StopSignal* stop) {
   TrainerNode node(options, stop);
-  return node.Run();
+  const int code = node.Run();
+  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
+  return code;
 }
 
 }  // namespace uavloc::node

@@ -166,7 +166,9 @@ int WorldNode::Run() {
 
 int RunWorldNode(const NodeOptions& options, StopSignal* stop) {
   WorldNode node(options, stop);
-  return node.Run();
+  const int code = node.Run();
+  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
+  return code;
 }
 
 }  // namespace uavloc::node

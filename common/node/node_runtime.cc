@@ -34,6 +34,28 @@ void StopSignal::Stop() {
   if (bus_) bus_->Wake();
 }
 
+TeardownDeadline::~TeardownDeadline() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    done_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void TeardownDeadline::Arm(int exit_code) {
+  if (thread_.joinable()) return;
+  thread_ = std::thread([this, exit_code] {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (cv_.wait_for(lock, limit_, [this] { return done_; })) return;
+    Log("DDS teardown still running " + std::to_string(limit_.count()) +
+        " ms after the node finished: exiting with status " + std::to_string(exit_code) +
+        " without it");
+    std::fflush(nullptr);
+    _exit(exit_code);
+  });
+}
+
 // ---------------------------------------------------------------- heartbeat
 Heartbeat::Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::milliseconds period)
     : writer_(bus.Writer<bus::MemberMsg>(bus::Topic::kMember)), period_(period), msg_(self) {

@@ -55,11 +55,41 @@ class StopSignal {
   void Detach();
   void Stop();
   bool stopped() const { return stopped_.load(); }
+  // The node has finished its work and is about to destroy its DDS entities;
+  // the front end may bound that teardown (TeardownDeadline).
+  void OnFinished(std::function<void(int exit_code)> f) { on_finished_ = std::move(f); }
+  void Finished(int exit_code) {
+    if (on_finished_) on_finished_(exit_code);
+  }
 
  private:
   std::mutex mu_;
   bus::Bus* bus_ = nullptr;
   std::atomic<bool> stopped_{false};
+  std::function<void(int)> on_finished_;
+};
+
+// Bounds a finished process's teardown: once armed, if the process is still
+// alive `limit` later it says so and leaves with the node's exit code
+// (_exit: no destructors). Fast DDS 2.9 once took more than 10 s deleting an
+// agent's participant after its trainer had been killed with -9 and
+// restarted (CI, integration.supervise_trainer_restart): the agent had logged
+// its results and stopped, and its supervisor killed it as hung. Nothing is
+// lost by skipping a teardown: results and checkpoints are written before.
+class TeardownDeadline {
+ public:
+  explicit TeardownDeadline(std::chrono::milliseconds limit) : limit_(limit) {}
+  ~TeardownDeadline();  // disarms: the teardown ended in time
+  TeardownDeadline(const TeardownDeadline&) = delete;
+  TeardownDeadline& operator=(const TeardownDeadline&) = delete;
+  void Arm(int exit_code);
+
+ private:
+  std::chrono::milliseconds limit_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::thread thread_;
 };
 
 // Publishes this process's Member heartbeat every topology.heartbeat_ms from

@@ -63,7 +63,7 @@ case "$1" in
     pid="$(pid_of agent "--drone 1")"; [ -n "$pid" ] || fail "no agent0.1 process"
     # WHEN agent0.1 is killed with kill -9
     kill_and_expect agent0.1 "$pid"
-    finish 40
+    finish 60
     # THEN it was started again, rejoined the rounds, and training finished
     [ "$rc" -eq 0 ] || fail "deploy/launch exited $rc"
     [ "$(grep -c "training: agent 1 = world 0 drone 1" "$run/agent0.1.log")" -eq 2 ] ||
@@ -84,7 +84,7 @@ case "$1" in
     # THEN it is started again with --resume of the same run dir ...
     expect_in "$out" "^\[launch\] trainer: .* trainer --config .* --resume $run( |$)" "trainer restarted with --resume"
     # ... and (runtime side) the agents follow it: training finishes
-    finish 30 "training after the trainer's restart (runtime: agents must follow a resumed trainer)"
+    finish 60 "training after the trainer's restart (runtime: agents must follow a resumed trainer)"
     [ "$rc" -eq 0 ] || fail "deploy/launch exited $rc"
     [ "$(csv_last "$run/metrics.csv" env_steps)" = $((updates * 64)) ] || fail "env_steps"
     [ -s "$run/policy.pb" ] || fail "no policy.pb"

@@ -1,0 +1,42 @@
+// TeardownDeadline (common/node/node_runtime.h): a finished process whose
+// teardown hangs leaves with the node's exit code and says why; one whose
+// teardown ends in time is untouched.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "common/node/node_runtime.h"
+
+namespace uavloc::node {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(TeardownDeadlineDeathTest, AHangingTeardownExitsWithTheNodesCodeAndSaysSo) {
+  EXPECT_EXIT(
+      {
+        TeardownDeadline deadline(milliseconds(50));
+        deadline.Arm(7);
+        std::this_thread::sleep_for(std::chrono::seconds(10));  // the "hang"
+      },
+      testing::ExitedWithCode(7),
+      "DDS teardown still running 50 ms after the node finished: exiting with status 7");
+}
+
+TEST(TeardownDeadlineDeathTest, ATeardownThatEndsInTimeLeavesTheProcessAlone) {
+  EXPECT_EXIT(
+      {
+        {
+          TeardownDeadline deadline(milliseconds(200));
+          deadline.Arm(7);
+          std::this_thread::sleep_for(milliseconds(20));  // teardown done in time
+        }
+        std::this_thread::sleep_for(milliseconds(400));  // past the old deadline
+        std::exit(0);
+      },
+      testing::ExitedWithCode(0), "");
+}
+
+}  // namespace
+}  // namespace uavloc::node
