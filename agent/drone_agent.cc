@@ -1,12 +1,10 @@
 // One drone's agent (contract in drone_agent.h): ticks, episode bookkeeping
 // and the map-delta exchange; the rollout, acting and gradients are in
-// drone_agent_learn.cc. Every step mirrors agent/swarm_collector.cc
-// (collection) and trainer/ppo_trainer.cc (the gradient half of Update) for
-// the rows of one drone; keep them in step.
+// drone_agent_learn.cc. The per-drone step itself is DroneSteps' (one row
+// per env), called in agent/swarm_collector.cc's order.
 #include "agent/drone_agent.h"
 
 #include <algorithm>
-#include <cmath>
 #include <stdexcept>
 
 #include "common/bus/validate.h"
@@ -55,8 +53,8 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
       full_every_(std::max(1, config.env().map_full_sync_every())),
       delay_(config.env().map_delta_delay()),
       drop_(config.env().map_delta_drop()),
-      scaler_(std::max(1, envs), config.learner().gamma()),
       net_(nn::NetConfigFromProto(config.learner(), obs_dim_)),
+      drone_steps_(config.learner(), std::clamp(envs, 1, bus::kMaxEnvs), obs_dim_),
       rng_(seed),
       drop_rng_(exchange_seed) {
   Require(world_id >= 0 && world_id < bus::kMaxWorlds,
@@ -73,19 +71,12 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
               " exceeds the " + std::to_string(seqs) + " sequences of one drone's rollout");
   views_.assign(size_t(envs), DroneView(config.env(), NeighbourInputs(config)));
   started_.assign(size_t(envs), 0);
-  obs_.assign(size_t(envs) * obs_dim_, 0.f);
-  final_obs_.assign(size_t(envs) * obs_dim_, 0.f);
-  start_.assign(size_t(envs), 1);
-  valid_.assign(size_t(envs), 0);
-  reward_.assign(size_t(envs), 0.f);
-  raw_return_.assign(size_t(envs), 0.f);
-  terminal_.assign(size_t(envs), 0);
-  truncated_.assign(size_t(envs), 0);
+  std::fill(drone_steps_.valid().begin(), drone_steps_.valid().end(), 0);  // until followed
   done_.assign(size_t(envs), 0);
   starting_.assign(size_t(envs), 0);
   first_.assign(size_t(envs), SensorReading{});
   last_.assign(size_t(envs), SensorReading{});
-  state_.Resize(net_.config(), envs);
+  drone_steps_.ResetState(net_.config());
   if (mode == AgentMode::kTrain)
     rollout_ = std::make_unique<Rollout>(steps_, envs, config.learner().seq_len(), obs_dim_,
                                          net_.config());
@@ -124,7 +115,7 @@ TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs, bool allow_gap)
   const bool join = acted_tick_ < 0 || obs.tick != acted_tick_ + 1;
   if (join) {
     std::fill(started_.begin(), started_.end(), 0);
-    std::fill(valid_.begin(), valid_.end(), 0);
+    std::fill(drone_steps_.valid().begin(), drone_steps_.valid().end(), 0);
     collecting_ = false;
     acted_step_ = -1;
   }
@@ -142,20 +133,12 @@ TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs, bool allow_gap)
   }
   // Rewards of the step our last action took (SwarmCollector::Collect).
   two_phase_ = false;
+  drone_steps_.ClearStep();
   for (int e = 0; e < envs_; ++e) {
     const SensorReading& f = last_[size_t(e)];
-    terminal_[e] = truncated_[e] = 0;
-    reward_[e] = 0.f;
     done_[e] = started_[e] && f.done;
     if (!started_[e]) continue;
-    if (valid_[e]) {
-      reward_[e] = views_[e].OnStep(f);
-      raw_return_[e] += reward_[e];
-      // A crash or the swarm's success / extinction ends the drone's episode
-      // for real; a time limit is bootstrapped instead.
-      terminal_[e] = f.crashed || (f.done && !f.truncated);
-      truncated_[e] = !terminal_[e] && f.truncated;
-    }
+    drone_steps_.Reward(e, views_[e], f);
     if (done_[e]) {
       RecordFinished(e, f);
       if (f.truncated) two_phase_ = true;
@@ -184,7 +167,7 @@ void DroneAgent::RecordFinished(int e, const SensorReading& last) {
   ep.success = last.success;
   ep.crashed = !last.active;
   ep.steps = last.step;
-  ep.episode_return = raw_return_[e];
+  ep.episode_return = drone_steps_.raw_return(e);
   ++rollout_episodes_;
 }
 
@@ -211,12 +194,8 @@ void DroneAgent::StartEnv(int e, const SensorReading& first) {
 }
 
 void DroneAgent::FinishStart(int e, const SensorReading& first) {
-  views_[e].Observe(first, std::span(obs_).subspan(size_t(e) * obs_dim_, obs_dim_));
+  drone_steps_.Start(e, views_[e], first);
   started_[e] = 1;
-  start_[e] = 1;
-  valid_[e] = 1;
-  raw_return_[e] = 0.f;
-  scaler_.EndEpisode(e);
 }
 
 bool DroneAgent::AddPeerDelta(const bus::MapDeltaMsg& msg) {
@@ -292,12 +271,10 @@ void DroneAgent::CompleteExchange() {
       const SensorReading& f = last_[size_t(e)];
       if (!started_[e]) continue;
       if (!done_[e]) {
-        views_[e].Observe(f, std::span(obs_).subspan(size_t(e) * obs_dim_, obs_dim_));
-        start_[e] = 0;
-        valid_[e] = f.active;
+        drone_steps_.Continue(e, views_[e], f);
       } else if (f.truncated) {
         // The final observation of a time-limited episode, for bootstrapping.
-        views_[e].Observe(f, std::span(final_obs_).subspan(size_t(e) * obs_dim_, obs_dim_));
+        drone_steps_.Final(e, views_[e], f);
       }
     }
     for (int e = 0; e < envs_; ++e)

@@ -2,9 +2,10 @@
 // the agent process (agent/agent_node.cc) feeds it the world's readings and
 // its peers' MapDeltas and sends what it produces (actions, its own MapDeltas,
 // per-minibatch PPO gradients). It is the in-process SwarmCollector + the
-// gradient half of PpoTrainer::Update, cut down to one drone, with the same
-// maths and the same RNG draw order: with one drone per world the rollout,
-// the GAE and every minibatch gradient equal the in-process ones bit for bit
+// gradient half of PpoTrainer::Update, cut down to one drone: the per-drone
+// step and the minibatch gradient are the same code (agent/drone_steps.h), so
+// with one drone per world the rollout, the GAE and every minibatch gradient
+// equal the in-process ones bit for bit
 // (DD-PPO, Wijmans et al. 2020: each worker computes gradients on its own
 // experience; the trainer averages them).
 //
@@ -50,8 +51,8 @@
 #include <string>
 #include <vector>
 
+#include "agent/drone_steps.h"
 #include "agent/drone_view.h"
-#include "agent/reward_scaler.h"
 #include "agent/rollout.h"
 #include "common/bus/messages.h"
 #include "common/nn/network.h"
@@ -146,7 +147,7 @@ class DroneAgent {
   int drone() const { return drone_; }
   int64_t dropped_deltas() const { return dropped_deltas_; }
   const DroneView& view(int env) const { return views_[size_t(env)]; }
-  const float* observation(int env) const { return obs_.data() + size_t(env) * obs_dim_; }
+  const float* observation(int env) const { return drone_steps_.observation(env); }
 
  private:
   struct Pending {
@@ -162,8 +163,6 @@ class DroneAgent {
   void RecordFinished(int env, const SensorReading& last);
   void MergeDue();
   void FinishTick();
-  void Bootstrap();
-  float SampleAction(const float* logits, int* action);
 
   proto::Config config_;
   int world_id_, drone_, drones_, envs_, obs_dim_, steps_;
@@ -174,26 +173,14 @@ class DroneAgent {
 
   std::vector<DroneView> views_;
   std::vector<uint8_t> started_;  // env has an episode this agent follows
-  std::vector<float> obs_, final_obs_;
-  std::vector<uint8_t> start_, valid_;
-  std::vector<float> reward_, raw_return_;
-  std::vector<uint8_t> terminal_, truncated_, done_, starting_;
+  std::vector<uint8_t> done_, starting_;
   std::vector<SensorReading> first_;  // first reading of envs starting this tick
   std::vector<SensorReading> last_;   // readings of the tick being processed
-  RewardScaler scaler_;
 
   nn::Network net_;
-  nn::RecurrentState state_;
-  nn::MatX<float> logits_;
-  nn::VecX<float> values_;
-  nn::StepWorkspace boot_ws_;
-  nn::RecurrentState boot_state_;
-  nn::MatX<float> boot_obs_, boot_logits_;
-  nn::VecX<float> boot_values_;
+  DroneSteps drone_steps_;  // one row per env
   std::unique_ptr<Rollout> rollout_;
-  nn::SequenceBatch batch_;
-  nn::PpoWorkspace ws_;
-  std::vector<int32_t> order_;
+  GradientScratch scratch_;
   std::mt19937_64 rng_, drop_rng_;
   int64_t version_ = -1, round_ = 0;
 

@@ -121,4 +121,16 @@ void Rollout::Gather(const std::vector<int32_t>& order, int begin, int end,
   }
 }
 
+double Rollout::ExplainedVariance() const {
+  double n = 0, sy = 0, syy = 0, sd = 0, sdd = 0;
+  for (size_t i = 0; i < valid_.size(); ++i) {
+    if (!valid_[i]) continue;
+    const double y = ret_[i], d = y - value_[i];
+    n += 1, sy += y, syy += y * y, sd += d, sdd += d * d;
+  }
+  if (n < 2) return 0;
+  const double var_y = syy / n - (sy / n) * (sy / n), var_d = sdd / n - (sd / n) * (sd / n);
+  return var_y > 1e-12 ? 1.0 - var_d / var_y : 0.0;
+}
+
 }  // namespace uavloc

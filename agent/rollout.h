@@ -60,6 +60,9 @@ class Rollout {
   void ComputeAdvantages(const float* last_value, float gamma, float lambda);
   const std::vector<float>& advantages() const { return adv_; }
   const std::vector<float>& returns() const { return ret_; }
+  // Explained variance of the value predictions over the valid samples (after
+  // ComputeAdvantages), for the logs of both runtimes.
+  double ExplainedVariance() const;
 
   // Sequence ids 0..sequences()-1 shuffled by `rng` (sequence = chunk * rows + row).
   void Shuffle(std::mt19937_64& rng, std::vector<int32_t>* order) const;

@@ -2,7 +2,9 @@
 // (one row per env and drone, row e * drones + d), parameter sharing — every
 // drone runs the same network with its own LSTM state and its own map replica.
 // Map sharing goes only through MapDeltas (DeltaExchange), as over DDS.
-// Crashed drones are padding (valid = 0) until their episode ends.
+// Crashed drones are padding (valid = 0) until their episode ends. The
+// per-drone step itself (act, reward, observe, GAE) is agent/drone_steps.h,
+// the same code the DDS agent runs; this class feeds it a VecWorld.
 #pragma once
 
 #include <memory>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "agent/delta_exchange.h"
+#include "agent/drone_steps.h"
 #include "agent/drone_view.h"
 #include "agent/reward_scaler.h"
 #include "agent/rollout.h"
@@ -37,11 +40,10 @@ class SwarmCollector {
   // advantages. Returns env steps taken (T * envs).
   int64_t Collect(const nn::Network& net, std::mt19937_64& rng, Rollout* rollout,
                   CollectStats* stats);
-  RewardScaler& scaler() { return scaler_; }
+  RewardScaler& scaler() { return steps_.scaler(); }
 
  private:
   void StartEpisode(int env);
-  float SampleAction(const float* logits, std::mt19937_64& rng, int* action) const;
 
   proto::Config config_;
   int envs_, drones_, rows_, obs_dim_;
@@ -49,19 +51,7 @@ class SwarmCollector {
   std::vector<DroneView> views_;
   std::vector<DeltaExchange> exchange_;
   std::vector<std::mt19937_64> exchange_rng_;
-  RewardScaler scaler_;
-  nn::RecurrentState state_;
-  std::vector<float> obs_, final_obs_;
-  std::vector<uint8_t> start_, valid_;
-  std::vector<int> actions_;
-  std::vector<float> reward_, raw_return_;
-  nn::MatX<float> logits_;
-  nn::VecX<float> values_;
-  // Bootstrapping truncated rows: a small separate batch.
-  nn::StepWorkspace boot_ws_;
-  nn::RecurrentState boot_state_;
-  nn::MatX<float> boot_obs_, boot_logits_;
-  nn::VecX<float> boot_values_;
+  DroneSteps steps_;
 };
 
 }  // namespace uavloc

@@ -1,6 +1,7 @@
 #include "trainer/learner.h"
 
 #include <algorithm>
+#include <sstream>
 #include <stdexcept>
 
 #include "common/nn/serialize.h"
@@ -37,13 +38,27 @@ void Learner::PolicyToProto(int64_t env_steps, proto::PolicyPb* policy) const {
   policy->set_env_steps(env_steps);
 }
 
-void Learner::Save(proto::Checkpoint* ckpt, const Counters& counters) const {
-  PolicyToProto(counters.env_steps, ckpt->mutable_policy());
-  nn::AdamToProto(adam_, ckpt->mutable_adam());
-  ckpt->set_env_steps(counters.env_steps);
-  ckpt->set_updates(counters.updates);
-  ckpt->set_episodes(counters.episodes);
-  ckpt->set_next_eval_env_steps(counters.next_eval);
+void Learner::WriteCheckpoint(const std::string& path, const Counters& counters,
+                              const std::mt19937_64* rng,
+                              const RunningMeanStd* returns) const {
+  proto::Checkpoint ckpt;
+  PolicyToProto(counters.env_steps, ckpt.mutable_policy());
+  nn::AdamToProto(adam_, ckpt.mutable_adam());
+  ckpt.set_env_steps(counters.env_steps);
+  ckpt.set_updates(counters.updates);
+  ckpt.set_episodes(counters.episodes);
+  ckpt.set_next_eval_env_steps(counters.next_eval);
+  if (rng != nullptr) {
+    std::ostringstream out;  // the standard's textual engine state: exact
+    out << *rng;
+    ckpt.set_rng_state(out.str());
+  }
+  if (returns != nullptr) {
+    ckpt.set_return_running_mean(returns->mean);
+    ckpt.set_return_running_var(returns->var);
+    ckpt.set_return_running_count(returns->count);
+  }
+  WriteProtoAtomic(path, ckpt);
 }
 
 void Learner::SavePolicy(const std::string& path, int64_t env_steps) const {
@@ -52,11 +67,18 @@ void Learner::SavePolicy(const std::string& path, int64_t env_steps) const {
   WriteProtoAtomic(path, policy);
 }
 
-Learner::Counters Learner::Resume(const std::string& path, proto::Checkpoint* out) {
-  proto::Checkpoint local;
-  proto::Checkpoint& ckpt = out != nullptr ? *out : local;
+Learner::Counters Learner::Resume(const std::string& path, std::mt19937_64* rng,
+                                  RunningMeanStd* returns) {
+  proto::Checkpoint ckpt;
   ReadProto(path, &ckpt);
   Load(ckpt, path);
+  if (rng != nullptr) {
+    std::istringstream in(ckpt.rng_state());
+    in >> *rng;
+    if (!in) throw std::invalid_argument(path + ": bad rng_state");
+  }
+  if (returns != nullptr)
+    *returns = {ckpt.return_running_mean(), ckpt.return_running_var(), ckpt.return_running_count()};
   return {ckpt.env_steps(), ckpt.updates(), ckpt.episodes(), ckpt.next_eval_env_steps()};
 }
 

@@ -2,12 +2,15 @@
 // trainer process: global gradient-norm clipping, Adam, learning-rate schedule
 // and the policy version counter. The gradient itself is computed elsewhere
 // (nn::ComputePpoGradient, inside the agent) — this boundary is what lets the
-// distributed runtime send gradients instead of samples.
+// distributed runtime send gradients instead of samples. Checkpoints of both
+// trainers are written and read here, once: the optimiser state, the progress
+// counters and, for the in-process trainer, its sampling state.
 #pragma once
 
 #include <cstdint>
 #include <random>
 
+#include "agent/reward_scaler.h"
 #include "common/nn/adam.h"
 #include "common/nn/network.h"
 #include "common/proto/checkpoint.pb.h"
@@ -28,17 +31,24 @@ class Learner {
   double Apply(float* grad, int64_t env_steps);
   float LearningRate(int64_t env_steps) const;
 
-  // Full optimiser state <-> checkpoint (network, Adam, version). Save also
-  // writes the progress counters every trainer keeps (in-process and DDS).
+  // The progress counters every trainer keeps (in-process and DDS).
   struct Counters {
     int64_t env_steps = 0, updates = 0, episodes = 0, next_eval = 0;
   };
-  void Save(proto::Checkpoint* ckpt, const Counters& counters) const;
-  // Reads the checkpoint at `path`, restores network, Adam and version from it
-  // and returns its counters; `ckpt` (optional) receives the whole message for
-  // the fields a trainer keeps of its own. Throws std::invalid_argument naming
-  // the file.
-  Counters Resume(const std::string& path, proto::Checkpoint* ckpt = nullptr);
+  // Checkpoints. Besides the learner, only the in-process trainer has a
+  // sampling state to keep: `rng`, the generator of its action draws and
+  // shuffles, and `returns`, the reward scaler's statistics (in the DDS runtime
+  // both live in the agents and stay null; their fields are then absent).
+  // Writes network, Adam, version, counters and what is given atomically to
+  // `path`; throws what WriteProtoAtomic throws.
+  void WriteCheckpoint(const std::string& path, const Counters& counters,
+                       const std::mt19937_64* rng = nullptr,
+                       const RunningMeanStd* returns = nullptr) const;
+  // Reads the checkpoint at `path`, restores network, Adam, version and what
+  // is given, and returns its counters. Throws std::invalid_argument naming
+  // the file (also for a missing or bad rng_state when `rng` is asked for).
+  Counters Resume(const std::string& path, std::mt19937_64* rng = nullptr,
+                  RunningMeanStd* returns = nullptr);
   // Weights only (config, parameters, version, env steps), written atomically:
   // what deployment and `uavloc eval --policy` load.
   void SavePolicy(const std::string& path, int64_t env_steps) const;

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "agent/learned_policy.h"
 #include "common/config.h"
@@ -20,25 +19,6 @@ using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
 int Envs(const proto::Config& c) { return c.topology().worlds() * c.topology().envs_per_world(); }
-
-std::string RngBytes(const std::mt19937_64& rng) {
-  std::ostringstream out;
-  out << rng;
-  return out.str();
-}
-
-// Explained variance of the value predictions over the valid samples.
-double ExplainedVariance(const Rollout& r, int64_t n_total, const float* values, const uint8_t* valid) {
-  double n = 0, sy = 0, syy = 0, sd = 0, sdd = 0;
-  for (int64_t i = 0; i < n_total; ++i) {
-    if (!valid[i]) continue;
-    const double y = r.returns()[i], d = y - values[i];
-    n += 1, sy += y, syy += y * y, sd += d, sdd += d * d;
-  }
-  if (n < 2) return 0;
-  const double var_y = syy / n - (sy / n) * (sy / n), var_d = sdd / n - (sd / n) * (sd / n);
-  return var_y > 1e-12 ? 1.0 - var_d / var_y : 0.0;
-}
 
 }  // namespace
 
@@ -92,29 +72,23 @@ UpdateStats PpoTrainer::Update() {
   t0 = Clock::now();
   const auto& L = config_.learner();
   const nn::PpoHyper hyper = nn::PpoHyperFromProto(L);
-  const int mb = L.minibatches(), n_seq = rollout_.sequences();
+  // The rounds of the DDS runtime, one agent's gradient each: the same
+  // MinibatchGradient, then the trainer's Apply.
   int n_stats = 0;
-  for (int epoch = 0; epoch < L.epochs(); ++epoch) {
-    rollout_.Shuffle(rng_, &order_);
-    for (int m = 0; m < mb; ++m) {
-      const int begin = int(int64_t(n_seq) * m / mb), end = int(int64_t(n_seq) * (m + 1) / mb);
-      rollout_.Gather(order_, begin, end, &batch_);
-      const nn::LossStats s =
-          nn::ComputePpoGradient(learner_.network(), batch_, hyper, &ws_, grad_.data());
-      out.grad_norm += learner_.Apply(grad_.data(), env_steps_);
-      out.loss.loss += s.loss, out.loss.policy_loss += s.policy_loss;
-      out.loss.value_loss += s.value_loss, out.loss.entropy += s.entropy;
-      out.loss.approx_kl += s.approx_kl, out.loss.clip_fraction += s.clip_fraction;
-      out.loss.n_valid += s.n_valid;
-      ++n_stats;
-    }
+  for (int k = 0; k < L.epochs() * L.minibatches(); ++k) {
+    const nn::LossStats s = MinibatchGradient(learner_.network(), rollout_, hyper,
+                                              L.minibatches(), k, rng_, &scratch_, grad_.data());
+    out.grad_norm += learner_.Apply(grad_.data(), env_steps_);
+    out.loss.loss += s.loss, out.loss.policy_loss += s.policy_loss;
+    out.loss.value_loss += s.value_loss, out.loss.entropy += s.entropy;
+    out.loss.approx_kl += s.approx_kl, out.loss.clip_fraction += s.clip_fraction;
+    out.loss.n_valid += s.n_valid;
+    ++n_stats;
   }
   const double k = 1.0 / std::max(1, n_stats);
   out.loss.loss *= k, out.loss.policy_loss *= k, out.loss.value_loss *= k, out.loss.entropy *= k;
   out.loss.approx_kl *= k, out.loss.clip_fraction *= k, out.grad_norm *= k;
-  const int64_t n = int64_t(rollout_.steps()) * rollout_.rows();
-  out.explained_variance =
-      ExplainedVariance(rollout_, n, rollout_.value(0), rollout_.valid(0));
+  out.explained_variance = rollout_.ExplainedVariance();
   out.seconds_optimise = Seconds(t0);
   ++updates_;
 
@@ -169,23 +143,13 @@ void PpoTrainer::WriteLearningCurve() const {
 }
 
 void PpoTrainer::SaveCheckpoint(const std::string& path) const {
-  proto::Checkpoint ckpt;
-  learner_.Save(&ckpt, {env_steps_, updates_, episodes_, next_eval_});
-  ckpt.set_rng_state(RngBytes(rng_));
-  ckpt.set_return_running_mean(return_stats_.mean);
-  ckpt.set_return_running_var(return_stats_.var);
-  ckpt.set_return_running_count(return_stats_.count);
-  WriteProtoAtomic(path, ckpt);
+  learner_.WriteCheckpoint(path, {env_steps_, updates_, episodes_, next_eval_}, &rng_,
+                           &return_stats_);
 }
 
 void PpoTrainer::LoadCheckpoint(const std::string& path) {
-  proto::Checkpoint ckpt;
-  const Learner::Counters c = learner_.Resume(path, &ckpt);
+  const Learner::Counters c = learner_.Resume(path, &rng_, &return_stats_);
   env_steps_ = c.env_steps, updates_ = c.updates, episodes_ = c.episodes, next_eval_ = c.next_eval;
-  std::istringstream in(ckpt.rng_state());
-  in >> rng_;
-  if (!in) throw std::invalid_argument(path + ": bad rng_state");
-  return_stats_ = {ckpt.return_running_mean(), ckpt.return_running_var(), ckpt.return_running_count()};
   // Periodic checkpoints sit on segment boundaries and resume bit-identically.
   // The final one of a run (at total_env_steps) may not: resuming it starts a
   // fresh segment there — deterministic, but not what an uninterrupted longer

@@ -1,9 +1,9 @@
 // In-process recurrent PPO training (`uavloc train`): world, agents and learner
 // in one process, the embedded default with no DDS. One update =
 //   collect T steps x B envs (agent/swarm_collector), GAE,
-//   epochs x minibatches of shuffled sequences: nn::ComputePpoGradient (the
-//   agent-side function the DDS runtime also calls) then Learner::Apply (clip,
-//   Adam, the trainer side);
+//   epochs x minibatches of shuffled sequences: MinibatchGradient (agent/
+//   drone_steps.h, the agent-side function the DDS runtime also calls) then
+//   Learner::Apply (clip, Adam, the trainer side);
 // plus evaluation on a schedule, metrics, progress and checkpoints.
 //
 // Determinism and resume: training runs in *segments* of
@@ -21,6 +21,7 @@
 #include <memory>
 #include <string>
 
+#include "agent/drone_steps.h"
 #include "agent/rollout.h"
 #include "agent/swarm_collector.h"
 #include "common/proto/config.pb.h"
@@ -65,10 +66,8 @@ class PpoTrainer {
   Rollout rollout_;
   std::mt19937_64 rng_;
   std::unique_ptr<RunLog> log_;
-  nn::SequenceBatch batch_;
-  nn::PpoWorkspace ws_;
+  GradientScratch scratch_;
   std::vector<float> grad_;
-  std::vector<int32_t> order_;
   RunningMeanStd return_stats_;
   int64_t env_steps_ = 0, updates_ = 0, episodes_ = 0, next_eval_ = 0;
   // Recent episodes for the progress line (exponential average over ~100 episodes).

@@ -5,7 +5,6 @@
 #include <set>
 
 #include "common/config.h"
-#include "common/proto_io.h"
 #include "world/suites.h"
 #include "trainer/trainer_node_internal.h"
 
@@ -19,10 +18,9 @@ void TrainerNode::Resume(const std::string& path) {
       std::to_string(env_steps_) + " env steps; agents drop work on later versions");
 }
 
+// No sampling state: the agents draw the actions and keep the reward statistics.
 void TrainerNode::SaveCheckpoint(const std::string& path) const {
-  proto::Checkpoint ckpt;
-  learner_.Save(&ckpt, {env_steps_, updates_, episodes_, next_eval_});
-  WriteProtoAtomic(path, ckpt);
+  learner_.WriteCheckpoint(path, {env_steps_, updates_, episodes_, next_eval_});
 }
 
 void TrainerNode::PublishWeights() {

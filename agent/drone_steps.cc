@@ -1,0 +1,150 @@
+// The per-drone step of recurrent PPO (contract in drone_steps.h). Every
+// floating-point operation here is on the path the equivalence test compares
+// bit for bit between the in-process and the DDS runtime: change the order of
+// a loop or a sum only knowing that both runtimes change with it.
+#include "agent/drone_steps.h"
+
+#include <algorithm>
+
+#include "agent/sample_action.h"
+
+namespace uavloc {
+
+DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim)
+    : rows_(rows),
+      obs_dim_(obs_dim),
+      gamma_(learner.gamma()),
+      lambda_(learner.gae_lambda()),
+      scale_(learner.scale_reward()),
+      scaler_(rows, learner.gamma()) {
+  obs_.assign(size_t(rows) * obs_dim, 0.f);
+  final_obs_.assign(size_t(rows) * obs_dim, 0.f);
+  reward_.assign(size_t(rows), 0.f);
+  raw_return_.assign(size_t(rows), 0.f);
+  start_.assign(size_t(rows), 1);
+  valid_.assign(size_t(rows), 1);
+  terminal_.assign(size_t(rows), 0);
+  truncated_.assign(size_t(rows), 0);
+  actions_.assign(size_t(rows), 0);
+}
+
+void DroneSteps::ResetState(const nn::NetConfig& net) {
+  state_.Resize(net, rows_);
+  state_.SetZero();
+}
+
+void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* rollout, int t) {
+  state_.ResetRows(start_);
+  const bool record = rollout != nullptr && t >= 0;
+  if (record) rollout->StoreInputs(t, state_, obs_, start_, valid_);
+  net.StepRows(obs_.data(), rows_, &state_, &logits_, &values_);
+  for (int r = 0; r < rows_; ++r) {
+    // logits_ is column-major rows x 8: gather the row.
+    float l[kNumActions];
+    for (int k = 0; k < kNumActions; ++k) l[k] = logits_(r, k);
+    int a = 0;
+    float logp = 0.f;
+    if (!valid_[r]) {
+      // padding (a crashed drone, an env not followed): action 0, no draw
+    } else if (rng != nullptr) {
+      logp = SampleCategorical(l, *rng, &a);
+    } else {
+      a = int(std::max_element(l, l + kNumActions) - l);  // first maximum, as Eigen's maxCoeff
+    }
+    actions_[size_t(r)] = a;
+    if (record) rollout->StoreAction(t, r, a, logp, values_[r]);
+  }
+}
+
+void DroneSteps::ClearStep() {
+  std::fill(reward_.begin(), reward_.end(), 0.f);
+  std::fill(terminal_.begin(), terminal_.end(), 0);
+  std::fill(truncated_.begin(), truncated_.end(), 0);
+}
+
+void DroneSteps::Reward(int r, DroneView& view, const SensorReading& f) {
+  if (!valid_[r]) return;
+  reward_[r] = view.OnStep(f);
+  raw_return_[r] += reward_[r];
+  terminal_[r] = f.crashed || (f.done && !f.truncated);
+  truncated_[r] = !terminal_[r] && f.truncated;
+}
+
+void DroneSteps::Continue(int r, DroneView& view, const SensorReading& f) {
+  view.Observe(f, Row(obs_, r));
+  start_[r] = 0;
+  valid_[r] = f.active;
+}
+
+void DroneSteps::Final(int r, DroneView& view, const SensorReading& f) {
+  view.Observe(f, Row(final_obs_, r));
+}
+
+void DroneSteps::Start(int r, DroneView& view, const SensorReading& first) {
+  view.Observe(first, Row(obs_, r));
+  start_[r] = 1;
+  valid_[r] = 1;
+  raw_return_[r] = 0.f;
+  scaler_.EndEpisode(r);
+}
+
+void DroneSteps::CloseStep(const nn::Network& net, Rollout* rollout, int t) {
+  if (scale_) scaler_.Observe(reward_.data(), rollout->valid(t));
+  float* reward = rollout->reward(t);
+  uint8_t* terminal = rollout->terminal(t);
+  uint8_t* truncated = rollout->truncated(t);
+  for (int r = 0; r < rows_; ++r) {
+    reward[r] = scale_ ? scaler_.Scale(reward_[r]) : reward_[r];
+    if (terminal_[r] || truncated_[r]) scaler_.EndEpisode(r);
+    terminal[r] = terminal_[r];
+    truncated[r] = truncated_[r];
+  }
+  Bootstrap(net, rollout, t);
+}
+
+// V(final observation) of time-limited rows, with the post-step hidden state.
+void DroneSteps::Bootstrap(const nn::Network& net, Rollout* rollout, int t) {
+  int n_boot = 0;
+  for (int r = 0; r < rows_; ++r) n_boot += truncated_[r];
+  if (n_boot == 0) return;
+  const nn::NetConfig& nc = net.config();
+  boot_obs_.resize(n_boot, obs_dim_);
+  boot_state_.Resize(nc, n_boot);
+  for (int r = 0, i = 0; r < rows_; ++r) {
+    if (!truncated_[r]) continue;
+    for (int k = 0; k < obs_dim_; ++k) boot_obs_(i, k) = final_obs_[size_t(r) * obs_dim_ + k];
+    if (nc.recurrent) {
+      boot_state_.h.row(i) = state_.h.row(r);
+      boot_state_.c.row(i) = state_.c.row(r);
+      if (nc.separate_critic_lstm) {
+        boot_state_.critic_h.row(i) = state_.critic_h.row(r);
+        boot_state_.critic_c.row(i) = state_.critic_c.row(r);
+      }
+    }
+    ++i;
+  }
+  net.Step(boot_obs_, &boot_state_, &boot_logits_, &boot_values_, &boot_ws_);
+  float* out = rollout->bootstrap_value(t);
+  for (int r = 0, i = 0; r < rows_; ++r)
+    if (truncated_[r]) out[r] = boot_values_[i++];
+}
+
+void DroneSteps::FinishRollout(const nn::Network& net, Rollout* rollout) {
+  boot_state_ = state_;
+  boot_state_.ResetRows(start_);
+  boot_obs_ = Eigen::Map<const nn::RowMajorMatX<float>>(obs_.data(), rows_, obs_dim_);
+  net.Step(boot_obs_, &boot_state_, &boot_logits_, &boot_values_, &boot_ws_);
+  rollout->ComputeAdvantages(boot_values_.data(), gamma_, lambda_);
+}
+
+nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
+                                const nn::PpoHyper& hyper, int minibatches, int k,
+                                std::mt19937_64& rng, GradientScratch* s, float* grad) {
+  const int mb = minibatches, n_seq = rollout.sequences(), m = k % mb;
+  if (m == 0) rollout.Shuffle(rng, &s->order);
+  const int begin = int(int64_t(n_seq) * m / mb), end = int(int64_t(n_seq) * (m + 1) / mb);
+  rollout.Gather(s->order, begin, end, &s->batch);
+  return nn::ComputePpoGradient(net, s->batch, hyper, &s->ws, grad);
+}
+
+}  // namespace uavloc

@@ -1,0 +1,122 @@
+// The per-drone step of recurrent PPO, written once for both runtimes: the
+// in-process collector (agent/swarm_collector.cc: one row per env and drone
+// of a VecWorld) and the DDS agent (agent/drone_agent*.cc: one row per env of
+// its world) keep their rows here and call these functions in the same order.
+// That shared code, not two copies kept in step by hand, is what makes their
+// rollouts, GAE and gradients equal bit for bit (tests/integration/
+// equivalence.sh). What differs stays with the callers: how readings and the
+// peers' map deltas arrive (a VecWorld and DeltaExchange in process, bus
+// messages in the agent) and which episode statistics they report.
+//
+// One world step, per row r (DroneView order: OnStep, merge, Observe):
+//   Act(net, rng, rollout, t)    policy step of every row; samples (or argmax)
+//                                and records the step's inputs and actions
+//   ClearStep()                  rewards and end flags of the new step are 0
+//   Reward(r, view, f)           reward of the step that produced reading f
+//                                and whether it ended the drone's episode
+//   ... the caller merges the peers' map deltas ...
+//   Continue(r, view, f)         the next observation of a running episode, or
+//   Final(r, view, f)            the final one of a time-limited episode
+//   Start(r, view, first)        the first observation of a new episode
+//   CloseStep(net, rollout, t)   scaled rewards, end flags, bootstrap values
+// and after the rollout's last step FinishRollout (GAE). An update's rounds
+// then take MinibatchGradient(k) for k < epochs * minibatches.
+//
+// Thread safety: none; one thread drives it. Sizes are the caller's to check.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "agent/drone_view.h"
+#include "agent/reward_scaler.h"
+#include "agent/rollout.h"
+#include "common/nn/network.h"
+#include "common/nn/ppo_loss.h"
+#include "common/proto/config.pb.h"
+
+namespace uavloc {
+
+class DroneSteps {
+ public:
+  // rows >= 1; every row starts an episode (start 1) and is valid.
+  DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim);
+
+  int rows() const { return rows_; }
+  // Zeroed recurrent state for `net`'s LSTM(s), one row each.
+  void ResetState(const nn::NetConfig& net);
+  const nn::RecurrentState& state() const { return state_; }
+
+  // Resets the recurrent rows that start an episode, steps `net` once for all
+  // rows and picks an action per row: sampled with *rng (valid rows only), or
+  // the argmax of valid rows when rng is null; padding rows take action 0.
+  // With a rollout and t >= 0 the step's inputs and actions go to step t.
+  void Act(const nn::Network& net, std::mt19937_64* rng, Rollout* rollout, int t);
+  const std::vector<int>& actions() const { return actions_; }
+
+  void ClearStep();
+  // The reward of the step that produced `f` (valid rows only: a padding row
+  // keeps 0): a crash or the swarm's success / extinction ends the drone's
+  // episode for real, a time limit is bootstrapped instead.
+  void Reward(int r, DroneView& view, const SensorReading& f);
+  void Continue(int r, DroneView& view, const SensorReading& f);
+  void Final(int r, DroneView& view, const SensorReading& f);
+  void Start(int r, DroneView& view, const SensorReading& first);
+
+  // Step t of the rollout: rewards scaled by the running std of discounted
+  // returns (before the rows whose episode ended restart theirs), end flags,
+  // and V(final observation) of time-limited rows with the post-step state.
+  void CloseStep(const nn::Network& net, Rollout* rollout, int t);
+  // V of the observation after the rollout (without advancing the real
+  // state), then the rollout's GAE.
+  void FinishRollout(const nn::Network& net, Rollout* rollout);
+
+  // Per row: unscaled reward of the last step, raw return of the episode, flags.
+  std::span<const float> reward() const { return reward_; }
+  float raw_return(int r) const { return raw_return_[size_t(r)]; }
+  bool ended(int r) const { return terminal_[size_t(r)] || truncated_[size_t(r)]; }
+  std::vector<uint8_t>& valid() { return valid_; }  // the agent pads rows it does not follow
+  const float* observation(int r) const { return obs_.data() + size_t(r) * obs_dim_; }
+  RewardScaler& scaler() { return scaler_; }
+
+ private:
+  void Bootstrap(const nn::Network& net, Rollout* rollout, int t);
+  std::span<float> Row(std::vector<float>& v, int r) {
+    return std::span(v).subspan(size_t(r) * obs_dim_, size_t(obs_dim_));
+  }
+
+  int rows_, obs_dim_;
+  float gamma_, lambda_;
+  bool scale_;
+  RewardScaler scaler_;
+  nn::RecurrentState state_;
+  std::vector<float> obs_, final_obs_, reward_, raw_return_;
+  std::vector<uint8_t> start_, valid_, terminal_, truncated_;
+  std::vector<int> actions_;
+  nn::MatX<float> logits_;
+  nn::VecX<float> values_;
+  // Bootstrapping time-limited rows and the rollout's end: a small separate batch.
+  nn::StepWorkspace boot_ws_;
+  nn::RecurrentState boot_state_;
+  nn::MatX<float> boot_obs_, boot_logits_;
+  nn::VecX<float> boot_values_;
+};
+
+// Buffers of MinibatchGradient, reused across calls.
+struct GradientScratch {
+  std::vector<int32_t> order;
+  nn::SequenceBatch batch;
+  nn::PpoWorkspace ws;
+};
+
+// The PPO gradient of round k of an update over `rollout`: epoch k /
+// minibatches, minibatch k % minibatches, the sequences shuffled by `rng` at
+// each epoch's first minibatch (the one draw order both runtimes keep).
+// Writes num_params floats to `grad`.
+nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
+                                const nn::PpoHyper& hyper, int minibatches, int k,
+                                std::mt19937_64& rng, GradientScratch* scratch, float* grad);
+
+}  // namespace uavloc
