@@ -41,11 +41,7 @@ base=(--config "$config" --set learner.total_env_steps="$steps" --set eval.every
       --set logging.checkpoint_every_env_steps=0 --set logging.quiet=true
       --set logging.run_dir="$tmp/runs" --set topology.domain_id="$domain")
 
-median() { sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : "-") }'; }
-median_col() {  # RunLog column over rows 2.. (the first update includes start-up)
-  awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next }
-                     NR > 2 { print $k }' "$1" | median
-}
+source "$here/bench/bench_lib.sh"
 # run TAG VENDOR LOSS: one training run; appends "tag rate p50 p99 gresent wresent dropped ok".
 run() {
   local tag="$1" v="$2" loss="$3" p

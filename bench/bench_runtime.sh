@@ -15,27 +15,11 @@ build="${1:-$here/build}"
 updates="${2:-6}"
 bin="$build/uavloc"
 [ -x "$bin" ] || { echo "no $bin (build first)" >&2; exit 2; }
-tmp="$(mktemp -d /tmp/uavloc_bench_runtime.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-config="$here/deploy/configs/loopback_fastdds.textproto"
-domain=$((100 + $$ % 100))
-T=128 B=32
-base=(--config "$config" --set eval.every_env_steps=0 --set logging.checkpoint_every_env_steps=0
-      --set logging.quiet=true --set topology.envs_per_world=$B --set learner.rollout_steps=$T
-      --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs")
+source "$here/bench/bench_lib.sh"
+bench_default_learner bench_runtime
 echo "load before: $(uptime | sed 's/.*load/load/')"
 echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"
 
-# Median of a RunLog column over rows 2.. (the first update includes start-up).
-median_col() {
-  awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next }
-                     NR > 2 { print $k }' "$1" | sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : 0) }'
-}
-# In-process: env steps per update / (collect + optimise) per row, median.
-inproc_rate() {
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) { if ($i == "perf/steps_per_s") k = i } next }
-           NR > 2 { print $k }' "$1" | sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : 0) }'
-}
 
 echo
 echo "| drones | in-process steps/s | fastdds steps/s | (% of in-process) | cyclonedds steps/s | (%) |"
@@ -45,7 +29,7 @@ for n in 1 2; do
   steps=$((updates * T * B))
   "$bin" train "${base[@]}" --set topology.drones_per_world=$n --set learner.total_env_steps=$steps \
     --set logging.run_name="inproc$n" > "$tmp/inproc$n.out" 2>&1 || { cat "$tmp/inproc$n.out"; exit 1; }
-  ip="$(inproc_rate "$tmp/runs/inproc$n/metrics.csv")"
+  ip="$(median_col "$tmp/runs/inproc$n/metrics.csv" perf/steps_per_s)"
   row="| $n | ${ip%.*} "
   for v in fastdds cyclonedds; do
     "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --set topology.drones_per_world=$n \

@@ -21,22 +21,12 @@ updates="${2:-4}"
 what="${3:-all}"  # all | cost (tables 1-2) | pairing (table 3)
 bin="$build/uavloc" probe="$build/tests/integration/uavloc_secure_probe"
 [ -x "$bin" ] && [ -x "$probe" ] || { echo "no $bin or $probe (build first)" >&2; exit 2; }
-tmp="$(mktemp -d /tmp/uavloc_bench_security.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-config="$here/deploy/configs/loopback_fastdds.textproto"
-domain=$((100 + $$ % 100))
-T=128 B=32
-base=(--config "$config" --set eval.every_env_steps=0 --set logging.checkpoint_every_env_steps=0
-      --set logging.quiet=true --set topology.envs_per_world=$B --set learner.rollout_steps=$T
-      --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs")
+source "$here/bench/bench_lib.sh"
+bench_default_learner bench_security
 "$here/deploy/security/make_pki.sh" "$tmp/pki" --worlds 2 --drones 2 > /dev/null || exit 1
 echo "load before: $(uptime | sed 's/.*load/load/')"
 echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"
 
-median_col() {  # median of a RunLog column over rows 2.. (the first update includes start-up)
-  awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next }
-                     NR > 2 { print $k }' "$1" | sort -g | awk '{ v[NR] = $1 } END { print (NR ? v[int((NR + 1) / 2)] : 0) }'
-}
 pct() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%+.0f %%", 100 * (a - b) / b }'; }
 # run NAME VENDOR SECURE(0|1) [args]: deploy/launch into $tmp/runs/NAME.
 run() {

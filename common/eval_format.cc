@@ -88,23 +88,6 @@ std::string FormatLayoutTable(const EvalReport& report) {
   return Align(rows);
 }
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += char(c);
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += char(c);
-    }
-  }
-  return out + "\"";
-}
-
 namespace {
 
 template <class Pb>
@@ -120,9 +103,8 @@ void FillSummary(const EvalSummary& s, Pb* o) {
   o->set_redundancy(s.redundancy);
 }
 
-// protobuf's JSON printer over a deterministic serialization: map entries
-// (per_layout) then come in key order, so two processes print the same bytes
-// for the same report (tests/integration/eval.sh compares them).
+}  // namespace
+
 std::string ProtoJson(const google::protobuf::Message& m) {
   std::string binary;
   {
@@ -145,7 +127,6 @@ std::string ProtoJson(const google::protobuf::Message& m) {
   return json;
 }
 
-}  // namespace
 
 std::string EvalSummaryJson(const EvalSummary& summary) {
   proto::EvalSummaryPb pb;

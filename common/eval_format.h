@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <google/protobuf/message.h>
+
 #include "common/eval_report.h"
 
 namespace uavloc {
@@ -28,7 +30,10 @@ std::string EvalReportJson(const EvalReport& report, const std::string& maps = "
                            bool with_episodes = false);
 std::string EvalSummaryJson(const EvalSummary& summary);
 
-// JSON string literal of `s` (quotes, backslashes and control characters escaped).
-std::string JsonString(const std::string& s);
+// Any message as one line of JSON: protobuf's printer (proto field names,
+// defaults included) over a deterministic serialization, so map entries come in
+// key order and two processes print the same bytes for the same message
+// (tests/integration/eval.sh compares them). Every JSON uavloc prints.
+std::string ProtoJson(const google::protobuf::Message& m);
 
 }  // namespace uavloc

@@ -16,6 +16,7 @@
 
 #include "common/bus/signal_wake.h"
 #include "common/node/node_runtime.h"
+#include "common/eval_format.h"
 #include "tools/commands.h"
 #include "tools/operating.h"
 
@@ -59,7 +60,7 @@ int RunCtl(int argc, char** argv) {
   if (suite.size() > bus::kMaxSuiteName) throw std::invalid_argument("--suite: over 128 characters");
   const ControlCommand cmd = kCommandNames.at(command);
   if (timeout_s == 0) timeout_s = cmd == ControlCommand::kEval ? 300 : 30;
-  const proto::Config config = ResolveToolConfig(config_path, sets, vendor);
+  const proto::Config config = ResolveToolConfig(config_path, sets, vendor, "ctl");
 
   std::unique_ptr<bus::Bus> bus;
   bus::SignalWake on_signal([&] {
@@ -78,7 +79,7 @@ int RunCtl(int argc, char** argv) {
     report.set_elapsed_ms(
         std::chrono::duration_cast<std::chrono::milliseconds>(node::Clock::now() - t0).count());
     if (json) {
-      std::cout << ToJson(report) << std::endl;
+      std::cout << ProtoJson(report) << std::endl;
     } else {
       for (const proto::MemberStatus& a : report.acks())
         std::cout << a.role() << " " << a.id() << ": " << a.control_note() << "\n";

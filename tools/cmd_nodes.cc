@@ -15,10 +15,10 @@
 
 #include "agent/agent_node.h"
 #include "common/bus/bus.h"
-#include "common/bus/security.h"
 #include "common/bus/signal_wake.h"
 #include "common/config.h"
 #include "tools/commands.h"
+#include "tools/process_security.h"
 #include "trainer/trainer_node.h"
 #include "world/world_node.h"
 
@@ -54,23 +54,9 @@ proto::Config ResolveForNode(const Common& c) {
   return config;
 }
 
-// A secure process (security.enabled) loads the identity named after its role
-// and ids, the names deploy/security/make_pki.sh gives them, and checks its
-// files before any participant exists (bus/security.h). Its vendor is
-// topology.vendor: a --vendor that disagrees would let one process of a
-// swarm pair Fast DDS with Cyclone DDS, whose secure handshake fails when
-// Fast DDS initiates (docs/security.md) — a hang, not an error, so refuse it here.
+// A secure node loads the identity named after its role and ids.
 void EnableSecurity(const Common& c, const proto::Config& config, const std::string& identity) {
-  if (!config.security().enabled()) return;
-  const proto::Config file_config = LoadConfig(c.config_path, c.sets);
-  if (file_config.topology().vendor() != config.topology().vendor())
-    throw std::invalid_argument(
-        "--vendor " + c.vendor + " disagrees with topology.vendor " +
-        proto::Vendor_Name(file_config.topology().vendor()) + " of " + c.config_path +
-        ": a secure run uses one vendor for every process (Fast DDS 2.9 and Cyclone DDS 0.10 "
-        "fail secure handshakes when Fast DDS initiates; docs/security.md). Set topology.vendor "
-        "instead, e.g. --set topology.vendor=" + bus::VendorName(config.topology().vendor()));
-  bus::SetProcessSecurity(config.security().dir(), identity);
+  cli::EnableSecurity(c.config_path, c.sets, c.vendor, config, identity);
 }
 
 // Runs a node with SIGINT / SIGTERM turned into a clean stop, and its DDS

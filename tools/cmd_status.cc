@@ -10,6 +10,7 @@
 
 #include "common/bus/signal_wake.h"
 #include "common/node/node_runtime.h"
+#include "common/eval_format.h"
 #include "tools/commands.h"
 #include "tools/operating.h"
 
@@ -31,7 +32,7 @@ int RunStatus(int argc, char** argv) {
   app.add_option("--listen-ms", listen_ms,
                  "listen exactly this long before the first report (default: at least 3 "
                  "heartbeat periods and 3000 ms, then on until nobody new was heard for 2 "
-                 "heartbeat periods, 15 s at most: under load, discovery of busy peers can "
+                 "heartbeat periods (1 s at least), 15 s at most: under load, discovery of busy peers can "
                  "take seconds)")
       ->check(CLI::Range(0, 600000));
   try {
@@ -40,7 +41,7 @@ int RunStatus(int argc, char** argv) {
     return app.exit(e);
   }
   if (watch && json) throw std::invalid_argument("--watch and --json: pick one");
-  const proto::Config config = ResolveToolConfig(config_path, sets, vendor);
+  const proto::Config config = ResolveToolConfig(config_path, sets, vendor, "monitor");
   const int heartbeat_ms = config.topology().heartbeat_ms();
 
   std::unique_ptr<bus::Bus> bus;
@@ -54,7 +55,7 @@ int RunStatus(int argc, char** argv) {
     table.Listen(std::chrono::milliseconds(listen_ms));
   } else {
     using ms = std::chrono::milliseconds;
-    table.ListenSettled(ms(std::max(3000, 3 * heartbeat_ms)), ms(2 * heartbeat_ms),
+    table.ListenSettled(ms(std::max(3000, 3 * heartbeat_ms)), ms(std::max(1000, 2 * heartbeat_ms)),
                         ms(std::max(15000, 6 * heartbeat_ms)));
   }
   auto report = [&] {
@@ -67,7 +68,7 @@ int RunStatus(int argc, char** argv) {
     return r;
   };
   if (json) {
-    std::cout << ToJson(report()) << std::endl;
+    std::cout << ProtoJson(report()) << std::endl;
     return 0;
   }
   if (!watch) {

@@ -171,7 +171,7 @@ int RunWatch(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  const proto::Config config = ResolveToolConfig(config_path, sets, vendor);
+  const proto::Config config = ResolveToolConfig(config_path, sets, vendor, "monitor");
   const int drones = config.topology().drones_per_world();
 
   std::unique_ptr<bus::Bus> bus;
@@ -196,9 +196,21 @@ int RunWatch(int argc, char** argv) {
   auto next_frame = node::Clock::now();
   int64_t frames = 0;
   std::optional<node::Clock::time_point> left;
+  bool said_heard = false;
+  auto last_wait_note = node::Clock::now();
   for (;;) {
     drain();
     const auto now = node::Clock::now();
+    // Say what we wait for (stderr: stdout carries the final summary only).
+    if (members.membership().Seen(bus::MemberRole::kWorld, world_id)) {
+      if (!said_heard) std::cerr << "uavloc watch: world " << world_id << " heard\n" << std::flush;
+      said_heard = true;
+    } else if (now - last_wait_note > std::chrono::seconds(5)) {
+      last_wait_note = now;
+      std::cerr << "uavloc watch: waiting for world " << world_id << " on "
+                << bus::VendorName(config.topology().vendor()) << " domain "
+                << config.topology().domain_id() << "\n" << std::flush;
+    }
     // The world has left (LEAVING, or silent for member_timeout_ms: LEAVING is
     // best-effort and may be lost). Its agents' last deltas may still be in
     // flight: linger half a second for them.

@@ -1,19 +1,18 @@
 // Shared by the operator tools (contract in tools/operating.h).
 #include "tools/operating.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
 
 #include "common/config.h"
 #include "common/node/node_runtime.h"
+#include "tools/process_security.h"
 
 namespace uavloc::cli {
 
 proto::Config ResolveToolConfig(const std::string& config_path, const std::vector<std::string>& sets,
-                                const std::string& vendor) {
+                                const std::string& vendor, const std::string& identity) {
   proto::Config config = LoadConfig(config_path, sets);
   if (!vendor.empty()) {
     config.mutable_topology()->set_vendor(node::ParseVendor(vendor));
@@ -24,6 +23,7 @@ proto::Config ResolveToolConfig(const std::string& config_path, const std::vecto
     throw std::invalid_argument(
         "--vendor inproc: a tool in its own process hears nobody; pass --vendor fastdds or "
         "cyclonedds (the run's processes interoperate with either)");
+  EnableSecurity(config_path, sets, vendor, config, identity);
   return config;
 }
 
@@ -157,14 +157,5 @@ std::string FormatStatusTable(const proto::StatusReport& r) {
   return o.str();
 }
 
-std::string ToJson(const google::protobuf::Message& m) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  std::string out;
-  const auto status = google::protobuf::util::MessageToJsonString(m, &out, options);
-  if (!status.ok()) throw std::runtime_error("JSON printer: " + status.ToString());
-  return out;
-}
 
 }  // namespace uavloc::cli

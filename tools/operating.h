@@ -20,9 +20,11 @@ namespace uavloc::cli {
 
 // --config, --set and --vendor as the runtime processes resolve them, except
 // that a config naming INPROC gets Fast DDS: what deploy/launch starts the
-// processes of such a config with (deploy/launch --help says why).
+// processes of such a config with (deploy/launch --help says why). With
+// security.enabled the tool then loads `identity` (tools/process_security.h):
+// "monitor" for status and watch, "ctl" for ctl.
 proto::Config ResolveToolConfig(const std::string& config_path, const std::vector<std::string>& sets,
-                                const std::string& vendor);
+                                const std::string& vendor, const std::string& identity);
 
 // The members a tool has heard, by their Member heartbeats.
 class MemberTable {
@@ -58,7 +60,5 @@ std::string RoleName(bus::MemberRole role);
 
 // The aligned table `uavloc status` prints.
 std::string FormatStatusTable(const proto::StatusReport& report);
-// One line of JSON (protobuf's printer, proto field names, defaults included).
-std::string ToJson(const google::protobuf::Message& m);
 
 }  // namespace uavloc::cli

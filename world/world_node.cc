@@ -36,12 +36,33 @@ bool WorldNode::WaitForAgents() {
           std::to_string(int(Ms(now - t0))) + " ms; " + std::to_string(envs_) + " envs");
       return true;
     }
+    TakeOperatorCommands();
     if (now - last_log > std::chrono::seconds(5)) {
       last_log = now;
       Log("waiting for agents of drones" +
           (missing.empty() ? std::string(" (matching)") : missing));
     }
     bus_->WaitAny({member_r_.get(), control_->reader()}, std::chrono::milliseconds(100));
+  }
+}
+
+// Pause and resume (uavloc ctl), answered at once. The trainer's commands are
+// not ours. Also taken while waiting for the agents: a world paused before
+// they come holds before its first readings (an operator attaching a watcher
+// first sees every step).
+void WorldNode::TakeOperatorCommands() {
+  bus::ControlMsg c;
+  while (control_->Next(&c)) {
+    if (c.command != bus::ControlCommand::kPause && c.command != bus::ControlCommand::kStart)
+      continue;
+    const bool pause = c.command == bus::ControlCommand::kPause;
+    const std::string note = std::string(pause == paused_ ? "already " : "") +
+                             (pause ? "paused before tick " : "running from tick ") +
+                             std::to_string(started_ ? tick_ + 1 : 0);
+    paused_ = pause;
+    heartbeat_->SetPaused(paused_);
+    Log("operator: " + note);
+    heartbeat_->Ack(c.seq, true, note);
   }
 }
 
@@ -56,19 +77,7 @@ bool WorldNode::Operate() {
   heartbeat_->SetDropped(unknown_drone_ + bad_shape_ + wrong_tick_);
   auto last_log = Clock::now();
   for (;;) {
-    bus::ControlMsg c;
-    while (control_->Next(&c)) {
-      if (c.command != bus::ControlCommand::kPause && c.command != bus::ControlCommand::kStart)
-        continue;  // the trainer's commands
-      const bool pause = c.command == bus::ControlCommand::kPause;
-      const std::string note = std::string(pause == paused_ ? "already " : "") +
-                               (pause ? "paused before tick " : "running from tick ") +
-                               std::to_string(tick_ + 1);
-      paused_ = pause;
-      heartbeat_->SetPaused(paused_);
-      heartbeat_->Ack(c.seq, true, note);
-      Log("operator: " + note);
-    }
+    TakeOperatorCommands();
     if (!paused_) return true;
     if (!Drain() || stop_->stopped()) return false;
     if (Clock::now() - last_log > std::chrono::seconds(30)) {
@@ -106,6 +115,8 @@ int WorldNode::Run() {
   }
   const auto t0 = Clock::now();
   FillObservations();
+  if (!Operate()) return 0;  // held here if paused while waiting for the agents
+  started_ = true;
   Publish(false);
   bus::EpisodeStatsMsg st;
   st.world_id = world_id_;

@@ -98,6 +98,7 @@ class WorldNode {
   bool WaitForAgents();
   bool CollectActions();
   bool Operate();  // `uavloc ctl pause | resume`; false on STOP
+  void TakeOperatorCommands();
   void Publish(bool only_missing);
   void FillObservations();
   void RecordEval();
@@ -123,6 +124,7 @@ class WorldNode {
 
   int64_t tick_ = 0;
   bool paused_ = false;  // held between ticks by COMMAND_PAUSE until COMMAND_START
+  bool started_ = false;  // tick 0's readings are out
   bool rejoined_ = false;  // the agents were running when we started: we are a restart
   std::vector<bus::ObservationMsg> obs_;
   std::vector<bus::ActionMsg> act_got_;

@@ -1,8 +1,10 @@
 # Loopback integration tests of the DDS runtime: real `uavloc` processes over
 # real Fast DDS / Cyclone DDS on this machine (DESIGN §4-§5; STYLE "end to end
-# on a tiny budget"). Each test takes a few seconds (60 s is the ctest
-# timeout) and runs on a DDS domain of its own (211..219, outside the 1..200
-# the bus unit tests draw from), so `ctest -j2` never lets two of them talk.
+# on a tiny budget"). Most take seconds (60 s is the default ctest timeout;
+# restart, chaos and multi-host tests set longer ones). Each runs on a DDS
+# domain of its own (201..232, outside the 1..200 the bus unit tests draw
+# from) or holds a RESOURCE_LOCK on a shared one, so `ctest -j2` never lets two
+# of them talk. Never run two ctest runs of this tree at once: they would.
 add_executable(uavloc_policy_diff policy_diff.cc)
 uavloc_target_defaults(uavloc_policy_diff)
 target_link_libraries(uavloc_policy_diff PRIVATE uavloc_trainer)
@@ -80,8 +82,8 @@ endif()
 # DDS Security (docs/security.md): a PKI from deploy/security/make_pki.sh, secure
 # training, an outsider and a process with an agent's permissions attacking the
 # run, bad security files, a loopback capture (tcpdump), the mixed-vendor refusal.
-# DDS domains 201..210 (the bus unit tests draw from 1..200, the tests above
-# from 211..232). uavloc_secure_probe is the attacker (secure_probe.cc).
+# DDS domains 201..210 and 220 (the bus unit tests draw from 1..200, the tests
+# above from 211..232). uavloc_secure_probe is the attacker (secure_probe.cc).
 add_executable(uavloc_secure_probe secure_probe.cc)
 uavloc_target_defaults(uavloc_secure_probe)
 target_link_libraries(uavloc_secure_probe PRIVATE uavloc_bus)
@@ -102,6 +104,10 @@ if(UAVLOC_WITH_DDS)
   uavloc_secure(secure_capture_fastdds 208 secure_capture.sh fastdds)
   uavloc_secure(secure_capture_cyclonedds 209 secure_capture.sh cyclonedds)
   uavloc_secure(secure_mixed_vendors 210 secure_mixed.sh)
+  uavloc_secure(secure_operate_fastdds 220 secure.sh operate fastdds)
+  uavloc_secure(secure_operate_cyclonedds 220 secure.sh operate cyclonedds)
+  set_tests_properties(integration.secure_operate_fastdds integration.secure_operate_cyclonedds
+    PROPERTIES RESOURCE_LOCK domain220)
 endif()
 # --- end of security tests ---
 # --- operator tools (docs/operating.md) ---
@@ -114,12 +120,6 @@ if(UAVLOC_WITH_DDS)
       set_tests_properties(integration.operating_${mode}_${vendor} PROPERTIES TIMEOUT 120 RESOURCE_LOCK domain230)
     endforeach()
   endforeach()
-  # Flaky under a loaded `ctest -j2` (timed out in 2 of 2 full runs, passes alone in
-  # ~4 s): the one-scenario evaluation ends before the watcher's Fast DDS
-  # participant has discovered the world, and the watcher then waits for a world
-  # it never heard. Disabled (ctest lists it as "Not Run (Disabled)") until the
-  # test holds the run for the watcher; the Cyclone DDS variant runs.
-  set_tests_properties(integration.operating_watch_fastdds PROPERTIES DISABLED TRUE)
   uavloc_integration(operating_launch_inproc 230 operating.sh launch_inproc fastdds)
   set_tests_properties(integration.operating_launch_inproc PROPERTIES TIMEOUT 120 RESOURCE_LOCK domain230)
 endif()

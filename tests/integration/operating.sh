@@ -67,18 +67,21 @@ status)
   expect_in "$tmp/table.out" "^agent +0\.1 " "agent 0.1 in the table"
   expect_in "$tmp/table.out" "^4 members \(0 gone\)" "the summary line"
   # WHEN agent 0.1 freezes (SIGSTOP: silent, yet no exit that would make the
-  # launcher stop the others) while a status listens THEN it is shown gone, not hidden
+  # launcher stop the others) under a `status --watch` that has it listed running
   victim="$(member agent 1 pid)"
-  "$bin" status "${tool[@]}" --json --listen-ms 5000 > "$tmp/status_kill.json" &
+  "$bin" status "${tool[@]}" --watch > "$tmp/status_watch.out" 2>&1 &
   status_pid=$!
-  sleep 1.5
+  for _ in $(seq 1 300); do grep -Eq "^agent +0\.1 .* running " "$tmp/status_watch.out" && break; sleep 0.1; done
+  expect_in "$tmp/status_watch.out" "^agent +0\.1 .* running " "status --watch lists agent 0.1 running"
+  seen=$(wc -c < "$tmp/status_watch.out")
   kill -STOP "$victim"
-  wait "$status_pid" || fail "status while an agent is silent"
+  # THEN a later frame shows it gone, not hidden, and agent 0.0 still running
+  after() { tail -c +$((seen + 1)) "$tmp/status_watch.out"; }
+  for _ in $(seq 1 100); do after | grep -Eq "^agent +0\.1 .* gone " && break; sleep 0.1; done
+  kill -INT "$status_pid"; wait "$status_pid" || fail "status --watch ended with an error"
   kill -9 "$victim"
-  mv "$tmp/status_kill.json" "$tmp/status.json"
-  [ "$(member agent 1 gone)" = True ] && [ "$(member agent 1 state)" = gone ] ||
-    fail "silent agent 0.1 not shown as gone: $(cat "$tmp/status.json")"
-  [ "$(member agent 0 state)" = running ] || fail "agent 0.0 not running: $(cat "$tmp/status.json")"
+  after | grep -Eq "^agent +0\.1 .* gone " || { after | tail -n 8; fail "silent agent 0.1 not shown as gone"; }
+  after | grep -Eq "^agent +0\.0 .* running " || fail "agent 0.0 not shown running"
   stop_run
   ;;
 ctl)
@@ -122,16 +125,33 @@ ctl)
   ;;
 watch)
   policy="$src/deploy/models/two_drones.pb"
-  # GIVEN a watcher of world 0 env 0, started before the run
+  # GIVEN a world evaluating the first test scenario, paused by the operator
+  # while it waits for its agents, and a watcher of its env 0 (a fresh
+  # participant's discovery can take seconds under load: the pause holds the
+  # episode until the watcher has heard everyone)
+  ev=(--checkpoint "$policy" --vendor "$vendor" --set topology.member_timeout_ms=6000)
+  "$bin" world "${two[@]}" "${ev[@]}" --world-id 0 --eval-suite test --limit 1 \
+    --eval-out "$tmp/eval.json" > "$tmp/world.out" 2>&1 &
+  world_pid=$!
+  trap 'kill $world_pid ${agent_pids:-} ${watch_pid:-} 2>/dev/null' EXIT
+  ctl pause --timeout-s 60
+  expect_in "$tmp/world.out" "operator: paused before tick 0" "the world holds before its first readings"
   "$bin" watch "${tool[@]}" --world-id 0 --env 0 --out "$tmp/live.png" --every-ms 200 \
-    --cells "$tmp/wire_cells.txt" > "$tmp/watch.out" 2>&1 &
+    --cells "$tmp/wire_cells.txt" > "$tmp/watch.out" 2> "$tmp/watch.err" &
   watch_pid=$!
-  sleep 1.5
-  # WHEN a world and two agents run the first test scenario (no trainer)
-  "$launch" --uavloc "$bin" "${two[@]}" --set topology.member_timeout_ms=6000 --vendor "$vendor" \
-    --checkpoint "$policy" --eval-suite test --limit 1 --run-dir "$tmp/eval" > "$tmp/launch.out" 2>&1 ||
-    { tail -n 20 "$tmp/launch.out"; kill "$watch_pid"; fail "deploy/launch"; }
-  wait "$watch_pid" || { cat "$tmp/watch.out"; fail "uavloc watch"; }
+  agent_pids=""
+  for d in 0 1; do
+    "$bin" agent "${two[@]}" "${ev[@]}" --world-id 0 --drone $d > "$tmp/agent$d.out" 2>&1 &
+    agent_pids+=" $!"
+  done
+  for _ in $(seq 1 300); do grep -q "world 0 heard" "$tmp/watch.err" && break; sleep 0.1; done
+  expect_in "$tmp/watch.err" "world 0 heard" "the watcher hears the world"
+  for _ in $(seq 1 300); do grep -q "all 2 agents ready" "$tmp/world.out" && break; sleep 0.1; done
+  sleep 3  # the watcher's discovery of the agents' MapDelta writers (no signal for it)
+  # WHEN the operator resumes the world
+  ctl resume --timeout-s 60
+  for p in $world_pid $agent_pids; do wait "$p" || { tail -n 20 "$tmp"/*.out; fail "a process of the evaluation failed"; }; done
+  wait "$watch_pid" || { cat "$tmp/watch.out" "$tmp/watch.err"; fail "uavloc watch"; }
   cat "$tmp/watch.out"
   [ "$(head -c 4 "$tmp/live.png" | tail -c 3)" = PNG ] || fail "live.png is no PNG"
   # THEN its cells equal the in-process replica of the same episode at the same step

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # DDS Security by attack (docs/security.md). $1 is the case, $2 the vendor:
 #   train    a secure 2-drone training run (deploy/launch --secure) completes;
+#   operate  uavloc status and ctl with the PKI's monitor / ctl identities list
+#            and stop a secure run; a status without credentials hears nobody
 #   outsider a participant without credentials (uavloc_secure_probe) forges
 #            STOP, weights, actions and deltas during a secure 1-drone run: it
 #            matches no endpoint of the run, and the weights equal the
@@ -15,7 +17,7 @@
 source "$(dirname "$0")/common.sh"
 probe="${UAVLOC_SECURE_PROBE:?}"
 case="${1:-}" vendor="${2:-}"
-case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure.sh train|outsider|rogue fastdds|cyclonedds" ;; esac
+case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure.sh train|operate|outsider|rogue fastdds|cyclonedds" ;; esac
 pki="$tmp/pki"
 "$src/deploy/security/make_pki.sh" "$pki" --uavloc "$bin" --config "$config" \
   --set topology.drones_per_world=2 > "$tmp/make_pki.out" 2>&1 || { cat "$tmp/make_pki.out"; fail "make_pki.sh"; }
@@ -43,6 +45,33 @@ train)
   for p in world0 agent0.0 agent0.1 trainer; do
     expect_in "$tmp/run/$p.log" "DDS Security on: identity $p" "$p is a secure participant"
   done
+  ;;
+operate)
+  # GIVEN a long secure 2-drone training run
+  # (a run an earlier, interrupted test left on this domain would be listed too)
+  pkill -KILL -f -- "uavloc [a-z]+ --config .*topology.domain_id=$domain( |$)" 2>/dev/null && sleep 1
+  run_secure run --set topology.drones_per_world=2 --set learner.total_env_steps=100000000 &
+  launch_pid=$!  # the subshell running run_secure; deploy/launch is its child
+  trap 'pkill -TERM -P $launch_pid; kill $launch_pid; wait' EXIT
+  sec=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --set topology.vendor="$vendor"
+       --set security.enabled=true --set "security.dir=$pki")
+  for _ in $(seq 1 600); do [ "$(csv_rows "$tmp/run/metrics.csv")" -ge 1 ] && break; sleep 0.1; done
+  [ "$(csv_rows "$tmp/run/metrics.csv")" -ge 1 ] || { tail -n 20 "$tmp/run.out"; fail "the secure run did not start training"; }
+  # WHEN the operator asks who is there with the monitor identity
+  "$bin" status "${sec[@]}" > "$tmp/status.out" 2>&1 || { cat "$tmp/status.out"; fail "secure uavloc status"; }
+  cat "$tmp/status.out"
+  # THEN all four are listed, and the tool was a secure participant itself
+  expect_in "$tmp/status.out" "DDS Security on: identity monitor" "status loads the monitor identity"
+  expect_in "$tmp/status.out" "^4 members \(0 gone\)" "every member listed"
+  # AND a tool without credentials hears nobody (exit 3: nobody heard)
+  "$bin" status --config "$config" "${TINY[@]}" --vendor "$vendor" --listen-ms 3000 > "$tmp/plain.out" 2>&1
+  [ $? -eq 3 ] || { cat "$tmp/plain.out"; fail "an insecure status heard the secure run"; }
+  # WHEN the operator stops the run with the ctl identity THEN everyone exits 0
+  "$bin" ctl "${sec[@]}" stop > "$tmp/ctl.out" 2>&1 || { cat "$tmp/ctl.out"; fail "secure uavloc ctl stop"; }
+  cat "$tmp/ctl.out"
+  expect_in "$tmp/ctl.out" "DDS Security on: identity ctl" "ctl loads the ctl identity"
+  wait "$launch_pid" || fail "the secure run did not end cleanly after ctl stop"
+  trap - EXIT
   ;;
 outsider | rogue)
   updates=100  # ~4 s of training: the attackers are running all along
