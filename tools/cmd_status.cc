@@ -32,8 +32,8 @@ int RunStatus(int argc, char** argv) {
   app.add_option("--listen-ms", listen_ms,
                  "listen exactly this long before the first report (default: at least 3 "
                  "heartbeat periods and 3000 ms, then on until nobody new was heard for 2 "
-                 "heartbeat periods (1 s at least), 15 s at most: under load, discovery of busy peers can "
-                 "take seconds)")
+                 "heartbeat periods (1 s at least), 15 s at most: under load, discovery of "
+                 "busy peers can take seconds)")
       ->check(CLI::Range(0, 600000));
   try {
     app.parse(argc, argv);
