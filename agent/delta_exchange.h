@@ -8,6 +8,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <random>
 #include <span>
 #include <vector>
@@ -46,6 +47,7 @@ class DeltaExchange {
     }
     for (int d = 0; d < drones_; ++d) {
       views[d].replica().TakeDelta(&out_[d], full);
+      payload_bytes_ += EnvDeltaBytes(out_[d]);
       for (int p = 0; p < drones_; ++p) {
         if (p == d || u(rng) < env_.map_delta_drop()) continue;
         if (delay == 0) {
@@ -59,7 +61,23 @@ class DeltaExchange {
     }
   }
 
+  // What the deltas taken so far would weigh on the wire: the sum of
+  // EnvDeltaBytes (docs/swarm-scaling.md measures it per drone and tick).
+  int64_t payload_bytes() const { return payload_bytes_; }
+  // The CDR payload of one drone's idl EnvMapDelta for one env (env int32,
+  // episode int64, three sequence lengths, 4 B per cell, 2 B per visit count,
+  // 4 B per obstacle cell; alignment padding of at most 6 B not counted), 0
+  // for an empty delta (the agent sends no entry for an env without changes).
+  // The MapDelta message around the entries adds 28 B per drone and tick,
+  // shared by all its envs.
+  static int64_t EnvDeltaBytes(const MapDelta& d) {
+    if (d.cell.empty() && d.obstacle.empty()) return 0;
+    return 4 + 8 + 3 * 4 + 4 * int64_t(d.cell.size()) + 2 * int64_t(d.visits.size()) +
+           4 * int64_t(d.obstacle.size());
+  }
+
  private:
+  int64_t payload_bytes_ = 0;
   proto::EnvConfig env_;  // a copy: callers may pass temporaries
   int drones_, slots_;
   std::vector<MapDelta> out_, pending_;  // pending_[slot * drones + sender]

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "agent/drone_view.h"
+#include "common/nn/action_mask.h"
 #include "common/nn/network.h"
 #include "common/nn/serialize.h"
 #include "common/proto/checkpoint.pb.h"
@@ -16,8 +17,13 @@ namespace {
 
 class LearnedPolicy final : public Policy {
  public:
-  LearnedPolicy(nn::Network net, bool deterministic, uint64_t seed, std::string name)
-      : net_(std::move(net)), deterministic_(deterministic), rng_(seed), name_(std::move(name)) {}
+  LearnedPolicy(nn::Network net, bool deterministic, uint64_t seed, std::string name,
+                bool mask_drone_cells)
+      : net_(std::move(net)),
+        deterministic_(deterministic),
+        mask_drone_cells_(mask_drone_cells),
+        rng_(seed),
+        name_(std::move(name)) {}
 
   std::string name() const override { return name_; }
   int input_dim() const override { return net_.config().obs_dim; }
@@ -48,6 +54,11 @@ class LearnedPolicy final : public Policy {
       } else {
         actions[i] = Sample(i);
       }
+      if (mask_drone_cells_ && ctx[i].reading->active) {
+        float l[kNumActions], o[kNumActions];
+        for (int k = 0; k < kNumActions; ++k) l[k] = logits_(i, k), o[k] = obs_(i, k);
+        actions[i] = nn::ShieldSensedDrones(l, o, ctx[i].reading->drone.data(), actions[i]);
+      }
     }
   }
 
@@ -67,6 +78,7 @@ class LearnedPolicy final : public Policy {
 
   nn::Network net_;
   bool deterministic_;
+  bool mask_drone_cells_;
   std::mt19937_64 rng_;
   std::string name_;
   nn::RecurrentState state_;
@@ -78,8 +90,9 @@ class LearnedPolicy final : public Policy {
 }  // namespace
 
 std::unique_ptr<Policy> MakeLearnedPolicy(const nn::Network& net, bool deterministic,
-                                          uint64_t seed, const std::string& name) {
-  return std::make_unique<LearnedPolicy>(net, deterministic, seed, name);
+                                          uint64_t seed, const std::string& name,
+                                          bool mask_drone_cells) {
+  return std::make_unique<LearnedPolicy>(net, deterministic, seed, name, mask_drone_cells);
 }
 
 nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta) {
@@ -120,7 +133,7 @@ nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta) {
 std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env,
                                           bool deterministic, uint64_t seed) {
   nn::Network net = LoadPolicyNetwork(path, nullptr);
-  return MakeLearnedPolicy(net, deterministic, seed, path);
+  return MakeLearnedPolicy(net, deterministic, seed, path, env.mask_drone_cells());
 }
 
 }  // namespace uavloc

@@ -80,7 +80,7 @@ const std::vector<Rule>& Rules() {
       {"eval.max_scenarios", [](const C& c) { return c.eval().max_scenarios() >= 0; }, ">= 0"},
       {"topology.vendor", [](const C& c) { return c.topology().vendor() != proto::VENDOR_UNSET; }, "INPROC, FASTDDS or CYCLONEDDS"},
       {"topology.worlds", [](const C& c) { return c.topology().worlds() >= 1 && c.topology().worlds() <= 64; }, "1..64"},
-      {"topology.drones_per_world", [](const C& c) { return c.topology().drones_per_world() >= 1 && c.topology().drones_per_world() <= 8; }, "1..8"},
+      {"topology.drones_per_world", [](const C& c) { return c.topology().drones_per_world() >= 1 && c.topology().drones_per_world() <= kMaxDronesPerWorld; }, "1..32"},
       {"topology.envs_per_world", [](const C& c) { return c.topology().envs_per_world() >= 1 && c.topology().envs_per_world() <= 4096; }, "1..4096"},
       {"topology.domain_id", [](const C& c) { return c.topology().domain_id() >= 0 && c.topology().domain_id() <= 232; }, "0..232"},
       {"topology.round_quorum", [](const C& c) { return c.topology().round_quorum() > 0 && c.topology().round_quorum() <= 1; }, "(0, 1]"},

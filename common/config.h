@@ -10,6 +10,11 @@
 
 namespace uavloc {
 
+// Largest topology.drones_per_world ValidateConfig accepts. The replica and the
+// wire allow 255 (MapReplica::kMaxDrones); 32 is as far as the swarm has been
+// evaluated (docs/swarm-scaling.md). Every per-drone buffer is sized at run time.
+inline constexpr int kMaxDronesPerWorld = 32;
+
 // Parses `path` (empty = all defaults), applies `overrides` ("a.b=value", in
 // order), validates. Throws std::invalid_argument.
 proto::Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides = {});

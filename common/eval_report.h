@@ -6,6 +6,7 @@
 // other; common/eval_format.h prints it.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,10 @@ struct EvalReport {
   EvalSummary overall;
   std::vector<std::pair<std::string, EvalSummary>> per_layout;  // sorted by layout name
   std::vector<EpisodeResult> episodes;
+  // Filled by the in-process evaluation only (uavloc eval --delta-stats):
+  // crashes into another drone's cell (World::drone_crashes), the summed
+  // DeltaExchange::payload_bytes of all envs, and drone ticks (drones x steps).
+  int64_t drone_crashes = 0, delta_bytes = 0, drone_ticks = 0;
 };
 
 EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);

@@ -18,6 +18,10 @@ struct SensorReading {
   std::array<uint8_t, kNumActions> obstacle{};  // 1 = obstacle/border in that direction
   float signal = 0.f;                      // strength in [0, 1]
   std::array<uint8_t, kNumQuadrants> neighbour{};  // another active drone within 4 cells
+  // 1 = another active drone holds the adjacent cell in that direction (action
+  // order), as the obstacle sensor sees it after the step. Not an observation
+  // input; env.mask_drone_cells masks with it.
+  std::array<uint8_t, kNumActions> drone{};
   bool active = true;      // still flying after this step
   bool crashed = false;    // crashed during this step (active is then false)
   bool localized = false;  // this drone has the target in detection range

@@ -52,6 +52,7 @@ TEST(BusValidate, ObservationRejectsEveryInconsistency) {
           {"map too big", [](auto* m) { m->reading[0].map_rows = 2000; }, "map_rows"},
           {"active off map", [](auto* m) { m->reading[0].position.col = 30; }, "col"},
           {"flag 2", [](auto* m) { m->reading[3].neighbour[1] = 2; }, "neighbour"},
+          {"drone flag 2", [](auto* m) { m->reading[3].drone[1] = 2; }, "reading[3].drone"},
           {"crashed but active", [](auto* m) { m->reading[0].crashed = true; }, "crashed"},
           {"success not done", [](auto* m) { m->reading[0].success = true; }, "done"},
           {"negative step", [](auto* m) { m->reading[0].step = -1; }, "step"},

@@ -62,7 +62,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"learner.nope=1"}, "no field 'nope' in LearnerConfig"},
       {"", {"learner.epochs=abc"}, "not a valid int32"},
       {"", {"learner"}, "expected field.path=value"},
-      {"", {"topology.drones_per_world=9"}, "topology.drones_per_world out of range (allowed: 1..8)"},
+      {"", {"topology.drones_per_world=33"}, "topology.drones_per_world out of range (allowed: 1..32)"},
+      {"", {"topology.drones_per_world=0"}, "topology.drones_per_world out of range (allowed: 1..32)"},
       {"", {"learner.seq_len=33"}, "learner.seq_len"},
       {"", {"topology.domain_id=300"}, "0..232"},
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
@@ -86,6 +87,17 @@ TEST(Config, ShippedConfigsLoad) {
   EXPECT_GE(n, 6);  // single, two_drones, drones_4, drones_8, paper, feedforward, loopback_*
   EXPECT_EQ(LoadConfig(std::string(UAVLOC_SOURCE_DIR) + "/deploy/configs/drones_8.textproto")
                 .topology().drones_per_world(), 8);
+}
+
+TEST(Config, SwarmsUpToThirtyTwoDrones) {
+  // GIVEN the cap kMaxDronesPerWorld, WHEN 16 or 32 drones are asked for, THEN they load.
+  EXPECT_EQ(kMaxDronesPerWorld, 32);
+  EXPECT_EQ(LoadConfig("", {"topology.drones_per_world=16"}).topology().drones_per_world(), 16);
+  EXPECT_EQ(LoadConfig("", {"topology.drones_per_world=32"}).topology().drones_per_world(), 32);
+  // AND one more is refused naming the field and the allowed range.
+  EXPECT_NE(ErrorOf("", {"topology.drones_per_world=33"})
+                .find("topology.drones_per_world out of range (allowed: 1..32)"),
+            std::string::npos);
 }
 
 TEST(Config, ResolvedTextRoundTrips) {

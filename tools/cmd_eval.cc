@@ -79,7 +79,7 @@ int RunEval(int argc, char** argv) {
   std::vector<std::string> policy_specs, maps, sets;
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
-  bool json = false;
+  bool json = false, delta_stats = false;
   app.add_option("--policy", policy_specs,
                  std::string("baselines (") + kBaselineNames +
                      ") and/or checkpoint / policy files; one table row each")
@@ -88,8 +88,10 @@ int RunEval(int argc, char** argv) {
                  "suite name (test, test-large, paper-train), directory or map files")
       ->required();
   app.add_option("--drones", drones, "drones per env (default: config topology.drones_per_world)")
-      ->check(CLI::Range(1, 32));
+      ->check(CLI::Range(1, kMaxDronesPerWorld));
   app.add_flag("--json", json, "print one JSON object instead of the table");
+  app.add_flag("--delta-stats", delta_stats,
+               "also print MapDelta bytes per drone and tick and drone-drone crashes");
   app.add_option("--config", config_path, "experiment config (text-format proto)");
   app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
   app.add_option("--placements", placements, "placements per bare .map file")
@@ -131,6 +133,17 @@ int RunEval(int argc, char** argv) {
     std::cout << "maps: " << maps_joined << "\n" << FormatEvalTable(reports);
     for (const EvalReport& report : reports)
       std::cout << "\nper layout (" << report.policy << "):\n" << FormatLayoutTable(report);
+  }
+  if (delta_stats) {
+    // docs/swarm-scaling.md: what the exchange weighs and which crashes remain.
+    for (const EvalReport& r : reports) {
+      const double ticks = double(std::max<int64_t>(1, r.drone_ticks));
+      const double eps = double(std::max<size_t>(1, r.episodes.size()));
+      std::cout << "delta-stats " << r.policy << ": drones " << r.drones
+                << ", MapDelta payload bytes per drone per tick " << double(r.delta_bytes) / ticks
+                << ", drone-drone crashes per episode " << double(r.drone_crashes) / eps
+                << ", drone ticks " << r.drone_ticks << "\n";
+    }
   }
   return 0;
 }

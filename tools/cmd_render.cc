@@ -88,7 +88,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--policy", policy_spec,
                  "baseline (random, frontier, belief, oracle) or checkpoint / policy file");
   app.add_option("--drones", drones, "drones (default: config topology.drones_per_world)")
-      ->check(CLI::Range(1, 32));
+      ->check(CLI::Range(1, kMaxDronesPerWorld));
   app.add_option("--out", out, "output picture, .png or .svg")->required();
   app.add_option("--config", config_path, "experiment config (text-format proto)");
   app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");

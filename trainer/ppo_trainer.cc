@@ -117,7 +117,7 @@ UpdateStats PpoTrainer::Update() {
 EvalSummary PpoTrainer::EvaluateNow() {
   if (eval_scenarios_.empty()) return {};
   auto policy = MakeLearnedPolicy(learner_.network(), config_.eval().deterministic(),
-                                  config_.seed(), "learned");
+                                  config_.seed(), "learned", config_.env().mask_drone_cells());
   const EvalReport r = Evaluate(*policy, eval_scenarios_, config_.topology().drones_per_world(),
                                 config_.env());
   const EvalSummary& s = r.overall;

@@ -102,7 +102,8 @@ void TrainerNode::EndUpdate() {
 void TrainerNode::Evaluate() {
   if (eval_scenarios_.empty()) return;
   auto policy =
-      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned");
+      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned",
+                        cfg_.env().mask_drone_cells());
   const EvalReport r =
       uavloc::Evaluate(*policy, eval_scenarios_, cfg_.topology().drones_per_world(), cfg_.env());
   const EvalSummary& s = r.overall;
@@ -160,7 +161,8 @@ bool TrainerNode::EvaluateSuite(const std::string& suite, std::string* note) {
     return false;
   }
   auto policy =
-      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned");
+      MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned",
+                        cfg_.env().mask_drone_cells());
   const EvalReport r =
       uavloc::Evaluate(*policy, scenarios, cfg_.topology().drones_per_world(), cfg_.env());
   log_->Eval(env_steps_, r.overall);

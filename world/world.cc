@@ -3,6 +3,7 @@
 #include "world/world.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -40,6 +41,7 @@ void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
   drones_ = drones;
   step_ = 0;
   crashes_ = 0;
+  drone_crashes_ = 0;
   episode_ = episode;
   done_ = false;
   success_ = false;
@@ -65,6 +67,7 @@ void World::Step(std::span<const int> actions) {
     // Drones with a lower id have already moved; higher ids are where they were.
     for (int e = 0; e < drones_ && !crash; ++e) {
       crash = e != d && active_[size_t(e)] && pos_[size_t(e)] == to;
+      drone_crashes_ += crash;
     }
     if (crash) {
       active_[size_t(d)] = 0;
@@ -123,10 +126,17 @@ void World::Sense() {
     r.signal = s;
 
     r.neighbour.fill(0);
+    r.drone.fill(0);
     for (int e = 0; e < drones_; ++e) {
       if (e == d || !active_[size_t(e)]) continue;
       const int dx = pos_[size_t(e)].col - p.col;
       const int dy = pos_[size_t(e)].row - p.row;
+      // The obstacle sensor sees an adjacent drone; the direction in action order.
+      if (std::abs(dx) <= 1 && std::abs(dy) <= 1) {
+        for (int a = 0; a < kNumActions; ++a) {
+          if (kMoveRow[a] == dy && kMoveCol[a] == dx) r.drone[size_t(a)] = 1;
+        }
+      }
       if (float(dx * dx + dy * dy) > radius2) continue;
       // Quadrants as the authors' code (y grows south); each other drone sets one flag.
       if (dx >= 0 && dy < 0) {

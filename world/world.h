@@ -42,6 +42,8 @@ class World {
   const std::vector<Cell>& positions() const { return pos_; }
   const std::vector<uint8_t>& active() const { return active_; }
   int crashes() const { return crashes_; }
+  // Of those, moves into the cell of another drone (docs/swarm-scaling.md).
+  int drone_crashes() const { return drone_crashes_; }
   // Optional noise source for SignalConfig.noise_std (seeded by the owner).
   void SetRng(std::mt19937_64* rng) { rng_ = rng; }
 
@@ -49,7 +51,7 @@ class World {
   void Sense();
   proto::EnvConfig env_;
   const Scenario* scenario_ = nullptr;
-  int drones_ = 0, step_ = 0, crashes_ = 0;
+  int drones_ = 0, step_ = 0, crashes_ = 0, drone_crashes_ = 0;
   int64_t episode_ = 0;
   bool done_ = false, success_ = false;
   std::vector<Cell> pos_;

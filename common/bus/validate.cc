@@ -102,6 +102,7 @@ bool Validate(const SensorReading& r, std::string* why) {
     return Bad(why, "col", r.position.col, r.active ? "[0, map_cols)" : "[-1, map_cols]");
   if (!CheckFlags(r.obstacle.data(), kNumActions, "obstacle", why)) return false;
   if (!CheckFlags(r.neighbour.data(), kNumQuadrants, "neighbour", why)) return false;
+  if (!CheckFlags(r.drone.data(), kNumActions, "drone", why)) return false;
   if (!Finite(r.signal) || r.signal < 0.f || r.signal > 1.f)
     return Bad(why, "signal", r.signal, "[0, 1]");
   if (r.crashed && r.active) return Bad(why, "crashed", 1, "0 while active");

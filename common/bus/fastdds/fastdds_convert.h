@@ -29,6 +29,7 @@ inline void ToWire(const SensorReading& r, w::SensorReading* o) {
   o->episode(r.episode);
   o->map_rows(r.map_rows);
   o->map_cols(r.map_cols);
+  for (int i = 0; i < kNumActions; ++i) o->drone()[size_t(i)] = r.drone[size_t(i)];
 }
 
 inline void FromWire(const w::SensorReading& i, SensorReading* r) {
@@ -46,6 +47,7 @@ inline void FromWire(const w::SensorReading& i, SensorReading* r) {
   r->episode = i.episode();
   r->map_rows = i.map_rows();
   r->map_cols = i.map_cols();
+  for (int k = 0; k < kNumActions; ++k) r->drone[size_t(k)] = i.drone()[size_t(k)];
 }
 
 template <class T>
