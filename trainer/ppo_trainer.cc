@@ -61,12 +61,8 @@ UpdateStats PpoTrainer::Update() {
   env_steps_ += collector_->Collect(learner_.network(), rng_, &rollout_, &cs);
   return_stats_ = collector_->scaler().stats();
   episodes_ += cs.episodes;
-  if (cs.episodes > 0) {
-    // ~100-episode exponential window for the progress line.
-    const double w = std::min(1.0, cs.episodes / 100.0);
-    recent_success_ = (1 - w) * recent_success_ + w * double(cs.successes) / cs.episodes;
-    recent_return_ = (1 - w) * recent_return_ + w * cs.return_sum / cs.episodes;
-  }
+  recent_.AddSuccesses(cs.episodes, cs.successes);
+  recent_.AddReturns(cs.episodes, cs.return_sum);
   out.seconds_collect = Seconds(t0);
 
   t0 = Clock::now();
@@ -92,25 +88,17 @@ UpdateStats PpoTrainer::Update() {
   out.seconds_optimise = Seconds(t0);
   ++updates_;
 
-  log_->Metrics({{"env_steps", double(env_steps_)},
-                 {"updates", double(updates_)},
-                 {"episodes", double(episodes_)},
-                 {"charts/success_rate", recent_success_},
-                 {"charts/episodic_return", recent_return_},
-                 {"charts/episode_length", cs.episodes ? cs.length_sum / cs.episodes : 0.0},
-                 {"charts/learning_rate", learner_.LearningRate(env_steps_)},
-                 {"losses/loss", out.loss.loss},
-                 {"losses/policy_loss", out.loss.policy_loss},
-                 {"losses/value_loss", out.loss.value_loss},
-                 {"losses/entropy", out.loss.entropy},
-                 {"losses/approx_kl", out.loss.approx_kl},
-                 {"losses/clip_fraction", out.loss.clip_fraction},
-                 {"losses/explained_variance", out.explained_variance},
-                 {"losses/grad_norm", out.grad_norm},
-                 {"perf/collect_s", out.seconds_collect},
-                 {"perf/optimise_s", out.seconds_optimise},
-                 {"perf/steps_per_s",
-                  double(rollout_.steps()) * envs_ / (out.seconds_collect + out.seconds_optimise)}});
+  auto row = MetricsColumns({env_steps_, updates_, episodes_,
+                             cs.episodes ? cs.length_sum / cs.episodes : 0.0,
+                             learner_.LearningRate(env_steps_), out.loss, out.explained_variance,
+                             out.grad_norm},
+                            recent_);
+  row.insert(row.end(),
+             {{"perf/collect_s", out.seconds_collect},
+              {"perf/optimise_s", out.seconds_optimise},
+              {"perf/steps_per_s",
+               double(rollout_.steps()) * envs_ / (out.seconds_collect + out.seconds_optimise)}});
+  log_->Metrics(row);
   return out;
 }
 
@@ -166,14 +154,14 @@ std::string PpoTrainer::Run() {
               << config_.topology().drones_per_world() << " drones)" << std::endl;
   while (env_steps_ < total) {
     Update();
-    log_->Progress(env_steps_, total, recent_success_, recent_return_);
+    log_->Progress(env_steps_, total, recent_.success(), recent_.mean_return());
     if (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ == 0) SaveCheckpoint(ckpt);
     if (next_eval_ > 0 && env_steps_ >= next_eval_) {
       EvaluateNow();
       while (next_eval_ <= env_steps_) next_eval_ += config_.eval().every_env_steps();
     }
   }
-  log_->Progress(env_steps_, total, recent_success_, recent_return_, /*force=*/true);
+  log_->Progress(env_steps_, total, recent_.success(), recent_.mean_return(), /*force=*/true);
   SaveCheckpoint(ckpt);
   const std::string policy = log_->dir() + "/policy.pb";
   learner_.SavePolicy(policy, env_steps_);

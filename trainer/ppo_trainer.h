@@ -71,7 +71,7 @@ class PpoTrainer {
   RunningMeanStd return_stats_;
   int64_t env_steps_ = 0, updates_ = 0, episodes_ = 0, next_eval_ = 0;
   // Recent episodes for the progress line (exponential average over ~100 episodes).
-  double recent_success_ = 0, recent_return_ = 0;
+  RecentEpisodes recent_;
   std::vector<Scenario> eval_scenarios_;
 };
 

@@ -138,4 +138,23 @@ std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& pat
   return cols;
 }
 
+std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
+                                                           const RecentEpisodes& recent) {
+  return {{"env_steps", double(u.env_steps)},
+          {"updates", double(u.updates)},
+          {"episodes", double(u.episodes)},
+          {"charts/success_rate", recent.success()},
+          {"charts/episodic_return", recent.mean_return()},
+          {"charts/episode_length", u.episode_length},
+          {"charts/learning_rate", u.learning_rate},
+          {"losses/loss", u.loss.loss},
+          {"losses/policy_loss", u.loss.policy_loss},
+          {"losses/value_loss", u.loss.value_loss},
+          {"losses/entropy", u.loss.entropy},
+          {"losses/approx_kl", u.loss.approx_kl},
+          {"losses/clip_fraction", u.loss.clip_fraction},
+          {"losses/explained_variance", u.explained_variance},
+          {"losses/grad_norm", u.grad_norm}};
+}
+
 }  // namespace uavloc

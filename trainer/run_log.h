@@ -5,6 +5,7 @@
 // Run names follow cleanrl: {suite}__{experiment}__{seed}__{unixtime}.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -12,11 +13,44 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/ppo_loss.h"
 #include "common/proto/config.pb.h"
 #include "common/tb_events.h"
 #include "trainer/evaluate.h"
 
 namespace uavloc {
+
+// The ~100-episode exponential window behind the progress line and the
+// charts/success_rate and charts/episodic_return columns (both trainers).
+class RecentEpisodes {
+ public:
+  void AddSuccesses(int episodes, int successes) {
+    if (episodes <= 0) return;
+    const double w = std::min(1.0, episodes / 100.0);
+    success_ = (1 - w) * success_ + w * double(successes) / episodes;
+  }
+  void AddReturns(int episodes, double return_sum) {
+    if (episodes <= 0) return;
+    const double w = std::min(1.0, episodes / 100.0);
+    return_ = (1 - w) * return_ + w * return_sum / episodes;
+  }
+  double success() const { return success_; }
+  double mean_return() const { return return_; }
+
+ private:
+  double success_ = 0, return_ = 0;
+};
+
+// What every metrics.csv row starts with, in-process or DDS; each trainer
+// appends its own perf/ and runtime/ columns.
+struct UpdateRow {
+  int64_t env_steps = 0, updates = 0, episodes = 0;
+  double episode_length = 0, learning_rate = 0;
+  nn::LossStats loss;  // means over the update's minibatches
+  double explained_variance = 0, grad_norm = 0;
+};
+std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
+                                                           const RecentEpisodes& recent);
 
 class RunLog {
  public:

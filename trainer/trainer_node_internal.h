@@ -120,7 +120,8 @@ class TrainerNode {
   int rounds_ = 0, timeouts_ = 0, agents_sum_ = 0;
   int64_t stale_at_update_ = 0, steps_at_update_ = 0;
   int ep_ = 0, ep_success_ = 0, ret_n_ = 0;
-  double ep_length_ = 0, ret_sum_ = 0, recent_success_ = 0, recent_return_ = 0;
+  double ep_length_ = 0, ret_sum_ = 0;
+  RecentEpisodes recent_;  // the progress line's window
   double explained_variance_ = 0;
   Clock::time_point last_republish_, last_joining_check_;
   int64_t republished_ = 0;

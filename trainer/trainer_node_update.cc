@@ -45,39 +45,28 @@ void TrainerNode::EndUpdate() {
   ++updates_;
   round_in_update_ = 0;
   episodes_ += ep_;
-  if (ep_ > 0) {  // ~100-episode exponential window, as PpoTrainer's progress line
-    const double w = std::min(1.0, ep_ / 100.0);
-    recent_success_ = (1 - w) * recent_success_ + w * double(ep_success_) / ep_;
-  }
-  if (ret_n_ > 0) {
-    const double w = std::min(1.0, ret_n_ / 100.0);
-    recent_return_ = (1 - w) * recent_return_ + w * ret_sum_ / ret_n_;
-  }
+  recent_.AddSuccesses(ep_, ep_success_);
+  recent_.AddReturns(ret_n_, ret_sum_);
   const double k = 1.0 / std::max(1, rounds_);
   const auto now = Clock::now();
   const double seconds = Seconds(now - update_start_);
-  log_->Metrics(
-      {{"env_steps", double(env_steps_)},
-       {"updates", double(updates_)},
-       {"episodes", double(episodes_)},
-       {"charts/success_rate", recent_success_},
-       {"charts/episodic_return", recent_return_},
-       {"charts/episode_length", ep_ ? ep_length_ / ep_ : 0.0},
-       {"charts/learning_rate", learner_.LearningRate(env_steps_)},
-       {"losses/loss", loss_[0] * k},
-       {"losses/policy_loss", loss_[1] * k},
-       {"losses/value_loss", loss_[2] * k},
-       {"losses/entropy", loss_[3] * k},
-       {"losses/approx_kl", loss_[4] * k},
-       {"losses/clip_fraction", loss_[5] * k},
-       {"losses/explained_variance", explained_variance_},
-       {"losses/grad_norm", grad_norm_ * k},
-       {"perf/update_s", seconds},
-       {"perf/round_ms", round_ms_ * k},
-       {"perf/steps_per_s", seconds > 0 ? double(env_steps_ - steps_at_update_) / seconds : 0.0},
-       {"runtime/agents_per_round", agents_sum_ * k},
-       {"runtime/round_timeouts", double(timeouts_)},
-       {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
+  nn::LossStats mean_loss;
+  mean_loss.loss = loss_[0] * k, mean_loss.policy_loss = loss_[1] * k;
+  mean_loss.value_loss = loss_[2] * k, mean_loss.entropy = loss_[3] * k;
+  mean_loss.approx_kl = loss_[4] * k, mean_loss.clip_fraction = loss_[5] * k;
+  auto row = MetricsColumns({env_steps_, updates_, episodes_, ep_ ? ep_length_ / ep_ : 0.0,
+                             learner_.LearningRate(env_steps_), mean_loss, explained_variance_,
+                             grad_norm_ * k},
+                            recent_);
+  row.insert(row.end(),
+             {{"perf/update_s", seconds},
+              {"perf/round_ms", round_ms_ * k},
+              {"perf/steps_per_s",
+               seconds > 0 ? double(env_steps_ - steps_at_update_) / seconds : 0.0},
+              {"runtime/agents_per_round", agents_sum_ * k},
+              {"runtime/round_timeouts", double(timeouts_)},
+              {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
+  log_->Metrics(row);
   stale_at_update_ = agg_.stale();
   steps_at_update_ = env_steps_;
   for (double& l : loss_) l = 0;
@@ -86,7 +75,7 @@ void TrainerNode::EndUpdate() {
   ep_ = ep_success_ = ret_n_ = 0;
   ep_length_ = ret_sum_ = 0;
   update_start_ = now;
-  log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_success_, recent_return_);
+  log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_.success(), recent_.mean_return());
   if (env_steps_ >= next_ckpt_) {
     SaveCheckpoint(log_->dir() + "/checkpoint.pb");
     while (next_ckpt_ <= env_steps_) next_ckpt_ += cfg_.logging().checkpoint_every_env_steps();
@@ -191,7 +180,7 @@ void TrainerNode::Finish(bool interrupted) {
     return;
   }
   learner_.SavePolicy(log_->dir() + "/policy.pb", env_steps_);
-  log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_success_, recent_return_,
+  log_->Progress(env_steps_, cfg_.learner().total_env_steps(), recent_.success(), recent_.mean_return(),
                  /*force=*/true);
   Log("trained " + std::to_string(env_steps_) + " env steps in " + std::to_string(updates_) +
       " updates; policy written to " + log_->dir() + "/policy.pb; stopping the runtime");
