@@ -31,9 +31,9 @@ int RunStatus(int argc, char** argv) {
   app.add_flag("--json", json, "print one StatusReport (common/proto/operating.proto) as JSON");
   app.add_option("--listen-ms", listen_ms,
                  "listen exactly this long before the first report (default: at least 3 "
-                 "heartbeat periods and 3000 ms, then on until nobody new was heard for 2 "
-                 "heartbeat periods (1 s at least), 15 s at most: under load, discovery of "
-                 "busy peers can take seconds)")
+                 "heartbeat periods and 3000 ms, then on until the config's trainer, worlds "
+                 "and agents are heard or nobody new was for 3 s, 15 s at most: under load, "
+                 "discovery of busy peers can take seconds)")
       ->check(CLI::Range(0, 600000));
   try {
     app.parse(argc, argv);
@@ -55,8 +55,12 @@ int RunStatus(int argc, char** argv) {
     table.Listen(std::chrono::milliseconds(listen_ms));
   } else {
     using ms = std::chrono::milliseconds;
-    table.ListenSettled(ms(std::max(3000, 3 * heartbeat_ms)), ms(std::max(1000, 2 * heartbeat_ms)),
-                        ms(std::max(15000, 6 * heartbeat_ms)));
+    // Everyone of a training run: the trainer, the worlds and their agents (a
+    // decentralized evaluation has no trainer: it settles after `quiet`).
+    const auto& t = config.topology();
+    const size_t expected = size_t(1 + t.worlds() * (1 + t.drones_per_world()));
+    table.ListenSettled(ms(std::max(3000, 3 * heartbeat_ms)), ms(std::max(3000, 2 * heartbeat_ms)),
+                        ms(std::max(15000, 6 * heartbeat_ms)), expected);
   }
   auto report = [&] {
     proto::StatusReport r;

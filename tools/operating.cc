@@ -102,7 +102,7 @@ void MemberTable::Listen(std::chrono::milliseconds ms) {
 }
 
 void MemberTable::ListenSettled(std::chrono::milliseconds min, std::chrono::milliseconds quiet,
-                                std::chrono::milliseconds max) {
+                                std::chrono::milliseconds max, size_t expected) {
   const auto t0 = Membership::Clock::now();
   auto last_new = t0;
   size_t heard = 0;
@@ -111,7 +111,7 @@ void MemberTable::ListenSettled(std::chrono::milliseconds min, std::chrono::mill
     const auto now = Membership::Clock::now();
     if (const size_t n = Rows().size(); n > heard) heard = n, last_new = now;
     if (bus_.woken() || now - t0 >= max) return;
-    if (now - t0 >= min && heard > 0 && now - last_new >= quiet) return;
+    if (now - t0 >= min && (heard >= expected || (heard > 0 && now - last_new >= quiet))) return;
   }
 }
 

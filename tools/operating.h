@@ -34,13 +34,15 @@ class MemberTable {
   void Drain();
   // Drains and waits up to `ms` for heartbeats (returns early on Wake()).
   void Listen(std::chrono::milliseconds ms);
-  // Listens at least `min`, then on while nobody has been heard or the last
-  // new member came less than `quiet` ago, `max` in all. Under load a fresh
-  // participant can take seconds to discover busy peers (measured with Fast
-  // DDS on 2 busy cores: 6 of 10 listens of 1 s heard nobody, 3 of 10 listens
-  // of 3 s missed a member), so a fixed listen either waits long or misses some.
+  // Listens at least `min`; returns then once `expected` members are heard,
+  // else goes on while nobody has been heard or the last new member came less
+  // than `quiet` ago, `max` in all. Under load a fresh participant can take
+  // seconds to discover busy peers (measured with Fast DDS on 2 busy cores: 6
+  // of 10 listens of 1 s heard nobody, 3 of 10 listens of 3 s missed a
+  // member; a secure trainer came more than 1 s after the other three), so a
+  // fixed listen either waits long or misses some.
   void ListenSettled(std::chrono::milliseconds min, std::chrono::milliseconds quiet,
-                     std::chrono::milliseconds max);
+                     std::chrono::milliseconds max, size_t expected);
   // Everyone heard so far, gone ones included, trainer first, then worlds
   // and agents by id.
   std::vector<proto::MemberStatus> Rows() const;
