@@ -14,7 +14,6 @@
 #include <iostream>
 #include <map>
 
-#include "common/bus/signal_wake.h"
 #include "common/node/node_runtime.h"
 #include "common/eval_format.h"
 #include "tools/commands.h"
@@ -36,16 +35,14 @@ const std::map<std::string, ControlCommand> kCommandNames = {
 int RunCtl(int argc, char** argv) {
   CLI::App app("Send one command to a running swarm and wait for its acknowledgement.",
                "uavloc ctl");
-  std::string config_path, vendor, command, suite;
-  std::vector<std::string> sets;
+  ToolArgs args;
+  std::string command, suite;
   int timeout_s = 0;
   bool json = false;
   app.add_option("command", command, "pause, resume, checkpoint, eval or stop")
       ->required()
       ->check(CLI::IsMember({"pause", "resume", "checkpoint", "eval", "stop"}));
-  app.add_option("--config", config_path, "the run's config (text-format proto)")->required();
-  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
-  app.add_option("--vendor", vendor, "fastdds or cyclonedds (default as uavloc status)");
+  args.AddTo(app);
   app.add_option("--suite", suite, "eval: suite name or map directory (default eval.suite)");
   app.add_option("--timeout-s", timeout_s,
                  "give up after this long (default 30 s; eval 300 s: it evaluates a whole suite)")
@@ -60,13 +57,9 @@ int RunCtl(int argc, char** argv) {
   if (suite.size() > bus::kMaxSuiteName) throw std::invalid_argument("--suite: over 128 characters");
   const ControlCommand cmd = kCommandNames.at(command);
   if (timeout_s == 0) timeout_s = cmd == ControlCommand::kEval ? 300 : 30;
-  const proto::Config config = ResolveToolConfig(config_path, sets, vendor, "ctl");
+  const proto::Config config = args.Resolve("ctl");
 
-  std::unique_ptr<bus::Bus> bus;
-  bus::SignalWake on_signal([&] {
-    if (bus) bus->Wake();
-  });
-  bus = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(), "uavloc-ctl");
+  ToolBus bus(config, "uavloc-ctl");
   MemberTable table(config, *bus);
   auto writer = bus->Writer<bus::ControlMsg>(bus::Topic::kControl);
   const auto t0 = node::Clock::now();

@@ -8,7 +8,6 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "common/bus/signal_wake.h"
 #include "common/node/node_runtime.h"
 #include "common/eval_format.h"
 #include "tools/commands.h"
@@ -18,15 +17,10 @@ namespace uavloc::cli {
 
 int RunStatus(int argc, char** argv) {
   CLI::App app("List the members of a running swarm (read-only).", "uavloc status");
-  std::string config_path, vendor;
-  std::vector<std::string> sets;
+  ToolArgs args;
   bool watch = false, json = false;
   int listen_ms = 0;
-  app.add_option("--config", config_path, "the run's config (text-format proto)")->required();
-  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
-  app.add_option("--vendor", vendor,
-                 "fastdds or cyclonedds (default topology.vendor; INPROC configs: fastdds, as "
-                 "deploy/launch); either hears a run of both");
+  args.AddTo(app);
   app.add_flag("--watch", watch, "refresh the table in place every second until Ctrl-C");
   app.add_flag("--json", json, "print one StatusReport (common/proto/operating.proto) as JSON");
   app.add_option("--listen-ms", listen_ms,
@@ -41,14 +35,10 @@ int RunStatus(int argc, char** argv) {
     return app.exit(e);
   }
   if (watch && json) throw std::invalid_argument("--watch and --json: pick one");
-  const proto::Config config = ResolveToolConfig(config_path, sets, vendor, "monitor");
+  const proto::Config config = args.Resolve("monitor");
   const int heartbeat_ms = config.topology().heartbeat_ms();
 
-  std::unique_ptr<bus::Bus> bus;
-  bus::SignalWake on_signal([&] {
-    if (bus) bus->Wake();
-  });
-  bus = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(), "uavloc-status");
+  ToolBus bus(config, "uavloc-status");
   MemberTable table(config, *bus);
   const auto t0 = node::Clock::now();
   if (listen_ms > 0) {

@@ -21,7 +21,6 @@
 #include <map>
 #include <optional>
 
-#include "common/bus/signal_wake.h"
 #include "common/node/node_runtime.h"
 #include "common/render.h"
 #include "tools/commands.h"
@@ -155,12 +154,10 @@ void WriteCells(const Watcher& w, const std::string& path) {
 int RunWatch(int argc, char** argv) {
   CLI::App app("Draw the swarm's shared map from the wire, every second (read-only).",
                "uavloc watch");
-  std::string config_path, vendor, out, cells;
-  std::vector<std::string> sets;
+  ToolArgs args;
+  std::string out, cells;
   int world_id = 0, env = 0, every_ms = 1000;
-  app.add_option("--config", config_path, "the run's config (text-format proto)")->required();
-  app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
-  app.add_option("--vendor", vendor, "fastdds or cyclonedds (default as uavloc status)");
+  args.AddTo(app);
   app.add_option("--world-id", world_id, "the world to watch")->check(CLI::Range(0, 1023));
   app.add_option("--env", env, "env of a vectorised world (default 0)")->check(CLI::Range(0, 4095));
   app.add_option("--out", out, "picture, .png or .svg, rewritten every frame")->required();
@@ -171,14 +168,10 @@ int RunWatch(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  const proto::Config config = ResolveToolConfig(config_path, sets, vendor, "monitor");
+  const proto::Config config = args.Resolve("monitor");
   const int drones = config.topology().drones_per_world();
 
-  std::unique_ptr<bus::Bus> bus;
-  bus::SignalWake on_signal([&] {
-    if (bus) bus->Wake();
-  });
-  bus = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(), "uavloc-watch");
+  ToolBus bus(config, "uavloc-watch");
   auto obs_r = bus->Reader<bus::ObservationMsg>(bus::Topic::kObservation);
   auto delta_r = bus->Reader<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
   MemberTable members(config, *bus);

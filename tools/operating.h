@@ -11,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "common/bus/bus.h"
+#include "common/bus/signal_wake.h"
 #include "common/node/membership.h"
 #include "common/proto/config.pb.h"
 #include "common/proto/operating.pb.h"
@@ -25,6 +28,42 @@ namespace uavloc::cli {
 // "monitor" for status and watch, "ctl" for ctl.
 proto::Config ResolveToolConfig(const std::string& config_path, const std::vector<std::string>& sets,
                                 const std::string& vendor, const std::string& identity);
+
+// --config, --set and --vendor, which every operator tool takes.
+struct ToolArgs {
+  std::string config_path, vendor;
+  std::vector<std::string> sets;
+  void AddTo(CLI::App& app) {
+    app.add_option("--config", config_path, "the run's config (text-format proto)")->required();
+    app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
+    app.add_option("--vendor", vendor,
+                   "fastdds or cyclonedds (default topology.vendor; INPROC configs: fastdds, as "
+                   "deploy/launch); either hears a run of both");
+  }
+  proto::Config Resolve(const std::string& identity) const {
+    return ResolveToolConfig(config_path, sets, vendor, identity);
+  }
+};
+
+// A tool's participant on the run's domain; SIGINT / SIGTERM wake it (every
+// wait on it returns, woken() turns true). The signal handling is set up
+// before the participant exists, whose threads must inherit the blocked mask.
+class ToolBus {
+ public:
+  ToolBus(const proto::Config& config, const std::string& participant_name)
+      : wake_([this] {
+          if (bus_) bus_->Wake();
+        }) {
+    bus_ = bus::MakeBus(config.topology().vendor(), config.topology().domain_id(),
+                        participant_name);
+  }
+  bus::Bus& operator*() { return *bus_; }
+  bus::Bus* operator->() { return bus_.get(); }
+
+ private:
+  std::unique_ptr<bus::Bus> bus_;  // declared first: null before wake_ exists
+  bus::SignalWake wake_;
+};
 
 // The members a tool has heard, by their Member heartbeats.
 class MemberTable {
