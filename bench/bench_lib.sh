@@ -10,6 +10,14 @@ median_col() {
                      NR > 2 { print $k }' "$1" | median
 }
 
+# bench_uavloc [BUILD_DIR]: sets build (default $here/build) and bin, the
+# uavloc there; exits 2 saying so when it is not built.
+bench_uavloc() {
+  build="${1:-$here/build}"
+  bin="$build/uavloc"
+  [ -x "$bin" ] || { echo "no $bin (build first)" >&2; exit 2; }
+}
+
 # bench_default_learner NAME: a scratch dir (removed at exit), a private DDS
 # domain and the base arguments of a default-learner run (T=128, B=32,
 # nothing but training). Sets tmp, config, domain, T, B and base; needs here.

@@ -11,11 +11,9 @@
 # and report the load it ran under (printed at start and end).
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$here/build}"
-updates="${2:-6}"
-bin="$build/uavloc"
-[ -x "$bin" ] || { echo "no $bin (build first)" >&2; exit 2; }
 source "$here/bench/bench_lib.sh"
+bench_uavloc "${1:-}"
+updates="${2:-6}"
 bench_default_learner bench_runtime
 echo "load before: $(uptime | sed 's/.*load/load/')"
 echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"

@@ -13,12 +13,10 @@
 # cores; the load it ran under is printed at start and end.
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$here/build}"
+source "$here/bench/bench_lib.sh"
+bench_uavloc "${1:-}"
 updates="${2:-4}"
 vendors="${3:-fastdds cyclonedds}"
-bin="$build/uavloc"
-[ -x "$bin" ] || { echo "no $bin (build first)" >&2; exit 2; }
-source "$here/bench/bench_lib.sh"
 bench_default_learner bench_scaling
 T=64 B=8
 base+=(--set topology.envs_per_world=$B --set learner.rollout_steps=$T)
