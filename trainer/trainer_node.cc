@@ -102,8 +102,24 @@ int TrainerNode::Required(Clock::time_point now) const {
     if (Known(m) && m.state == MemberState::kRunning) members.insert(m.id);
   });
   for (int32_t id : agg_.agents()) members.insert(id);
-  const double q = cfg_.topology().round_quorum() * double(members.size());
+  // The first round of a fresh run waits for every agent of the topology, as
+  // its worlds wait for every drone's agent before tick 0: on a lossy link
+  // discovery of an agent can finish after its first gradient was sent (it
+  // re-sends), and the heartbeat count alone would close the round without it.
+  size_t n = members.size();
+  if (first_round_ && !resumed_)
+    n = std::max(n, size_t(cfg_.topology().worlds()) * size_t(cfg_.topology().drones_per_world()));
+  const double q = cfg_.topology().round_quorum() * double(n);
   return std::max(1, int(std::ceil(q - 1e-9)));
+}
+
+bool TrainerNode::HasStraggler(Clock::time_point now) const {
+  bool found = false;
+  members_.ForEachAlive(MemberRole::kAgent, now, [&](const bus::MemberMsg& m) {
+    found |= Known(m) && m.state != MemberState::kRunning && m.state != MemberState::kLeaving &&
+             m.policy_version == learner_.version() && !agg_.Has(m.id);
+  });
+  return found;
 }
 
 int TrainerNode::Run() {
@@ -125,6 +141,7 @@ int TrainerNode::Run() {
   agg_.Begin(learner_.version(), round_, Incarnation());
   update_start_ = last_wait_log_ = Clock::now();
   const auto timeout = std::chrono::milliseconds(cfg_.topology().round_timeout_ms());
+  const auto straggler_grace = std::chrono::milliseconds(5 * cfg_.topology().heartbeat_ms() / 2);
   bool done = false, interrupted = false;
   while (!done) {
     if (!Drain()) {
@@ -146,7 +163,15 @@ int TrainerNode::Run() {
     }
     if (round_open_) {
       const bool quorum = agg_.count() >= Required(now);
-      if (quorum || now - round_first_ >= timeout) {
+      if (quorum && !quorum_seen_) quorum_seen_ = true, quorum_at_ = now;
+      // Heartbeats are best-effort: on a lossy link the one saying an agent
+      // started collecting can be lost, and the round would close without a
+      // gradient that is on its way. An agent with this round's weights gets
+      // a few heartbeat periods to be heard Running (it then counts in
+      // Required); a late joiner (not Running before its first gradient)
+      // costs the round at most that grace.
+      const bool grace = quorum && now - quorum_at_ < straggler_grace && HasStraggler(now);
+      if ((quorum && !grace) || now - round_first_ >= timeout) {
         if (!quorum)
           Log("round " + std::to_string(round_) + ": timed out after " +
               std::to_string(cfg_.topology().round_timeout_ms()) + " ms with " +
@@ -163,7 +188,7 @@ int TrainerNode::Run() {
           std::to_string(Required(now)) + " gradients so far");
     }
     if (!bus_->WaitAny({grad_r_.get(), member_r_.get(), stats_r_.get(), control_->reader()},
-                       std::chrono::milliseconds(200)) &&
+                       quorum_seen_ ? std::chrono::milliseconds(10) : std::chrono::milliseconds(200)) &&
         bus_->woken()) {
       interrupted = true;
       break;

@@ -81,6 +81,8 @@ class TrainerNode {
   int Required(Clock::time_point now) const;
   bool Known(const bus::MemberMsg& m) const;
   void CloseRound(bool timed_out);
+  // An agent that holds this round's weights but was not heard Running (yet).
+  bool HasStraggler(Clock::time_point now) const;
   void EndUpdate();
   void Evaluate();
   bool EvaluateSuite(const std::string& suite, std::string* note);
@@ -114,7 +116,8 @@ class TrainerNode {
   int64_t next_ckpt_ = INT64_MAX, next_eval_ = 0;
   int round_in_update_ = 0;
   bool round_open_ = false;  // a first gradient of the current round arrived
-  Clock::time_point round_first_, update_start_, last_wait_log_;
+  bool quorum_seen_ = false;  // the round reached its quorum at quorum_at_
+  Clock::time_point round_first_, quorum_at_, update_start_, last_wait_log_;
   // Per-update accumulators.
   double loss_[6] = {}, grad_norm_ = 0, round_ms_ = 0;
   int rounds_ = 0, timeouts_ = 0, agents_sum_ = 0;

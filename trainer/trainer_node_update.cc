@@ -34,7 +34,7 @@ void TrainerNode::CloseRound(bool timed_out) {
   }
   PublishWeights();
   agg_.Begin(learner_.version(), round_, Incarnation());
-  round_open_ = false;
+  round_open_ = quorum_seen_ = false;
   if (++round_in_update_ >= L.epochs() * L.minibatches()) {
     explained_variance_ = s.explained_variance;
     EndUpdate();

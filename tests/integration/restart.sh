@@ -27,6 +27,9 @@ if [ -n "${UAVLOC_RESTART_CONFIG:-}" ]; then
   kill_after="${UAVLOC_RESTART_KILL_AFTER:-20}"
 else
   rollout=64 steps=6400 kill_after=""  # T x B of the tiny budget; 100 updates
+  # The two agents' run goes on with one: it must last long enough for the
+  # restarted agent to rejoin on a loaded machine (CI measured > 3 s there).
+  [ "$role" = agent ] && steps=19200
   c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --vendor "$vendor"
      --set learner.total_env_steps=$steps --set logging.checkpoint_every_env_steps=$rollout)
 fi
