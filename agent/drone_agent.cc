@@ -55,7 +55,7 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
       drop_(config.env().map_delta_drop()),
       net_(nn::NetConfigFromProto(config.learner(), obs_dim_)),
       drone_steps_(config.learner(), std::clamp(envs, 1, bus::kMaxEnvs), obs_dim_,
-                   config.env().mask_drone_cells()),
+                   DroneMaskOf(config.env())),
       rng_(seed),
       drop_rng_(exchange_seed) {
   Require(world_id >= 0 && world_id < bus::kMaxWorlds,

@@ -7,20 +7,19 @@
 #include <algorithm>
 
 #include "agent/sample_action.h"
-#include "common/nn/action_mask.h"
 
 namespace uavloc {
 
 DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim,
-                       bool mask_drone_cells)
+                       DroneMask mask)
     : rows_(rows),
       obs_dim_(obs_dim),
       gamma_(learner.gamma()),
       lambda_(learner.gae_lambda()),
       scale_(learner.scale_reward()),
       scaler_(rows, learner.gamma()),
-      mask_drone_cells_(mask_drone_cells) {
-  drone_.assign(size_t(rows) * kNumActions, 0);
+      mask_(mask) {
+  risk_.assign(size_t(rows), MoveRisk{});
   obs_.assign(size_t(rows) * obs_dim, 0.f);
   final_obs_.assign(size_t(rows) * obs_dim, 0.f);
   reward_.assign(size_t(rows), 0.f);
@@ -56,10 +55,7 @@ void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* roll
       a = int(std::max_element(l, l + kNumActions) - l);  // first maximum, as Eigen's maxCoeff
     }
     actions_[size_t(r)] = a;
-    if (mask_drone_cells_ && valid_[r]) {
-      actions_[size_t(r)] =
-          nn::ShieldSensedDrones(l, observation(r), drone_.data() + size_t(r) * kNumActions, a);
-    }
+    if (mask_ != DroneMask::kOff && valid_[r]) actions_[size_t(r)] = ShieldMove(l, risk_[r], a);
     if (record) rollout->StoreAction(t, r, a, logp, values_[r]);
   }
 }
@@ -80,7 +76,7 @@ void DroneSteps::Reward(int r, DroneView& view, const SensorReading& f) {
 
 void DroneSteps::Continue(int r, DroneView& view, const SensorReading& f) {
   view.Observe(f, Row(obs_, r));
-  std::copy(f.drone.begin(), f.drone.end(), drone_.begin() + ptrdiff_t(r) * kNumActions);
+  if (mask_ != DroneMask::kOff) risk_[r] = MoveRisks(f, view.replica(), mask_);
   start_[r] = 0;
   valid_[r] = f.active;
 }
@@ -91,7 +87,7 @@ void DroneSteps::Final(int r, DroneView& view, const SensorReading& f) {
 
 void DroneSteps::Start(int r, DroneView& view, const SensorReading& first) {
   view.Observe(first, Row(obs_, r));
-  std::copy(first.drone.begin(), first.drone.end(), drone_.begin() + ptrdiff_t(r) * kNumActions);
+  if (mask_ != DroneMask::kOff) risk_[r] = MoveRisks(first, view.replica(), mask_);
   start_[r] = 1;
   valid_[r] = 1;
   raw_return_[r] = 0.f;

@@ -30,6 +30,7 @@
 #include <span>
 #include <vector>
 
+#include "agent/drone_mask.h"
 #include "agent/drone_view.h"
 #include "agent/reward_scaler.h"
 #include "agent/rollout.h"
@@ -42,9 +43,9 @@ namespace uavloc {
 class DroneSteps {
  public:
   // rows >= 1; every row starts an episode (start 1) and is valid.
-  // mask_drone_cells: env.mask_drone_cells (ShieldSensedDrones in Act).
+  // mask: DroneMaskOf(env) (ShieldMove in Act).
   DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim,
-             bool mask_drone_cells = false);
+             DroneMask mask = DroneMask::kOff);
 
   int rows() const { return rows_; }
   // Zeroed recurrent state for `net`'s LSTM(s), one row each.
@@ -55,9 +56,9 @@ class DroneSteps {
   // rows and picks an action per row: sampled with *rng (valid rows only), or
   // the argmax of valid rows when rng is null; padding rows take action 0.
   // With a rollout and t >= 0 the step's inputs and actions go to step t.
-  // With mask_drone_cells, actions() is the shielded move (nn::
-  // ShieldSensedDrones on the row's last reading) while the rollout keeps the
-  // policy's pick and its log-probability.
+  // With a mask, actions() is the shielded move (ShieldMove on MoveRisks of
+  // the row's last reading and replica, taken in Continue / Start) while the
+  // rollout keeps the policy's pick and its log-probability.
   void Act(const nn::Network& net, std::mt19937_64* rng, Rollout* rollout, int t);
   const std::vector<int>& actions() const { return actions_; }
 
@@ -99,8 +100,8 @@ class DroneSteps {
   nn::RecurrentState state_;
   std::vector<float> obs_, final_obs_, reward_, raw_return_;
   std::vector<uint8_t> start_, valid_, terminal_, truncated_;
-  bool mask_drone_cells_;
-  std::vector<uint8_t> drone_;  // rows x 8: SensorReading::drone of the row's last reading
+  DroneMask mask_;
+  std::vector<MoveRisk> risk_;  // [row]: MoveRisks of the row's last reading
   std::vector<int> actions_;
   nn::MatX<float> logits_;
   nn::VecX<float> values_;

@@ -58,6 +58,7 @@ void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   }
   replica_.RecordVisit(first.position);
   replica_.RecordSensing(first.position, first.obstacle);
+  replica_.RecordPosition(first.position, first.step);
 }
 
 float DroneView::OnStep(const SensorReading& r) {
@@ -96,6 +97,7 @@ float DroneView::OnStep(const SensorReading& r) {
   }
   replica_.RecordVisit(r.position);
   replica_.RecordSensing(r.position, r.obstacle);
+  replica_.RecordPosition(r.position, r.step);
   return reward;
 }
 

@@ -6,7 +6,6 @@
 #include <stdexcept>
 
 #include "agent/drone_view.h"
-#include "common/nn/action_mask.h"
 #include "common/nn/network.h"
 #include "common/nn/serialize.h"
 #include "common/proto/checkpoint.pb.h"
@@ -18,10 +17,10 @@ namespace {
 class LearnedPolicy final : public Policy {
  public:
   LearnedPolicy(nn::Network net, bool deterministic, uint64_t seed, std::string name,
-                bool mask_drone_cells)
+                DroneMask mask)
       : net_(std::move(net)),
         deterministic_(deterministic),
-        mask_drone_cells_(mask_drone_cells),
+        mask_(mask),
         rng_(seed),
         name_(std::move(name)) {}
 
@@ -54,10 +53,10 @@ class LearnedPolicy final : public Policy {
       } else {
         actions[i] = Sample(i);
       }
-      if (mask_drone_cells_ && ctx[i].reading->active) {
-        float l[kNumActions], o[kNumActions];
-        for (int k = 0; k < kNumActions; ++k) l[k] = logits_(i, k), o[k] = obs_(i, k);
-        actions[i] = nn::ShieldSensedDrones(l, o, ctx[i].reading->drone.data(), actions[i]);
+      if (mask_ != DroneMask::kOff && ctx[i].reading->active) {
+        float l[kNumActions];
+        for (int k = 0; k < kNumActions; ++k) l[k] = logits_(i, k);
+        actions[i] = ShieldMove(l, MoveRisks(*ctx[i].reading, *ctx[i].replica, mask_), actions[i]);
       }
     }
   }
@@ -78,7 +77,7 @@ class LearnedPolicy final : public Policy {
 
   nn::Network net_;
   bool deterministic_;
-  bool mask_drone_cells_;
+  DroneMask mask_;
   std::mt19937_64 rng_;
   std::string name_;
   nn::RecurrentState state_;
@@ -91,8 +90,8 @@ class LearnedPolicy final : public Policy {
 
 std::unique_ptr<Policy> MakeLearnedPolicy(const nn::Network& net, bool deterministic,
                                           uint64_t seed, const std::string& name,
-                                          bool mask_drone_cells) {
-  return std::make_unique<LearnedPolicy>(net, deterministic, seed, name, mask_drone_cells);
+                                          DroneMask mask) {
+  return std::make_unique<LearnedPolicy>(net, deterministic, seed, name, mask);
 }
 
 nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta) {
@@ -133,7 +132,7 @@ nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta) {
 std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env,
                                           bool deterministic, uint64_t seed) {
   nn::Network net = LoadPolicyNetwork(path, nullptr);
-  return MakeLearnedPolicy(net, deterministic, seed, path, env.mask_drone_cells());
+  return MakeLearnedPolicy(net, deterministic, seed, path, DroneMaskOf(env));
 }
 
 }  // namespace uavloc

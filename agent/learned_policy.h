@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "agent/drone_mask.h"
 #include "agent/policy.h"
 #include "common/nn/network.h"
 #include "common/proto/checkpoint.pb.h"
@@ -18,7 +19,7 @@ namespace uavloc {
 // (e * drones + d), reset on ctx.episode_start, acting deterministically
 // (argmax) unless `deterministic` is false (then it samples, seeded `seed`). `env` is the environment
 // it is evaluated in (observation size follows from it and the drone count;
-// env.mask_drone_cells shields its moves).
+// env.mask_drone_cells and env.mask_peer_moves shield its moves).
 // Throws std::invalid_argument naming the file when it is missing, unreadable
 // or not a policy.
 std::unique_ptr<Policy> LoadLearnedPolicy(const std::string& path, const proto::EnvConfig& env,
@@ -30,10 +31,10 @@ nn::Network LoadPolicyNetwork(const std::string& path, proto::PolicyPb* meta = n
 
 // A policy over a copy of `net` (the trainer evaluates its current weights).
 // deterministic: argmax; otherwise samples with a generator seeded `seed`.
-// mask_drone_cells: env.mask_drone_cells (nn::ShieldSensedDrones on each pick,
-// as DroneSteps::Act does, so both runtimes move alike).
+// mask: DroneMaskOf(env) (ShieldMove on each pick, as DroneSteps::Act does,
+// so both runtimes move alike).
 std::unique_ptr<Policy> MakeLearnedPolicy(const nn::Network& net, bool deterministic,
                                           uint64_t seed, const std::string& name,
-                                          bool mask_drone_cells = false);
+                                          DroneMask mask = DroneMask::kOff);
 
 }  // namespace uavloc

@@ -13,7 +13,7 @@ SwarmCollector::SwarmCollector(const proto::Config& config, int envs, uint64_t w
       rows_(envs * drones_),
       obs_dim_(ObsDim(config)),
       world_(config.env(), envs, drones_, world_seed, MakeTrainSource(config.env(), world_seed)),
-      steps_(config.learner(), rows_, obs_dim_, config.env().mask_drone_cells()) {
+      steps_(config.learner(), rows_, obs_dim_, DroneMaskOf(config.env())) {
   views_.assign(size_t(rows_), DroneView(config.env(), NeighbourInputs(config)));
   exchange_.reserve(size_t(envs));
   for (int e = 0; e < envs; ++e) {

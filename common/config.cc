@@ -199,6 +199,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.belief_inputs") +
                                 ": field env.belief_inputs needs env.coverage_inputs: true "
                                 "(allowed: belief_inputs false, or both true)");
+  if (c.env().mask_peer_moves() && !c.env().mask_drone_cells())
+    throw std::invalid_argument(Locate(source, text, "env.mask_peer_moves") +
+                                ": field env.mask_peer_moves needs env.mask_drone_cells: true "
+                                "(allowed: mask_peer_moves false, or both true)");
   ValidateSecurity(c, source, text);
   const int seqs_per_rollout = c.topology().envs_per_world() * c.topology().drones_per_world() *
                                (c.learner().rollout_steps() / c.learner().seq_len());

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/crash_kinds.h"
 #include "common/grid.h"
 
 namespace uavloc {
@@ -40,9 +41,10 @@ struct EvalReport {
   std::vector<std::pair<std::string, EvalSummary>> per_layout;  // sorted by layout name
   std::vector<EpisodeResult> episodes;
   // Filled by the in-process evaluation only (uavloc eval --delta-stats):
-  // crashes into another drone's cell (World::drone_crashes), the summed
+  // crashes by kind summed over episodes (World::crash_kinds), the summed
   // DeltaExchange::payload_bytes of all envs, and drone ticks (drones x steps).
-  int64_t drone_crashes = 0, delta_bytes = 0, drone_ticks = 0;
+  CrashKinds crash_kinds;
+  int64_t delta_bytes = 0, drone_ticks = 0;
 };
 
 EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);

@@ -41,6 +41,8 @@ void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode
   dirty_.reserve(cells);
   first_visits_.clear();
   first_visits_.reserve(cells);
+  position_.assign(size_t(drones), -1);
+  position_step_.assign(size_t(drones), -1);
 }
 
 void MapReplica::RecordVisit(Cell c) {
@@ -74,6 +76,19 @@ void MapReplica::RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& o
   }
 }
 
+void MapReplica::RecordPosition(Cell c, int32_t step) {
+  if (c.row < 0 || c.row >= rows_ || c.col < 0 || c.col >= cols_ || step < 0) return;
+  position_[size_t(self_)] = c.row * cols_ + c.col;
+  position_step_[size_t(self_)] = step;
+}
+
+bool MapReplica::PositionAt(int drone, int32_t step, Cell* c) const {
+  if (drone < 0 || drone >= drones_ || step < 0 || position_step_[size_t(drone)] != step)
+    return false;
+  *c = {position_[size_t(drone)] / cols_, position_[size_t(drone)] % cols_};
+  return true;
+}
+
 bool MapReplica::Merge(const MapDelta& delta) {
   const int64_t cells = int64_t(total_.size());
   if (delta.episode != episode_ || delta.drone < 0 || delta.drone >= drones_ ||
@@ -82,8 +97,18 @@ bool MapReplica::Merge(const MapDelta& delta) {
   }
   auto bad = [cells](int32_t i) { return i < 0 || int64_t(i) >= cells; };
   if (std::any_of(delta.cell.begin(), delta.cell.end(), bad) ||
-      std::any_of(delta.obstacle.begin(), delta.obstacle.end(), bad)) {
+      std::any_of(delta.obstacle.begin(), delta.obstacle.end(), bad) ||
+      (delta.position != -1 && bad(delta.position)) || delta.step < -1) {
     return false;
+  }
+  // The register's join: the later step wins; one step has one cell, the
+  // larger index only breaks a tie a well-behaved sender never makes.
+  int32_t& pos = position_[size_t(delta.drone)];
+  int32_t& pos_step = position_step_[size_t(delta.drone)];
+  if (delta.position >= 0 && delta.step >= 0 &&
+      (delta.step > pos_step || (delta.step == pos_step && delta.position > pos))) {
+    pos = delta.position;
+    pos_step = delta.step;
   }
   const size_t base = size_t(delta.drone) * size_t(cells);
   const bool own = delta.drone == self_;
@@ -118,6 +143,8 @@ void MapReplica::TakeDelta(MapDelta* out, bool full) {
   out->cell.clear();
   out->visits.clear();
   out->obstacle.clear();
+  out->position = position_[size_t(self_)];
+  out->step = position_step_[size_t(self_)];
   const size_t base = size_t(self_) * total_.size();
   auto emit = [&](int32_t idx) {
     const uint16_t v = visits_[base + size_t(idx)];
@@ -171,7 +198,8 @@ bool MapReplica::SameState(const MapReplica& other) const {
 bool MapReplica::SameContents(const MapReplica& other) const {
   return rows_ == other.rows_ && cols_ == other.cols_ && drones_ == other.drones_ &&
          episode_ == other.episode_ && visits_ == other.visits_ && obstacle_ == other.obstacle_ &&
-         total_ == other.total_ && any_obstacle_ == other.any_obstacle_;
+         total_ == other.total_ && any_obstacle_ == other.any_obstacle_ &&
+         position_ == other.position_ && position_step_ == other.position_step_;
 }
 
 }  // namespace uavloc

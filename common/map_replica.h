@@ -33,6 +33,11 @@ struct MapDelta {
   std::vector<int32_t> cell;      // cell indices (row * cols + col)
   std::vector<uint16_t> visits;   // V[drone][cell[i]], absolute
   std::vector<int32_t> obstacle;  // cells where drone sensed an obstacle (absolute set member)
+  // Where the drone was after episode step `step`: a last-writer-wins
+  // register keyed by step (env.mask_peer_moves reads it). -1 / -1: not known
+  // (a drone records no position once it is out).
+  int32_t position = -1;          // cell index
+  int32_t step = -1;
 };
 
 class MapReplica {
@@ -52,10 +57,17 @@ class MapReplica {
   // the map are ignored.
   void RecordVisit(Cell c);
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
+  // Records the owner's cell after episode step `step` (sent in every delta).
+  void RecordPosition(Cell c, int32_t step);
+  // Where `drone` was after episode step `step`, if a delta (or the owner)
+  // said so for exactly that step; false when not known.
+  bool PositionAt(int drone, int32_t step, Cell* c) const;
 
   // Merges a delta (any drone, including our own echo) by per-(drone, cell)
-  // maximum. Returns false and changes nothing if it is malformed (drone or a
-  // cell index out of range, cell/visits sizes differ) or of another episode.
+  // maximum, and its position by the later step (the larger cell on a tie).
+  // Returns false and changes nothing if it is malformed (drone, a cell index
+  // or the position out of range, cell/visits sizes differ) or of another
+  // episode.
   // O(delta size); never allocates.
   bool Merge(const MapDelta& delta);
 
@@ -95,6 +107,7 @@ class MapReplica {
   std::vector<int32_t> dirty_;         // owner's changed cells since TakeDelta
   std::vector<uint8_t> dirty_flag_;
   std::vector<int32_t> first_visits_;  // see first_visits()
+  std::vector<int32_t> position_, position_step_;  // [drone]: the position register
 };
 
 }  // namespace uavloc

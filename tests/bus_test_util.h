@@ -83,6 +83,8 @@ inline MapDeltaMsg MapDeltas(int world, int drone, int64_t tick) {
     d.delta.cell = {5, 6, 7};
     d.delta.visits = {1, 2, uint16_t(3 + e)};
     d.delta.obstacle = {40};
+    d.delta.position = 7;
+    d.delta.step = 11 + e;
     m.env.push_back(d);
   }
   return m;

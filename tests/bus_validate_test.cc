@@ -93,6 +93,10 @@ TEST(BusValidate, ActionAndMapDelta) {
            "obstacle"},
           {"episode", [](auto* m) { m->env[0].delta.episode = -1; }, "episode"},
           {"incarnation", [](auto* m) { m->incarnation = -7; }, "incarnation"},
+          {"position out of range", [](auto* m) { m->env[1].delta.position = -2; },
+           "env[1].position"},
+          {"position without a step", [](auto* m) { m->env[0].delta.step = -1; },
+           "env[0].step"},
       });
 }
 

@@ -67,6 +67,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"learner.seq_len=33"}, "learner.seq_len"},
       {"", {"topology.domain_id=300"}, "0..232"},
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
+      {"env {\n  mask_peer_moves: true\n}\n", {}, "bad.textproto:2: field env.mask_peer_moves needs env.mask_drone_cells: true"},
+      {"", {"env.mask_peer_moves=true"}, "field env.mask_peer_moves needs env.mask_drone_cells"},
   };
   for (const Case& c : cases) {
     const auto path = WriteTemp("bad.textproto", c.text);

@@ -5,10 +5,10 @@
 // training and the DDS agents).
 #include <gtest/gtest.h>
 
+#include "agent/drone_mask.h"
 #include "agent/drone_steps.h"
 #include "agent/learned_policy.h"
 #include "common/map_io.h"
-#include "common/nn/action_mask.h"
 #include "common/nn/network.h"
 #include "trainer/evaluate.h"
 #include "world/suites.h"
@@ -68,21 +68,26 @@ TEST(SwarmScaling, ObstacleSensorReportsAdjacentDronesInActionOrder) {
 
 TEST(SwarmScaling, ShieldKeepsFreeMovesAndReplacesDroneCells) {
   float logits[8] = {0, 1, 5, 4, 3, 0, 0, 0};  // E, then SE, then S
-  float obs[8] = {};
-  uint8_t drone[8] = {};
+  SensorReading r;
+  r.position = {4, 4};
+  MapReplica replica;
+  replica.Reset(9, 9, 2, 0, 0);
+  auto shield = [&](int picked) {
+    return ShieldMove(logits, MoveRisks(r, replica, DroneMask::kSensed), picked);
+  };
   // GIVEN no drone around THEN the pick stands
-  EXPECT_EQ(nn::ShieldSensedDrones(logits, obs, drone, kE), kE);
+  EXPECT_EQ(shield(kE), kE);
   // GIVEN a drone east THEN the best other move (SE) replaces E
-  drone[kE] = 1;
-  EXPECT_EQ(nn::ShieldSensedDrones(logits, obs, drone, kE), 3);
+  r.drone[kE] = 1;
+  EXPECT_EQ(shield(kE), 3);
   // AND a picked move elsewhere is never changed
-  EXPECT_EQ(nn::ShieldSensedDrones(logits, obs, drone, kN), kN);
+  EXPECT_EQ(shield(kN), kN);
   // GIVEN SE is an obstacle too THEN the next one (S) is taken
-  obs[3] = 1;
-  EXPECT_EQ(nn::ShieldSensedDrones(logits, obs, drone, kE), kS);
+  r.obstacle[3] = 1;
+  EXPECT_EQ(shield(kE), kS);
   // GIVEN every move blocked THEN the pick stands (nothing better is known)
-  for (int k = 0; k < 8; ++k) obs[k] = 1;
-  EXPECT_EQ(nn::ShieldSensedDrones(logits, obs, drone, kE), kE);
+  r.obstacle.fill(1);
+  EXPECT_EQ(shield(kE), kE);
 }
 
 // A network whose every row's logits are `bias` (all weights 0).
@@ -103,7 +108,7 @@ TEST(SwarmScaling, MaskDroneCellsAvoidsTheCellAPeerHolds) {
   env.set_max_steps(3);
   for (const bool mask : {false, true}) {
     env.set_mask_drone_cells(mask);
-    auto policy = MakeLearnedPolicy(net, true, 1, "east", mask);
+    auto policy = MakeLearnedPolicy(net, true, 1, "east", DroneMaskOf(env));
     // WHEN evaluated
     const EvalReport r = Evaluate(*policy, {s}, 2, env);
     // THEN without the mask drone 0 flies into drone 1 (lower ids move first);
@@ -124,7 +129,7 @@ TEST(SwarmScaling, DroneStepsShieldsTheMoveButRecordsThePick) {
   first.drone[kE] = 1;
   view.OnReset(first, 2, 0);
   for (const bool mask : {false, true}) {
-    DroneSteps steps(proto::LearnerConfig{}, 1, 21, mask);
+    DroneSteps steps(proto::LearnerConfig{}, 1, 21, mask ? DroneMask::kSensed : DroneMask::kOff);
     steps.ResetState(net.config());
     steps.Start(0, view, first);
     Rollout rollout(1, 1, 1, 21, net.config());

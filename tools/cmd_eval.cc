@@ -141,8 +141,14 @@ int RunEval(int argc, char** argv) {
       const double eps = double(std::max<size_t>(1, r.episodes.size()));
       std::cout << "delta-stats " << r.policy << ": drones " << r.drones
                 << ", MapDelta payload bytes per drone per tick " << double(r.delta_bytes) / ticks
-                << ", drone-drone crashes per episode " << double(r.drone_crashes) / eps
+                << ", drone-drone crashes per episode " << double(r.crash_kinds.drone()) / eps
                 << ", drone ticks " << r.drone_ticks << "\n";
+      const CrashKinds& k = r.crash_kinds;
+      std::cout << "crash-kinds " << r.policy << " (per episode): obstacle "
+                << double(k.obstacle) / eps << ", entered a cell a lower id entered this step "
+                << double(k.entered) / eps << " (of which that drone was not adjacent "
+                << double(k.entered_unseen) / eps << "), into a higher id's cell "
+                << double(k.held) / eps << "\n";
     }
   }
   return 0;

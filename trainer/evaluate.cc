@@ -122,7 +122,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         res.success = w.success();
         res.steps = w.step();
         res.crashes = w.crashes();
-        report.drone_crashes += w.drone_crashes();
+        report.crash_kinds += w.crash_kinds();
         report.delta_bytes += exchange[e].payload_bytes();
         report.drone_ticks += int64_t(drones) * w.step();
         res.redundancy = moves[e] > 0 ? double(revisits[e]) / double(moves[e]) : 0.0;

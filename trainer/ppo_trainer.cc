@@ -105,7 +105,7 @@ UpdateStats PpoTrainer::Update() {
 EvalSummary PpoTrainer::EvaluateNow() {
   if (eval_scenarios_.empty()) return {};
   auto policy = MakeLearnedPolicy(learner_.network(), config_.eval().deterministic(),
-                                  config_.seed(), "learned", config_.env().mask_drone_cells());
+                                  config_.seed(), "learned", DroneMaskOf(config_.env()));
   const EvalReport r = Evaluate(*policy, eval_scenarios_, config_.topology().drones_per_world(),
                                 config_.env());
   const EvalSummary& s = r.overall;

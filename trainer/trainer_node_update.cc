@@ -92,7 +92,7 @@ void TrainerNode::Evaluate() {
   if (eval_scenarios_.empty()) return;
   auto policy =
       MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned",
-                        cfg_.env().mask_drone_cells());
+                        DroneMaskOf(cfg_.env()));
   const EvalReport r =
       uavloc::Evaluate(*policy, eval_scenarios_, cfg_.topology().drones_per_world(), cfg_.env());
   const EvalSummary& s = r.overall;
@@ -151,7 +151,7 @@ bool TrainerNode::EvaluateSuite(const std::string& suite, std::string* note) {
   }
   auto policy =
       MakeLearnedPolicy(learner_.network(), cfg_.eval().deterministic(), cfg_.seed(), "learned",
-                        cfg_.env().mask_drone_cells());
+                        DroneMaskOf(cfg_.env()));
   const EvalReport r =
       uavloc::Evaluate(*policy, scenarios, cfg_.topology().drones_per_world(), cfg_.env());
   log_->Eval(env_steps_, r.overall);

@@ -41,7 +41,7 @@ void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
   drones_ = drones;
   step_ = 0;
   crashes_ = 0;
-  drone_crashes_ = 0;
+  kinds_ = CrashKinds{};
   episode_ = episode;
   done_ = false;
   success_ = false;
@@ -59,15 +59,22 @@ void World::Step(std::span<const int> actions) {
   for (SensorReading& r : readings_) {
     r.crashed = r.localized = r.success = r.truncated = r.done = false;
   }
+  before_.assign(pos_.begin(), pos_.end());  // capacity kept: no allocation after the first
   for (int d = 0; d < drones_; ++d) {
     if (!active_[size_t(d)]) continue;
     const int a = size_t(d) < actions.size() ? actions[size_t(d)] : -1;
     bool crash = a < 0 || a >= kNumActions || g.MoveCrashes(pos_[size_t(d)], a);
+    kinds_.obstacle += crash;
     const Cell to = crash ? pos_[size_t(d)] : Moved(pos_[size_t(d)], a);
     // Drones with a lower id have already moved; higher ids are where they were.
     for (int e = 0; e < drones_ && !crash; ++e) {
       crash = e != d && active_[size_t(e)] && pos_[size_t(e)] == to;
-      drone_crashes_ += crash;
+      if (crash && e > d) ++kinds_.held;
+      if (crash && e < d) {
+        ++kinds_.entered;
+        const Cell from = before_[size_t(e)], me = before_[size_t(d)];
+        kinds_.entered_unseen += std::max(std::abs(from.row - me.row), std::abs(from.col - me.col)) > 1;
+      }
     }
     if (crash) {
       active_[size_t(d)] = 0;

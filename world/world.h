@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "common/crash_kinds.h"
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
 #include "common/sensor.h"
@@ -42,8 +43,10 @@ class World {
   const std::vector<Cell>& positions() const { return pos_; }
   const std::vector<uint8_t>& active() const { return active_; }
   int crashes() const { return crashes_; }
-  // Of those, moves into the cell of another drone (docs/swarm-scaling.md).
-  int drone_crashes() const { return drone_crashes_; }
+  // The same crashes by kind (this episode; docs/swarm-scaling.md).
+  const CrashKinds& crash_kinds() const { return kinds_; }
+  // Of those, moves into the cell of another drone.
+  int drone_crashes() const { return int(kinds_.drone()); }
   // Optional noise source for SignalConfig.noise_std (seeded by the owner).
   void SetRng(std::mt19937_64* rng) { rng_ = rng; }
 
@@ -51,10 +54,12 @@ class World {
   void Sense();
   proto::EnvConfig env_;
   const Scenario* scenario_ = nullptr;
-  int drones_ = 0, step_ = 0, crashes_ = 0, drone_crashes_ = 0;
+  int drones_ = 0, step_ = 0, crashes_ = 0;
+  CrashKinds kinds_;
   int64_t episode_ = 0;
   bool done_ = false, success_ = false;
   std::vector<Cell> pos_;
+  std::vector<Cell> before_;  // positions at the start of Step (crash kinds)
   std::vector<uint8_t> active_;
   std::vector<SensorReading> readings_;
   std::mt19937_64* rng_ = nullptr;

@@ -171,6 +171,10 @@ bool Validate(const MapDeltaMsg& m, std::string* why) {
       ok = Bad(why, "episode", d.delta.episode, ">= 0");
     else if (d.delta.visits.size() != d.delta.cell.size())
       ok = Bad(why, "visits", d.delta.visits.size(), "as many entries as cell");
+    else if (d.delta.position < -1 || d.delta.position >= kMaxCells)
+      ok = Bad(why, "position", d.delta.position, "[-1, 2^20)");
+    else if (d.delta.step < -1 || (d.delta.step == -1 && d.delta.position != -1))
+      ok = Bad(why, "step", d.delta.step, ">= -1, and >= 0 with a position");
     else
       ok = CheckCells(d.delta.cell, "cell", why) && CheckCells(d.delta.obstacle, "obstacle", why);
     if (!ok) return In(why, "env", i);

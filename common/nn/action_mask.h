@@ -2,11 +2,9 @@
 // Masking in Policy Gradient Algorithms"): the policy never picks a move that
 // its OWN obstacle sensor shows would crash. It reads nothing but the first 8
 // observation inputs (obstacle flags in action order, DESIGN §2), so execution
-// stays decentralized. The neighbour inputs only give quadrants; with
-// env.mask_drone_cells a drone also avoids the adjacent cells its obstacle
-// sensor shows another drone in (ShieldSensedDrones below). That cannot be
-// known for the cell another drone enters in the same step, so such collisions
-// stay a learnt behaviour.
+// stays decentralized. Other drones are not obstacles here: with
+// env.mask_drone_cells a shield after the policy keeps a drone out of their
+// cells (agent/drone_mask.h, which uses BlockedMoves below).
 //
 // A masked logit is set to kMaskedLogit rather than -inf: exp() of it is exactly
 // 0 in float and double, and p * log p stays 0 * finite = 0, so softmax, entropy
@@ -16,7 +14,6 @@
 #pragma once
 
 #include <array>
-#include <cstdint>
 
 #include "common/nn/types.h"
 
@@ -47,29 +44,6 @@ void MaskBlockedActions(const ConstRef<S>& obs, MatX<S>* logits) {
     for (int k = 0; k < 8; ++k)
       if (blocked[k]) (*logits)(i, k) = S(kMaskedLogit);
   }
-}
-
-// The move a drone makes with env.mask_drone_cells: `picked` (the policy's
-// argmax or sample) unless it enters a cell `drone` flags (another drone holds
-// it now); then the highest-logit move that neither a drone nor the obstacle
-// flags (`obs`, BlockedMoves) block, first index on ties. A shield after the
-// policy (Alshiekh et al. 2018, "Safe Reinforcement Learning via Shielding")
-// rather than a mask inside it: the rollout keeps the policy's own pick and
-// log-probability, so the PPO loss needs no extra input, and for an argmax
-// policy the result equals masking those logits. The mask is conservative: a
-// lower-id drone that moves away first would have freed its cell (the World
-// resolves in ascending id), but a drone does not know the other's id or move.
-// When every move is blocked, `picked` stands.
-inline int ShieldSensedDrones(const float* logits, const float* obs, const uint8_t* drone,
-                              int picked) {
-  if (!drone[picked]) return picked;
-  const auto blocked = BlockedMoves([&](int k) { return double(obs[k]); });
-  int best = -1;
-  for (int k = 0; k < 8; ++k) {
-    if (drone[k] || blocked[k]) continue;
-    if (best < 0 || logits[k] > logits[best]) best = k;
-  }
-  return best < 0 ? picked : best;
 }
 
 }  // namespace uavloc::nn

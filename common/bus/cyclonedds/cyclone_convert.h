@@ -150,6 +150,8 @@ struct Traits<MapDeltaMsg> {
       Borrow(&s->env[k].cell, d.cell.data(), d.cell.size());
       Borrow(&s->env[k].visits, d.visits.data(), d.visits.size());
       Borrow(&s->env[k].obstacle, d.obstacle.data(), d.obstacle.size());
+      s->env[k].position = d.position;
+      s->env[k].step = d.step;
     }
     Borrow(&o->env, s->env.data(), s->env.size());
   }
@@ -167,6 +169,8 @@ struct Traits<MapDeltaMsg> {
       CopySeq(d.cell, &m->env[k].delta.cell);
       CopySeq(d.visits, &m->env[k].delta.visits);
       CopySeq(d.obstacle, &m->env[k].delta.obstacle);
+      m->env[k].delta.position = d.position;
+      m->env[k].delta.step = d.step;
     }
   }
 };

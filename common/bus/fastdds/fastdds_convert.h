@@ -122,6 +122,8 @@ struct Traits<MapDeltaMsg> {
       d.cell() = m.env[k].delta.cell;
       d.visits() = m.env[k].delta.visits;
       d.obstacle() = m.env[k].delta.obstacle;
+      d.position(m.env[k].delta.position);
+      d.step(m.env[k].delta.step);
     }
   }
   static void FromWire(const Wire& i, MapDeltaMsg* m) {
@@ -138,6 +140,8 @@ struct Traits<MapDeltaMsg> {
       m->env[k].delta.cell = d.cell();
       m->env[k].delta.visits = d.visits();
       m->env[k].delta.obstacle = d.obstacle();
+      m->env[k].delta.position = d.position();
+      m->env[k].delta.step = d.step();
     }
   }
 };
