@@ -2,7 +2,9 @@
 #include "agent/drone_mask.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdlib>
+#include <span>
 
 #include "common/nn/action_mask.h"
 
@@ -11,13 +13,94 @@ namespace {
 
 int Chebyshev(Cell a, Cell b) { return std::max(std::abs(a.row - b.row), std::abs(a.col - b.col)); }
 
-// risk[k] += 1 for each move of `self` that lands within one move of `other`
-// (or on it), saturating below kCertainCrash.
-void AddReach(Cell self, Cell other, MoveRisk* risk) {
+// A possible crash is scored by its chance in 1/kUnit: a lower-id drone is
+// taken to pick each of its least risky moves alike (its logits are private).
+constexpr int kUnit = 100;
+constexpr int kCertain = kCertainCrash;  // as int, for the sums below
+
+struct Peer {
+  Cell at;
+  bool known = false;  // at is its cell after this step (MapReplica::PositionAt)
+  uint8_t dest = 0;    // lower ids: bit k = it may make move k (ShieldMove's choices)
+  bool sure = false;   // dest is one move that cannot crash: it will be there
+};
+
+// The chance, in 1/kUnit, that lower-id drone d holds cell c once it has
+// moved; kCertainCrash when it surely does. Its own cell is free either way: a
+// drone that crashes is out at once (World::Step).
+int Chance(const Peer& d, Cell c) {
+  if (Chebyshev(d.at, c) != 1) return 0;
+  for (int k = 0; k < kNumActions; ++k)
+    if ((d.dest >> k & 1) && Moved(d.at, k) == c)
+      return d.sure ? kCertain : kUnit / std::popcount(d.dest);
+  return 0;
+}
+
+// The rule of drone_mask.h for drone `id` at `p`: blocked moves and cells a
+// higher id holds are certain; the chances of the lower ids add up.
+MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<const Peer> peers) {
+  MoveRisk risk{};
   for (int k = 0; k < kNumActions; ++k) {
-    uint8_t& r = (*risk)[size_t(k)];
-    if (r < kCertainCrash - 1 && Chebyshev(Moved(self, k), other) <= 1) ++r;
+    bool certain = blocked[size_t(k)];
+    int chance = 0;  // a sum of chances stays below certain: only a sure drone is certain
+    const Cell c = Moved(p, k);
+    for (int e = 0; e < int(peers.size()) && !certain; ++e) {
+      const Peer& q = peers[size_t(e)];
+      if (e == id || !q.known) continue;
+      if (e > id) certain = q.at == c;
+      const int x = e < id ? Chance(q, c) : 0;
+      certain = certain || x == kCertain;
+      chance += x;
+    }
+    risk[size_t(k)] = certain ? kCertainCrash : uint8_t(std::min(chance, kCertain - 1));
   }
+  return risk;
+}
+
+// Where a drone with these risks may move: ShieldMove takes one of its least
+// risky moves; none when every move crashes.
+void Destinations(const MoveRisk& risk, Peer* q) {
+  const uint8_t least = *std::min_element(risk.begin(), risk.end());
+  q->dest = 0;
+  if (least == kCertainCrash) return;
+  for (int k = 0; k < kNumActions; ++k)
+    if (risk[size_t(k)] == least) q->dest |= uint8_t(1u << k);
+  q->sure = least == 0 && std::popcount(q->dest) == 1;
+}
+
+// The peer-move rule of drone_mask.h: the lower ids' choices in ascending id,
+// then this drone's risks, then the sensed drones the replica does not name.
+MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
+  const int self = replica.self(), n = replica.drones();
+  std::array<Peer, MapReplica::kMaxDrones> peers;
+  for (int e = 0; e < n; ++e) {
+    Peer& q = peers[size_t(e)];
+    q.known = e == self ? true : replica.PositionAt(e, r.step, &q.at);
+    if (e == self) q.at = r.position;
+  }
+  const auto span = std::span<const Peer>(peers.data(), size_t(n));
+  for (int e = 0; e < self; ++e) {
+    Peer& q = peers[size_t(e)];
+    if (!q.known || Chebyshev(q.at, r.position) > 2 * (self - e)) continue;  // out of reach
+    const auto blocked = nn::BlockedMoves(
+        [&](int k) { return replica.State(Moved(q.at, k)) == kObstacle ? 1.0 : 0.0; });
+    Destinations(RiskOf(e, q.at, blocked, span), &q);
+  }
+  const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
+  MoveRisk risk = RiskOf(self, r.position, blocked, span);
+  for (int k = 0; k < kNumActions; ++k) {
+    const Cell u = Moved(r.position, k);
+    bool named = false;
+    for (int e = 0; e < n && !named; ++e) named = e != self && peers[size_t(e)].known && peers[size_t(e)].at == u;
+    if (!r.drone[size_t(k)] || named) continue;
+    // Unnamed: a higher id staying or a lower id moving; its cell and reach are possible.
+    for (int m = 0; m < kNumActions; ++m) {
+      uint8_t& x = risk[size_t(m)];
+      if (x != kCertainCrash && Chebyshev(Moved(r.position, m), u) <= 1)
+        x = uint8_t(std::min(kCertain - 1, x + kUnit));
+    }
+  }
+  return risk;
 }
 
 }  // namespace
@@ -28,35 +111,13 @@ DroneMask DroneMaskOf(const proto::EnvConfig& env) {
 }
 
 MoveRisk MoveRisks(const SensorReading& r, const MapReplica& replica, DroneMask mode) {
+  if (mode == DroneMask::kPeerMoves) return PeerMoveRisks(r, replica);
   MoveRisk risk{};
-  const Cell p = r.position;
-  if (mode == DroneMask::kPeerMoves) {
-    const int self = replica.self();
-    // Lower-id peers whose cell after this step the replica knows, up to two
-    // cells away (farther ones cannot reach a cell next to us in one move).
-    for (int e = 0; e < self; ++e) {
-      Cell q;
-      if (replica.PositionAt(e, r.step, &q) && Chebyshev(p, q) <= 2) AddReach(p, q, &risk);
-    }
-    // Sensed drones: a known higher id stays put this step (certain); one the
-    // replica does not name may be a lower id (its reach, its cell possible).
-    for (int k = 0; k < kNumActions; ++k) {
-      if (!r.drone[size_t(k)]) continue;
-      const Cell c = Moved(p, k);
-      int id = -1;
-      Cell q;
-      for (int e = 0; e < replica.drones() && id < 0; ++e)
-        if (e != self && replica.PositionAt(e, r.step, &q) && q == c) id = e;
-      if (id > self) risk[size_t(k)] = kCertainCrash;
-      if (id < 0) AddReach(p, c, &risk);
-    }
-  } else if (mode == DroneMask::kSensed) {
-    for (int k = 0; k < kNumActions; ++k)
-      if (r.drone[size_t(k)]) risk[size_t(k)] = kCertainCrash;
-  }
   const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
-  for (int k = 0; k < kNumActions; ++k)
-    if (blocked[size_t(k)]) risk[size_t(k)] = kCertainCrash;
+  for (int k = 0; k < kNumActions; ++k) {
+    const bool sensed = mode == DroneMask::kSensed && r.drone[size_t(k)];
+    if (blocked[size_t(k)] || sensed) risk[size_t(k)] = kCertainCrash;
+  }
   return risk;
 }
 

@@ -12,12 +12,18 @@
 // peer was after this very step, from the position register of the peers'
 // MapDeltas (MapReplica::PositionAt; both runtimes merge every peer's delta of
 // a step before the drones decide). The World resolves moves in ascending id
-// (DESIGN §2), so for drone j:
+// (DESIGN §2) and a drone that crashes is out at once, so for drone j:
 //   - a cell a higher-id drone holds is a certain crash (it has not moved yet);
-//   - a cell within one move of a lower-id drone may be entered by it first,
-//     and its own cell is freed unless it crashes: possible crashes;
+//   - a lower-id drone's cell is free by j's turn (it moved, or crashed out);
+//   - a cell a lower-id drone may move into first is a possible crash. Every
+//     drone runs this same shield on what the swarm shares, so j works out,
+//     in ascending id, which moves each lower id's shield leaves it: only
+//     those, each taken as equally likely (its logits are private). One that
+//     is left a single safe move surely makes it: a certain crash for j;
 //   - a sensed drone whose id the replica does not name (its delta was lost
-//     or late) counts as lower-id: both its cell and its reach are possible.
+//     or late) may be either: its cell and its reach are possible.
+// The certainty holds while every drone has all peers' deltas of the step;
+// an unnamed peer farther than one cell is not seen at all.
 // This is a shield after the policy (Alshiekh et al. 2018, "Safe Reinforcement
 // Learning via Shielding"): the rollout keeps the policy's own pick and its
 // log-probability, so the PPO loss needs no extra input.
@@ -39,9 +45,10 @@ enum class DroneMask : uint8_t {
 };
 DroneMask DroneMaskOf(const proto::EnvConfig& env);
 
-// Per move: 0 safe, 1..254 possible (how many drones could be in that cell
-// first), kCertainCrash for an obstacle flag, a diagonal between two obstacles
-// or a drone that is known to stay there (kSensed: every sensed drone).
+// Per move: 0 safe, 1..254 possible (the summed chance, in percent, that a
+// lower id is there first), kCertainCrash for an obstacle flag, a diagonal
+// between two obstacles or a drone known to be there (kSensed: every sensed
+// drone).
 inline constexpr uint8_t kCertainCrash = 255;
 using MoveRisk = std::array<uint8_t, kNumActions>;
 

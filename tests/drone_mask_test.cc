@@ -20,6 +20,8 @@ namespace {
 
 constexpr int kN = 0, kNE = 1, kE = 2, kSE = 3, kS = 4, kW = 6, kNW = 7;
 
+bool Possible(uint8_t risk) { return risk > 0 && risk < kCertainCrash; }
+
 Scenario Plan(std::vector<std::string> rows, std::vector<Cell> starts) {
   Scenario s;
   s.name = s.layout = "plan";
@@ -99,9 +101,9 @@ TEST(DroneMask, PeerMovesKnowsHigherIdsStayAndLowerIdsMayComeFirst) {
   const MoveRisk r = swarm.Risk(1);
   // THEN E is a certain crash, the three northern cells are possible, the rest safe
   EXPECT_EQ(r[kE], kCertainCrash);
-  EXPECT_EQ(r[kNW], 1);
-  EXPECT_EQ(r[kN], 1);
-  EXPECT_EQ(r[kNE], 1);
+  EXPECT_TRUE(Possible(r[kNW]));
+  EXPECT_TRUE(Possible(r[kN]));
+  EXPECT_TRUE(Possible(r[kNE]));
   EXPECT_EQ(r[kS] + r[kSE] + r[5] + r[kW], 0);
   // AND the sensed-only mask sees neither the id of drone 2 nor drone 0 at all
   const MoveRisk sensed = MoveRisks(swarm.world.readings()[1], swarm.views[1].replica(),
@@ -120,8 +122,24 @@ TEST(DroneMask, SensedDroneWithoutADeltaCountsAsLowerId) {
   replica.Reset(5, 5, 3, 1, 0);
   // THEN its cell and every cell it could enter are possible, not certain
   const MoveRisk risk = MoveRisks(r, replica, DroneMask::kPeerMoves);
-  for (int k : {kN, kNE, kE, kSE, kS}) EXPECT_EQ(risk[k], 1) << kMoveName[k];
+  for (int k : {kN, kNE, kE, kSE, kS}) EXPECT_TRUE(Possible(risk[k])) << kMoveName[k];
   for (int k : {5, kW, kNW}) EXPECT_EQ(risk[k], 0) << kMoveName[k];
+}
+
+// The moves a drone with these risks can make, whatever its policy prefers:
+// ShieldMove of every first and second choice.
+std::vector<int> ShieldedMoves(const MoveRisk& risk) {
+  std::vector<int> moves;
+  for (int a = 0; a < kNumActions; ++a) {
+    for (int b = 0; b < kNumActions; ++b) {
+      float logits[kNumActions] = {};
+      logits[b] = 1;
+      logits[a] = 2;
+      const int m = ShieldMove(logits, risk, a);
+      if (std::find(moves.begin(), moves.end(), m) == moves.end()) moves.push_back(m);
+    }
+  }
+  return moves;
 }
 
 TEST(DroneMask, SafeMovesNeverCollideAndCertainOnesAlwaysDo) {
@@ -129,7 +147,7 @@ TEST(DroneMask, SafeMovesNeverCollideAndCertainOnesAlwaysDo) {
   const std::vector<std::string> rows = {"......", ".#....", "......", "...#..", "......", "......"};
   std::mt19937_64 rng(7);
   int safe_checked = 0, certain_checked = 0;
-  for (int trial = 0; trial < 60; ++trial) {
+  for (int trial = 0; trial < 200; ++trial) {
     std::vector<Cell> starts;
     while (starts.size() < 4) {
       const Cell c{int(rng() % 6), int(rng() % 6)};
@@ -141,12 +159,15 @@ TEST(DroneMask, SafeMovesNeverCollideAndCertainOnesAlwaysDo) {
     Swarm swarm(s, 4, DroneMask::kPeerMoves);
     const int j = 2;  // two lower ids move first, one higher id after
     const MoveRisk risk = swarm.Risk(j);
-    // WHEN drone j takes each move against every pair of moves of drones 0 and 1
+    const std::vector<int> moves0 = ShieldedMoves(swarm.Risk(0));
+    const std::vector<int> moves1 = ShieldedMoves(swarm.Risk(1));
+    // WHEN drone j takes each move while drones 0 and 1 make any move their
+    // shields allow (whatever their policies prefer)
     for (int k = 0; k < kNumActions; ++k) {
       if (risk[k] != 0 && risk[k] != kCertainCrash) continue;
       bool always = true, never = true;
-      for (int a0 = 0; a0 < kNumActions; ++a0) {
-        for (int a1 = 0; a1 < kNumActions; ++a1) {
+      for (int a0 : moves0) {
+        for (int a1 : moves1) {
           World w(proto::EnvConfig{});
           w.Reset(s, 4, 0);
           w.Step(std::vector<int>{a0, a1, k, 0});
@@ -164,8 +185,8 @@ TEST(DroneMask, SafeMovesNeverCollideAndCertainOnesAlwaysDo) {
       (risk[k] == 0 ? safe_checked : certain_checked)++;
     }
   }
-  EXPECT_GT(safe_checked, 100);
-  EXPECT_GT(certain_checked, 20);
+  EXPECT_GT(safe_checked, 300);
+  EXPECT_GT(certain_checked, 60);
 }
 
 // The crash kinds of World::crash_kinds, each in the scenario that makes it,
