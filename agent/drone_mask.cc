@@ -68,6 +68,54 @@ void Destinations(const MoveRisk& risk, Peer* q) {
   q->sure = least == 0 && std::popcount(q->dest) == 1;
 }
 
+// Whether drone `id` (at peers[id].at, its choices peers[id].dest) leaves
+// higher id h a safe move, as far as the drones up to `id` decide it.
+bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const Peer> peers) {
+  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers);
+  return std::find(r.begin(), r.end(), 0) != r.end();
+}
+
+// A drone with several least risky moves, near a higher id that none of them
+// leaves a safe move (it would have to gamble), commits to the one that leaves
+// the most such higher ids a safe move (first index on ties), overriding its
+// policy: its risks then single that move out. Every drone computes this alike
+// from what the swarm shares, so the higher ids know that move for sure. Only
+// the drones up to this one are counted (later ones are not decided yet).
+template <typename BlockedAt>
+void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& blocked_at) {
+  Peer& me = peers[size_t(id)];
+  Destinations(*risk, &me);
+  if (std::popcount(me.dest) < 2) return;
+  const uint8_t choices = me.dest;
+  const bool safe = *std::min_element(risk->begin(), risk->end()) == 0;
+  std::array<int, kNumActions> helped{};
+  bool pressed_any = false;
+  for (int h = id + 1; h < int(peers.size()); ++h) {
+    const Peer& q = peers[size_t(h)];
+    if (!q.known || Chebyshev(q.at, me.at) > 2) continue;
+    const auto blocked = blocked_at(q.at);
+    me.dest = choices;
+    me.sure = false;
+    if (LeavesSafeMove(h, blocked, peers)) continue;
+    pressed_any = true;
+    for (int m = 0; m < kNumActions; ++m) {
+      if (!(choices >> m & 1)) continue;
+      me.dest = uint8_t(1u << m);
+      me.sure = safe;
+      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers);
+    }
+  }
+  me.dest = choices;  // the caller's Destinations sets the final choices
+  me.sure = false;
+  if (!pressed_any) return;
+  int best = -1;
+  for (int m = 0; m < kNumActions; ++m)
+    if ((choices >> m & 1) && (best < 0 || helped[size_t(m)] > helped[size_t(best)])) best = m;
+  if (helped[size_t(best)] == 0) return;
+  for (int m = 0; m < kNumActions; ++m)
+    if ((choices >> m & 1) && m != best) (*risk)[size_t(m)] = uint8_t((*risk)[size_t(m)] + 1);
+}
+
 // The peer-move rule of drone_mask.h: the lower ids' choices in ascending id,
 // then this drone's risks, then the sensed drones the replica does not name.
 MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
@@ -78,16 +126,22 @@ MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
     q.known = e == self ? true : replica.PositionAt(e, r.step, &q.at);
     if (e == self) q.at = r.position;
   }
-  const auto span = std::span<const Peer>(peers.data(), size_t(n));
+  const auto span = std::span<Peer>(peers.data(), size_t(n));
+  auto blocked_at = [&](Cell c) {
+    return nn::BlockedMoves([&](int k) { return replica.State(Moved(c, k)) == kObstacle ? 1.0 : 0.0; });
+  };
   for (int e = 0; e < self; ++e) {
     Peer& q = peers[size_t(e)];
-    if (!q.known || Chebyshev(q.at, r.position) > 2 * (self - e)) continue;  // out of reach
-    const auto blocked = nn::BlockedMoves(
-        [&](int k) { return replica.State(Moved(q.at, k)) == kObstacle ? 1.0 : 0.0; });
-    Destinations(RiskOf(e, q.at, blocked, span), &q);
+    // A lower id's choices depend on drones within 4 cells of it (its own
+    // risks, and those of the higher ids it may commit for).
+    if (!q.known || Chebyshev(q.at, r.position) > 4 * (self - e)) continue;
+    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span);
+    Commit(e, &risk, span, blocked_at);
+    Destinations(risk, &q);
   }
   const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
   MoveRisk risk = RiskOf(self, r.position, blocked, span);
+  Commit(self, &risk, span, blocked_at);
   for (int k = 0; k < kNumActions; ++k) {
     const Cell u = Moved(r.position, k);
     bool named = false;
