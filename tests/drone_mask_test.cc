@@ -18,7 +18,7 @@
 namespace uavloc {
 namespace {
 
-constexpr int kN = 0, kNE = 1, kE = 2, kSE = 3, kS = 4, kW = 6, kNW = 7;
+constexpr int kN = 0, kNE = 1, kE = 2, kSE = 3, kS = 4, kSW = 5, kW = 6, kNW = 7;
 
 bool Possible(uint8_t risk) { return risk > 0 && risk < kCertainCrash; }
 
@@ -104,7 +104,7 @@ TEST(DroneMask, PeerMovesKnowsHigherIdsStayAndLowerIdsMayComeFirst) {
   EXPECT_TRUE(Possible(r[kNW]));
   EXPECT_TRUE(Possible(r[kN]));
   EXPECT_TRUE(Possible(r[kNE]));
-  EXPECT_EQ(r[kS] + r[kSE] + r[5] + r[kW], 0);
+  EXPECT_EQ(r[kS] + r[kSE] + r[kSW] + r[kW], 0);
   // AND the sensed-only mask sees neither the id of drone 2 nor drone 0 at all
   const MoveRisk sensed = MoveRisks(swarm.world.readings()[1], swarm.views[1].replica(),
                                     DroneMask::kSensed);
@@ -123,7 +123,7 @@ TEST(DroneMask, SensedDroneWithoutADeltaCountsAsLowerId) {
   // THEN its cell and every cell it could enter are possible, not certain
   const MoveRisk risk = MoveRisks(r, replica, DroneMask::kPeerMoves);
   for (int k : {kN, kNE, kE, kSE, kS}) EXPECT_TRUE(Possible(risk[k])) << kMoveName[k];
-  for (int k : {5, kW, kNW}) EXPECT_EQ(risk[k], 0) << kMoveName[k];
+  for (int k : {kSW, kW, kNW}) EXPECT_EQ(risk[k], 0) << kMoveName[k];
 }
 
 // The moves a drone with these risks can make, whatever its policy prefers:
@@ -227,6 +227,46 @@ TEST(DroneMask, EachDroneCrashKindHappensSensedOnlyAndNotWithPeerMoves) {
       }
     }
   }
+}
+
+TEST(DroneMask, LowerIdCommitsWhenAHigherIdWouldHaveToGamble) {
+  // GIVEN drone 1 in a pocket whose three exits drone 0, free in the open,
+  // could all enter first
+  const Scenario s = Plan({"......", "....##", ".....#", "....##", "......"}, {{2, 2}, {2, 4}});
+  Swarm swarm(s, 2, DroneMask::kPeerMoves);
+  // WHEN both work out their risks
+  const MoveRisk r0 = swarm.Risk(0), r1 = swarm.Risk(1);
+  // THEN drone 0 singles out one safe move, whatever its policy prefers ...
+  const std::vector<int> moves0 = ShieldedMoves(r0);
+  ASSERT_EQ(moves0.size(), 1u);
+  EXPECT_EQ(r0[size_t(moves0[0])], 0);
+  // ... and drone 1 knows it: its three exits are safe
+  for (int k : {kSW, kW, kNW}) EXPECT_EQ(r1[k], 0) << kMoveName[k];
+  // AND no pair of moves the shields allow crashes
+  for (int a1 : ShieldedMoves(r1)) {
+    World w(proto::EnvConfig{});
+    w.Reset(s, 2, 0);
+    w.Step(std::vector<int>{moves0[0], a1});
+    EXPECT_EQ(w.crashes(), 0) << kMoveName[a1];
+  }
+}
+
+TEST(DroneMask, ShieldTakesTheLeastRiskyMoveAndKeepsThePickWhenAllAreCertain) {
+  const float logits[8] = {0, 1, 5, 4, 3, 0, 0, 0};
+  MoveRisk risk;
+  risk.fill(kCertainCrash);
+  // GIVEN every move certain THEN the pick stands (any move loses the drone)
+  EXPECT_EQ(ShieldMove(logits, risk, kE), kE);
+  // GIVEN two possible moves THEN the less likely crash wins over the higher logit
+  risk[kSE] = 40;
+  risk[kW] = 20;
+  EXPECT_EQ(ShieldMove(logits, risk, kE), kW);
+  // GIVEN equal chances THEN the higher logit wins; a safe pick always stands
+  risk[kSE] = 20;
+  EXPECT_EQ(ShieldMove(logits, risk, kE), kSE);
+  risk[kN] = 0;
+  EXPECT_EQ(ShieldMove(logits, risk, kN), kN);
+  EXPECT_EQ(ShieldMove(logits, risk, kE), kN);
 }
 
 TEST(DroneMask, WorldCountsObstacleCrashesApart) {
