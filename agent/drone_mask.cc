@@ -36,9 +36,32 @@ int Chance(const Peer& d, Cell c) {
   return 0;
 }
 
+// Moving into c seals lower-id drone d if d may move into a dead end whose
+// one exit is c: next step d can only move into this drone's cell, which it
+// still holds (a higher id moves later), a certain crash then. The chance, in
+// 1/kUnit, that d is sealed; unsensed cells count as free (no false seals).
+int SealChance(const Peer& d, Cell c, const MapReplica& replica) {
+  if (Chebyshev(d.at, c) > 2) return 0;
+  int chance = 0;
+  for (int b = 0; b < kNumActions; ++b) {
+    if (!(d.dest >> b & 1)) continue;
+    const Cell t = Moved(d.at, b);
+    if (Chebyshev(t, c) != 1) continue;
+    const auto blocked = nn::BlockedMoves(
+        [&](int k) { return replica.State(Moved(t, k)) == kObstacle ? 1.0 : 0.0; });
+    int exits = 0;
+    bool only_c = true;
+    for (int k = 0; k < kNumActions; ++k)
+      if (!blocked[size_t(k)]) ++exits, only_c = only_c && Moved(t, k) == c;
+    if (exits == 1 && only_c) chance += d.sure ? kUnit : kUnit / std::popcount(d.dest);
+  }
+  return chance;
+}
+
 // The rule of drone_mask.h for drone `id` at `p`: blocked moves and cells a
 // higher id holds are certain; the chances of the lower ids add up.
-MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<const Peer> peers) {
+MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<const Peer> peers,
+                const MapReplica& replica) {
   MoveRisk risk{};
   for (int k = 0; k < kNumActions; ++k) {
     bool certain = blocked[size_t(k)];
@@ -50,7 +73,7 @@ MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<co
       if (e > id) certain = q.at == c;
       const int x = e < id ? Chance(q, c) : 0;
       certain = certain || x == kCertain;
-      chance += x;
+      chance += x + (e < id && !certain ? SealChance(q, c, replica) : 0);
     }
     risk[size_t(k)] = certain ? kCertainCrash : uint8_t(std::min(chance, kCertain - 1));
   }
@@ -70,8 +93,9 @@ void Destinations(const MoveRisk& risk, Peer* q) {
 
 // Whether drone `id` (at peers[id].at, its choices peers[id].dest) leaves
 // higher id h a safe move, as far as the drones up to `id` decide it.
-bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const Peer> peers) {
-  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers);
+bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const Peer> peers,
+                    const MapReplica& replica) {
+  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers, replica);
   return std::find(r.begin(), r.end(), 0) != r.end();
 }
 
@@ -82,7 +106,8 @@ bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const P
 // from what the swarm shares, so the higher ids know that move for sure. Only
 // the drones up to this one are counted (later ones are not decided yet).
 template <typename BlockedAt>
-void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& blocked_at) {
+void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& blocked_at,
+            const MapReplica& replica) {
   Peer& me = peers[size_t(id)];
   Destinations(*risk, &me);
   if (std::popcount(me.dest) < 2) return;
@@ -96,13 +121,13 @@ void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& bloc
     const auto blocked = blocked_at(q.at);
     me.dest = choices;
     me.sure = false;
-    if (LeavesSafeMove(h, blocked, peers)) continue;
+    if (LeavesSafeMove(h, blocked, peers, replica)) continue;
     pressed_any = true;
     for (int m = 0; m < kNumActions; ++m) {
       if (!(choices >> m & 1)) continue;
       me.dest = uint8_t(1u << m);
       me.sure = safe;
-      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers);
+      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers, replica);
     }
   }
   me.dest = choices;  // the caller's Destinations sets the final choices
@@ -135,13 +160,13 @@ MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
     // A lower id's choices depend on drones within 4 cells of it (its own
     // risks, and those of the higher ids it may commit for).
     if (!q.known || Chebyshev(q.at, r.position) > 4 * (self - e)) continue;
-    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span);
-    Commit(e, &risk, span, blocked_at);
+    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span, replica);
+    Commit(e, &risk, span, blocked_at, replica);
     Destinations(risk, &q);
   }
   const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
-  MoveRisk risk = RiskOf(self, r.position, blocked, span);
-  Commit(self, &risk, span, blocked_at);
+  MoveRisk risk = RiskOf(self, r.position, blocked, span, replica);
+  Commit(self, &risk, span, blocked_at, replica);
   for (int k = 0; k < kNumActions; ++k) {
     const Cell u = Moved(r.position, k);
     bool named = false;

@@ -251,6 +251,23 @@ TEST(DroneMask, LowerIdCommitsWhenAHigherIdWouldHaveToGamble) {
   }
 }
 
+TEST(DroneMask, HigherIdDoesNotSealALowerIdInADeadEnd) {
+  // GIVEN drone 0 in a one-wide corridor whose end (row 0) is a dead end, and
+  // drone 1 right behind it, both preferring north
+  const Scenario s = Plan({"#.###", "#.###", "#.###", "#...#", "#####"}, {{1, 1}, {2, 1}});
+  Swarm swarm(s, 2, DroneMask::kPeerMoves);
+  // THEN following drone 0 into its cell is scored (drone 0 could only come
+  // back into drone 1 next step), though not a crash of drone 1's own
+  const MoveRisk r1 = swarm.Risk(1);
+  EXPECT_TRUE(Possible(r1[kN]));
+  EXPECT_EQ(r1[kS], 0);
+  // WHEN both fly north-first for two steps THEN drone 1 backs off and nobody crashes
+  swarm.Step({{kN}, {kN, kS}});
+  EXPECT_EQ(swarm.world.positions()[1], (Cell{3, 1}));
+  swarm.Step({{kS}, {kN, kE}});
+  EXPECT_EQ(swarm.world.crashes(), 0);
+}
+
 TEST(DroneMask, ShieldTakesTheLeastRiskyMoveAndKeepsThePickWhenAllAreCertain) {
   const float logits[8] = {0, 1, 5, 4, 3, 0, 0, 0};
   MoveRisk risk;
