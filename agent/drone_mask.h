@@ -22,6 +22,10 @@
 //     is left a single safe move surely makes it: a certain crash for j;
 //   - a sensed drone whose id the replica does not name (its delta was lost
 //     or late) may be either: its cell and its reach are possible.
+// Two rules make more of it certain (drone_mask.cc): a drone with several
+// equally safe moves commits to one when a higher id near it would otherwise
+// have to gamble, and following a lower id into the cell it leaves is scored
+// like a possible crash when that seals it in a dead end.
 // The certainty holds while every drone has all peers' deltas of the step;
 // an unnamed peer farther than one cell is not seen at all.
 // This is a shield after the policy (Alshiekh et al. 2018, "Safe Reinforcement
