@@ -1,6 +1,7 @@
 // DroneAgent: the bus-free agent of one drone must reproduce the in-process
 // SwarmCollector + PpoTrainer maths (1 drone: bit for bit), keep its replica
-// equal to the in-process DeltaExchange's with peers that run ahead or behind,
+// (visits, obstacles, the peers' positions) equal to the in-process
+// DeltaExchange's with peers that run ahead or behind,
 // and refuse semantically wrong input without throwing.
 #include "agent/drone_agent.h"
 
@@ -238,6 +239,16 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
         ref.View(e, d).Observe(r, want);
         ASSERT_TRUE(SameFloats(agents[d]->observation(e), want.data(), int64_t(want.size())))
             << "tick " << tick << " env " << e << " drone " << d;
+        // AND it knows where its active peer is after the step it decides on
+        // (what env.mask_peer_moves needs: agent/drone_mask.h)
+        const int p = 1 - d;
+        const SensorReading& rp = world.world().Final(e, 0).done ? world.world().Current(e, p)
+                                                                 : world.world().Final(e, p);
+        Cell at;
+        if (rp.active) {
+          ASSERT_TRUE(got.PositionAt(p, r.step, &at)) << "tick " << tick << " env " << e;
+          EXPECT_EQ(at, rp.position) << "tick " << tick << " env " << e;
+        }
       }
     }
     for (auto& a : agents)
