@@ -2,68 +2,16 @@
 // about its peers' moves. The position register of MapReplica carries each
 // peer's cell after a step; MoveRisks turns it and the obstacle sensor into
 // certain / possible / safe moves; ShieldMove picks the least risky one. The
-// crash kinds the World counts are reproduced one by one, with the sensed-only
-// mask (env.mask_drone_cells) crashing and the peer-move mask not.
+// crash kinds, one scenario each: tests/crash_kinds_test.cc.
 #include <gtest/gtest.h>
 
-#include <random>
-
-#include "agent/delta_exchange.h"
-#include "agent/drone_mask.h"
 #include "agent/drone_steps.h"
-#include "agent/drone_view.h"
-#include "common/map_io.h"
-#include "world/world.h"
+#include "tests/drone_mask_harness.h"
 
 namespace uavloc {
 namespace {
 
-constexpr int kN = 0, kNE = 1, kE = 2, kSE = 3, kS = 4, kSW = 5, kW = 6, kNW = 7;
-
-bool Possible(uint8_t risk) { return risk > 0 && risk < kCertainCrash; }
-
-Scenario Plan(std::vector<std::string> rows, std::vector<Cell> starts) {
-  Scenario s;
-  s.name = s.layout = "plan";
-  s.grid = ParseLayoutRows(rows, "plan");
-  s.target = {0, 0};
-  s.starts = std::move(starts);
-  return s;
-}
-
-// One env run the way both runtimes run it (DroneView order: OnStep, the
-// peers' deltas, then the decision), each drone moving by its own logits
-// through the shield of `mask`.
-struct Swarm {
-  Swarm(Scenario s, int n, DroneMask mask)
-      : scenario(std::move(s)), world(proto::EnvConfig{}), exchange(proto::EnvConfig{}, n), mask(mask) {
-    world.Reset(scenario, n, 0);
-    views.assign(size_t(n), DroneView(proto::EnvConfig{}, InputGroups{.neighbour = true}));
-    for (int d = 0; d < n; ++d) views[size_t(d)].OnReset(world.readings()[size_t(d)], n, d);
-    exchange.Exchange(0, views, rng);
-  }
-  MoveRisk Risk(int d) const {
-    return MoveRisks(world.readings()[size_t(d)], views[size_t(d)].replica(), mask);
-  }
-  // Each drone's policy prefers moves in the order of `prefs[d]`.
-  void Step(const std::vector<std::vector<int>>& prefs) {
-    std::vector<int> actions;
-    for (size_t d = 0; d < prefs.size(); ++d) {
-      float logits[kNumActions] = {};
-      for (size_t i = 0; i < prefs[d].size(); ++i) logits[prefs[d][i]] = float(10 - i);
-      actions.push_back(ShieldMove(logits, Risk(int(d)), prefs[d][0]));
-    }
-    world.Step(actions);
-    for (size_t d = 0; d < views.size(); ++d) views[d].OnStep(world.readings()[d]);
-    exchange.Exchange(world.step(), views, rng);
-  }
-  Scenario scenario;  // the World keeps a pointer to it
-  World world;
-  std::vector<DroneView> views;
-  DeltaExchange exchange;
-  std::mt19937_64 rng{1};
-  DroneMask mask;
-};
+using namespace testing;  // NOLINT: the harness of this test only
 
 TEST(DroneMask, PositionRegisterTakesTheLaterStepAndKnowsOnlyThatStep) {
   // GIVEN drone 1's replica recording its cell after steps 3 and 4
@@ -126,22 +74,6 @@ TEST(DroneMask, SensedDroneWithoutADeltaCountsAsLowerId) {
   for (int k : {kSW, kW, kNW}) EXPECT_EQ(risk[k], 0) << kMoveName[k];
 }
 
-// The moves a drone with these risks can make, whatever its policy prefers:
-// ShieldMove of every first and second choice.
-std::vector<int> ShieldedMoves(const MoveRisk& risk) {
-  std::vector<int> moves;
-  for (int a = 0; a < kNumActions; ++a) {
-    for (int b = 0; b < kNumActions; ++b) {
-      float logits[kNumActions] = {};
-      logits[b] = 1;
-      logits[a] = 2;
-      const int m = ShieldMove(logits, risk, a);
-      if (std::find(moves.begin(), moves.end(), m) == moves.end()) moves.push_back(m);
-    }
-  }
-  return moves;
-}
-
 TEST(DroneMask, SafeMovesNeverCollideAndCertainOnesAlwaysDo) {
   // GIVEN random placements of 4 drones on a cluttered 6 x 6 plan
   const std::vector<std::string> rows = {"......", ".#....", "......", "...#..", "......", "......"};
@@ -189,85 +121,6 @@ TEST(DroneMask, SafeMovesNeverCollideAndCertainOnesAlwaysDo) {
   EXPECT_GT(certain_checked, 60);
 }
 
-// The crash kinds of World::crash_kinds, each in the scenario that makes it,
-// under the sensed-only mask (crashes) and the peer-move mask (none).
-struct KindCase {
-  const char* name;
-  std::vector<std::string> rows;
-  std::vector<Cell> starts;
-  std::vector<std::vector<int>> prefs;  // per drone, best first
-  int64_t CrashKinds::*kind;
-};
-
-TEST(DroneMask, EachDroneCrashKindHappensSensedOnlyAndNotWithPeerMoves) {
-  const KindCase cases[] = {
-      // Drone 0 moves E into the gap; drone 1, two cells east, moves W into
-      // it: the sensor never saw drone 0.
-      {"entered, unseen", {".....", ".....", "....."}, {{1, 1}, {1, 3}}, {{kE}, {kW, kS}},
-       &CrashKinds::entered_unseen},
-      // Drone 1 sees drone 0 diagonally (NW) but not where it is going (N of drone 1).
-      {"entered, seen", {".....", ".....", ".....", "....."}, {{1, 1}, {2, 2}}, {{kE}, {kN, kS}},
-       &CrashKinds::entered},
-      // Drone 1 in a dead end: its only exits hold drone 0 (lower, moves away
-      // first) and drone 2 (higher, still there). Sensed-only both are
-      // certain and the pick (drone 2's cell) stands; with peer moves drone 0's
-      // cell is only possible and is taken.
-      {"held", {"#####", "#...#", "#.#.#", "#####"}, {{1, 2}, {1, 1}, {2, 1}}, {{kE}, {kS, kE}, {kN}},
-       &CrashKinds::held},
-  };
-  for (const KindCase& c : cases) {
-    for (const DroneMask mask : {DroneMask::kSensed, DroneMask::kPeerMoves}) {
-      Swarm swarm(Plan(c.rows, c.starts), int(c.starts.size()), mask);
-      swarm.Step(c.prefs);
-      const CrashKinds& k = swarm.world.crash_kinds();
-      if (mask == DroneMask::kSensed) {
-        EXPECT_EQ(k.*c.kind, 1) << c.name;
-      } else {
-        EXPECT_EQ(k.total(), 0) << c.name;
-      }
-    }
-  }
-}
-
-TEST(DroneMask, LowerIdCommitsWhenAHigherIdWouldHaveToGamble) {
-  // GIVEN drone 1 in a pocket whose three exits drone 0, free in the open,
-  // could all enter first
-  const Scenario s = Plan({"......", "....##", ".....#", "....##", "......"}, {{2, 2}, {2, 4}});
-  Swarm swarm(s, 2, DroneMask::kPeerMoves);
-  // WHEN both work out their risks
-  const MoveRisk r0 = swarm.Risk(0), r1 = swarm.Risk(1);
-  // THEN drone 0 singles out one safe move, whatever its policy prefers ...
-  const std::vector<int> moves0 = ShieldedMoves(r0);
-  ASSERT_EQ(moves0.size(), 1u);
-  EXPECT_EQ(r0[size_t(moves0[0])], 0);
-  // ... and drone 1 knows it: its three exits are safe
-  for (int k : {kSW, kW, kNW}) EXPECT_EQ(r1[k], 0) << kMoveName[k];
-  // AND no pair of moves the shields allow crashes
-  for (int a1 : ShieldedMoves(r1)) {
-    World w(proto::EnvConfig{});
-    w.Reset(s, 2, 0);
-    w.Step(std::vector<int>{moves0[0], a1});
-    EXPECT_EQ(w.crashes(), 0) << kMoveName[a1];
-  }
-}
-
-TEST(DroneMask, HigherIdDoesNotSealALowerIdInADeadEnd) {
-  // GIVEN drone 0 in a one-wide corridor whose end (row 0) is a dead end, and
-  // drone 1 right behind it, both preferring north
-  const Scenario s = Plan({"#.###", "#.###", "#.###", "#...#", "#####"}, {{1, 1}, {2, 1}});
-  Swarm swarm(s, 2, DroneMask::kPeerMoves);
-  // THEN following drone 0 into its cell is scored (drone 0 could only come
-  // back into drone 1 next step), though not a crash of drone 1's own
-  const MoveRisk r1 = swarm.Risk(1);
-  EXPECT_TRUE(Possible(r1[kN]));
-  EXPECT_EQ(r1[kS], 0);
-  // WHEN both fly north-first for two steps THEN drone 1 backs off and nobody crashes
-  swarm.Step({{kN}, {kN, kS}});
-  EXPECT_EQ(swarm.world.positions()[1], (Cell{3, 1}));
-  swarm.Step({{kS}, {kN, kE}});
-  EXPECT_EQ(swarm.world.crashes(), 0);
-}
-
 TEST(DroneMask, ShieldTakesTheLeastRiskyMoveAndKeepsThePickWhenAllAreCertain) {
   const float logits[8] = {0, 1, 5, 4, 3, 0, 0, 0};
   MoveRisk risk;
@@ -284,16 +137,6 @@ TEST(DroneMask, ShieldTakesTheLeastRiskyMoveAndKeepsThePickWhenAllAreCertain) {
   risk[kN] = 0;
   EXPECT_EQ(ShieldMove(logits, risk, kN), kN);
   EXPECT_EQ(ShieldMove(logits, risk, kE), kN);
-}
-
-TEST(DroneMask, WorldCountsObstacleCrashesApart) {
-  const Scenario s = Plan({"...", "...", "..."}, {{0, 0}, {1, 2}});
-  World w(proto::EnvConfig{});
-  w.Reset(s, 2, 0);
-  w.Step(std::vector<int>{kN, kW});  // drone 0 off the map; drone 1 fine
-  EXPECT_EQ(w.crash_kinds().obstacle, 1);
-  EXPECT_EQ(w.crash_kinds().drone(), 0);
-  EXPECT_EQ(w.crashes(), 1);
 }
 
 TEST(DroneMask, DroneStepsShieldsWithThePeersPositions) {
