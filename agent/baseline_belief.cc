@@ -156,11 +156,16 @@ class BeliefPolicy final : public Policy {
       SignalBelief& belief = belief_[e];
       const SensorReading& first = *env_ctx[0].reading;
       if (env_ctx[0].episode_start) {
-        belief.Reset(first.map_rows, first.map_cols, (env_.max_steps() + 1) * drones, env_);
+        // Room for every drone's readings of the swarm, also when this
+        // searcher decides for one drone and hears the others' (peer_readings).
+        const int swarm = std::max(drones, env_ctx[0].replica->drones());
+        belief.Reset(first.map_rows, first.map_cols, (env_.max_steps() + 1) * swarm, env_);
         stall_[e] = {};
       }
       for (const DroneContext& c : env_ctx) {
-        if (Decides(c)) belief.Add(*c.reading);
+        if (!Decides(c)) continue;
+        for (const SensorReading& p : c.peer_readings) belief.Add(p);
+        belief.Add(*c.reading);
       }
       // Gain-per-move goals can in principle alternate without progress; after
       // a long stall the env falls back to nearest-candidate goals, whose BFS

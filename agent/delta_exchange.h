@@ -65,15 +65,16 @@ class DeltaExchange {
   // EnvDeltaBytes (docs/swarm-scaling.md measures it per drone and tick).
   int64_t payload_bytes() const { return payload_bytes_; }
   // The CDR payload of one drone's idl EnvMapDelta for one env (env int32,
-  // episode int64, three sequence lengths, 4 B per cell, 2 B per visit count,
-  // 4 B per obstacle cell; alignment padding of at most 6 B not counted), 0
+  // episode int64, four sequence lengths, 4 B per cell, 2 B per visit count,
+  // 4 B per obstacle cell, 4 B per shared signal sum; alignment padding of at
+  // most 6 B not counted), 0
   // for an empty delta (the agent sends no entry for an env without changes).
   // The MapDelta message around the entries adds 28 B per drone and tick,
   // shared by all its envs.
   static int64_t EnvDeltaBytes(const MapDelta& d) {
     if (d.cell.empty() && d.obstacle.empty()) return 0;
-    return 4 + 8 + 3 * 4 + 4 * int64_t(d.cell.size()) + 2 * int64_t(d.visits.size()) +
-           4 * int64_t(d.obstacle.size());
+    return 4 + 8 + 4 * 4 + 4 * int64_t(d.cell.size()) + 2 * int64_t(d.visits.size()) +
+           4 * int64_t(d.obstacle.size()) + 4 * int64_t(d.signal_sum.size());
   }
 
  private:

@@ -36,6 +36,7 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
       inputs_(inputs) {
   if (inputs_.belief && !inputs_.coverage)
     throw std::invalid_argument("DroneView: belief inputs need coverage inputs");
+  replica_.ShareReadings(env.share_readings(), env.share_readings() && inputs_.belief);
   if (inputs_.belief) {
     searcher_.env = env;
     searcher_.policy = MakeBeliefPolicy(env, 0);
@@ -50,6 +51,7 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
 
 void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   replica_.Reset(first.map_rows, first.map_cols, drones, self, first.episode);
+  searcher_.peers_taken = 0;
   searcher_.episode_start = true;
   if (inputs_.coverage) {
     const size_t cells = size_t(first.map_rows) * size_t(first.map_cols);
@@ -57,10 +59,14 @@ void DroneView::OnReset(const SensorReading& first, int drones, int self) {
     stamped_ = 0;
   }
   replica_.RecordVisit(first.position);
+  replica_.RecordReading(first.position, first.signal);
   replica_.RecordSensing(first.position, first.obstacle);
 }
 
 float DroneView::OnStep(const SensorReading& r) {
+  // The peer readings the searcher took at the last decision are spent.
+  replica_.DropPeerReadings(searcher_.peers_taken);
+  searcher_.peers_taken = 0;
   if (r.crashed) return reward_.crash();
   if (!r.active) return 0.f;  // out since an earlier step: no reward, nothing sensed
   float reward = 0.f;
@@ -95,6 +101,7 @@ float DroneView::OnStep(const SensorReading& r) {
     if (r.success) reward += reward_.success();
   }
   replica_.RecordVisit(r.position);
+  replica_.RecordReading(r.position, r.signal);
   replica_.RecordSensing(r.position, r.obstacle);
   return reward;
 }
@@ -202,6 +209,19 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> out) const 
   ctx.replica = &replica_;
   ctx.episode_start = searcher_.episode_start;
   searcher_.episode_start = false;
+  // Peers' readings merged since the last decision (env.share_readings), as
+  // readings at their cells: one per visit, exact detection ruled out there.
+  searcher_.peers.clear();
+  const auto log = replica_.peer_readings();
+  for (const PeerReading& p : log.subspan(std::min(searcher_.peers_taken, log.size()))) {
+    SensorReading s;
+    s.map_rows = r.map_rows, s.map_cols = r.map_cols, s.episode = r.episode;
+    s.position = {p.cell / r.map_cols, p.cell % r.map_cols};
+    s.signal = std::clamp(p.mean, 0.f, 1.f);
+    for (int k = 0; k < p.count; ++k) searcher_.peers.push_back(s);
+  }
+  searcher_.peers_taken = log.size();
+  ctx.peer_readings = searcher_.peers;
   if (!Decides(ctx)) return;
   int action = 0;
   searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));

@@ -114,6 +114,8 @@ class DroneView {
     proto::EnvConfig env;
     std::unique_ptr<Policy> policy;  // null without belief inputs
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
+    size_t peers_taken = 0;                // replica().peer_readings() already added
+    std::vector<SensorReading> peers;      // their readings, handed to the searcher
     Searcher() = default;
     Searcher(const Searcher& o);
     Searcher& operator=(const Searcher& o);

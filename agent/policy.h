@@ -20,6 +20,9 @@ struct DroneContext {
   std::span<const float> obs;              // observation, ObsDim() floats
   bool episode_start = false;              // first decision of an episode: reset memory
   const Scenario* privileged = nullptr;    // ground truth, only the oracle reads it
+  // Readings peers took, merged into the replica since the last decision
+  // (env.share_readings; DroneView's searcher): `belief` adds them to its own.
+  std::span<const SensorReading> peer_readings;
 };
 
 class Policy {

@@ -34,6 +34,8 @@ void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode
   const size_t cells = size_t(rows) * size_t(cols);
   visits_.assign(cells * size_t(drones), 0);
   obstacle_.assign(cells * size_t(drones), 0);
+  signal_sum_.assign(share_ || log_peers_ ? cells * size_t(drones) : 0, 0.f);
+  peer_readings_.clear();
   total_.assign(cells, 0);
   any_obstacle_.assign(cells, 0);
   dirty_flag_.assign(cells, 0);
@@ -54,6 +56,19 @@ void MapReplica::RecordVisit(Cell c) {
     dirty_flag_[size_t(idx)] = 1;
     dirty_.push_back(idx);  // capacity reserved in Reset: no allocation
   }
+}
+
+void MapReplica::RecordReading(Cell c, float signal) {
+  if (signal_sum_.empty() || c.row < 0 || c.row >= rows_ || c.col < 0 || c.col >= cols_) return;
+  const size_t i = size_t(self_) * total_.size() + size_t(c.row * cols_ + c.col);
+  if (visits_[i] < std::numeric_limits<uint16_t>::max()) signal_sum_[i] += signal;
+}
+
+float MapReplica::SignalSum(int drone, Cell c) const {
+  if (signal_sum_.empty() || drone < 0 || drone >= drones_ || c.row < 0 || c.row >= rows_ ||
+      c.col < 0 || c.col >= cols_)
+    return 0.f;
+  return signal_sum_[size_t(drone) * total_.size() + size_t(c.row * cols_ + c.col)];
 }
 
 void MapReplica::RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle) {
@@ -77,7 +92,8 @@ void MapReplica::RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& o
 bool MapReplica::Merge(const MapDelta& delta) {
   const int64_t cells = int64_t(total_.size());
   if (delta.episode != episode_ || delta.drone < 0 || delta.drone >= drones_ ||
-      delta.cell.size() != delta.visits.size()) {
+      delta.cell.size() != delta.visits.size() ||
+      (!delta.signal_sum.empty() && delta.signal_sum.size() != delta.cell.size())) {
     return false;
   }
   auto bad = [cells](int32_t i) { return i < 0 || int64_t(i) >= cells; };
@@ -99,6 +115,14 @@ bool MapReplica::Merge(const MapDelta& delta) {
     if (delta.visits[i] <= v) continue;
     if (total_[size_t(idx)] == 0) first_visits_.push_back(idx);
     total_[size_t(idx)] += uint32_t(delta.visits[i] - v);
+    // The owner's (V, S) pair of its later state; a delta without sums leaves
+    // S behind, so no reading is inferred from it.
+    if (!delta.signal_sum.empty() && !signal_sum_.empty()) {
+      signal_sum_[base + size_t(idx)] = delta.signal_sum[i];
+      if (log_peers_ && !own)
+        peer_readings_.push_back({delta.drone, idx, int32_t(delta.visits[i] - v),
+                                  delta.signal_sum[i] / float(delta.visits[i])});
+    }
     v = delta.visits[i];
     touch(idx);
   }
@@ -118,12 +142,15 @@ void MapReplica::TakeDelta(MapDelta* out, bool full) {
   out->cell.clear();
   out->visits.clear();
   out->obstacle.clear();
+  out->signal_sum.clear();
   const size_t base = size_t(self_) * total_.size();
+  const bool sums = share_ && !signal_sum_.empty();
   auto emit = [&](int32_t idx) {
     const uint16_t v = visits_[base + size_t(idx)];
     if (v > 0) {
       out->cell.push_back(idx);
       out->visits.push_back(v);
+      if (sums) out->signal_sum.push_back(signal_sum_[base + size_t(idx)]);
     }
     if (obstacle_[base + size_t(idx)]) out->obstacle.push_back(idx);
   };
@@ -171,6 +198,7 @@ bool MapReplica::SameState(const MapReplica& other) const {
 bool MapReplica::SameContents(const MapReplica& other) const {
   return rows_ == other.rows_ && cols_ == other.cols_ && drones_ == other.drones_ &&
          episode_ == other.episode_ && visits_ == other.visits_ && obstacle_ == other.obstacle_ &&
+         signal_sum_ == other.signal_sum_ &&
          total_ == other.total_ && any_obstacle_ == other.any_obstacle_;
 }
 

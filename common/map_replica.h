@@ -6,9 +6,16 @@
 //   0 -> 0 (unknown), 1 -> 2, 2 -> 3, >= 3 -> 4.
 // Merge is idempotent, commutative and associative, so lost, duplicated or
 // reordered deltas never corrupt a replica (they can only leave it behind).
+// Shared readings (env.share_readings): a drone takes one signal reading per
+// visit, so with V[d][cell] it also owns S[d][cell], the sum of those
+// readings; the pair (V, S) of one owner grows together and merges by the
+// larger V (the owner's later state), which keeps the merge a semilattice and
+// lets a noisy signal be averaged (S / V) as well as an exact one.
 // Not thread-safe; one replica per drone per env.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -33,6 +40,16 @@ struct MapDelta {
   std::vector<int32_t> cell;      // cell indices (row * cols + col)
   std::vector<uint16_t> visits;   // V[drone][cell[i]], absolute
   std::vector<int32_t> obstacle;  // cells where drone sensed an obstacle (absolute set member)
+  // S[drone][cell[i]], the sum of its readings there; empty when the sender
+  // does not share readings, else as long as `cell`.
+  std::vector<float> signal_sum;
+};
+
+// Readings a peer took, learned from a merged delta: `count` new readings of
+// mean `mean` at `cell` (count = the rise of the peer's visit count).
+struct PeerReading {
+  int32_t drone = 0, cell = 0, count = 0;
+  float mean = 0.f;
 };
 
 class MapReplica {
@@ -51,6 +68,20 @@ class MapReplica {
   // action order; out-of-map directions are not recorded as cells). Cells off
   // the map are ignored.
   void RecordVisit(Cell c);
+  // With ShareReadings: adds the owner's reading at `c` to S (call after its
+  // RecordVisit(c), once per visit).
+  void RecordReading(Cell c, float signal);
+  // `send`: TakeDelta carries S next to V. `log_peers`: Merge records the
+  // readings peers' deltas reveal in peer_readings() (for a searcher that
+  // reasons with them; its consumer clears the log). Kept across Reset.
+  void ShareReadings(bool send, bool log_peers) { share_ = send, log_peers_ = log_peers; }
+  std::span<const PeerReading> peer_readings() const { return peer_readings_; }
+  // Forgets the first n entries of the log (those already consumed).
+  void DropPeerReadings(size_t n) {
+    peer_readings_.erase(peer_readings_.begin(),
+                         peer_readings_.begin() + std::ptrdiff_t(std::min(n, peer_readings_.size())));
+  }
+  float SignalSum(int drone, Cell c) const;  // S[drone][c]; 0 off the map
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
 
   // Merges a delta (any drone, including our own echo) by per-(drone, cell)
@@ -90,6 +121,9 @@ class MapReplica {
   int64_t episode_ = 0;
   std::vector<uint16_t> visits_;       // [drone * cells + cell]
   std::vector<uint8_t> obstacle_;      // [drone * cells + cell]
+  std::vector<float> signal_sum_;      // [drone * cells + cell], with share_ or log_peers_
+  bool share_ = false, log_peers_ = false;
+  std::vector<PeerReading> peer_readings_;
   std::vector<uint32_t> total_;        // sum over drones of visits_, kept incrementally
   std::vector<uint8_t> any_obstacle_;  // 1 if any drone sensed an obstacle (bits never clear)
   std::vector<int32_t> dirty_;         // owner's changed cells since TakeDelta

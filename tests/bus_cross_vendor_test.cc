@@ -63,6 +63,8 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
   EXPECT_EQ(map[0].env[1].delta.drone, 1);
   EXPECT_EQ(map[0].env[1].delta.visits, want.env[1].delta.visits);
   EXPECT_EQ(map[0].env[1].delta.obstacle, want.env[1].delta.obstacle);
+  EXPECT_EQ(map[0].env[1].delta.signal_sum, want.env[1].delta.signal_sum);
+  EXPECT_TRUE(map[0].env[0].delta.signal_sum.empty());
 }
 
 // A late joiner of one vendor receives the 1.2 MB policy a trainer of the other

@@ -83,6 +83,7 @@ inline MapDeltaMsg MapDeltas(int world, int drone, int64_t tick) {
     d.delta.cell = {5, 6, 7};
     d.delta.visits = {1, 2, uint16_t(3 + e)};
     d.delta.obstacle = {40};
+    if (e == 3) d.delta.signal_sum = {0.5f, 1.5f, 2.25f};  // env.share_readings; env 0 without
     m.env.push_back(d);
   }
   return m;

@@ -92,6 +92,14 @@ TEST(BusValidate, ActionAndMapDelta) {
           {"obstacle out of range", [](auto* m) { m->env[1].delta.obstacle[0] = 1 << 21; },
            "obstacle"},
           {"episode", [](auto* m) { m->env[0].delta.episode = -1; }, "episode"},
+          {"signal sums sizes differ", [](auto* m) { m->env[1].delta.signal_sum.pop_back(); },
+           "env[1].signal_sum"},
+          {"signal sum above its visits", [](auto* m) { m->env[1].delta.signal_sum[0] = 3.f; },
+           "env[1].signal_sum[0]"},
+          {"signal sum NaN", [](auto* m) { m->env[1].delta.signal_sum[2] = std::nanf(""); },
+           "env[1].signal_sum[2]"},
+          {"negative signal sum", [](auto* m) { m->env[1].delta.signal_sum[1] = -0.5f; },
+           "env[1].signal_sum[1]"},
           {"incarnation", [](auto* m) { m->incarnation = -7; }, "incarnation"},
       });
 }

@@ -274,7 +274,7 @@ TEST(DroneView, BeliefInputsAreTheSearchersMove) {
     const SensorReading& r = w.readings()[0];
     if (!start) v.OnStep(r);
     v.Observe(r, obs);
-    DroneContext ctx{&r, &v.replica(), obs, start, nullptr};
+    DroneContext ctx{&r, &v.replica(), obs, start, nullptr, {}};
     int want = -1;
     belief->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
     const std::vector<float> hint(obs.begin() + 25, obs.end());
@@ -288,6 +288,50 @@ TEST(DroneView, BeliefInputsAreTheSearchersMove) {
   v.OnStep(w.readings()[0]);
   v.Observe(w.readings()[0], obs);
   EXPECT_EQ(std::count(obs.begin() + 25, obs.end(), 0.f), 8);
+}
+
+// env.share_readings: a peer's readings reach this drone's searcher through
+// the replica, exactly as if they were handed to it (and not without the option).
+TEST(DroneView, SharedReadingsReachTheSearcher) {
+  Scenario s = TwoRooms();
+  s.starts = {{1, 1}, {10, 10}};  // drone 1 reads 1 - 4/6 of the target at (10, 14)
+  std::vector<int> wants;  // drone 0's move without, then with sharing
+  for (const bool share : {false, true}) {
+    proto::EnvConfig env = BeliefInputsEnv();
+    env.set_share_readings(share);
+    World w(env);
+    w.Reset(s, 2, 0);
+    const SensorReading& mine = w.readings()[0];
+    const SensorReading& theirs = w.readings()[1];
+    ASSERT_GT(theirs.signal, 0.f);
+    ASSERT_FALSE(theirs.localized);
+    DroneView v0(env, true), v1(env, true);
+    v0.OnReset(mine, 2, 0);
+    v1.OnReset(theirs, 2, 1);
+    MapDelta d;
+    v1.replica().TakeDelta(&d, true);
+    EXPECT_EQ(d.signal_sum.empty(), !share);
+    ASSERT_TRUE(v0.replica().Merge(d));
+    std::vector<float> obs(size_t(v0.obs_dim()));
+    v0.Observe(mine, obs);
+    const std::vector<float> hint(obs.begin() + 25, obs.begin() + 33);
+    // The reference: a `belief` searcher for drone 0 alone, given drone 1's
+    // reading (with sharing) or nothing more (without).
+    const std::unique_ptr<Policy> ref = MakeBaselinePolicy("belief", env, 0);
+    std::vector<float> ref_obs(obs.size());
+    SensorReading peer = theirs;
+    peer.obstacle.fill(0);
+    DroneContext ctx{&mine, &v0.replica(), ref_obs, true, nullptr, {}};
+    if (share) ctx.peer_readings = std::span(&peer, 1);
+    int want = -1;
+    ref->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
+    ASSERT_GE(want, 0);
+    EXPECT_EQ(hint[size_t(want)], 1.f) << "share " << share;
+    wants.push_back(want);
+  }
+  // The peer's reading changes the decision: the searcher now heads for the
+  // ring it puts the target on, instead of sweeping for a first signal.
+  EXPECT_NE(wants[0], wants[1]);
 }
 
 // A copied view starts its own searcher: after a reset it gives the same

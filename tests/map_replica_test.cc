@@ -172,14 +172,19 @@ struct Flight {
   std::vector<MapDelta> deltas;
   std::vector<MapDelta> finals;
 };
-Flight RandomFlight(std::mt19937_64& rng, int steps) {
+// With `readings` (env.share_readings) every visit also records a reading.
+Flight RandomFlight(std::mt19937_64& rng, int steps, bool readings = false) {
   std::vector<MapReplica> own(kDrones);
-  for (int d = 0; d < kDrones; ++d) own[size_t(d)].Reset(kRows, kCols, kDrones + 1, d, 3);
+  for (int d = 0; d < kDrones; ++d) {
+    own[size_t(d)].ShareReadings(readings, false);
+    own[size_t(d)].Reset(kRows, kCols, kDrones + 1, d, 3);
+  }
   Flight f;
   for (int t = 0; t < steps; ++t) {
     for (int d = 0; d < kDrones; ++d) {
       const Cell c{int(rng() % kRows), int(rng() % kCols)};
       own[size_t(d)].RecordVisit(c);
+      own[size_t(d)].RecordReading(c, float(rng() % 9) / 8.f);
       std::array<uint8_t, kNumActions> obstacle{};
       obstacle[rng() % kNumActions] = rng() % 3 == 0;
       own[size_t(d)].RecordSensing(c, obstacle);
@@ -190,26 +195,32 @@ Flight RandomFlight(std::mt19937_64& rng, int steps) {
   return f;
 }
 // An observer replica (drone kDrones, which never flies).
-MapReplica Observer() {
+MapReplica Observer(bool readings = false) {
   MapReplica r;
+  r.ShareReadings(readings, readings);
   r.Reset(kRows, kCols, kDrones + 1, kDrones, 3);
   return r;
 }
 // Per-(drone, cell) maximum of two deltas of the same drone: the join of states.
+// A cell's signal sum comes with its larger visit count (the owner's later state).
 MapDelta Join(const MapDelta& a, const MapDelta& b) {
-  std::map<int32_t, uint16_t> v;
+  std::map<int32_t, std::pair<uint16_t, float>> v;
   std::set<int32_t> o;
   for (const MapDelta* d : {&a, &b}) {
-    for (size_t i = 0; i < d->cell.size(); ++i)
-      v[d->cell[i]] = std::max(v[d->cell[i]], d->visits[i]);
+    for (size_t i = 0; i < d->cell.size(); ++i) {
+      auto& [n, s] = v[d->cell[i]];
+      if (d->visits[i] > n) n = d->visits[i], s = d->signal_sum.empty() ? 0.f : d->signal_sum[i];
+    }
     o.insert(d->obstacle.begin(), d->obstacle.end());
   }
   MapDelta j;
   j.drone = a.drone;
   j.episode = a.episode;
-  for (const auto& [c, n] : v) {
+  const bool sums = !a.signal_sum.empty() || !b.signal_sum.empty();
+  for (const auto& [c, ns] : v) {
     j.cell.push_back(c);
-    j.visits.push_back(n);
+    j.visits.push_back(ns.first);
+    if (sums) j.signal_sum.push_back(ns.second);
   }
   j.obstacle.assign(o.begin(), o.end());
   return j;
@@ -217,8 +228,10 @@ MapDelta Join(const MapDelta& a, const MapDelta& b) {
 
 TEST(MapReplica, MergeIsIdempotentCommutativeAndAssociative) {
   std::mt19937_64 rng(42);
-  for (int trial = 0; trial < 200; ++trial) {
-    const std::vector<MapDelta> deltas = RandomFlight(rng, 6).deltas;
+  for (int trial = 0; trial < 400; ++trial) {
+    const bool readings = trial % 2 == 1;  // also with shared readings (V, S pairs)
+    auto Observer = [readings] { return ::uavloc::Observer(readings); };
+    const std::vector<MapDelta> deltas = RandomFlight(rng, 6, readings).deltas;
     const MapDelta& a = deltas[rng() % deltas.size()];
     const MapDelta& b = deltas[rng() % deltas.size()];
     const MapDelta& c = deltas[rng() % deltas.size()];
@@ -257,9 +270,11 @@ TEST(MapReplica, MergeIsIdempotentCommutativeAndAssociative) {
 
 TEST(MapReplica, LossDuplicationReorderingHealAfterFullSync) {
   std::mt19937_64 rng(2024);
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
+    const bool readings = trial % 2 == 1;
+    auto Observer = [readings] { return ::uavloc::Observer(readings); };
     // GIVEN every delta of a random flight, merged in order by a reference replica
-    const Flight flight = RandomFlight(rng, 12);
+    const Flight flight = RandomFlight(rng, 12, readings);
     const std::vector<MapDelta>& deltas = flight.deltas;
     MapReplica reference = Observer();
     for (const MapDelta& d : deltas) ASSERT_TRUE(reference.Merge(d));
@@ -282,6 +297,62 @@ TEST(MapReplica, LossDuplicationReorderingHealAfterFullSync) {
     EXPECT_TRUE(lossy.SameContents(reference)) << trial;
     EXPECT_TRUE(lossy.SameState(reference)) << trial;
   }
+}
+
+TEST(MapReplica, SharedReadingsTravelWithVisitsAndRevealPeerReadings) {
+  // GIVEN drone 0 sharing readings and an observer that logs peers' readings
+  MapReplica own, peer = Observer(true), quiet = Observer(false);
+  own.ShareReadings(true, false);
+  own.Reset(kRows, kCols, kDrones + 1, 0, 3);
+  const Cell c{2, 3};
+  const int idx = c.row * kCols + c.col;
+  // WHEN drone 0 reads 0.5 then 0.25 at c
+  own.RecordVisit(c);
+  own.RecordReading(c, 0.5f);
+  own.RecordVisit(c);
+  own.RecordReading(c, 0.25f);
+  MapDelta d;
+  own.TakeDelta(&d, false);
+  // THEN its delta carries V = 2 and S = 0.75 for c
+  ASSERT_EQ(d.cell, std::vector<int32_t>{idx});
+  ASSERT_EQ(d.signal_sum, std::vector<float>{0.75f});
+  // AND the observer learns two readings of mean 0.375 there, once
+  ASSERT_TRUE(peer.Merge(d));
+  EXPECT_FLOAT_EQ(peer.SignalSum(0, c), 0.75f);
+  ASSERT_EQ(peer.peer_readings().size(), 1u);
+  EXPECT_EQ(peer.peer_readings()[0].drone, 0);
+  EXPECT_EQ(peer.peer_readings()[0].cell, idx);
+  EXPECT_EQ(peer.peer_readings()[0].count, 2);
+  EXPECT_FLOAT_EQ(peer.peer_readings()[0].mean, 0.375f);
+  ASSERT_TRUE(peer.Merge(d));  // a duplicate reveals nothing new
+  EXPECT_EQ(peer.peer_readings().size(), 1u);
+  peer.DropPeerReadings(1);
+  EXPECT_TRUE(peer.peer_readings().empty());
+  // AND a replica that does not log readings keeps none
+  ASSERT_TRUE(quiet.Merge(d));
+  EXPECT_TRUE(quiet.peer_readings().empty());
+  // AND a delta without sums (a sender that does not share) reveals no reading
+  own.RecordVisit(c);
+  MapDelta bare;
+  own.TakeDelta(&bare, false);
+  bare.signal_sum.clear();
+  ASSERT_TRUE(peer.Merge(bare));
+  EXPECT_TRUE(peer.peer_readings().empty());
+  // AND sums of the wrong length are malformed
+  MapDelta bad = d;
+  bad.signal_sum.push_back(0.f);
+  EXPECT_FALSE(peer.Merge(bad));
+}
+
+TEST(MapReplica, WithoutSharedReadingsDeltasCarryNoSums) {
+  MapReplica own;
+  own.Reset(kRows, kCols, 2, 0, 3);
+  own.RecordVisit({1, 1});
+  own.RecordReading({1, 1}, 0.5f);  // ignored: readings are not shared
+  MapDelta d;
+  own.TakeDelta(&d, true);
+  EXPECT_EQ(d.cell.size(), 1u);
+  EXPECT_TRUE(d.signal_sum.empty());
 }
 
 }  // namespace

@@ -95,7 +95,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         const int i = e * drones + d;
         ctx[i] = {&worlds[e].readings()[d], &views[i].replica(),
                   std::span<const float>(obs).subspan(size_t(i) * obs_dim, obs_dim), step == 0,
-                  &scenarios[size_t(e)]};
+                  &scenarios[size_t(e)], {}};
       }
     }
     policy.Act(envs, drones, ctx, actions);

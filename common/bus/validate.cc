@@ -48,6 +48,16 @@ bool BadAt(std::string* why, const char* seq, size_t i, const V& value, const ch
 
 bool Finite(float x) { return std::fabs(x) <= FLT_MAX; }  // false for NaN and inf
 
+// Each sum is of visits[k] readings in [0, 1] (float rounding: a little slack).
+bool CheckSignalSums(const MapDelta& d, std::string* why) {
+  for (size_t k = 0; k < d.signal_sum.size(); ++k) {
+    const float s = d.signal_sum[k];
+    if (!Finite(s) || s < 0.f || s > float(d.visits[k]) * 1.0001f + 1e-3f)
+      return BadAt(why, "signal_sum", k, s, "finite, in [0, visits]");
+  }
+  return true;
+}
+
 // Index of the first non-finite value, or -1. The fast path is one branch-free,
 // vectorisable pass (a 16M-float gradient is checked in a few milliseconds).
 int64_t FirstNonFinite(const std::vector<float>& v) {
@@ -171,6 +181,10 @@ bool Validate(const MapDeltaMsg& m, std::string* why) {
       ok = Bad(why, "episode", d.delta.episode, ">= 0");
     else if (d.delta.visits.size() != d.delta.cell.size())
       ok = Bad(why, "visits", d.delta.visits.size(), "as many entries as cell");
+    else if (!d.delta.signal_sum.empty() && d.delta.signal_sum.size() != d.delta.cell.size())
+      ok = Bad(why, "signal_sum", d.delta.signal_sum.size(), "0 or as many entries as cell");
+    else if (!CheckSignalSums(d.delta, why))
+      ok = false;
     else
       ok = CheckCells(d.delta.cell, "cell", why) && CheckCells(d.delta.obstacle, "obstacle", why);
     if (!ok) return In(why, "env", i);

@@ -150,6 +150,7 @@ struct Traits<MapDeltaMsg> {
       Borrow(&s->env[k].cell, d.cell.data(), d.cell.size());
       Borrow(&s->env[k].visits, d.visits.data(), d.visits.size());
       Borrow(&s->env[k].obstacle, d.obstacle.data(), d.obstacle.size());
+      Borrow(&s->env[k].signal_sum, d.signal_sum.data(), d.signal_sum.size());
     }
     Borrow(&o->env, s->env.data(), s->env.size());
   }
@@ -167,6 +168,7 @@ struct Traits<MapDeltaMsg> {
       CopySeq(d.cell, &m->env[k].delta.cell);
       CopySeq(d.visits, &m->env[k].delta.visits);
       CopySeq(d.obstacle, &m->env[k].delta.obstacle);
+      CopySeq(d.signal_sum, &m->env[k].delta.signal_sum);
     }
   }
 };

@@ -122,6 +122,7 @@ struct Traits<MapDeltaMsg> {
       d.cell() = m.env[k].delta.cell;
       d.visits() = m.env[k].delta.visits;
       d.obstacle() = m.env[k].delta.obstacle;
+      d.signal_sum() = m.env[k].delta.signal_sum;
     }
   }
   static void FromWire(const Wire& i, MapDeltaMsg* m) {
@@ -138,6 +139,7 @@ struct Traits<MapDeltaMsg> {
       m->env[k].delta.cell = d.cell();
       m->env[k].delta.visits = d.visits();
       m->env[k].delta.obstacle = d.obstacle();
+      m->env[k].delta.signal_sum = d.signal_sum();
     }
   }
 };
