@@ -23,6 +23,11 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(train_cyclonedds 212 train.sh cyclonedds)
   uavloc_integration(train_mixed_vendors 213 train.sh mixed)
   uavloc_integration(decentralized_eval 214 eval.sh cyclonedds)
+  # The same with shared readings and the drone-cell mask (the swarm configs'
+  # options): the DDS agents' searchers hear each other's readings as in-process.
+  uavloc_integration(decentralized_eval_shared_readings 214 eval.sh fastdds shared)
+  set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
+                       PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)

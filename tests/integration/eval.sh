@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Decentralized evaluation: a world and two agents run a checkpoint over DDS,
 # no trainer; the report must equal `uavloc eval` on the same scenarios.
+#   eval.sh VENDOR [shared]   (shared: env.share_readings and env.mask_drone_cells on)
 source "$(dirname "$0")/common.sh"
 # A generous member timeout: under a loaded ctest -j2 a slow agent must not be
 # taken for a dead one (its drone would crash and the report would differ).
 two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
      --set topology.member_timeout_ms=6000)
+[ "${2:-}" = shared ] && two+=(--set env.share_readings=true --set env.mask_drone_cells=true)
 # GIVEN a checkpoint: the shipped two-drone policy (real, long episodes), or
 # one in-process update if the tree has none
 policy="$src/deploy/models/two_drones.pb"
@@ -29,4 +31,9 @@ expect_in "$tmp/launch.out" "success %" "the world prints the eval table"
 echo "dds:     $(cut -c1-160 "$tmp/eval/eval.json")"
 echo "inproc:  $(cut -c1-160 "$tmp/inproc.json")"
 cmp -s "$tmp/eval/eval.json" "$tmp/inproc.json" || fail "DDS evaluation differs from uavloc eval"
+if [ "${2:-}" = shared ]; then  # the options took effect: the episodes differ without them
+  "$bin" eval --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --policy "$policy" \
+    --maps test --limit $limit --json > "$tmp/plain.json" || fail "uavloc eval without the options"
+  ! cmp -s "$tmp/plain.json" "$tmp/inproc.json" || fail "share_readings / mask_drone_cells changed nothing"
+fi
 echo "PASS: decentralized evaluation equals uavloc eval"
