@@ -65,6 +65,8 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
   EXPECT_EQ(map[0].env[1].delta.obstacle, want.env[1].delta.obstacle);
   EXPECT_EQ(map[0].env[1].delta.position, want.env[1].delta.position);
   EXPECT_EQ(map[0].env[1].delta.step, want.env[1].delta.step);
+  EXPECT_EQ(map[0].env[1].delta.signal_sum, want.env[1].delta.signal_sum);
+  EXPECT_TRUE(map[0].env[0].delta.signal_sum.empty());
 }
 
 // A late joiner of one vendor receives the 1.2 MB policy a trainer of the other

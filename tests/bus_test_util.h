@@ -85,6 +85,7 @@ inline MapDeltaMsg MapDeltas(int world, int drone, int64_t tick) {
     d.delta.obstacle = {40};
     d.delta.position = 7;
     d.delta.step = 11 + e;
+    if (e == 3) d.delta.signal_sum = {0.5f, 1.5f, 2.25f};  // env.share_readings; env 0 without
     m.env.push_back(d);
   }
   return m;

@@ -152,6 +152,7 @@ struct Traits<MapDeltaMsg> {
       Borrow(&s->env[k].obstacle, d.obstacle.data(), d.obstacle.size());
       s->env[k].position = d.position;
       s->env[k].step = d.step;
+      Borrow(&s->env[k].signal_sum, d.signal_sum.data(), d.signal_sum.size());
     }
     Borrow(&o->env, s->env.data(), s->env.size());
   }
@@ -171,6 +172,7 @@ struct Traits<MapDeltaMsg> {
       CopySeq(d.obstacle, &m->env[k].delta.obstacle);
       m->env[k].delta.position = d.position;
       m->env[k].delta.step = d.step;
+      CopySeq(d.signal_sum, &m->env[k].delta.signal_sum);
     }
   }
 };

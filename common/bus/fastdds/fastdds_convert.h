@@ -124,6 +124,7 @@ struct Traits<MapDeltaMsg> {
       d.obstacle() = m.env[k].delta.obstacle;
       d.position(m.env[k].delta.position);
       d.step(m.env[k].delta.step);
+      d.signal_sum() = m.env[k].delta.signal_sum;
     }
   }
   static void FromWire(const Wire& i, MapDeltaMsg* m) {
@@ -142,6 +143,7 @@ struct Traits<MapDeltaMsg> {
       m->env[k].delta.obstacle = d.obstacle();
       m->env[k].delta.position = d.position();
       m->env[k].delta.step = d.step();
+      m->env[k].delta.signal_sum = d.signal_sum();
     }
   }
 };
