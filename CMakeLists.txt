@@ -22,6 +22,10 @@ find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+# Eigen parallelises its products only with OpenMP, which is never enabled here;
+# say so explicitly: training threads are ours (common/thread_pool.h, learner.threads),
+# and Eigen threads on top of them would fight them for the cores.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE)
 
 # Warnings as errors for project code only (generated code is compiled without).
 # -Wno-restrict: GCC 12 false positive on std::string concatenation at -O3 (GCC bug 105329).

@@ -41,7 +41,6 @@ class AgentNode {
     if (world_id_ < 0 || world_id_ >= bus::kMaxWorlds)
       throw std::invalid_argument("--world-id " + std::to_string(world_id_) + ": allowed 0..1023");
     if (!train_) LoadCheckpoint();
-    Eigen::setNbThreads(cfg_.learner().threads());
     bus_ = bus::MakeBus(cfg_.topology().vendor(), cfg_.topology().domain_id(), name_);
     stop_->Attach(bus_.get());
     action_w_ = bus_->Writer<bus::ActionMsg>(bus::Topic::kAction);

@@ -52,8 +52,9 @@ const bus::ActionMsg& DroneAgent::Act() {
 void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
   const auto& L = config_.learner();
   out->grad.resize(size_t(net_.num_params()));
-  const nn::LossStats s = MinibatchGradient(net_, *rollout_, nn::PpoHyperFromProto(L),
-                                            L.minibatches(), k, rng_, &scratch_, out->grad.data());
+  // No pool: the parts run in turn, the floats are those of in-process training.
+  const nn::LossStats s =
+      MinibatchGradient(net_, *rollout_, L, k, rng_, &scratch_, out->grad.data());
   double norm = 0;
   for (float g : out->grad) norm += double(g) * g;
   out->samples = std::max(1, s.n_valid);

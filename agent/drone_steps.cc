@@ -12,14 +12,16 @@
 namespace uavloc {
 
 DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim,
-                       bool mask_drone_cells)
+                       bool mask_drone_cells, ThreadPool* pool)
     : rows_(rows),
       obs_dim_(obs_dim),
       gamma_(learner.gamma()),
       lambda_(learner.gae_lambda()),
       scale_(learner.scale_reward()),
       scaler_(rows, learner.gamma()),
-      mask_drone_cells_(mask_drone_cells) {
+      mask_drone_cells_(mask_drone_cells),
+      pool_(pool),
+      parts_(size_t(std::clamp(learner.parallel_parts(), 1, std::max(1, rows)))) {
   drone_.assign(size_t(rows) * kNumActions, 0);
   obs_.assign(size_t(rows) * obs_dim, 0.f);
   final_obs_.assign(size_t(rows) * obs_dim, 0.f);
@@ -41,7 +43,17 @@ void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* roll
   state_.ResetRows(start_);
   const bool record = rollout != nullptr && t >= 0;
   if (record) rollout->StoreInputs(t, state_, obs_, start_, valid_);
-  net.StepRows(obs_.data(), rows_, &state_, &logits_, &values_);
+  nn::EnsureShape(&logits_, rows_, net.config().actions);
+  nn::EnsureShape(&values_, rows_, 1);
+  const int parts = int(parts_.size());
+  ParallelFor(pool_, parts, [&](int p) {
+    const auto [first, last] = PartRange(rows_, parts, p);
+    Part& part = parts_[size_t(p)];
+    net.StepRows(obs_.data() + size_t(first) * obs_dim_, first, last - first, &state_, &part.logits,
+                 &part.values, &part.ws);
+    logits_.middleRows(first, last - first) = part.logits;
+    values_.segment(first, last - first) = part.values;
+  });
   for (int r = 0; r < rows_; ++r) {
     // logits_ is column-major rows x 8: gather the row.
     float l[kNumActions];
@@ -148,13 +160,50 @@ void DroneSteps::FinishRollout(const nn::Network& net, Rollout* rollout) {
 }
 
 nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
-                                const nn::PpoHyper& hyper, int minibatches, int k,
-                                std::mt19937_64& rng, GradientScratch* s, float* grad) {
-  const int mb = minibatches, n_seq = rollout.sequences(), m = k % mb;
+                                const proto::LearnerConfig& learner, int k, std::mt19937_64& rng,
+                                GradientScratch* s, float* grad, ThreadPool* pool) {
+  const int mb = learner.minibatches(), m = k % mb;
   if (m == 0) rollout.Shuffle(rng, &s->order);
-  const int begin = int(int64_t(n_seq) * m / mb), end = int(int64_t(n_seq) * (m + 1) / mb);
-  rollout.Gather(s->order, begin, end, &s->batch);
-  return nn::ComputePpoGradient(net, s->batch, hyper, &s->ws, grad);
+  const auto [begin, end] = PartRange(rollout.sequences(), mb, m);
+  const nn::PpoHyper hyper = nn::PpoHyperFromProto(learner);
+  const int parts = std::clamp(learner.parallel_parts(), 1, std::max(1, end - begin));
+  if (parts == 1) {
+    rollout.Gather(s->order, begin, end, &s->batch);
+    return nn::ComputePpoGradient(net, s->batch, hyper, &s->ws, grad);
+  }
+  if (int(s->parts.size()) < parts) s->parts.resize(size_t(parts));
+  s->part_batches.resize(size_t(parts));
+  ParallelFor(pool, parts, [&](int p) {
+    const auto [first, last] = PartRange(end - begin, parts, p);
+    rollout.Gather(s->order, begin + first, begin + last, &s->parts[size_t(p)].batch);
+    s->part_batches[size_t(p)] = &s->parts[size_t(p)].batch;
+  });
+  const nn::MinibatchNorm norm = nn::MinibatchNormOf<float>(s->part_batches, hyper);
+  const size_t n_params = size_t(net.num_params());
+  ParallelFor(pool, parts, [&](int p) {
+    GradientScratch::Part& part = s->parts[size_t(p)];
+    part.grad.resize(n_params);  // allocates on the first call only
+    part.stats = nn::ComputePpoGradient(net, part.batch, hyper, &part.ws, part.grad.data(), &norm);
+  });
+  // The sum in part order, element by element: slicing the parameters across
+  // threads does not change a single addition.
+  const int slices = pool ? pool->threads() : 1;
+  ParallelFor(pool, slices, [&](int q) {
+    const auto [first, last] = PartRange(int(n_params), slices, q);
+    Eigen::Map<Eigen::VectorXf> out(grad + first, last - first);
+    out = Eigen::Map<const Eigen::VectorXf>(s->parts[0].grad.data() + first, last - first);
+    for (int p = 1; p < parts; ++p)
+      out +=
+          Eigen::Map<const Eigen::VectorXf>(s->parts[size_t(p)].grad.data() + first, last - first);
+  });
+  nn::LossStats st;
+  for (int p = 0; p < parts; ++p) {
+    const nn::LossStats& x = s->parts[size_t(p)].stats;
+    st.loss += x.loss, st.policy_loss += x.policy_loss, st.value_loss += x.value_loss;
+    st.entropy += x.entropy, st.approx_kl += x.approx_kl, st.clip_fraction += x.clip_fraction;
+    st.n_valid += x.n_valid;
+  }
+  return st;
 }
 
 }  // namespace uavloc

@@ -22,7 +22,14 @@
 // and after the rollout's last step FinishRollout (GAE). An update's rounds
 // then take MinibatchGradient(k) for k < epochs * minibatches.
 //
-// Thread safety: none; one thread drives it. Sizes are the caller's to check.
+// Parallel parts (learner.parallel_parts): Act steps the policy on that many
+// fixed blocks of rows and MinibatchGradient sums that many partial gradients
+// in part order — on the given ThreadPool (in-process training) or one after
+// another without one (the DDS agent). The cut never depends on the pool, so
+// both compute the same floats for any thread count.
+//
+// Thread safety: one thread drives it (the pool's threads only run the parts
+// of one call). Sizes are the caller's to check.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +43,7 @@
 #include "common/nn/network.h"
 #include "common/nn/ppo_loss.h"
 #include "common/proto/config.pb.h"
+#include "common/thread_pool.h"
 
 namespace uavloc {
 
@@ -43,8 +51,9 @@ class DroneSteps {
  public:
   // rows >= 1; every row starts an episode (start 1) and is valid.
   // mask_drone_cells: env.mask_drone_cells (ShieldSensedDrones in Act).
+  // pool: runs Act's parts in parallel (null = in turn); must outlive this.
   DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim,
-             bool mask_drone_cells = false);
+             bool mask_drone_cells = false, ThreadPool* pool = nullptr);
 
   int rows() const { return rows_; }
   // Zeroed recurrent state for `net`'s LSTM(s), one row each.
@@ -104,6 +113,14 @@ class DroneSteps {
   std::vector<int> actions_;
   nn::MatX<float> logits_;
   nn::VecX<float> values_;
+  // Act's parts: rows PartRange(rows, parts, p), each with its own buffers.
+  struct Part {
+    nn::StepWorkspace ws;
+    nn::MatX<float> logits;
+    nn::VecX<float> values;
+  };
+  ThreadPool* pool_;
+  std::vector<Part> parts_;
   // Bootstrapping time-limited rows and the rollout's end: a small separate batch.
   nn::StepWorkspace boot_ws_;
   nn::RecurrentState boot_state_;
@@ -114,16 +131,28 @@ class DroneSteps {
 // Buffers of MinibatchGradient, reused across calls.
 struct GradientScratch {
   std::vector<int32_t> order;
-  nn::SequenceBatch batch;
+  nn::SequenceBatch batch;  // parallel_parts 1: the whole minibatch
   nn::PpoWorkspace ws;
+  struct Part {  // parallel_parts > 1: consecutive slices of its sequences
+    nn::SequenceBatch batch;
+    nn::PpoWorkspace ws;
+    std::vector<float> grad;
+    nn::LossStats stats;
+  };
+  std::vector<Part> parts;
+  std::vector<const nn::SequenceBatch*> part_batches;
 };
 
 // The PPO gradient of round k of an update over `rollout`: epoch k /
-// minibatches, minibatch k % minibatches, the sequences shuffled by `rng` at
-// each epoch's first minibatch (the one draw order both runtimes keep).
-// Writes num_params floats to `grad`.
+// learner.minibatches, minibatch k % minibatches, the sequences shuffled by
+// `rng` at each epoch's first minibatch (the one draw order both runtimes
+// keep). With learner.parallel_parts P > 1 it is the sum, in part order, of
+// the gradients of P consecutive slices of the minibatch's sequences, each
+// with the minibatch's advantage normalisation and valid count (so the sum
+// is the minibatch's gradient up to float rounding), computed on `pool` if
+// given. Writes num_params floats to `grad`; LossStats are the minibatch's.
 nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
-                                const nn::PpoHyper& hyper, int minibatches, int k,
-                                std::mt19937_64& rng, GradientScratch* scratch, float* grad);
+                                const proto::LearnerConfig& learner, int k, std::mt19937_64& rng,
+                                GradientScratch* scratch, float* grad, ThreadPool* pool = nullptr);
 
 }  // namespace uavloc

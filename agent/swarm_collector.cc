@@ -6,14 +6,16 @@
 
 namespace uavloc {
 
-SwarmCollector::SwarmCollector(const proto::Config& config, int envs, uint64_t world_seed)
-    : config_(config),
+SwarmCollector::SwarmCollector(const proto::Config& config, int envs, uint64_t world_seed,
+                               ThreadPool* pool)
+    : pool_(pool),
+      config_(config),
       envs_(envs),
       drones_(config.topology().drones_per_world()),
       rows_(envs * drones_),
       obs_dim_(ObsDim(config)),
       world_(config.env(), envs, drones_, world_seed, MakeTrainSource(config.env(), world_seed)),
-      steps_(config.learner(), rows_, obs_dim_, config.env().mask_drone_cells()) {
+      steps_(config.learner(), rows_, obs_dim_, config.env().mask_drone_cells(), pool) {
   views_.assign(size_t(rows_), DroneView(config.env(), NeighbourInputs(config)));
   exchange_.reserve(size_t(envs));
   for (int e = 0; e < envs; ++e) {
@@ -33,38 +35,46 @@ void SwarmCollector::StartEpisode(int e) {
   for (int d = 0; d < drones_; ++d) steps_.Start(e * drones_ + d, views[d], world_.Current(e, d));
 }
 
+// One env's world step, and while its episode goes on, its drones' rewards,
+// map exchange and next observations: rows e * drones + d only, so distinct
+// envs run concurrently.
+void SwarmCollector::StepEnv(int e) {
+  world_.StepEnv(e, steps_.actions());
+  auto views = std::span(views_).subspan(size_t(e) * drones_, drones_);
+  for (int d = 0; d < drones_; ++d) steps_.Reward(e * drones_ + d, views[d], world_.Final(e, d));
+  if (world_.Final(e, 0).done) return;  // EndEpisode, after the reset
+  exchange_[e].Exchange(world_.world(e).step(), views, exchange_rng_[e]);
+  for (int d = 0; d < drones_; ++d) steps_.Continue(e * drones_ + d, views[d], world_.Final(e, d));
+}
+
+// Episode over: record the final observation of time-limited rows for
+// bootstrapping, count the episode, then start the env's next one.
+void SwarmCollector::EndEpisode(int e, CollectStats* stats) {
+  auto views = std::span(views_).subspan(size_t(e) * drones_, drones_);
+  if (world_.Final(e, 0).truncated) {
+    exchange_[e].Exchange(world_.Final(e, 0).step, views, exchange_rng_[e]);
+    for (int d = 0; d < drones_; ++d) steps_.Final(e * drones_ + d, views[d], world_.Final(e, d));
+  }
+  double ret = 0;
+  for (int d = 0; d < drones_; ++d) ret += steps_.raw_return(e * drones_ + d);
+  stats->episodes++;
+  stats->successes += world_.Final(e, 0).success;
+  stats->return_sum += ret / drones_;
+  stats->length_sum += world_.Final(e, 0).step;
+  StartEpisode(e);
+}
+
 int64_t SwarmCollector::Collect(const nn::Network& net, std::mt19937_64& rng, Rollout* rollout,
                                 CollectStats* stats) {
   if (steps_.state().h.rows() != rows_ && net.config().recurrent) ResetState(net.config());
   for (int t = 0; t < rollout->steps(); ++t) {
     steps_.Act(net, &rng, rollout, t);
-    world_.Step(steps_.actions());
     steps_.ClearStep();
-    for (int e = 0; e < envs_; ++e) {
-      const bool done = world_.Final(e, 0).done;
-      auto views = std::span(views_).subspan(size_t(e) * drones_, drones_);
-      for (int d = 0; d < drones_; ++d) steps_.Reward(e * drones_ + d, views[d], world_.Final(e, d));
-      if (!done) {
-        exchange_[e].Exchange(world_.world(e).step(), views, exchange_rng_[e]);
-        for (int d = 0; d < drones_; ++d)
-          steps_.Continue(e * drones_ + d, views[d], world_.Final(e, d));
-        continue;
-      }
-      // Episode over: record the final observation of time-limited rows for
-      // bootstrapping, then start the next episode of this env.
-      if (world_.Final(e, 0).truncated) {
-        exchange_[e].Exchange(world_.Final(e, 0).step, views, exchange_rng_[e]);
-        for (int d = 0; d < drones_; ++d)
-          steps_.Final(e * drones_ + d, views[d], world_.Final(e, d));
-      }
-      double ret = 0;
-      for (int d = 0; d < drones_; ++d) ret += steps_.raw_return(e * drones_ + d);
-      stats->episodes++;
-      stats->successes += world_.Final(e, 0).success;
-      stats->return_sum += ret / drones_;
-      stats->length_sum += world_.Final(e, 0).step;
-      StartEpisode(e);
-    }
+    ParallelFor(pool_, envs_, [&](int e) { StepEnv(e); });
+    // Episodes are rare (one per env in ~100 steps): resetting and restarting
+    // them in env order keeps the shared scenario source single-threaded.
+    world_.ResetDone();
+    for (const EpisodeSummary& s : world_.finished()) EndEpisode(s.env, stats);
     steps_.CloseStep(net, rollout, t);
   }
   steps_.FinishRollout(net, rollout);

@@ -5,6 +5,12 @@
 // Crashed drones are padding (valid = 0) until their episode ends. The
 // per-drone step itself (act, reward, observe, GAE) is agent/drone_steps.h,
 // the same code the DDS agent runs; this class feeds it a VecWorld.
+//
+// With a ThreadPool the envs are stepped in parallel, each with its drones'
+// agent side (reward, map exchange, next observation), and the policy step
+// runs on DroneSteps' parts. What is shared across envs stays on the calling
+// thread in env order — action sampling, scenario resets, episode statistics,
+// reward scaling — so the rollout is bit-identical for any thread count.
 #pragma once
 
 #include <memory>
@@ -30,7 +36,9 @@ struct CollectStats {
 
 class SwarmCollector {
  public:
-  SwarmCollector(const proto::Config& config, int envs, uint64_t world_seed);
+  // pool: null = single-threaded; must outlive this.
+  SwarmCollector(const proto::Config& config, int envs, uint64_t world_seed,
+                 ThreadPool* pool = nullptr);
 
   int rows() const { return rows_; }
   int obs_dim() const { return obs_dim_; }
@@ -44,6 +52,10 @@ class SwarmCollector {
 
  private:
   void StartEpisode(int env);
+  void StepEnv(int env);  // world step and, if the episode goes on, its agent side
+  void EndEpisode(int env, CollectStats* stats);  // after VecWorld::ResetDone
+
+  ThreadPool* pool_;
 
   proto::Config config_;
   int envs_, drones_, rows_, obs_dim_;

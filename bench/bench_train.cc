@@ -1,7 +1,9 @@
 // End-to-end training throughput (rollout + update) of the in-process trainer
-// for a config: env steps per second of wall time and per CPU second, the time
-// split, and the process's peak RSS. Usage:
-//   bench_train [--config F] [--updates N] [--set k=v]...
+// for a config, for one or more thread counts in one run, side by side: env
+// steps per second of wall time and per CPU second (all threads), the time
+// split, and a hash of the parameters after the run — equal for every thread
+// count, since results do not depend on it (learner.threads). Usage:
+//   bench_train [--config F] [--updates N] [--threads 1,2] [--set k=v]...
 #include <sys/resource.h>
 
 #include <chrono>
@@ -10,10 +12,12 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "common/config.h"
+#include "common/thread_pool.h"
 #include "trainer/ppo_trainer.h"
 
 namespace {
@@ -28,10 +32,47 @@ long PeakRssKb() {
     if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
   return -1;
 }
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five;
+  in >> one >> five;
+  return one + " (1 min), " + five + " (5 min)";
+}
+// FNV-1a over the parameters' bytes: equal hashes = bit-identical weights.
+uint64_t Hash(const uavloc::nn::Network& net) {
+  uint64_t h = 1469598103934665603ULL;
+  const auto* p = reinterpret_cast<const unsigned char*>(net.params());
+  for (size_t i = 0; i < size_t(net.num_params()) * sizeof(float); ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+
+struct Result {
+  int threads = 0;
+  double steps_per_s = 0, steps_per_cpu_s = 0, collect_share = 0;
+  uint64_t hash = 0;
+};
+
+Result Measure(const uavloc::proto::Config& config, int updates) {
+  uavloc::PpoTrainer trainer(config, "");
+  trainer.Update();  // warm-up: buffers sized, first episodes started
+  double collect = 0, optimise = 0;
+  const int64_t s0 = trainer.env_steps();
+  const double c0 = CpuSeconds();
+  const auto w0 = std::chrono::steady_clock::now();
+  for (int u = 0; u < updates; ++u) {
+    const auto st = trainer.Update();
+    collect += st.seconds_collect;
+    optimise += st.seconds_optimise;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const double steps = double(trainer.env_steps() - s0);
+  return {uavloc::ThreadPool::Resolve(config.learner().threads()), steps / wall,
+          steps / (CpuSeconds() - c0), collect / (collect + optimise), Hash(trainer.network())};
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path;
+  std::string config_path, thread_list = "1";
   int updates = 5;
   std::vector<std::string> overrides = {"eval.every_env_steps=0", "logging.quiet=true",
                                         "logging.checkpoint_every_env_steps=0",
@@ -39,35 +80,35 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--config") && i + 1 < argc) config_path = argv[++i];
     else if (!std::strcmp(argv[i], "--updates") && i + 1 < argc) updates = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) thread_list = argv[++i];
     else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) overrides.push_back(argv[++i]);
     else {
-      std::cerr << "usage: bench_train [--config F] [--updates N] [--set k=v]...\n";
+      std::cerr << "usage: bench_train [--config F] [--updates N] [--threads 1,2] [--set k=v]...\n";
       return 2;
     }
   }
   try {
-    const uavloc::proto::Config config = uavloc::LoadConfig(config_path, overrides);
-    uavloc::PpoTrainer trainer(config, "");
-    trainer.Update();  // warm-up: buffers sized, first episodes started
-    double collect = 0, optimise = 0;
-    const int64_t s0 = trainer.env_steps();
-    const double c0 = CpuSeconds();
-    const auto w0 = std::chrono::steady_clock::now();
-    for (int u = 0; u < updates; ++u) {
-      const auto st = trainer.Update();
-      collect += st.seconds_collect;
-      optimise += st.seconds_optimise;
+    std::vector<Result> results;
+    std::stringstream list(thread_list);
+    uavloc::proto::Config config;
+    for (std::string t; std::getline(list, t, ',');) {
+      std::vector<std::string> o = overrides;
+      o.push_back("learner.threads=" + t);
+      config = uavloc::LoadConfig(config_path, o);
+      results.push_back(Measure(config, updates));
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    const double cpu = CpuSeconds() - c0;
-    const double steps = double(trainer.env_steps() - s0);
-    std::printf("config %s: %d updates, %.0f env steps\n",
-                config_path.empty() ? "<defaults>" : config_path.c_str(), updates, steps);
-    std::printf("  %.0f env steps/s (wall)   %.0f env steps/s per CPU second\n", steps / wall,
-                steps / cpu);
-    std::printf("  collect %.1f%%  optimise %.1f%%   peak RSS %.1f MB\n",
-                100 * collect / (collect + optimise), 100 * optimise / (collect + optimise),
-                PeakRssKb() / 1024.0);
+    std::printf("config %s: %d updates x %d env steps per thread count, parallel_parts %d\n",
+                config_path.empty() ? "<defaults>" : config_path.c_str(), updates,
+                config.learner().rollout_steps() * config.topology().worlds() *
+                    config.topology().envs_per_world(),
+                config.learner().parallel_parts());
+    std::printf("load average before: %s\n", LoadAverage().c_str());
+    std::printf("threads  env steps/s  per CPU second  collect %%  speed-up  parameters hash\n");
+    for (const Result& r : results)
+      std::printf("%7d  %11.0f  %14.0f  %8.1f%%  %7.2fx  %016llx\n", r.threads, r.steps_per_s,
+                  r.steps_per_cpu_s, 100 * r.collect_share, r.steps_per_s / results[0].steps_per_s,
+                  (unsigned long long)r.hash);
+    std::printf("peak RSS %.1f MB\n", PeakRssKb() / 1024.0);
   } catch (const std::exception& e) {
     std::cerr << "bench_train: " << e.what() << "\n";
     return 1;

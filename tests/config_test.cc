@@ -66,6 +66,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"topology.drones_per_world=0"}, "topology.drones_per_world out of range (allowed: 1..32)"},
       {"", {"learner.seq_len=33"}, "learner.seq_len"},
       {"", {"topology.domain_id=300"}, "0..232"},
+      {"", {"learner.threads=-1"}, "field learner.threads out of range (allowed: 0..256, 0 = one per hardware thread)"},
+      {"", {"learner.parallel_parts=0"}, "field learner.parallel_parts out of range (allowed: 1..64)"},
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
   };
   for (const Case& c : cases) {

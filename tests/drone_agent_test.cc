@@ -11,6 +11,7 @@
 #include "agent/delta_exchange.h"
 #include "agent/swarm_collector.h"
 #include "common/config.h"
+#include "common/thread_pool.h"
 #include "trainer/learner.h"
 #include "world/vec_world.h"
 
@@ -83,7 +84,10 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
   const int obs_dim = ObsDim(c);
   const uint64_t world_seed = 12345;
-  SwarmCollector collector(c, B, world_seed);
+  // (in-process on 2 threads, as `uavloc train` on this machine; the agent
+  // runs the same parallel parts one after another)
+  ThreadPool pool(2);
+  SwarmCollector collector(c, B, world_seed, &pool);
   Learner in_process(c, obs_dim), distributed(c, obs_dim);
   collector.ResetState(in_process.network().config());
   std::mt19937_64 rng(c.seed());
@@ -93,11 +97,8 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
   ASSERT_TRUE(agent.SetWeights(
       {distributed.network().params(), size_t(distributed.network().num_params())}, 0, 0));
   const auto& L = c.learner();
-  const nn::PpoHyper hyper = nn::PpoHyperFromProto(L);
   std::vector<float> grad(size_t(in_process.network().num_params()));
-  std::vector<int32_t> order;
-  nn::SequenceBatch batch;
-  nn::PpoWorkspace ws;
+  GradientScratch scratch;
   int64_t steps_a = 0, steps_b = 0;
   bus::GradientMsg g;
   std::vector<int> acted;  // the agent's actions of the rollout being collected
@@ -106,15 +107,10 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
     CollectStats cs;
     steps_a += collector.Collect(in_process.network(), rng, &rollout, &cs);
     std::vector<float> grads_a;
-    for (int epoch = 0; epoch < L.epochs(); ++epoch) {
-      rollout.Shuffle(rng, &order);
-      for (int m = 0; m < L.minibatches(); ++m) {
-        const int n = rollout.sequences();
-        rollout.Gather(order, n * m / L.minibatches(), n * (m + 1) / L.minibatches(), &batch);
-        nn::ComputePpoGradient(in_process.network(), batch, hyper, &ws, grad.data());
-        grads_a.insert(grads_a.end(), grad.begin(), grad.end());
-        in_process.Apply(grad.data(), steps_a);
-      }
+    for (int k = 0; k < L.epochs() * L.minibatches(); ++k) {
+      MinibatchGradient(in_process.network(), rollout, L, k, rng, &scratch, grad.data(), &pool);
+      grads_a.insert(grads_a.end(), grad.begin(), grad.end());
+      in_process.Apply(grad.data(), steps_a);
     }
     // ... and the agent collects the same T ticks and sends its rounds
     for (;;) {

@@ -1,6 +1,5 @@
 #include "trainer/ppo_trainer.h"
 
-#include <Eigen/Core>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -25,16 +24,16 @@ int Envs(const proto::Config& c) { return c.topology().worlds() * c.topology().e
 PpoTrainer::PpoTrainer(const proto::Config& config, const std::string& resume_dir)
     : config_(config),
       envs_(Envs(config)),
+      pool_(ThreadPool::Resolve(config.learner().threads())),
       learner_(config, ObsDim(config)),
       rollout_(config.learner().rollout_steps(), envs_ * config.topology().drones_per_world(),
-               config.learner().seq_len(), ObsDim(config),
-               learner_.network().config()),
+               config.learner().seq_len(), ObsDim(config), learner_.network().config()),
       rng_(config.seed()) {
   const int64_t per_rollout = int64_t(config.learner().rollout_steps()) * envs_;
   const int64_t every = config.logging().checkpoint_every_env_steps();
-  segment_steps_ = every > 0 ? std::max<int64_t>(1, (every + per_rollout - 1) / per_rollout) * per_rollout
-                             : INT64_MAX;
-  Eigen::setNbThreads(config.learner().threads());
+  segment_steps_ = every > 0
+                       ? std::max<int64_t>(1, (every + per_rollout - 1) / per_rollout) * per_rollout
+                       : INT64_MAX;
   grad_.assign(size_t(learner_.network().num_params()), 0.f);
   eval_scenarios_ = LoadSuite(config.eval().suite());
   if (config.eval().max_scenarios() > 0 && int(eval_scenarios_.size()) > config.eval().max_scenarios())
@@ -48,7 +47,7 @@ void PpoTrainer::StartSegment() {
   const uint64_t segment = segment_steps_ == INT64_MAX ? 0 : uint64_t(env_steps_ / segment_steps_);
   // Worlds of segment k are seeded from (seed, k): a resumed run rebuilds them identically.
   const uint64_t world_seed = config_.seed() * 1000003ULL + segment * 7777777ULL + 17;
-  collector_ = std::make_unique<SwarmCollector>(config_, envs_, world_seed);
+  collector_ = std::make_unique<SwarmCollector>(config_, envs_, world_seed, &pool_);
   collector_->ResetState(learner_.network().config());
   collector_->scaler().stats() = return_stats_;
 }
@@ -67,13 +66,12 @@ UpdateStats PpoTrainer::Update() {
 
   t0 = Clock::now();
   const auto& L = config_.learner();
-  const nn::PpoHyper hyper = nn::PpoHyperFromProto(L);
   // The rounds of the DDS runtime, one agent's gradient each: the same
   // MinibatchGradient, then the trainer's Apply.
   int n_stats = 0;
   for (int k = 0; k < L.epochs() * L.minibatches(); ++k) {
-    const nn::LossStats s = MinibatchGradient(learner_.network(), rollout_, hyper,
-                                              L.minibatches(), k, rng_, &scratch_, grad_.data());
+    const nn::LossStats s = MinibatchGradient(learner_.network(), rollout_, L, k, rng_, &scratch_,
+                                              grad_.data(), &pool_);
     out.grad_norm += learner_.Apply(grad_.data(), env_steps_);
     out.loss.loss += s.loss, out.loss.policy_loss += s.policy_loss;
     out.loss.value_loss += s.value_loss, out.loss.entropy += s.entropy;

@@ -16,6 +16,10 @@
 // default 500k-step segments and 64 envs, about one episode in 8 per env.
 // The final checkpoint of a run need not be on a boundary; resuming from it
 // (to train longer) starts a new segment there.
+//
+// Threads: learner.threads run collection and the gradients on one pool
+// (agent/swarm_collector.h, MinibatchGradient); results do not depend on
+// their number, only on learner.parallel_parts.
 #pragma once
 
 #include <memory>
@@ -25,6 +29,7 @@
 #include "agent/rollout.h"
 #include "agent/swarm_collector.h"
 #include "common/proto/config.pb.h"
+#include "common/thread_pool.h"
 #include "trainer/evaluate.h"
 #include "trainer/learner.h"
 #include "trainer/run_log.h"
@@ -61,6 +66,7 @@ class PpoTrainer {
   proto::Config config_;
   int envs_;
   int64_t segment_steps_;  // env steps per segment (a multiple of one rollout)
+  ThreadPool pool_;        // before the collector that uses it
   Learner learner_;
   std::unique_ptr<SwarmCollector> collector_;
   Rollout rollout_;

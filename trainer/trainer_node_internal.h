@@ -38,7 +38,6 @@ class TrainerNode {
         agg_(learner_.network().num_params()),
         members_(std::chrono::milliseconds(cfg_.topology().member_timeout_ms())),
         stop_(stop) {
-    Eigen::setNbThreads(cfg_.learner().threads());
     log_ = std::make_unique<RunLog>(cfg_, opt.resume);
     if (!opt.resume.empty()) Resume(opt.resume + "/checkpoint.pb");
     grad_.assign(size_t(learner_.network().num_params()), 0.f);

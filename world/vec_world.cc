@@ -44,23 +44,32 @@ void VecWorld::ResetAll() {
 }
 
 void VecWorld::Step(std::span<const int> actions) {
+  for (int e = 0; e < envs(); ++e) StepEnv(e, actions);
+  ResetDone();
+}
+
+void VecWorld::StepEnv(int e, std::span<const int> actions) {
+  World& w = worlds_[size_t(e)];
+  const size_t first = size_t(e) * size_t(drones_);
+  // A short action span makes the missing drones crash (World's rule for
+  // invalid actions) rather than read out of bounds.
+  const std::span<const int> mine =
+      first < actions.size()
+          ? actions.subspan(first, std::min(actions.size() - first, size_t(drones_)))
+          : std::span<const int>();
+  w.Step(mine);
+  const std::vector<SensorReading>& r = w.readings();
+  std::copy(r.begin(), r.end(), final_.begin() + ptrdiff_t(first));
+}
+
+void VecWorld::ResetDone() {
   finished_.clear();
   for (int e = 0; e < envs(); ++e) {
-    World& w = worlds_[size_t(e)];
-    const size_t first = size_t(e) * size_t(drones_);
-    // A short action span makes the missing drones crash (World's rule for
-    // invalid actions) rather than read out of bounds.
-    const std::span<const int> mine =
-        first < actions.size()
-            ? actions.subspan(first, std::min(actions.size() - first, size_t(drones_)))
-            : std::span<const int>();
-    w.Step(mine);
-    const std::vector<SensorReading>& r = w.readings();
-    std::copy(r.begin(), r.end(), final_.begin() + ptrdiff_t(first));
+    const World& w = worlds_[size_t(e)];
     if (!w.done()) continue;
     EpisodeSummary& s = finished_.emplace_back();  // capacity envs: no reallocation
     s.env = e;
-    s.episode = r.front().episode;
+    s.episode = w.readings().front().episode;
     s.success = w.success();
     s.steps = w.step();
     s.crashes = w.crashes();

@@ -2,7 +2,8 @@
 // seeded seed + i, auto-reset. Step() does not allocate on steps where no
 // episode ends; an ending episode costs its summary (the layout string, free
 // within the small-string buffer) and whatever ScenarioSource::Next does.
-// Call ResetAll() once before the first Step(). Not thread-safe.
+// Call ResetAll() once before the first Step(). Not thread-safe, except StepEnv
+// on distinct envs.
 // After Step(): Final(e, d) is the reading that ends the step (done / rewards);
 // if the episode ended, env e has already been reset and Current(e, d) is the
 // first reading of the new episode (otherwise Current == Final).
@@ -35,6 +36,14 @@ class VecWorld {
   void ResetAll();
   // actions[e * drones + d]; a missing or invalid action crashes that drone.
   void Step(std::span<const int> actions);
+  // Step() in two halves, for a caller that works on envs in parallel (in-
+  // process training): StepEnv(e) for every env — distinct envs may step
+  // concurrently, each World has its own rng — then ResetDone() on one thread,
+  // which resets the finished envs in ascending order (they share the
+  // scenario source). Same results as Step(). Between the two, Final(e, d) is
+  // set and world(e).done() tells whether env e's episode ended.
+  void StepEnv(int e, std::span<const int> actions);
+  void ResetDone();
 
   int envs() const { return int(worlds_.size()); }
   int drones() const { return drones_; }

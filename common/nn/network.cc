@@ -160,24 +160,40 @@ std::vector<std::vector<int>> NetworkT<S>::ParameterShapes() const {
 template <typename S>
 void NetworkT<S>::Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S>* logits,
                        VecX<S>* values, StepWorkspaceT<S>* ws) const {
+  if (config_.recurrent) {
+    if (state == nullptr) throw std::invalid_argument("Network::Step: state is null");
+    RequireShape("state.h", state->h.rows(), state->h.cols(), obs.rows(), config_.lstm_hidden);
+  }
+  StepBlock(obs, state, 0, logits, values, ws);
+}
+
+template <typename S>
+void NetworkT<S>::StepBlock(const ConstRef<S>& obs, RecurrentStateT<S>* state, Eigen::Index row0,
+                            MatX<S>* logits, VecX<S>* values, StepWorkspaceT<S>* ws) const {
   const Eigen::Index batch = obs.rows();
   RequireShape("obs", obs.rows(), obs.cols(), batch, config_.obs_dim);
   const S* p = params_.data();
   if (config_.recurrent) {
     if (state == nullptr) throw std::invalid_argument("Network::Step: state is null");
-    RequireShape("state.h", state->h.rows(), state->h.cols(), batch, config_.lstm_hidden);
-    RequireShape("state.c", state->c.rows(), state->c.cols(), batch, config_.lstm_hidden);
-    LstmStep<S>(LstmAt(p, false), obs, state->h, state->c, &ws->gates);
-    ws->actor.Forward(HeadAt(p, false), state->h);
+    const Eigen::Index rows = state->h.rows(), hidden = config_.lstm_hidden;
+    if (row0 < 0 || row0 + batch > rows)
+      throw std::invalid_argument("Network::Step: rows " + std::to_string(row0) + ".." +
+                                  std::to_string(row0 + batch) + " outside the state's " +
+                                  std::to_string(rows));
+    RequireShape("state.h", rows, state->h.cols(), rows, hidden);
+    RequireShape("state.c", state->c.rows(), state->c.cols(), rows, hidden);
+    auto h = state->h.middleRows(row0, batch), c = state->c.middleRows(row0, batch);
+    LstmStep<S>(LstmAt(p, false), obs, h, c, &ws->gates);
+    ws->actor.Forward(HeadAt(p, false), h);
     if (config_.separate_critic_lstm) {
-      RequireShape("state.critic_h", state->critic_h.rows(), state->critic_h.cols(), batch,
-                   config_.lstm_hidden);
-      RequireShape("state.critic_c", state->critic_c.rows(), state->critic_c.cols(), batch,
-                   config_.lstm_hidden);
-      LstmStep<S>(LstmAt(p, true), obs, state->critic_h, state->critic_c, &ws->gates);
-      ws->critic.Forward(HeadAt(p, true), state->critic_h);
+      RequireShape("state.critic_h", state->critic_h.rows(), state->critic_h.cols(), rows, hidden);
+      RequireShape("state.critic_c", state->critic_c.rows(), state->critic_c.cols(), rows, hidden);
+      auto ch = state->critic_h.middleRows(row0, batch);
+      auto cc = state->critic_c.middleRows(row0, batch);
+      LstmStep<S>(LstmAt(p, true), obs, ch, cc, &ws->gates);
+      ws->critic.Forward(HeadAt(p, true), ch);
     } else {
-      ws->critic.Forward(HeadAt(p, true), state->h);
+      ws->critic.Forward(HeadAt(p, true), h);
     }
   } else {
     ws->actor.Forward(HeadAt(p, false), obs);
@@ -191,11 +207,11 @@ void NetworkT<S>::Step(const ConstRef<S>& obs, RecurrentStateT<S>* state, MatX<S
 }
 
 template <typename S>
-void NetworkT<S>::StepRows(const S* obs_rows, int batch, RecurrentStateT<S>* state, MatX<S>* logits,
-                           VecX<S>* values) const {
-  EnsureShape(&step_ws_.obs, batch, config_.obs_dim);
-  step_ws_.obs = Eigen::Map<const RowMajorMatX<S>>(obs_rows, batch, config_.obs_dim);
-  Step(step_ws_.obs, state, logits, values, &step_ws_);
+void NetworkT<S>::StepRows(const S* obs_rows, int row0, int batch, RecurrentStateT<S>* state,
+                           MatX<S>* logits, VecX<S>* values, StepWorkspaceT<S>* ws) const {
+  EnsureShape(&ws->obs, batch, config_.obs_dim);
+  ws->obs = Eigen::Map<const RowMajorMatX<S>>(obs_rows, batch, config_.obs_dim);
+  StepBlock(ws->obs, state, row0, logits, values, ws);
 }
 
 template struct RecurrentStateT<float>;

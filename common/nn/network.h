@@ -120,7 +120,15 @@ class NetworkT {
   // obs_rows: B contiguous rows of obs_dim values (row-major), e.g. the agent's
   // observation buffer. Uses the internal workspace.
   void StepRows(const S* obs_rows, int batch, RecurrentStateT<S>* state, MatX<S>* logits,
-                VecX<S>* values) const;
+                VecX<S>* values) const {
+    StepRows(obs_rows, 0, batch, state, logits, values, &step_ws_);
+  }
+  // The same for the block of rows [row0, row0 + batch) of a larger `state`
+  // (obs_rows = that block's first observation): only those rows of the state
+  // change. Blocks that do not overlap may be stepped concurrently, each with
+  // its own workspace and outputs (DroneSteps::Act's parallel parts).
+  void StepRows(const S* obs_rows, int row0, int batch, RecurrentStateT<S>* state, MatX<S>* logits,
+                VecX<S>* values, StepWorkspaceT<S>* ws) const;
 
   // Views of one block of a flat vector with this network's layout: `base` is
   // params() (T = const S) or a gradient buffer (T = S).
@@ -132,6 +140,9 @@ class NetworkT {
  private:
   template <typename T>
   DenseView<T> DenseAt(T* base, int spec) const;
+  // Step on rows [row0, row0 + obs.rows()) of `state`.
+  void StepBlock(const ConstRef<S>& obs, RecurrentStateT<S>* state, Eigen::Index row0,
+                 MatX<S>* logits, VecX<S>* values, StepWorkspaceT<S>* ws) const;
   void AddTensor(const std::string& name, int rows, int cols, bool bias);
 
   NetConfig config_;

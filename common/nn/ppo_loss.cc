@@ -47,15 +47,11 @@ void ValidateBatch(const NetConfig& config, const SequenceBatchT<S>& b) {
 // The scalar part of the loss: per-sample coefficients of logp, entropy and
 // value in dLoss (the masked mean is folded into them) and the statistics.
 template <typename S>
-LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, PpoWorkspaceT<S>* ws) {
+LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const MinibatchNorm& norm,
+                       PpoWorkspaceT<S>* ws) {
   const Eigen::Index n = b.rows(), num_actions = ws->logp.cols();
   LossStats st;
-  double adv_mean = 0, adv_m2 = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (b.mask(i) == S(0)) continue;
-    ++st.n_valid;
-    adv_mean += b.advantages(i);
-  }
+  for (Eigen::Index i = 0; i < n; ++i) st.n_valid += b.mask(i) != S(0);
   EnsureShape(&ws->g_logp, n, 1);
   EnsureShape(&ws->g_entropy, n, 1);
   EnsureShape(&ws->dvalues, n, 1);
@@ -63,15 +59,8 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, PpoWorksp
   ws->g_entropy.setZero();
   ws->dvalues.setZero();
   if (st.n_valid == 0) return st;
-  adv_mean /= st.n_valid;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (b.mask(i) != S(0)) adv_m2 += (b.advantages(i) - adv_mean) * (b.advantages(i) - adv_mean);
-  }
-  // torch's unbiased std, as sb3; a single sample is left unnormalised.
-  const bool normalize = hp.normalize_advantage && st.n_valid > 1;
-  const double adv_scale = normalize ? 1.0 / (std::sqrt(adv_m2 / (st.n_valid - 1)) + 1e-8) : 1.0;
-  const double adv_shift = normalize ? adv_mean : 0.0;
-  const S w = S(1) / S(st.n_valid);
+  const double adv_scale = norm.adv_scale, adv_shift = norm.adv_shift;
+  const S w = S(1) / S(norm.n_valid);
   const S clip = S(hp.clip), cv = S(hp.clip_value);
   double pl = 0, vl = 0, ent = 0, kl = 0, clipped = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -105,7 +94,7 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, PpoWorksp
     vl += double(err) * err;
     ws->dvalues(i, 0) = S(hp.value_coef) * S(2) * err * dv_pred * w;
   }
-  const double inv = 1.0 / st.n_valid;
+  const double inv = 1.0 / norm.n_valid;
   st.policy_loss = pl * inv;
   st.value_loss = vl * inv;
   st.entropy = ent * inv;
@@ -116,6 +105,33 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, PpoWorksp
 }
 
 }  // namespace
+
+template <typename S>
+MinibatchNorm MinibatchNormOf(std::span<const SequenceBatchT<S>* const> parts, const PpoHyper& hp) {
+  MinibatchNorm out;
+  double adv_mean = 0, adv_m2 = 0;
+  for (const SequenceBatchT<S>* b : parts) {
+    for (Eigen::Index i = 0; i < b->rows(); ++i) {
+      if (b->mask(i) == S(0)) continue;
+      ++out.n_valid;
+      adv_mean += b->advantages(i);
+    }
+  }
+  if (out.n_valid == 0) return out;
+  adv_mean /= out.n_valid;
+  for (const SequenceBatchT<S>* b : parts) {
+    for (Eigen::Index i = 0; i < b->rows(); ++i) {
+      const double d = b->advantages(i) - adv_mean;
+      if (b->mask(i) != S(0)) adv_m2 += d * d;
+    }
+  }
+  // torch's unbiased std, as sb3; a single sample is left unnormalised.
+  if (hp.normalize_advantage && out.n_valid > 1) {
+    out.adv_scale = 1.0 / (std::sqrt(adv_m2 / (out.n_valid - 1)) + 1e-8);
+    out.adv_shift = adv_mean;
+  }
+  return out;
+}
 
 template <typename S>
 void SequenceBatchT<S>::Resize(const NetConfig& config, int n, int len) {
@@ -174,11 +190,14 @@ void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& b, PpoWor
 
 template <typename S>
 LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
-                             const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out) {
+                             const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out,
+                             const MinibatchNorm* norm) {
   ForwardSequences(net, b, ws);
   LogSoftmax<S>(ws->logits(), &ws->logp, &ws->row_scratch);
   Entropy<S>(ws->logp, &ws->entropy);
-  const LossStats stats = PpoLossTerms(b, hyper, ws);
+  const SequenceBatchT<S>* whole[] = {&b};
+  const LossStats stats =
+      PpoLossTerms(b, hyper, norm ? *norm : MinibatchNormOf<S>(whole, hyper), ws);
   if (stats.n_valid == 0) {
     Eigen::Map<VecX<S>>(grad_out, net.num_params()).setZero();
     return stats;
@@ -213,7 +232,10 @@ LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
   template void ForwardSequences<S>(const NetworkT<S>&, const SequenceBatchT<S>&,        \
                                     PpoWorkspaceT<S>*);                                  \
   template LossStats ComputePpoGradient<S>(const NetworkT<S>&, const SequenceBatchT<S>&, \
-                                           const PpoHyper&, PpoWorkspaceT<S>*, S*);
+                                           const PpoHyper&, PpoWorkspaceT<S>*, S*,       \
+                                           const MinibatchNorm*);                        \
+  template MinibatchNorm MinibatchNormOf<S>(std::span<const SequenceBatchT<S>* const>,   \
+                                            const PpoHyper&);
 UAVLOC_INSTANTIATE(float)
 UAVLOC_INSTANTIATE(double)
 #undef UAVLOC_INSTANTIATE

@@ -13,6 +13,8 @@
 // Thread safety: reentrant; each thread needs its own workspace.
 #pragma once
 
+#include <span>
+
 #include "common/nn/network.h"
 
 namespace uavloc::nn {
@@ -44,7 +46,23 @@ struct PpoHyper {
 };
 PpoHyper PpoHyperFromProto(const proto::LearnerConfig& learner);
 
+// The minibatch-wide terms of the loss: its number of valid samples (every
+// mean divides by it) and the advantage normalisation (A - shift) * scale.
+// A minibatch computed in parts (agent/drone_steps.h MinibatchGradient) takes
+// them over all its parts, so the parts' gradients sum to the minibatch's.
+struct MinibatchNorm {
+  int n_valid = 0;
+  double adv_shift = 0, adv_scale = 1;
+};
+// Over the valid samples of `parts`, in part order, then row order.
+template <typename S>
+MinibatchNorm MinibatchNormOf(std::span<const SequenceBatchT<S>* const> parts,
+                              const PpoHyper& hyper);
+
 // Means over the valid samples of the minibatch (all 0 when n_valid == 0).
+// Computed on a part with a MinibatchNorm, they are the part's share of the
+// minibatch's means (sums / norm.n_valid: the parts' stats add up) and
+// n_valid is the part's count.
 struct LossStats {
   double loss = 0, policy_loss = 0, value_loss = 0, entropy = 0;
   double approx_kl = 0;      // mean((r - 1) - log r)
@@ -75,10 +93,13 @@ void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& batch, Pp
 // Loss, statistics and dLoss/dparams, written (not added) into grad_out
 // (num_params values, the layout of net.params()); all zero when no sample is
 // valid. No allocation after the first call with the same shapes.
+// norm: the minibatch's terms when `batch` is one part of it; null = `batch`
+// is the whole minibatch (MinibatchNormOf({&batch})).
 // Throws std::invalid_argument on mismatched shapes or an out-of-range action
 // of a valid sample (grad_out untouched then).
 template <typename S>
 LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& batch,
-                             const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out);
+                             const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out,
+                             const MinibatchNorm* norm = nullptr);
 
 }  // namespace uavloc::nn
