@@ -2,9 +2,14 @@
 // VecWorld and the map exchange; every per-drone step is DroneSteps'.
 #include "agent/swarm_collector.h"
 
+#include <algorithm>
+
 #include "common/config.h"
 
 namespace uavloc {
+namespace {
+constexpr int kEnvsPerTask = 4;
+}  // namespace
 
 SwarmCollector::SwarmCollector(const proto::Config& config, int envs, uint64_t world_seed,
                                ThreadPool* pool)
@@ -70,7 +75,13 @@ int64_t SwarmCollector::Collect(const nn::Network& net, std::mt19937_64& rng, Ro
   for (int t = 0; t < rollout->steps(); ++t) {
     steps_.Act(net, &rng, rollout, t);
     steps_.ClearStep();
-    ParallelFor(pool_, envs_, [&](int e) { StepEnv(e); });
+    // Blocks of kEnvsPerTask consecutive envs: a thread writes whole runs of
+    // DroneSteps' per-row arrays (no cache line bounced per env), and there
+    // are still enough blocks to even out envs of different cost.
+    const int tasks = (envs_ + kEnvsPerTask - 1) / kEnvsPerTask;
+    ParallelFor(pool_, tasks, [&](int b) {
+      for (int e = b * kEnvsPerTask; e < std::min(envs_, (b + 1) * kEnvsPerTask); ++e) StepEnv(e);
+    });
     // Episodes are rare (one per env in ~100 steps): resetting and restarting
     // them in env order keeps the shared scenario source single-threaded.
     world_.ResetDone();

@@ -3,9 +3,34 @@
 // every thread (the caller too) takes indices from an atomic counter, and Run
 // returns only once no worker is inside the loop any more, and the next Run
 // publishes only then — so a slow worker never mixes two loops.
+//
+// Waiting spins for up to kSpin before it blocks: the loops of a training
+// step follow each other within microseconds (a policy step, a few µs of
+// sampling, the env step), and a condition-variable wake-up costs tens of µs
+// here. Longer gaps (checkpoints, evaluation) still put the workers to sleep.
 #include "common/thread_pool.h"
 
+#include <chrono>
+
 namespace uavloc {
+namespace {
+
+constexpr auto kSpin = std::chrono::microseconds(50);
+
+// Spins until done() or kSpin has passed; returns done().
+template <typename Done>
+bool SpinFor(Done done) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (int i = 0;; ++i) {
+    if (done()) return true;
+    if ((i & 63) == 63 && std::chrono::steady_clock::now() > until) return false;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { Work(); });
@@ -31,16 +56,17 @@ void ThreadPool::Run(int n, Trampoline call, void* fn) {
     // A worker woken too late for the previous loop may still be leaving it
     // (finding no index left): wait, so that it never reads this loop half-written.
     std::unique_lock lk(mu_);
-    done_.wait(lk, [this] { return busy_ == 0; });
+    done_.wait(lk, [this] { return busy_.load() == 0; });
     call_ = call, fn_ = fn, n_ = n;
     next_.store(0), pending_.store(n);
     error_ = nullptr;
-    ++generation_;
+    generation_.fetch_add(1);
   }
   wake_.notify_all();
   Drain();
+  SpinFor([this] { return pending_.load() == 0 && busy_.load() == 0; });
   std::unique_lock lk(mu_);
-  done_.wait(lk, [this] { return pending_.load() == 0 && busy_ == 0; });
+  done_.wait(lk, [this] { return pending_.load() == 0 && busy_.load() == 0; });
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
@@ -63,16 +89,17 @@ void ThreadPool::Drain() {
 
 void ThreadPool::Work() {
   uint64_t seen = 0;
-  std::unique_lock lk(mu_);
   for (;;) {
-    wake_.wait(lk, [&] { return stop_ || generation_ != seen; });
+    SpinFor([&] { return generation_.load() != seen; });
+    std::unique_lock lk(mu_);
+    wake_.wait(lk, [&] { return stop_ || generation_.load() != seen; });
     if (stop_) return;
-    seen = generation_;
-    ++busy_;
+    seen = generation_.load();
+    busy_.fetch_add(1);
     lk.unlock();
     Drain();
     lk.lock();
-    if (--busy_ == 0) done_.notify_one();
+    if (busy_.fetch_sub(1) == 1) done_.notify_one();
   }
 }
 

@@ -2,7 +2,8 @@
 // (learner.threads): collection steps envs and runs the policy on blocks of
 // rows, the update computes a minibatch's partial gradients. The threads are
 // started once and sleep on a condition variable between loops, so a loop
-// costs one wake-up, not a thread creation (a few hundred loops per update).
+// costs at most one wake-up, not a thread creation (a few hundred loops per
+// update); waiting threads spin briefly first (thread_pool.cc says why).
 //
 // Determinism is the caller's: ParallelFor hands indices to whichever thread
 // is free, so fn(i) must write only what belongs to i, and anything combined
@@ -66,11 +67,12 @@ class ThreadPool {
   Trampoline call_ = nullptr;
   void* fn_ = nullptr;
   int n_ = 0;
-  uint64_t generation_ = 0;
+  // Written under mu_; atomic so that a spinning worker may watch it.
+  std::atomic<uint64_t> generation_{0};
   bool stop_ = false;
   std::atomic<int> next_{0};     // next index to hand out
   std::atomic<int> pending_{0};  // indices not yet finished
-  int busy_ = 0;                 // workers inside Drain (under mu_)
+  std::atomic<int> busy_{0};     // workers inside Drain (changed under mu_)
   std::exception_ptr error_;     // first exception of the loop (under mu_)
 };
 
