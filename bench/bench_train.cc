@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
     }
   }
   try {
+    const std::string load = LoadAverage();  // other work on the machine skews the rates
     std::vector<Result> results;
     std::stringstream list(thread_list);
     uavloc::proto::Config config;
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
                 config.learner().rollout_steps() * config.topology().worlds() *
                     config.topology().envs_per_world(),
                 config.learner().parallel_parts());
-    std::printf("load average before: %s\n", LoadAverage().c_str());
+    std::printf("load average before: %s, after: %s\n", load.c_str(), LoadAverage().c_str());
     std::printf("threads  env steps/s  per CPU second  collect %%  speed-up  parameters hash\n");
     for (const Result& r : results)
       std::printf("%7d  %11.0f  %14.0f  %8.1f%%  %7.2fx  %016llx\n", r.threads, r.steps_per_s,
