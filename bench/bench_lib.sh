@@ -27,7 +27,10 @@ bench_default_learner() {
   config="$here/deploy/configs/loopback_fastdds.textproto"
   domain=$((100 + $$ % 100))
   T=128 B=32
+  # learner.threads=1: in-process training on one core, the per-process
+  # baseline these tables compare the (single-threaded) DDS processes with;
+  # `bench_train --threads 1,2` gives the multi-core rate.
   base=(--config "$config" --set eval.every_env_steps=0 --set logging.checkpoint_every_env_steps=0
         --set logging.quiet=true --set topology.envs_per_world=$B --set learner.rollout_steps=$T
-        --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs")
+        --set topology.domain_id=$domain --set logging.run_dir="$tmp/runs" --set learner.threads=1)
 }

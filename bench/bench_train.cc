@@ -2,10 +2,13 @@
 // for a config, for one or more thread counts in one run, side by side: env
 // steps per second of wall time and per CPU second (all threads), the time
 // split, and a hash of the parameters after the run — equal for every thread
-// count, since results do not depend on it (learner.threads). Usage:
-//   bench_train [--config F] [--updates N] [--threads 1,2] [--set k=v]...
+// count, since results do not depend on it (learner.threads). --rounds R
+// repeats the thread list R times, interleaved (1, 2, 1, 2, ...), and prints
+// medians: on a machine shared with other work single runs scatter. Usage:
+//   bench_train [--config F] [--updates N] [--threads 1,2] [--rounds R] [--set k=v]...
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -69,11 +72,16 @@ Result Measure(const uavloc::proto::Config& config, int updates) {
   return {uavloc::ThreadPool::Resolve(config.learner().threads()), steps / wall,
           steps / (CpuSeconds() - c0), collect / (collect + optimise), Hash(trainer.network())};
 }
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string config_path, thread_list = "1";
-  int updates = 5;
+  int updates = 5, rounds = 1;
   std::vector<std::string> overrides = {"eval.every_env_steps=0", "logging.quiet=true",
                                         "logging.checkpoint_every_env_steps=0",
                                         "eval.max_scenarios=1", "logging.run_dir=/tmp/uavloc_bench"};
@@ -81,34 +89,52 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--config") && i + 1 < argc) config_path = argv[++i];
     else if (!std::strcmp(argv[i], "--updates") && i + 1 < argc) updates = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) thread_list = argv[++i];
+    else if (!std::strcmp(argv[i], "--rounds") && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) overrides.push_back(argv[++i]);
     else {
-      std::cerr << "usage: bench_train [--config F] [--updates N] [--threads 1,2] [--set k=v]...\n";
+      std::cerr << "usage: bench_train [--config F] [--updates N] [--threads 1,2] [--rounds R] "
+                   "[--set k=v]...\n";
       return 2;
     }
   }
   try {
     const std::string load = LoadAverage();  // other work on the machine skews the rates
-    std::vector<Result> results;
+    std::vector<std::string> counts;
     std::stringstream list(thread_list);
+    for (std::string t; std::getline(list, t, ',');) counts.push_back(t);
+    std::vector<std::vector<Result>> runs(counts.size());
     uavloc::proto::Config config;
-    for (std::string t; std::getline(list, t, ',');) {
-      std::vector<std::string> o = overrides;
-      o.push_back("learner.threads=" + t);
-      config = uavloc::LoadConfig(config_path, o);
-      results.push_back(Measure(config, updates));
+    for (int round = 0; round < rounds; ++round) {
+      for (size_t i = 0; i < counts.size(); ++i) {
+        std::vector<std::string> o = overrides;
+        o.push_back("learner.threads=" + counts[i]);
+        config = uavloc::LoadConfig(config_path, o);
+        runs[i].push_back(Measure(config, updates));
+      }
     }
-    std::printf("config %s: %d updates x %d env steps per thread count, parallel_parts %d\n",
+    std::printf("config %s: %d updates x %d env steps per run, parallel_parts %d, %s\n",
                 config_path.empty() ? "<defaults>" : config_path.c_str(), updates,
                 config.learner().rollout_steps() * config.topology().worlds() *
                     config.topology().envs_per_world(),
-                config.learner().parallel_parts());
+                config.learner().parallel_parts(),
+                rounds > 1 ? ("medians of " + std::to_string(rounds) + " interleaved rounds").c_str()
+                           : "one run each");
     std::printf("load average before: %s, after: %s\n", load.c_str(), LoadAverage().c_str());
     std::printf("threads  env steps/s  per CPU second  collect %%  speed-up  parameters hash\n");
-    for (const Result& r : results)
-      std::printf("%7d  %11.0f  %14.0f  %8.1f%%  %7.2fx  %016llx\n", r.threads, r.steps_per_s,
-                  r.steps_per_cpu_s, 100 * r.collect_share, r.steps_per_s / results[0].steps_per_s,
-                  (unsigned long long)r.hash);
+    double base = 0;
+    for (const std::vector<Result>& r : runs) {
+      std::vector<double> rate, cpu, collect;
+      bool same = true;
+      for (const Result& x : r) {
+        rate.push_back(x.steps_per_s), cpu.push_back(x.steps_per_cpu_s);
+        collect.push_back(x.collect_share);
+        same = same && x.hash == runs[0][0].hash;
+      }
+      if (base == 0) base = Median(rate);
+      std::printf("%7d  %11.0f  %14.0f  %8.1f%%  %7.2fx  %016llx%s\n", r[0].threads, Median(rate),
+                  Median(cpu), 100 * Median(collect), Median(rate) / base,
+                  (unsigned long long)r[0].hash, same ? "" : "  DIFFERS");
+    }
     std::printf("peak RSS %.1f MB\n", PeakRssKb() / 1024.0);
   } catch (const std::exception& e) {
     std::cerr << "bench_train: " << e.what() << "\n";
