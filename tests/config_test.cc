@@ -34,6 +34,8 @@ TEST(Config, DefaultsMatchDesign) {
   EXPECT_FLOAT_EQ(c.learner().gae_lambda(), 0.95f);
   EXPECT_EQ(c.learner().lstm_hidden(), 256);
   EXPECT_EQ(c.topology().vendor(), proto::INPROC);
+  EXPECT_EQ(c.learner().threads(), 0);  // every core
+  EXPECT_EQ(c.learner().parallel_parts(), 2);
 }
 
 TEST(Config, OverridesSetNestedFieldsAndEnums) {

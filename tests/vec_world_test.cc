@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "common/map_io.h"
+#include "world/scenario_source.h"
 
 namespace uavloc {
 namespace {
@@ -151,6 +154,37 @@ TEST(VecWorld, RejectsBadShapes) {
   VecWorld three(proto::EnvConfig{}, 1, 3, 1,
                  std::make_unique<ListSource>(std::vector<Scenario>{Room("a")}, &calls));
   EXPECT_THROW(three.ResetAll(), std::invalid_argument);  // the room has 2 starts
+}
+
+// GIVEN two VecWorlds with one seed on generated train maps, WHEN one takes
+// Step() and the other StepEnv() for its envs in reverse order, then
+// ResetDone(), THEN positions, episodes and summaries agree at every step:
+// the halves in-process training runs in parallel give Step()'s results.
+TEST(VecWorld, StepEnvInAnyOrderThenResetDoneEqualsStep) {
+  proto::EnvConfig env;
+  env.set_max_steps(12);  // episodes end, and envs reset, within the test
+  env.set_train_max_rows(24), env.set_train_max_cols(32), env.set_train_layout_pool(4);
+  VecWorld a(env, 5, 2, 21, MakeTrainSource(env, 21)), b(env, 5, 2, 21, MakeTrainSource(env, 21));
+  a.ResetAll(), b.ResetAll();
+  std::mt19937_64 rng(5);
+  for (int t = 0; t < 40; ++t) {
+    std::vector<int> actions(10);
+    for (int& x : actions) x = int(rng() % 8);
+    a.Step(actions);
+    for (int e = 4; e >= 0; --e) b.StepEnv(e, actions);
+    b.ResetDone();
+    ASSERT_EQ(a.finished().size(), b.finished().size()) << "step " << t;
+    for (size_t i = 0; i < a.finished().size(); ++i) {
+      EXPECT_EQ(a.finished()[i].env, b.finished()[i].env) << "step " << t;
+      EXPECT_EQ(a.finished()[i].steps, b.finished()[i].steps) << "step " << t;
+    }
+    for (int e = 0; e < 5; ++e)
+      for (int d = 0; d < 2; ++d) {
+        EXPECT_EQ(a.Current(e, d).position, b.Current(e, d).position) << "step " << t;
+        EXPECT_EQ(a.Current(e, d).episode, b.Current(e, d).episode) << "step " << t;
+        EXPECT_EQ(a.Final(e, d).done, b.Final(e, d).done) << "step " << t;
+      }
+  }
 }
 
 }  // namespace
