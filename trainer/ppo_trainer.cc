@@ -149,7 +149,8 @@ std::string PpoTrainer::Run() {
   if (!config_.logging().quiet())
     std::cerr << "training " << config_.experiment() << " -> " << log_->dir() << " ("
               << learner_.network().num_params() << " parameters, " << envs_ << " envs x "
-              << config_.topology().drones_per_world() << " drones)" << std::endl;
+              << config_.topology().drones_per_world() << " drones, " << pool_.threads()
+              << " threads)" << std::endl;
   while (env_steps_ < total) {
     Update();
     log_->Progress(env_steps_, total, recent_.success(), recent_.mean_return());
