@@ -6,8 +6,11 @@
 //
 // Waiting spins for up to kSpin before it blocks: the loops of a training
 // step follow each other within microseconds (a policy step, a few µs of
-// sampling, the env step), and a condition-variable wake-up costs tens of µs
-// here. Longer gaps (checkpoints, evaluation) still put the workers to sleep.
+// sampling, the env step), the update's minibatches within Adam's ~1 ms, and a
+// thread that sleeps waits for a wake-up and, on a busy machine, for the
+// scheduler to hand its core back (measured on single.textproto with other
+// work running: 1.74–1.84x on 2 threads with 50 µs, 1.86–2.00x with 1 ms).
+// Longer gaps (checkpoints, evaluation) still put the workers to sleep.
 #include "common/thread_pool.h"
 
 #include <chrono>
@@ -15,7 +18,7 @@
 namespace uavloc {
 namespace {
 
-constexpr auto kSpin = std::chrono::microseconds(50);
+constexpr auto kSpin = std::chrono::microseconds(1000);
 
 // Spins until done() or kSpin has passed; returns done().
 template <typename Done>
