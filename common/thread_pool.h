@@ -52,6 +52,8 @@ class ThreadPool {
   }
 
   // learner.threads: 0 = std::thread::hardware_concurrency() (1 if unknown).
+  // More threads than free cores only cost: waiting threads spin (up to 1 ms)
+  // on cores the working ones need.
   static int Resolve(int threads);
 
  private:
