@@ -34,6 +34,8 @@ TEST(Config, DefaultsMatchDesign) {
   EXPECT_FLOAT_EQ(c.learner().gae_lambda(), 0.95f);
   EXPECT_EQ(c.learner().lstm_hidden(), 256);
   EXPECT_EQ(c.topology().vendor(), proto::INPROC);
+  EXPECT_EQ(c.learner().threads(), 0);  // every core
+  EXPECT_EQ(c.learner().parallel_parts(), 2);
 }
 
 TEST(Config, OverridesSetNestedFieldsAndEnums) {
@@ -66,6 +68,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"topology.drones_per_world=0"}, "topology.drones_per_world out of range (allowed: 1..32)"},
       {"", {"learner.seq_len=33"}, "learner.seq_len"},
       {"", {"topology.domain_id=300"}, "0..232"},
+      {"", {"learner.threads=-1"}, "field learner.threads out of range (allowed: 0..256, 0 = one per hardware thread)"},
+      {"", {"learner.parallel_parts=0"}, "field learner.parallel_parts out of range (allowed: 1..64)"},
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
       {"env {\n  mask_peer_moves: true\n}\n", {}, "bad.textproto:2: field env.mask_peer_moves needs env.mask_drone_cells: true"},
       {"", {"env.mask_peer_moves=true"}, "field env.mask_peer_moves needs env.mask_drone_cells"},
