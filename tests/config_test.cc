@@ -66,6 +66,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"topology.drones_per_world=0"}, "topology.drones_per_world out of range (allowed: 1..32)"},
       {"", {"learner.seq_len=33"}, "learner.seq_len"},
       {"", {"topology.domain_id=300"}, "0..232"},
+      {"", {"env.radio.path_loss_exponent=9"}, "env.radio.path_loss_exponent out of range (allowed: 1..6)"},
+      {"", {"env.radio.sensitivity_dbm=-30"}, "below env.radio.tx_power_dbm - env.radio.path_loss_1m_db"},
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
   };
   for (const Case& c : cases) {

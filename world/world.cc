@@ -11,7 +11,7 @@
 
 namespace uavloc {
 
-World::World(const proto::EnvConfig& env) : env_(env) {}
+World::World(const proto::EnvConfig& env) : env_(env), radio_(env.radio()) {}
 
 void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
   // Checked on every reset, so the message is built only on failure.
@@ -38,6 +38,7 @@ void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
     }
   }
   scenario_ = &scenario;
+  if (env_.radio().enabled()) shadow_seed_ = ShadowSeed(scenario);
   drones_ = drones;
   step_ = 0;
   crashes_ = 0;
@@ -119,7 +120,10 @@ void World::Sense() {
     const double dist = Distance(p, scenario_->target);
     float s =
         sig.quantize() ? QuantizedStrength(SignalSection(dist, sig)) : SignalStrength(dist, sig);
-    if (noise_std > 0.f && rng_ != nullptr && r.active) {
+    if (env_.radio().enabled()) {
+      s = radio_.Normalise(
+          radio_.ReportedRssi(g, p, scenario_->target, shadow_seed_, r.active ? rng_ : nullptr));
+    } else if (noise_std > 0.f && rng_ != nullptr && r.active) {
       std::normal_distribution<float> noise(0.f, noise_std);  // no allocation
       s = std::clamp(s + noise(*rng_), 0.f, 1.f);
     }

@@ -10,6 +10,7 @@
 
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
+#include "common/radio.h"
 #include "common/sensor.h"
 
 namespace uavloc {
@@ -44,7 +45,8 @@ class World {
   int crashes() const { return crashes_; }
   // Of those, moves into the cell of another drone (docs/swarm-scaling.md).
   int drone_crashes() const { return drone_crashes_; }
-  // Optional noise source for SignalConfig.noise_std (seeded by the owner).
+  // Optional noise source for SignalConfig.noise_std and RadioConfig.noise_std_db
+  // (seeded by the owner).
   void SetRng(std::mt19937_64* rng) { rng_ = rng; }
 
  private:
@@ -58,6 +60,8 @@ class World {
   std::vector<uint8_t> active_;
   std::vector<SensorReading> readings_;
   std::mt19937_64* rng_ = nullptr;
+  RadioModel radio_;          // env.radio (used when enabled)
+  uint64_t shadow_seed_ = 0;  // ShadowSeed of the scenario
 };
 
 }  // namespace uavloc
