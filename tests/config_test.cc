@@ -70,6 +70,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"topology.domain_id=300"}, "0..232"},
       {"", {"learner.threads=-1"}, "field learner.threads out of range (allowed: 0..256, 0 = one per hardware thread)"},
       {"", {"learner.parallel_parts=0"}, "field learner.parallel_parts out of range (allowed: 1..64)"},
+      {"", {"env.radio.path_loss_exponent=9"}, "env.radio.path_loss_exponent out of range (allowed: 1..6)"},
+      {"", {"env.radio.sensitivity_dbm=-30"}, "below env.radio.tx_power_dbm - env.radio.path_loss_1m_db"},
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
       {"env {\n  mask_peer_moves: true\n}\n", {}, "bad.textproto:2: field env.mask_peer_moves needs env.mask_drone_cells: true"},
       {"", {"env.mask_peer_moves=true"}, "field env.mask_peer_moves needs env.mask_drone_cells"},

@@ -11,6 +11,7 @@
 #include "common/crash_kinds.h"
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
+#include "common/radio.h"
 #include "common/sensor.h"
 
 namespace uavloc {
@@ -47,7 +48,8 @@ class World {
   const CrashKinds& crash_kinds() const { return kinds_; }
   // Of those, moves into the cell of another drone.
   int drone_crashes() const { return int(kinds_.drone()); }
-  // Optional noise source for SignalConfig.noise_std (seeded by the owner).
+  // Optional noise source for SignalConfig.noise_std and RadioConfig.noise_std_db
+  // (seeded by the owner).
   void SetRng(std::mt19937_64* rng) { rng_ = rng; }
 
  private:
@@ -63,6 +65,8 @@ class World {
   std::vector<uint8_t> active_;
   std::vector<SensorReading> readings_;
   std::mt19937_64* rng_ = nullptr;
+  RadioModel radio_;          // env.radio (used when enabled)
+  uint64_t shadow_seed_ = 0;  // ShadowSeed of the scenario
 };
 
 }  // namespace uavloc
