@@ -102,6 +102,19 @@ void AgentNode::OfferPeerDelta(const bus::MapDeltaMsg& d) {
   }
 }
 
+// Fast DDS 2.9 with DDS Security can lose a participant's authentication
+// handshakes at start and never retry them (seen about once in ten secure
+// test runs on a loaded machine: the agent heard neither trainer nor world
+// for minutes, all three waiting for each other). A secure Fast DDS agent
+// that has not heard its world (or, training, the trainer) 20 s after start
+// starts over with a new participant, i.e. new handshakes.
+bool AgentNode::HandshakeLost(Clock::time_point since) const {
+  if (!cfg_.security().enabled() || bus_->vendor() != proto::FASTDDS) return false;
+  if (Clock::now() - since < std::chrono::seconds(20)) return false;
+  return !members_.Seen(MemberRole::kWorld, world_id_) ||
+         (train_ && !members_.Seen(MemberRole::kTrainer, 0));
+}
+
 bool AgentNode::Ready() const {
   if (train_ && !have_latest_) return false;
   if (obs_r_->Matched() < 1 || action_w_->Matched() < 1) return false;
@@ -138,12 +151,17 @@ int AgentNode::Run() {
       bus::VendorName(bus_->vendor()) + " domain " + std::to_string(bus_->domain_id()));
   int code = 0;
   auto last_log = Clock::now();
+  const auto t_start = last_log;
   for (;;) {
     if (!Drain()) {
       LogPeakRss();
       return 0;
     }
     if (Ready()) break;
+    if (HandshakeLost(t_start)) {
+      rejoin_ = true;
+      return 0;
+    }
     if (Clock::now() - last_log > std::chrono::seconds(5)) {
       last_log = Clock::now();
       Log(train_ && !have_latest_ ? "waiting for the trainer's PolicyWeights"
@@ -208,10 +226,19 @@ int AgentNode::Run() {
 }
 
 int RunAgentNode(const NodeOptions& options, StopSignal* stop) {
-  AgentNode node(options, stop);
-  const int code = node.Run();
-  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
-  return code;
+  for (int attempt = 1;; ++attempt) {
+    auto node = std::make_unique<AgentNode>(options, stop);
+    const int code = node->Run();
+    if (node->rejoin()) {
+      Log("did not hear its world or the trainer within 20 s on a secure Fast DDS "
+          "domain (Fast DDS 2.9 can lose an "
+          "authentication handshake and never retry it): starting over with a new "
+          "participant (attempt " + std::to_string(attempt + 1) + ")");
+      continue;
+    }
+    if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
+    return code;
+  }
 }
 
 }  // namespace uavloc::node

@@ -70,8 +70,12 @@ class AgentNode {
   ~AgentNode() { stop_->Detach(); }
 
   int Run();
+  // Run() gave up on a participant that heard no peer (HandshakeLost): the
+  // caller may build a new node, i.e. a new DDS participant, and run again.
+  bool rejoin() const { return rejoin_; }
 
  private:
+  bool HandshakeLost(Clock::time_point since) const;
   void Log(const std::string& m) const { node::Log(m); }
   void LoadCheckpoint();
   bool Drain();  // false on STOP
@@ -146,6 +150,7 @@ class AgentNode {
   Clock::time_point world_silent_log_{};
   Clock::time_point last_act_ = Clock::now();
   Clock::time_point world_running_since_{};  // first RUNNING heartbeat of our world
+  bool rejoin_ = false;
   double compute_ms_ = 0;
   int64_t rounds_ = 0;
   Latency round_wait_{4096};  // gradient computed + sent -> newer weights received

@@ -102,6 +102,11 @@ int TrainerNode::Required(Clock::time_point now) const {
     if (Known(m) && m.state == MemberState::kRunning) members.insert(m.id);
   });
   for (int32_t id : agg_.agents()) members.insert(id);
+  // An agent that gave the last round a gradient but whose heartbeats we have
+  // never heard (on a lossy link discovery of its Member writer can lag its
+  // Gradient writer's) is expected again; one we hear follows its heartbeat.
+  for (int32_t id : last_round_agents_)
+    if (!members_.Seen(MemberRole::kAgent, id)) members.insert(id);
   // The first round of a fresh run waits for every agent of the topology, as
   // its worlds wait for every drone's agent before tick 0: on a lossy link
   // discovery of an agent can finish after its first gradient was sent (it

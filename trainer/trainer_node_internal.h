@@ -116,6 +116,7 @@ class TrainerNode {
   int round_in_update_ = 0;
   bool round_open_ = false;  // a first gradient of the current round arrived
   bool quorum_seen_ = false;  // the round reached its quorum at quorum_at_
+  std::vector<int32_t> last_round_agents_;  // whose gradients the last round averaged
   Clock::time_point round_first_, quorum_at_, update_start_, last_wait_log_;
   // Per-update accumulators.
   double loss_[6] = {}, grad_norm_ = 0, round_ms_ = 0;

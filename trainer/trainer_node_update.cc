@@ -32,6 +32,7 @@ void TrainerNode::CloseRound(bool timed_out) {
       Log("recovered: first round closed " + std::to_string(MsSinceStart()) +
           " ms after start (version " + std::to_string(learner_.version()) + ")");
   }
+  last_round_agents_ = agg_.agents();
   PublishWeights();
   agg_.Begin(learner_.version(), round_, Incarnation());
   round_open_ = quorum_seen_ = false;

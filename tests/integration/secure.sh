@@ -11,13 +11,16 @@
 #            to a second secure run, never gets a tick, and the weights are
 #            again the undisturbed ones. (Two runs: the two outsiders would match
 #            each other.) The probe against an insecure run shows the forgeries bite;
+#   rejoin   (Fast DDS) a secure agent that hears no world or trainer 20 s after
+#            start starts over with a new participant (AgentNode::HandshakeLost),
+#            and trains once they come;
 #   rogue    a process with a valid identity but an agent's permissions
 #            (agent0.1, not in the run) cannot create writers of weights or
 #            control (refused by access control) and the run is unchanged.
 source "$(dirname "$0")/common.sh"
 probe="${UAVLOC_SECURE_PROBE:?}"
 case="${1:-}" vendor="${2:-}"
-case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure.sh train|operate|outsider|rogue fastdds|cyclonedds" ;; esac
+case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure.sh train|operate|outsider|rogue|rejoin fastdds|cyclonedds" ;; esac
 pki="$tmp/pki"
 "$src/deploy/security/make_pki.sh" "$pki" --uavloc "$bin" --config "$config" \
   --set topology.drones_per_world=2 > "$tmp/make_pki.out" 2>&1 || { cat "$tmp/make_pki.out"; fail "make_pki.sh"; }
@@ -32,6 +35,27 @@ run_secure() {
 probe_summary() { expect_in "$1" "^probe: matched" "probe summary"; grep "^probe: matched" "$1"; }
 
 case "$case" in
+rejoin)
+  sec=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1 --set topology.vendor="$vendor" --set security.enabled=true
+       --set "security.dir=$pki" --set learner.total_env_steps=128 --set logging.run_name=rejoin)
+  # GIVEN a secure agent started alone: no world, no trainer to hear
+  "$bin" agent "${sec[@]}" --drone 0 > "$tmp/agent.log" 2>&1 &
+  apid=$!
+  trap 'kill -KILL $apid ${wpid:-} ${tpid:-} 2>/dev/null' EXIT
+  # WHEN 20 s pass THEN it starts over with a new participant, saying why
+  for _ in $(seq 1 300); do grep -q "starting over with a new participant" "$tmp/agent.log" && break; sleep 0.1; done
+  expect_in "$tmp/agent.log" "did not hear its world or the trainer within 20 s.*starting over with a new participant" \
+    "the lone agent starts over"
+  # AND once the world and the trainer come, the run trains to its budget
+  "$bin" world "${sec[@]}" --world-id 0 > "$tmp/world.log" 2>&1 & wpid=$!
+  "$bin" trainer "${sec[@]}" > "$tmp/trainer.log" 2>&1 & tpid=$!
+  for p in $tpid $wpid $apid; do
+    for _ in $(seq 1 600); do kill -0 $p 2>/dev/null || break; sleep 0.1; done
+    kill -0 $p 2>/dev/null && { tail -n 5 "$tmp"/*.log; fail "a process still runs 60 s after the world and trainer started"; }
+    wait $p || { tail -n 5 "$tmp"/*.log; fail "a process exited non-zero"; }
+  done
+  expect_in "$tmp/trainer.log" "trained 128 env steps" "training finished"
+  ;;
 train)
   updates=4
   # GIVEN a PKI for 1 world x 2 drones WHEN the launcher runs them secure
