@@ -103,8 +103,8 @@ void AgentNode::OfferPeerDelta(const bus::MapDeltaMsg& d) {
 }
 
 // Fast DDS 2.9 with DDS Security can lose a participant's authentication
-// handshakes at start and never retry them (seen about once in ten secure
-// test runs on a loaded machine: the agent heard neither trainer nor world
+// handshakes at start and never retry them (seen in two of nine full
+// suite runs on a loaded machine: the agent heard neither trainer nor world
 // for minutes, all three waiting for each other). A secure Fast DDS agent
 // that has not heard its world (or, training, the trainer) 20 s after start
 // starts over with a new participant, i.e. new handshakes.

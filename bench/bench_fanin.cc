@@ -19,12 +19,14 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "agent/drone_view.h"
 #include "common/bus/bus.h"
+#include "common/node/node_runtime.h"
 #include "common/config.h"
 #include "trainer/learner.h"
 #include "trainer/round_aggregator.h"
@@ -40,13 +42,10 @@ double CpuSeconds(clockid_t id) {
   return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
 }
 
-std::vector<int> ParseList(const char* s) {
-  std::vector<int> out;
-  for (const char* p = s; *p;) {
-    out.push_back(std::atoi(p));
-    while (*p && *p != ',') ++p;
-    if (*p == ',') ++p;
-  }
+std::vector<std::string> SplitCommas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
   return out;
 }
 
@@ -153,16 +152,13 @@ int main(int argc, char** argv) {
   int rounds = 20;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--config") && i + 1 < argc) config_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--agents") && i + 1 < argc) agents = ParseList(argv[++i]);
+    else if (!std::strcmp(argv[i], "--agents") && i + 1 < argc) {
+      agents.clear();
+      for (const std::string& n : SplitCommas(argv[++i])) agents.push_back(std::atoi(n.c_str()));
+    }
     else if (!std::strcmp(argv[i], "--rounds") && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--vendors") && i + 1 < argc) {
-      vendors.clear();
-      for (std::string s = argv[++i]; !s.empty();) {
-        const size_t c = s.find(',');
-        vendors.push_back(s.substr(0, c));
-        s = c == std::string::npos ? "" : s.substr(c + 1);
-      }
-    } else {
+    else if (!std::strcmp(argv[i], "--vendors") && i + 1 < argc) vendors = SplitCommas(argv[++i]);
+    else {
       std::fprintf(stderr,
                    "usage: bench_fanin [--config F] [--agents 1,2,4,...] [--rounds R] "
                    "[--vendors fastdds,cyclonedds,inproc]\n");
@@ -182,12 +178,9 @@ int main(int argc, char** argv) {
     std::printf("%-11s %6s %9s %9s %10s %13s %13s\n", "vendor", "agents", "round p50", "p99",
                 "MB/round", "trainer CPU", "process CPU");
     for (const std::string& v : vendors) {
-      proto::Vendor vendor;
-      if (!proto::Vendor_Parse(v == "fastdds" ? "FASTDDS" : v == "cyclonedds" ? "CYCLONEDDS"
-                               : v == "inproc" ? "INPROC" : v, &vendor) ||
-          !bus::VendorAvailable(vendor)) {
-        std::fprintf(stderr, "bench_fanin: vendor %s unknown or not built (allowed: fastdds, "
-                     "cyclonedds, inproc)\n", v.c_str());
+      const proto::Vendor vendor = node::ParseVendor(v);  // throws naming the allowed ones
+      if (!bus::VendorAvailable(vendor)) {
+        std::fprintf(stderr, "bench_fanin: vendor %s is not built in\n", v.c_str());
         return 2;
       }
       for (int n : agents) {

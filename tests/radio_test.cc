@@ -32,9 +32,8 @@ TEST(Radio, WallsBetweenCountsObstacleCellsTheLineEnters) {
   EXPECT_EQ(WallsBetween(g, {5, 0}, {5, 8}), 0);  // below the wall
   EXPECT_EQ(WallsBetween(g, {2, 0}, {2, 3}), 0);  // stops short
   EXPECT_EQ(WallsBetween(g, {2, 4}, {2, 8}), 0);  // the end cells themselves do not count
-  // Exactly through a corner is not entering: (5, 0) -> (3, 2) passes the
-  // corners of (4, 1) and (4, 0) ... none of them walls; (6, 0) -> (5, 1)
-  // touches the corner of (6, 1), a wall, and does not enter it.
+  // Exactly through a corner is not entering: (6, 0) -> (5, 1) touches the
+  // corner of the wall (6, 1) and does not enter it; (6, 0) -> (6, 2) does.
   EXPECT_EQ(WallsBetween(g, {6, 0}, {5, 1}), 0);
   EXPECT_EQ(WallsBetween(g, {6, 0}, {6, 2}), 1);
   // Symmetric.
