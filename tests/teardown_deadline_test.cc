@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 
 #include "common/node/node_runtime.h"
@@ -22,6 +23,16 @@ TEST(TeardownDeadlineDeathTest, AHangingTeardownExitsWithTheNodesCodeAndSaysSo) 
       },
       testing::ExitedWithCode(7),
       "DDS teardown still running 50 ms after the node finished: exiting with status 7");
+}
+
+TEST(TeardownDeadlineDeathTest, AnAbortInTheTeardownExitsWithTheNodesCodeAndSaysSo) {
+  EXPECT_EXIT(
+      {
+        TeardownDeadline deadline(std::chrono::seconds(10));
+        deadline.Arm(0);
+        std::abort();  // what a vendor's failed assert does
+      },
+      testing::ExitedWithCode(0), "the DDS vendor aborted while tearing down after the node finished");
 }
 
 TEST(TeardownDeadlineDeathTest, ATeardownThatEndsInTimeLeavesTheProcessAlone) {

@@ -2,6 +2,7 @@
 #include "common/node/node_runtime.h"
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -43,8 +44,21 @@ TeardownDeadline::~TeardownDeadline() {
   if (thread_.joinable()) thread_.join();
 }
 
+namespace {
+volatile std::sig_atomic_t g_teardown_code = 0;
+extern "C" void AbortInTeardown(int) {
+  static const char kMsg[] =
+      "uavloc: the DDS vendor aborted while tearing down after the node finished: exiting with "
+      "the node's status\n";
+  (void)!write(2, kMsg, sizeof kMsg - 1);  // async-signal-safe, unlike Log
+  _exit(int(g_teardown_code));
+}
+}  // namespace
+
 void TeardownDeadline::Arm(int exit_code) {
   if (thread_.joinable()) return;
+  g_teardown_code = exit_code;
+  std::signal(SIGABRT, AbortInTeardown);
   thread_ = std::thread([this, exit_code] {
     std::unique_lock<std::mutex> lock(mu_);
     if (cv_.wait_for(lock, limit_, [this] { return done_; })) return;

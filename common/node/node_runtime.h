@@ -76,6 +76,10 @@ class StopSignal {
 // restarted (CI, integration.supervise_trainer_restart): the agent had logged
 // its results and stopped, and its supervisor killed it as hung. Nothing is
 // lost by skipping a teardown: results and checkpoints are written before.
+// Likewise, while armed, an abort inside the teardown (Fast DDS 2.9's
+// SecurityManager once asserted `receiving_list.size() > 0` deleting a secure
+// agent's participant after the run: CI exit 134) leaves with the node's code,
+// saying so; the abort is the vendor's, the node's work is done.
 class TeardownDeadline {
  public:
   explicit TeardownDeadline(std::chrono::milliseconds limit) : limit_(limit) {}
