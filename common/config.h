@@ -14,6 +14,7 @@ namespace uavloc {
 // wire allow 255 (MapReplica::kMaxDrones); 32 is as far as the swarm has been
 // evaluated (docs/swarm-scaling.md). Every per-drone buffer is sized at run time.
 inline constexpr int kMaxDronesPerWorld = 32;
+inline constexpr int kMaxTargets = 8;  // env.targets
 
 // Parses `path` (empty = all defaults), applies `overrides` ("a.b=value", in
 // order), validates. Throws std::invalid_argument.

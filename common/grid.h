@@ -66,6 +66,9 @@ struct Scenario {
   Grid grid;
   Cell target;
   std::vector<Cell> starts;
+  // More emitters on free cells, distinct from `target` and each other
+  // (env.targets K uses target and the first K - 1; suite test-multi).
+  std::vector<Cell> extra_targets;
 };
 
 }  // namespace uavloc

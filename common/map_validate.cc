@@ -40,6 +40,17 @@ void ValidateScenario(const Scenario& scenario, const std::string& source) {
   if (g.IsObstacle(scenario.target)) {
     Fail(source, "target " + Where(scenario.target) + " is on an obstacle; expected a free cell");
   }
+  for (size_t k = 0; k < scenario.extra_targets.size(); ++k) {
+    const Cell t = scenario.extra_targets[k];
+    const std::string which = "extra target " + std::to_string(k) + " " + Where(t);
+    if (!g.InBounds(t)) Fail(source, which + " is outside the " + size + " map");
+    if (g.IsObstacle(t)) Fail(source, which + " is on an obstacle; expected a free cell");
+    if (t == scenario.target) Fail(source, which + " is the cell of the target");
+    for (size_t j = 0; j < k; ++j) {
+      if (scenario.extra_targets[j] == t)
+        Fail(source, which + " is the cell of extra target " + std::to_string(j));
+    }
+  }
   if (scenario.starts.empty()) Fail(source, "no drone start; expected at least one");
   std::vector<int> first_start(size_t(g.size()), -1);
   for (size_t i = 0; i < scenario.starts.size(); ++i) {
@@ -57,6 +68,14 @@ void ValidateScenario(const Scenario& scenario, const std::string& source) {
     if (dist[size_t(g.Index(c))] < 0) {
       Fail(source, "start " + std::to_string(i) + " " + Where(c) + " cannot reach the target " +
                        Where(scenario.target) + " (8-connected, no diagonal squeeze)");
+    }
+  }
+  // Reachable from the target, hence from every start.
+  for (size_t k = 0; k < scenario.extra_targets.size(); ++k) {
+    const Cell t = scenario.extra_targets[k];
+    if (dist[size_t(g.Index(t))] < 0) {
+      Fail(source, "extra target " + std::to_string(k) + " " + Where(t) +
+                       " cannot be reached from the starts (8-connected, no diagonal squeeze)");
     }
   }
 }

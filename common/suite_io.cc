@@ -206,6 +206,11 @@ std::vector<Scenario> ParseSuite(const std::string& text, const std::string& sou
                                    At(source, pt, proto::PlacementPb::descriptor(), "start", k),
                                    what + " start " + std::to_string(k), layout));
     }
+    for (int k = 0; k < pl.extra_target_size(); ++k) {
+      s.extra_targets.push_back(CheckCell(
+          pl.extra_target(k), At(source, pt, proto::PlacementPb::descriptor(), "extra_target", k),
+          what + " extra_target " + std::to_string(k), layout));
+    }
     s.grid = layout.grid;
     ValidateScenario(s, at + what + " (layout '" + layout.name + "')");
     out.push_back(std::move(s));
@@ -249,6 +254,11 @@ proto::SuitePb MakeSuitePb(const std::string& name, uint64_t generator_seed,
       pc->set_row(c.row);
       pc->set_col(c.col);
     }
+    for (Cell c : s.extra_targets) {
+      proto::CellPb* pc = p->add_extra_target();
+      pc->set_row(c.row);
+      pc->set_col(c.col);
+    }
   }
   return suite;
 }
@@ -268,6 +278,7 @@ std::string FormatSuite(const proto::SuitePb& suite, const std::string& header) 
   for (const proto::PlacementPb& p : suite.placement()) {
     out += "placement { layout: " + Quote(p.layout()) + " " + CellText("target", p.target());
     for (const proto::CellPb& c : p.start()) out += " " + CellText("start", c);
+    for (const proto::CellPb& c : p.extra_target()) out += " " + CellText("extra_target", c);
     out += " }\n";
   }
   return out;

@@ -371,4 +371,29 @@ bool PlaceScenario(const Grid& grid, int drones, std::mt19937_64& rng, Scenario*
   return false;
 }
 
+bool AddExtraTargets(int count, std::mt19937_64& rng, Scenario* s, const PlacementOptions& options,
+                     BfsScratch* scratch) {
+  const Grid& g = s->grid;
+  while (int(s->extra_targets.size()) < count) {
+    BfsDistances(g, std::span<const Cell>(&s->target, 1), scratch);
+    auto ok = [&](int i) {
+      const Cell c = g.CellAt(i);
+      if (scratch->dist[i] <= 0 || !FartherThan(c, s->target, options.min_start_distance))
+        return false;
+      for (Cell t : s->extra_targets)
+        if (!FartherThan(c, t, options.min_start_distance)) return false;
+      for (Cell st : s->starts)
+        if (!FartherThan(c, st, options.min_start_distance)) return false;
+      return true;
+    };
+    int valid = 0;
+    for (int i = 0; i < g.size(); ++i) valid += ok(i);
+    if (valid == 0) return false;
+    int pick = UniformInt(rng, 0, valid - 1), cell = 0;
+    while (!ok(cell) || pick-- > 0) ++cell;
+    s->extra_targets.push_back(g.CellAt(cell));
+  }
+  return true;
+}
+
 }  // namespace uavloc

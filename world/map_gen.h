@@ -103,4 +103,13 @@ bool PlaceScenario(const Grid& grid, int drones, std::mt19937_64& rng, Scenario*
 bool AddStartsNear(int drones, std::mt19937_64& rng, Scenario* scenario,
                    const PlacementOptions& options, BfsScratch* scratch);
 
+// Appends extra targets to scenario->extra_targets until it holds `count`:
+// uniform over free cells the target reaches, farther than min_start_distance
+// from every start and every other target (so no start hears a signal and two
+// targets never share a detection). Appended after the starts' draws, so
+// scenarios with one target are drawn exactly as before. Returns false if
+// too few cells qualify.
+bool AddExtraTargets(int count, std::mt19937_64& rng, Scenario* scenario,
+                     const PlacementOptions& options, BfsScratch* scratch);
+
 }  // namespace uavloc

@@ -59,7 +59,9 @@ class GeneratedSource : public ScenarioSource {
         pool_[size_t(i)] =
             std::make_unique<Grid>(GenerateFloorPlan(spec.rows, spec.cols, spec.seed));
       }
-      if (PlaceScenario(*pool_[size_t(i)], drones, rng, &s, PlacementOptions{}, &scratch_)) {
+      s.extra_targets.clear();
+      if (PlaceScenario(*pool_[size_t(i)], drones, rng, &s, PlacementOptions{}, &scratch_) &&
+          AddExtraTargets(env_.targets() - 1, rng, &s, PlacementOptions{}, &scratch_)) {
         s.layout = names_[size_t(i)];
         s.name = names_[size_t(i)];
         return s;
@@ -81,24 +83,34 @@ class GeneratedSource : public ScenarioSource {
 class PaperSource : public ScenarioSource {
  public:
   explicit PaperSource(const proto::EnvConfig& env)
-      : switch_every_(std::max(1, env.paper_switch_every())), maps_(LoadSuite("paper-train")) {}
+      : switch_every_(std::max(1, env.paper_switch_every())),
+        targets_(env.targets()),
+        maps_(LoadSuite("paper-train")) {}
 
   const Scenario& Next(int env_id, int drones, std::mt19937_64& rng) override {
     Scenario& slot = slots_.at(env_id);
     if (int(resets_.size()) <= env_id) resets_.resize(size_t(env_id) + 1, 0);
     const int64_t r = resets_[size_t(env_id)]++;
     const Scenario& map = maps_[size_t((env_id + r / switch_every_) % int64_t(maps_.size()))];
-    if (int(map.starts.size()) >= drones) return map;
+    if (int(map.starts.size()) >= drones && int(map.extra_targets.size()) >= targets_ - 1) {
+      return map;
+    }
     slot = map;  // copy-assignment reuses the slot's buffers
     if (!AddStartsNear(drones, rng, &slot, PlacementOptions{}, &scratch_)) {
       throw std::runtime_error("paper-train map '" + map.name + "': cannot add starts for " +
                                std::to_string(drones) + " drones near its first start");
+    }
+    if (!AddExtraTargets(targets_ - 1, rng, &slot, PlacementOptions{}, &scratch_)) {
+      throw std::runtime_error("paper-train map '" + map.name + "': no room for " +
+                               std::to_string(targets_) + " targets (env.targets) " +
+                               "apart from each other and the starts");
     }
     return slot;
   }
 
  private:
   int64_t switch_every_;
+  int targets_;
   std::vector<Scenario> maps_;
   std::vector<int64_t> resets_;
   EnvSlots slots_;

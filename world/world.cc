@@ -37,8 +37,22 @@ void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
       }
     }
   }
+  const int k = std::max(1, env_.targets());
+  if (size_t(k - 1) > scenario.extra_targets.size()) {
+    fail("env.targets is " + std::to_string(k) + " but the scenario has " +
+         std::to_string(1 + scenario.extra_targets.size()) +
+         " target(s); expected a suite with at least as many (test-multi has 3)");
+  }
   scenario_ = &scenario;
-  if (env_.radio().enabled()) shadow_seed_ = ShadowSeed(scenario);
+  // Also seeds the random walk, so it is a function of (scenario, episode).
+  shadow_seed_ = ShadowSeed(scenario);
+  targets_.assign(1, scenario.target);
+  targets_.insert(targets_.end(), scenario.extra_targets.begin(),
+                  scenario.extra_targets.begin() + (k - 1));
+  found_step_.assign(size_t(k), -1);
+  found_count_ = 0;
+  moves_.reserve(kNumActions);
+  target_rng_.seed(shadow_seed_ ^ (uint64_t(episode) * 0x9E3779B97F4A7C15ULL));
   drones_ = drones;
   step_ = 0;
   crashes_ = 0;
@@ -60,6 +74,7 @@ void World::Step(std::span<const int> actions) {
   for (SensorReading& r : readings_) {
     r.crashed = r.localized = r.success = r.truncated = r.done = false;
   }
+  if (env_.target_speed() > 0.f) MoveTargets();
   before_.assign(pos_.begin(), pos_.end());  // capacity kept: no allocation after the first
   for (int d = 0; d < drones_; ++d) {
     if (!active_[size_t(d)]) continue;
@@ -88,16 +103,8 @@ void World::Step(std::span<const int> actions) {
   ++step_;
   Sense();
 
-  const proto::DetectionConfig& det = env_.detection();
-  bool any_active = false;
-  for (int d = 0; d < drones_; ++d) {
-    if (!active_[size_t(d)]) continue;
-    any_active = true;
-    if (Localizes(g, pos_[size_t(d)], scenario_->target, det)) {
-      readings_[size_t(d)].localized = true;
-      success_ = true;
-    }
-  }
+  DetectTargets();
+  const bool any_active = std::any_of(active_.begin(), active_.end(), [](uint8_t a) { return a; });
   const bool truncated = !success_ && any_active && step_ >= env_.max_steps();
   done_ = success_ || !any_active || truncated;
   for (SensorReading& r : readings_) {
@@ -105,6 +112,35 @@ void World::Step(std::span<const int> actions) {
     r.truncated = truncated;
     r.done = done_;
   }
+}
+
+void World::MoveTargets() {
+  const Grid& g = scenario_->grid;
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  for (size_t t = 0; t < targets_.size(); ++t) {
+    if (found_step_[t] >= 0 || unit(target_rng_) >= env_.target_speed()) continue;
+    moves_.clear();  // capacity kept: kNumActions reserved on the first call
+    for (int a = 0; a < kNumActions; ++a)
+      if (!g.MoveCrashes(targets_[t], a)) moves_.push_back(a);
+    if (moves_.empty()) continue;
+    std::uniform_int_distribution<int> pick(0, int(moves_.size()) - 1);
+    targets_[t] = Moved(targets_[t], moves_[size_t(pick(target_rng_))]);
+  }
+}
+
+void World::DetectTargets() {
+  const Grid& g = scenario_->grid;
+  const proto::DetectionConfig& det = env_.detection();
+  for (size_t t = 0; t < targets_.size(); ++t) {
+    if (found_step_[t] >= 0) continue;
+    for (int d = 0; d < drones_; ++d) {
+      if (!active_[size_t(d)] || !Localizes(g, pos_[size_t(d)], targets_[t], det)) continue;
+      readings_[size_t(d)].localized = true;  // every drone that has it this step
+      found_step_[t] = step_;
+    }
+    found_count_ += found_step_[t] >= 0;
+  }
+  success_ = found_count_ == int(targets_.size());
 }
 
 void World::Sense() {
@@ -124,12 +160,22 @@ void World::Sense() {
     r.map_cols = g.cols();
     for (int a = 0; a < kNumActions; ++a) r.obstacle[size_t(a)] = g.IsObstacle(Moved(p, a));
 
-    const double dist = Distance(p, scenario_->target);
+    // The strongest emitter not yet found (all of them once every one is).
+    const bool all_found = found_count_ == int(targets_.size());
+    double dist = 1e30;
+    for (size_t t = 0; t < targets_.size(); ++t)
+      if (all_found || found_step_[t] < 0) dist = std::min(dist, Distance(p, targets_[t]));
     float s =
         sig.quantize() ? QuantizedStrength(SignalSection(dist, sig)) : SignalStrength(dist, sig);
     if (env_.radio().enabled()) {
-      s = radio_.Normalise(
-          radio_.ReportedRssi(g, p, scenario_->target, shadow_seed_, r.active ? rng_ : nullptr));
+      double rssi = -1e30;
+      for (size_t t = 0; t < targets_.size(); ++t) {
+        if (!all_found && found_step_[t] >= 0) continue;
+        // Each target its own shadowing field; target 0 keeps the one-target seed.
+        const uint64_t seed = shadow_seed_ + uint64_t(t) * 0xA24BAED4963EE407ULL;
+        rssi = std::max(rssi, radio_.ReportedRssi(g, p, targets_[t], seed, r.active ? rng_ : nullptr));
+      }
+      s = radio_.Normalise(rssi);
     } else if (noise_std > 0.f && rng_ != nullptr && r.active) {
       std::normal_distribution<float> noise(0.f, noise_std);  // no allocation
       s = std::clamp(s + noise(*rng_), 0.f, 1.f);

@@ -1,6 +1,10 @@
 // Ground truth for one environment of N drones (DESIGN §2): applies actions,
 // resolves crashes in ascending drone id, measures signal, detects success and
 // produces each drone's SensorReading. Knows nothing about learned maps.
+// Beyond DESIGN (env.targets, env.target_speed): K targets, each found once an
+// active drone Localizes it (its reading says localized; success once all are
+// found), readings from the strongest target not yet found, and targets that
+// random-walk before the drones move, seeded by the scenario and episode.
 // Step() does not allocate. Not thread-safe.
 #pragma once
 
@@ -25,6 +29,9 @@ class World {
   // obstacle or shared). `scenario` must outlive the episode. Fills readings()
   // (step 0; no success check at the start).
   void Reset(const Scenario& scenario, int drones, int64_t episode);
+  // Throws std::invalid_argument also when the scenario holds fewer than
+  // env.targets targets (target + extra_targets).
+  //
   // One swarm step; actions[d] in [0, 8) for active drones (ignored for
   // inactive ones). Invalid or missing action values count as a crash. Moves
   // are applied in ascending drone id: moving into an obstacle, off the map,
@@ -44,6 +51,13 @@ class World {
   const std::vector<Cell>& positions() const { return pos_; }
   const std::vector<uint8_t>& active() const { return active_; }
   int crashes() const { return crashes_; }
+  // Targets of this episode (env.targets), where they are now (they move with
+  // env.target_speed), whether each is found and the step it was found at
+  // (-1 while not).
+  int targets() const { return int(targets_.size()); }
+  const std::vector<Cell>& target_cells() const { return targets_; }
+  int targets_found() const { return found_count_; }
+  const std::vector<int>& found_step() const { return found_step_; }
   // The same crashes by kind (this episode; docs/swarm-scaling.md).
   const CrashKinds& crash_kinds() const { return kinds_; }
   // Of those, moves into the cell of another drone.
@@ -54,6 +68,8 @@ class World {
 
  private:
   void Sense();
+  void MoveTargets();
+  void DetectTargets();
   proto::EnvConfig env_;
   const Scenario* scenario_ = nullptr;
   int drones_ = 0, step_ = 0, crashes_ = 0;
@@ -67,6 +83,11 @@ class World {
   std::mt19937_64* rng_ = nullptr;
   RadioModel radio_;          // env.radio (used when enabled)
   uint64_t shadow_seed_ = 0;  // ShadowSeed of the scenario
+  std::vector<Cell> targets_;         // current cells, target then extra_targets
+  std::vector<int> found_step_;       // -1 = not found yet
+  int found_count_ = 0;
+  std::mt19937_64 target_rng_;        // the random walk (scenario, episode)
+  std::vector<int> moves_;            // scratch: a target's possible moves
 };
 
 }  // namespace uavloc
