@@ -1,10 +1,13 @@
 // `oracle`: reads the ground truth (ctx.privileged) and follows a shortest path
-// to the nearest cell that localizes the target (DESIGN §2 "oracle"). At each
+// to the nearest cell that localizes the target (DESIGN §2 "oracle"); with
+// several or moving targets, to the nearest unfound one where it is now
+// (ctx.privileged_targets; greedy, so no longer a lower bound on steps). At each
 // episode start it runs one multi-source BFS from all localizing cells on the
 // true grid — moves are symmetric (a diagonal squeeze depends on the same two
 // orthogonal cells both ways), so the result is every cell's distance to the
 // goal set. Each step a drone takes the crash-free, conflict-free move that
 // lowers that distance most; alone, its step count equals OracleSteps.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -26,11 +29,18 @@ class OraclePolicy final : public Policy {
     for (int e = 0; e < envs; ++e) {
       auto env_ctx = ctx.subspan(size_t(e) * drones, drones);
       auto env_actions = actions.subspan(size_t(e) * drones, drones);
-      if (env_ctx[0].episode_start) {
-        if (env_ctx[0].privileged == nullptr) {
-          throw std::invalid_argument("oracle policy: no ground truth (DroneContext.privileged)");
-        }
-        Distances(*env_ctx[0].privileged, &dist_[e]);
+      if (env_ctx[0].privileged == nullptr) {
+        throw std::invalid_argument("oracle policy: no ground truth (DroneContext.privileged)");
+      }
+      // Targets found or moved change the goal set: the distances follow.
+      const Scenario& truth_s = *env_ctx[0].privileged;
+      std::span<const Cell> goals = env_ctx[0].privileged_targets;
+      if (goals.empty()) goals = std::span<const Cell>(&truth_s.target, 1);
+      if (int(goals_.size()) < envs) goals_.resize(envs);
+      if (env_ctx[0].episode_start || !std::equal(goals.begin(), goals.end(), goals_[e].begin(),
+                                                   goals_[e].end())) {
+        goals_[e].assign(goals.begin(), goals.end());
+        Distances(truth_s.grid, goals, &dist_[e]);
       }
       const Scenario* truth = env_ctx[0].privileged;
       for (int d = 0; d < drones; ++d) {
@@ -62,19 +72,21 @@ class OraclePolicy final : public Policy {
     return best;
   }
 
-  // Moves from every cell to the nearest localizing cell (-1: unreachable).
-  void Distances(const Scenario& s, std::vector<int32_t>* dist) {
-    const Grid& g = s.grid;
+  // Moves from every cell to the nearest cell localizing one of `targets`
+  // (-1: unreachable). Several targets: the nearest first, greedily.
+  void Distances(const Grid& g, std::span<const Cell> targets, std::vector<int32_t>* dist) {
     dist->assign(g.size(), -1);
     queue_.clear();
     const int k =
         int(std::ceil(std::max(env_.detection().near_range(), env_.detection().los_range())));
-    for (int row = s.target.row - k; row <= s.target.row + k; ++row) {
-      for (int col = s.target.col - k; col <= s.target.col + k; ++col) {
-        const Cell c{row, col};
-        if (g.IsFree(c) && Localizes(g, c, s.target, env_.detection())) {
-          (*dist)[g.Index(c)] = 0;
-          queue_.push_back(g.Index(c));
+    for (Cell t : targets) {
+      for (int row = t.row - k; row <= t.row + k; ++row) {
+        for (int col = t.col - k; col <= t.col + k; ++col) {
+          const Cell c{row, col};
+          if (g.IsFree(c) && (*dist)[g.Index(c)] < 0 && Localizes(g, c, t, env_.detection())) {
+            (*dist)[g.Index(c)] = 0;
+            queue_.push_back(g.Index(c));
+          }
         }
       }
     }
@@ -93,6 +105,7 @@ class OraclePolicy final : public Policy {
   proto::EnvConfig env_;
   std::mt19937_64 rng_;
   std::vector<std::vector<int32_t>> dist_;
+  std::vector<std::vector<Cell>> goals_;  // the target cells dist_ was made for
   std::vector<int32_t> queue_;
   std::vector<Cell> blocked_;
 };

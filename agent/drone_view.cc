@@ -71,8 +71,9 @@ float DroneView::OnStep(const SensorReading& r) {
   if (r.crashed) return reward_.crash();
   if (!r.active) return 0.f;  // out since an earlier step: no reward, nothing sensed
   float reward = 0.f;
-  if (r.success && r.localized) {
-    // The finder's total is exactly the success reward (the authors' code).
+  if (r.localized) {
+    // The finder's total is exactly the success reward (the authors' code);
+    // with several targets (env.targets) paid once per target it finds.
     reward = reward_.success();
   } else {
     // The state the cell had before this move: the signal term is paid only on

@@ -55,8 +55,9 @@ class DroneView {
   // start cell as one visit and the sensed obstacles around it.
   void OnReset(const SensorReading& first, int drones, int self);
   // Reward of the step that produced `r` (DESIGN §2 table), then records the visit.
-  // Finder (r.localized && r.success): exactly reward.success; other active
-  // drones on a success step: their step reward + reward.success. A crash pays
+  // Finder (r.localized: found a target this step): exactly reward.success;
+  // other active drones on a success step (every target found): their step
+  // reward + reward.success. A crash pays
   // reward.crash only (nothing recorded); a drone already out pays 0.
   float OnStep(const SensorReading& r);
   // Writes obs_dim() floats to out[0..obs_dim()) (nothing if out is shorter).

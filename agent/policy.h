@@ -23,6 +23,9 @@ struct DroneContext {
   // Readings peers took, merged into the replica since the last decision
   // (env.share_readings; DroneView's searcher): `belief` adds them to its own.
   std::span<const SensorReading> peer_readings;
+  // Also ground truth for the oracle: where the targets not yet found are now
+  // (env.targets, env.target_speed); empty = privileged->target.
+  std::span<const Cell> privileged_targets;
 };
 
 class Policy {

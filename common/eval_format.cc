@@ -63,13 +63,22 @@ std::string Align(const std::vector<std::vector<std::string>>& rows) {
 }  // namespace
 
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
+  bool several = false;  // several targets: found per episode and steps to each
+  for (const EvalReport& r : reports) several = several || r.overall.targets > 1;
   std::vector<std::vector<std::string>> rows;
   rows.push_back({"policy", "drones"});
   rows[0].insert(rows[0].end(), kSummaryHeader.begin(), kSummaryHeader.end());
+  if (several) rows[0].insert(rows[0].end(), {"targets found/ep", "steps to 1st / 2nd / ..."});
   for (const EvalReport& r : reports) {
     std::vector<std::string> row = {r.policy, std::to_string(r.drones)};
     const auto cells = SummaryCells(r.overall);
     row.insert(row.end(), cells.begin(), cells.end());
+    if (several) {
+      std::string each;
+      for (double v : r.overall.steps_to_find) each += (each.empty() ? "" : " / ") + Fixed(v, 1);
+      row.push_back(Fixed(r.overall.targets_found, 2) + " of " + std::to_string(r.overall.targets));
+      row.push_back(each.empty() ? "-" : each);
+    }
     rows.push_back(std::move(row));
   }
   return Align(rows);
@@ -101,6 +110,9 @@ void FillSummary(const EvalSummary& s, Pb* o) {
   o->set_steps_over_oracle(s.steps_over_oracle);
   o->set_crashes_per_episode(s.crashes_per_episode);
   o->set_redundancy(s.redundancy);
+  o->set_targets(s.targets);
+  o->set_targets_found(s.targets_found);
+  for (double v : s.steps_to_find) o->add_steps_to_find(v);
 }
 
 }  // namespace
@@ -152,6 +164,8 @@ std::string EvalReportJson(const EvalReport& report, const std::string& maps, bo
       o->set_oracle(e.oracle);
       o->set_crashes(e.crashes);
       o->set_redundancy(e.redundancy);
+      o->set_targets(e.targets);
+      for (int v : e.found_steps) o->add_found_steps(v);
     }
   }
   return ProtoJson(pb);

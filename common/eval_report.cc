@@ -17,6 +17,8 @@ void SummarizeReport(EvalReport* report) {
     c.oracle = r.oracle;
     c.crashes = r.crashes;
     c.redundancy = r.redundancy;
+    c.targets = r.targets;
+    c.found_steps = r.found_steps;
   }
   report->per_layout.clear();
   for (auto& [layout, list] : by_layout) report->per_layout.emplace_back(layout, Summarize(list));
@@ -27,7 +29,18 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
   s.episodes = int(episodes.size());
   double steps = 0, ratio = 0, crashes = 0, redundancy = 0;
   int ratios = 0;
+  std::vector<int> finds;  // episodes with >= k + 1 finds
   for (const EpisodeResult& r : episodes) {
+    s.targets = std::max(s.targets, r.targets);
+    s.targets_found += double(r.found_steps.size());
+    if (s.steps_to_find.size() < r.found_steps.size()) {
+      s.steps_to_find.resize(r.found_steps.size(), 0.0);
+      finds.resize(r.found_steps.size(), 0);
+    }
+    for (size_t k = 0; k < r.found_steps.size(); ++k) {
+      s.steps_to_find[k] += r.found_steps[k];
+      ++finds[k];
+    }
     crashes += r.crashes;
     redundancy += r.redundancy;
     if (!r.success) continue;
@@ -38,7 +51,9 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
       ++ratios;
     }
   }
+  for (size_t k = 0; k < finds.size(); ++k) s.steps_to_find[k] /= finds[k];
   if (s.episodes > 0) {
+    s.targets_found /= s.episodes;
     s.success_rate = double(s.successes) / s.episodes;
     s.crashes_per_episode = crashes / s.episodes;
     s.redundancy = redundancy / s.episodes;
@@ -47,6 +62,14 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
   if (ratios > 0) s.steps_over_oracle = ratio / ratios;
   WilsonInterval(s.successes, s.episodes, &s.wilson_low, &s.wilson_high);
   return s;
+}
+
+void SetFinds(std::span<const int> found_step, EpisodeResult* r) {
+  r->targets = int(found_step.size());
+  r->found_steps.clear();
+  for (int step : found_step)
+    if (step >= 0) r->found_steps.push_back(step);
+  std::sort(r->found_steps.begin(), r->found_steps.end());
 }
 
 void WilsonInterval(int successes, int n, double* low, double* high) {

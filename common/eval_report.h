@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,7 +25,11 @@ struct EpisodeResult {
   int crashes = 0;
   double redundancy = 0;  // revisits (moves into an already visited cell) per drone-step
   std::vector<std::vector<Cell>> paths;  // per drone, when requested
+  int targets = 1;               // env.targets
+  std::vector<int> found_steps;  // the step of each find, ascending (success: all targets)
 };
+// Fills r->targets and r->found_steps from World-style per-target found steps (-1 = not found).
+void SetFinds(std::span<const int> found_step, EpisodeResult* r);
 
 struct EvalSummary {
   int episodes = 0, successes = 0;
@@ -32,6 +37,11 @@ struct EvalSummary {
   double wilson_low = 0, wilson_high = 0;
   double steps_over_oracle = 0;            // mean of steps / oracle over successes
   double crashes_per_episode = 0, redundancy = 0;
+  // Several targets (env.targets): the most per episode, the mean found per
+  // episode, and the mean step of the k-th find over episodes with >= k finds.
+  int targets = 1;
+  double targets_found = 0;
+  std::vector<double> steps_to_find;
 };
 
 struct EvalReport {

@@ -274,7 +274,7 @@ TEST(DroneView, BeliefInputsAreTheSearchersMove) {
     const SensorReading& r = w.readings()[0];
     if (!start) v.OnStep(r);
     v.Observe(r, obs);
-    DroneContext ctx{&r, &v.replica(), obs, start, nullptr, {}};
+    DroneContext ctx{&r, &v.replica(), obs, start, nullptr, {}, {}};
     int want = -1;
     belief->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
     const std::vector<float> hint(obs.begin() + 25, obs.end());
@@ -321,7 +321,7 @@ TEST(DroneView, SharedReadingsReachTheSearcher) {
     std::vector<float> ref_obs(obs.size());
     SensorReading peer = theirs;
     peer.obstacle.fill(0);
-    DroneContext ctx{&mine, &v0.replica(), ref_obs, true, nullptr, {}};
+    DroneContext ctx{&mine, &v0.replica(), ref_obs, true, nullptr, {}, {}};
     if (share) ctx.peer_readings = std::span(&peer, 1);
     int want = -1;
     ref->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));

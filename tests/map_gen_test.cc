@@ -111,7 +111,7 @@ TEST(MapGen, TrainLayoutsNeverEqualTestLayouts) {
   // GIVEN the 20 test-suite layouts
   std::set<uint64_t> test_seeds;
   std::vector<std::pair<LayoutSpec, Grid>> tests;
-  for (const SuiteSpec* s : {&TestSuiteSpec(), &TestLargeSuiteSpec()}) {
+  for (const SuiteSpec* s : GeneratedSuiteSpecs()) {
     for (int i = 0; i < s->layouts; ++i) {
       const LayoutSpec ls = MakeLayoutSpec(s->stream, s->base_seed, i, s->min_rows, s->max_rows,
                                            s->min_cols, s->max_cols);

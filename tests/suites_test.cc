@@ -36,7 +36,7 @@ fs::path TempDir(const std::string& name) {
 
 TEST(Suites, CheckedInFilesMatchTheGenerator) {
   // GIVEN the two generated suites WHEN regenerating them from their seeds
-  for (const SuiteSpec* spec : {&TestSuiteSpec(), &TestLargeSuiteSpec()}) {
+  for (const SuiteSpec* spec : GeneratedSuiteSpecs()) {
     const std::string text = FormatSuite(GenerateSuitePb(*spec), SuiteHeader(*spec));
     // THEN the checked-in file is byte-identical (run `uavloc gen-suites` if not)
     EXPECT_EQ(ReadAll(fs::path(SuitesDir()) / spec->file), text) << spec->file;
@@ -157,7 +157,7 @@ TEST(Suites, UnknownNamesAndDirsErrorClearly) {
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'no-such-suite'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("test-large, paper-train"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("test-large, test-radio, test-multi, test-moving, paper-train"), std::string::npos);
   }
   const fs::path empty = TempDir("empty");
   EXPECT_THROW(LoadSuite(empty.string()), std::invalid_argument);

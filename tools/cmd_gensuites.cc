@@ -1,6 +1,6 @@
 // `uavloc gen-suites [--out DIR] [--check]`: regenerates the checked-in test
-// suites (world/suites/test.textproto, test_large.textproto) from their
-// seeds, deterministically; --check only compares and fails if a file differs.
+// suites (world/suites/*.textproto, GeneratedSuiteSpecs) from their seeds,
+// deterministically; --check only compares and fails if a file differs.
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -36,8 +36,9 @@ int RunGenSuites(int argc, char** argv) {
       check = true;
     } else if (a == "--help" || a == "-h") {
       std::cout << "usage: uavloc gen-suites [--out DIR] [--check]\n"
-                   "  writes DIR/test.textproto and DIR/test_large.textproto (default DIR:\n"
-                   "  the suites directory, see world/suites.h SuitesDir); --check compares only\n";
+                   "  writes DIR/test.textproto, test_large, test_radio, test_multi and\n"
+                   "  test_moving .textproto (default DIR: the suites directory, see\n"
+                   "  world/suites.h SuitesDir); --check compares only\n";
       return 0;
     } else {
       throw std::invalid_argument("gen-suites: unknown argument '" + a +
@@ -46,7 +47,7 @@ int RunGenSuites(int argc, char** argv) {
   }
   if (out_dir.empty()) out_dir = SuitesDir();
   int differ = 0;
-  for (const SuiteSpec* spec : {&TestSuiteSpec(), &TestLargeSuiteSpec()}) {
+  for (const SuiteSpec* spec : GeneratedSuiteSpecs()) {
     const std::vector<Scenario> scenarios = GenerateSuite(*spec);
     const proto::SuitePb suite = MakeSuitePb(spec->name, spec->base_seed, scenarios);
     const std::string path = out_dir + "/" + spec->file;

@@ -88,14 +88,19 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
     observe(e);
   }
 
+  std::vector<std::vector<Cell>> unfound(static_cast<size_t>(envs));  // the oracle's truth
   int running = envs;
   for (int step = 0; running > 0; ++step) {
     for (int e = 0; e < envs; ++e) {
+      const World& w = worlds[e];
+      unfound[e].clear();
+      for (int t = 0; t < w.targets(); ++t)
+        if (w.found_step()[size_t(t)] < 0) unfound[e].push_back(w.target_cells()[size_t(t)]);
       for (int d = 0; d < drones; ++d) {
         const int i = e * drones + d;
         ctx[i] = {&worlds[e].readings()[d], &views[i].replica(),
                   std::span<const float>(obs).subspan(size_t(i) * obs_dim, obs_dim), step == 0,
-                  &scenarios[size_t(e)], {}};
+                  &scenarios[size_t(e)], {}, unfound[e]};
       }
     }
     policy.Act(envs, drones, ctx, actions);
@@ -122,6 +127,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         res.success = w.success();
         res.steps = w.step();
         res.crashes = w.crashes();
+        SetFinds(w.found_step(), &res);
         report.crash_kinds += w.crash_kinds();
         report.delta_bytes += exchange[e].payload_bytes();
         report.drone_ticks += int64_t(drones) * w.step();

@@ -41,6 +41,9 @@ double Uniform01(std::mt19937_64& rng);
 inline constexpr uint64_t kTrainStream = 0x747261696e000001ULL;      // "train"
 inline constexpr uint64_t kTestStream = 0x7465737400000002ULL;       // "test"
 inline constexpr uint64_t kTestLargeStream = 0x746c617267000003ULL;  // "tlarg"
+inline constexpr uint64_t kTestRadioStream = 0x7472616469000006ULL;  // "tradi"
+inline constexpr uint64_t kTestMultiStream = 0x746d756c74000007ULL;  // "tmult"
+inline constexpr uint64_t kTestMovingStream = 0x746d6f7665000008ULL; // "tmove"
 uint64_t StreamSeed(uint64_t stream, uint64_t base, uint64_t index);
 
 // Size and generator seed of layout `index` of a stream, rows uniform in

@@ -4,6 +4,8 @@
 //   test         world/suites/test.textproto: 10 generated layouts x 10
 //                placements, 22x32 .. 40x40 (like the authors' test maps).
 //   test-large   world/suites/test_large.textproto: 10 x 10, 64x64 .. 96x96.
+//   test-radio, test-multi, test-moving: like test on their own layouts, for
+//                env.radio, env.targets (3 targets each) and env.target_speed.
 //   paper-train  world/suites/paper_train/*.csv: the authors' 72 maps (name =
 //                file stem, layout = map_io's size group "<rows>x<cols>").
 //
@@ -65,9 +67,17 @@ struct SuiteSpec {
   uint64_t base_seed;  // SuitePb.generator_seed
   int layouts, placements;
   int min_rows, max_rows, min_cols, max_cols;
+  int targets = 1;           // per placement (target + extra_targets)
+  const char* meant_for = "";  // the env settings the suite is for (file header)
 };
 const SuiteSpec& TestSuiteSpec();       // test: 10 x 10, 22..40 rows x 32..40 cols
 const SuiteSpec& TestLargeSuiteSpec();  // test-large: 10 x 10, 64..96 x 64..96
+// Every checked-in generated suite: test, test-large, and like test (own
+// layouts, never trained on) test-radio (env.radio), test-multi (3 targets
+// per placement, env.targets 2 or 3) and test-moving (env.target_speed).
+const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs();
+// The suite named `key` (`-` or `_`), or nullptr.
+const SuiteSpec* FindGeneratedSuite(const std::string& key);
 
 // The scenarios of `spec`, deterministic: layout i is MakeLayoutSpec(stream,
 // base_seed, i, ...); its placements are PlaceScenario draws with kSuiteStarts

@@ -73,6 +73,9 @@ void VecWorld::ResetDone() {
     s.success = w.success();
     s.steps = w.step();
     s.crashes = w.crashes();
+    s.targets = w.targets();
+    s.found_step.fill(-1);
+    std::copy(w.found_step().begin(), w.found_step().end(), s.found_step.begin());
     s.layout = w.scenario().layout;  // allocates only past the small-string buffer
     ResetEnv(e);
   }

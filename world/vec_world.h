@@ -12,8 +12,10 @@
 #include <memory>
 #include <random>
 #include <span>
+#include <array>
 #include <vector>
 
+#include "common/config.h"
 #include "world/scenario_source.h"
 #include "world/world.h"
 
@@ -26,6 +28,9 @@ struct EpisodeSummary {
   int steps = 0;
   int crashes = 0;
   std::string layout;
+  // env.targets: how many, and the step each was found at (-1: not found).
+  int targets = 1;
+  std::array<int, kMaxTargets> found_step{};
 };
 
 class VecWorld {

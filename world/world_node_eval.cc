@@ -50,6 +50,7 @@ void WorldNode::RecordEval() {
     r.success = s.success;
     r.steps = s.steps;
     r.crashes = s.crashes;
+    SetFinds(std::span<const int>(s.found_step.data(), size_t(s.targets)), &r);
     r.redundancy = moves_[size_t(s.env)] > 0
                        ? double(revisits_[size_t(s.env)]) / double(moves_[size_t(s.env)])
                        : 0.0;
