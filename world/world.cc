@@ -101,9 +101,10 @@ void World::Step(std::span<const int> actions) {
     }
   }
   ++step_;
+  // Found first, so this step's readings are already of the targets left.
+  DetectTargets();
   Sense();
 
-  DetectTargets();
   const bool any_active = std::any_of(active_.begin(), active_.end(), [](uint8_t a) { return a; });
   const bool truncated = !success_ && any_active && step_ >= env_.max_steps();
   done_ = success_ || !any_active || truncated;
