@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agent/learned_policy.h"
 #include "common/nn/serialize.h"
 #include "common/proto_io.h"
 
@@ -15,6 +16,21 @@ Learner::Learner(const proto::Config& config, int obs_dim)
       adam_(net_.num_params(), nn::AdamOptions{0.9f, 0.999f, config.learner().adam_eps()}) {
   std::mt19937_64 init_rng(config.seed() ^ 0x1a2b3c4d5e6fULL);
   net_.Init(&init_rng);
+  const std::string& init = config.learner().init_policy();
+  if (init.empty()) return;
+  const nn::Network from = LoadPolicyNetwork(init);
+  const nn::NetConfig a = from.config(), b = net_.config();
+  if (a.obs_dim != b.obs_dim || a.lstm_hidden != b.lstm_hidden || a.head_hidden != b.head_hidden ||
+      a.recurrent != b.recurrent || a.separate_critic_lstm != b.separate_critic_lstm ||
+      from.num_params() != net_.num_params()) {
+    throw std::invalid_argument(
+        "learner.init_policy " + init + ": its network (" + std::to_string(a.obs_dim) +
+        " inputs, LSTM " + std::to_string(a.lstm_hidden) + ", heads " +
+        std::to_string(a.head_hidden) + ") differs from this config's (" +
+        std::to_string(b.obs_dim) + " inputs, LSTM " + std::to_string(b.lstm_hidden) +
+        ", heads " + std::to_string(b.head_hidden) + "); expected the same inputs and sizes");
+  }
+  std::copy(from.params(), from.params() + from.num_params(), net_.params());
 }
 
 float Learner::LearningRate(int64_t env_steps) const {
