@@ -64,6 +64,18 @@ Rgb DroneColour(int drone) {
   return kColours[size_t(drone) % std::size(kColours)];
 }
 
+Rgb FieldColour(float s) {
+  if (!(s > 0.f)) return {235, 235, 235};  // nothing heard (also NaN)
+  // Light blue -> yellow -> dark red, linear in the normalised strength (dB).
+  const float t = std::min(s, 1.f);
+  auto mix = [](Rgb a, Rgb b, float u) {
+    return Rgb{uint8_t(a.r + (b.r - a.r) * u), uint8_t(a.g + (b.g - a.g) * u),
+               uint8_t(a.b + (b.b - a.b) * u)};
+  };
+  constexpr Rgb kLow{160, 200, 245}, kMid{250, 215, 90}, kHigh{175, 20, 25};
+  return t < 0.5f ? mix(kLow, kMid, t * 2.f) : mix(kMid, kHigh, (t - 0.5f) * 2.f);
+}
+
 namespace {
 
 // Signal radii colours, strong to weak.
@@ -73,9 +85,15 @@ Rgb RadiusColour(size_t i) {
   return kColours[std::min(i, std::size(kColours) - 1)];
 }
 
-Rgb CellColour(const Grid& g, const std::vector<uint8_t>& states, int i) {
+Rgb CellColour(const EpisodeDrawing& d, const std::vector<uint8_t>& states, int i) {
+  const Grid& g = d.scenario->grid;
   const uint8_t st = states[size_t(i)];
+  if (!d.field.empty()) return g.IsObstacle(g.CellAt(i)) ? StateColour(kObstacle) : FieldColour(d.field[size_t(i)]);
   return st == kUnknown && g.IsObstacle(g.CellAt(i)) ? kHiddenWall : StateColour(st);
+}
+
+std::vector<Cell> Targets(const EpisodeDrawing& d) {
+  return d.targets.empty() ? std::vector<Cell>{d.scenario->target} : d.targets;
 }
 
 int CellPx(const EpisodeDrawing& d) {
@@ -109,6 +127,10 @@ void CheckDrawing(const EpisodeDrawing& d) {
     throw std::invalid_argument("RenderEpisode: states has " + std::to_string(d.states.size()) +
                                 " cells, the grid " + std::to_string(d.scenario->grid.size()));
   }
+  if (!d.field.empty() && int(d.field.size()) != d.scenario->grid.size()) {
+    throw std::invalid_argument("RenderEpisode: field has " + std::to_string(d.field.size()) +
+                                " cells, the grid " + std::to_string(d.scenario->grid.size()));
+  }
 }
 
 }  // namespace
@@ -123,7 +145,7 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
   for (int i = 0; i < g.size(); ++i) {
     const Cell c = g.CellAt(i);
     const int x = margin + c.col * px, y = margin + c.row * px;
-    img.FillRect(x, y, x + px, y + px, CellColour(g, states, i));
+    img.FillRect(x, y, x + px, y + px, CellColour(d, states, i));
   }
   if (px >= 8) {  // thin cell borders
     for (int r = 0; r <= g.rows(); ++r)
@@ -135,10 +157,11 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
   }
   auto cx = [&](Cell c) { return margin + (c.col + 0.5) * px; };
   auto cy = [&](Cell c) { return margin + (c.row + 0.5) * px; };
-  const Cell t = d.scenario->target;
+  const std::vector<Cell> targets = Targets(d);
   img.SetClip(margin, margin, margin + g.cols() * px, margin + g.rows() * px);
-  for (size_t i = 0; i < d.radii.size(); ++i) {
-    img.Circle(cx(t), cy(t), d.radii[i] * px, std::max(1.0, px / 8.0), RadiusColour(i));
+  for (size_t i = 0; i < d.radii.size() && d.show_target; ++i) {
+    for (Cell t : targets)
+      img.Circle(cx(t), cy(t), d.radii[i] * px, std::max(1.0, px / 8.0), RadiusColour(i));
   }
   for (size_t k = 0; k < d.paths.size(); ++k) {
     const auto& p = d.paths[k];
@@ -151,7 +174,8 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
     img.Disc(cx(s), cy(s), px * 0.38, {255, 255, 255});
     img.Disc(cx(s), cy(s), px * 0.30, DroneColour(k));
   }
-  if (d.show_target) {
+  for (Cell t : targets) {
+    if (!d.show_target) break;
     img.Star(cx(t), cy(t), px * 0.75, {255, 255, 255});
     img.Star(cx(t), cy(t), px * 0.6, kTargetRed);
   }
@@ -190,20 +214,21 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   for (int i = 0; i < g.size(); ++i) {
     const Cell c = g.CellAt(i);
     o << "<rect x=\"" << margin + c.col * px << "\" y=\"" << top + c.row * px << "\" width=\"" << px
-      << "\" height=\"" << px << "\" fill=\"" << Hex(CellColour(g, states, i)) << "\"/>\n";
+      << "\" height=\"" << px << "\" fill=\"" << Hex(CellColour(d, states, i)) << "\"/>\n";
   }
   o << "</g>\n";
   auto cx = [&](Cell c) { return Num(margin + (c.col + 0.5) * px); };
   auto cy = [&](Cell c) { return Num(top + (c.row + 0.5) * px); };
-  const Cell t = d.scenario->target;
+  const std::vector<Cell> targets = Targets(d);
   // The radii are clipped to the grid, like the raster picture.
   o << "<clipPath id=\"grid\"><rect x=\"" << margin << "\" y=\"" << top << "\" width=\""
     << g.cols() * px << "\" height=\"" << g.rows() * px
     << "\"/></clipPath>\n<g clip-path=\"url(#grid)\">\n";
-  for (size_t i = 0; i < d.radii.size(); ++i) {
-    o << "<circle cx=\"" << cx(t) << "\" cy=\"" << cy(t) << "\" r=\"" << Num(d.radii[i] * px)
-      << "\" fill=\"none\" stroke=\"" << Hex(RadiusColour(i))
-      << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>\n";
+  for (size_t i = 0; i < d.radii.size() && d.show_target; ++i) {
+    for (Cell t : targets)
+      o << "<circle cx=\"" << cx(t) << "\" cy=\"" << cy(t) << "\" r=\"" << Num(d.radii[i] * px)
+        << "\" fill=\"none\" stroke=\"" << Hex(RadiusColour(i))
+        << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>\n";
   }
   o << "</g>\n";
   for (size_t k = 0; k < d.paths.size(); ++k) {
@@ -216,7 +241,8 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
     o << "<circle cx=\"" << cx(s) << "\" cy=\"" << cy(s) << "\" r=\"" << Num(px * 0.3)
       << "\" fill=\"" << Hex(DroneColour(k)) << "\" stroke=\"#ffffff\" stroke-width=\"1.5\"/>\n";
   }
-  if (d.show_target) {
+  for (Cell t : targets) {
+    if (!d.show_target) break;
     o << "<polygon fill=\"" << Hex(kTargetRed)
       << "\" stroke=\"#ffffff\" stroke-width=\"1\" points=\"";
     for (auto [x, y] :
@@ -233,12 +259,20 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
       << "</text>\n";
     lx += 30 + 7 * int(label.size());
   };
-  key(StateColour(kUnknown), "unknown");
-  key(StateColour(kObstacle), "obstacle");
-  key(kHiddenWall, "wall (not sensed)");
-  key(StateColour(kVisited1), "visited 1");
-  key(StateColour(kVisited2), "visited 2");
-  key(StateColour(kVisited3), "visited 3+");
+  if (!d.field.empty()) {
+    key(StateColour(kObstacle), "wall");
+    key(FieldColour(0.f), "nothing heard");
+    key(FieldColour(0.1f), "weak");
+    key(FieldColour(0.5f), "received strength");
+    key(FieldColour(1.f), "strong");
+  } else {
+    key(StateColour(kUnknown), "unknown");
+    key(StateColour(kObstacle), "obstacle");
+    key(kHiddenWall, "wall (not sensed)");
+    key(StateColour(kVisited1), "visited 1");
+    key(StateColour(kVisited2), "visited 2");
+    key(StateColour(kVisited3), "visited 3+");
+  }
   lx = margin;
   ly += 22;
   for (size_t k = 0; k < d.paths.size(); ++k)

@@ -6,8 +6,9 @@
 //     times yellow / green / pink; walls no drone sensed in a darker grey so the
 //     floor plan stays readable), each drone's path as a coloured polyline,
 //     its start as a dot, the target as a red star and the signal section radii
-//     (strong 1, moderate 3, weak 6 cells) as circles around it. PNG or SVG by
-//     the file extension; the SVG adds a text legend.
+//     (strong 1, moderate 3, weak 6 cells) as circles around it — every target
+//     with several — or, with a field, free cells coloured by the received
+//     strength. PNG or SVG by the file extension; the SVG adds a text legend.
 //   * WriteLineChartSvg: several named (x, y) series on shared axes.
 // Errors (unwritable file, unknown extension, empty series) throw
 // std::invalid_argument naming the path. Not thread-safe per object.
@@ -65,6 +66,13 @@ struct EpisodeDrawing {
   // False: no star and no radii — `uavloc watch` draws what the wire carries,
   // and no message names the target cell.
   bool show_target = true;
+  // Every target to draw (env.targets; radii around each); empty = scenario->target.
+  std::vector<Cell> targets;
+  // The received strength per cell in [0, 1] (Grid::Index order; env.radio's
+  // field through walls, World::MeanSignalAt): free cells are then coloured
+  // by it (none heard light grey, weak blue to strong red) instead of their
+  // replica state. Empty = the replica states.
+  std::vector<float> field;
 };
 
 // The merged replica a fully shared swarm ends with: visit counts of the path
@@ -80,6 +88,8 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& drawing);
 Rgb StateColour(uint8_t state);
 Rgb HiddenWallColour();
 Rgb DroneColour(int drone);
+// Colour of a received strength s in [0, 1] (0: nothing heard).
+Rgb FieldColour(float s);
 
 struct ChartSeries {
   std::string name;

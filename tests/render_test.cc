@@ -12,6 +12,7 @@
 
 #include "common/map_io.h"
 #include "common/map_replica.h"
+#include "world/world.h"
 
 namespace uavloc {
 namespace {
@@ -87,6 +88,48 @@ TEST(Render, RasterShowsStatesPathsAndTarget) {
   const Rgb star = img.At(20 + 8 * 20 + 10, 20 + 2 * 20 + 10);
   EXPECT_GT(star.r, 180);
   EXPECT_LT(star.g, 60);
+}
+
+// GIVEN a received-strength field of a world with the radio model and two
+// targets WHEN rendered THEN free cells take the field's colour (stronger
+// nearer a target, weaker behind the wall), walls stay black and each target
+// gets its star.
+TEST(Render, FieldColoursFreeCellsAndEveryTargetHasAStar) {
+  Scenario s = Room();
+  s.extra_targets = {{4, 1}};
+  proto::EnvConfig env;
+  env.set_targets(2);
+  env.mutable_radio()->set_enabled(true);
+  env.mutable_radio()->set_shadowing_std_db(0);
+  World w(env);
+  w.Reset(s, 1, 0);
+  EpisodeDrawing d;
+  d.scenario = &s;
+  d.targets = w.target_cells();
+  d.radii = {};
+  d.cell_px = 20;
+  for (int i = 0; i < s.grid.size(); ++i) d.field.push_back(w.MeanSignalAt(s.grid.CellAt(i)));
+  // Target (2, 8) alone: the wall at col 4 costs wall_loss_db beyond the distance.
+  proto::EnvConfig one = env;
+  one.set_targets(1);
+  World alone(one);
+  alone.Reset(s, 1, 0);
+  const proto::RadioConfig& radio = env.radio();
+  const double per_unit = radio.sensitivity_dbm() - radio.tx_power_dbm() + radio.path_loss_1m_db();
+  const double wall_drop = radio.wall_loss_db() / -per_unit;  // one wall, normalised
+  const double free_drop = 10 * radio.path_loss_exponent() * std::log10(5.0 / 3.0) / -per_unit;
+  EXPECT_NEAR(alone.MeanSignalAt({2, 5}) - alone.MeanSignalAt({2, 3}), wall_drop + free_drop,
+              0.02);  // whole-dB reports
+  const Image img = RenderEpisodeImage(d);
+  auto corner = [&](Cell c) { return img.At(20 + c.col * 20 + 2, 20 + c.row * 20 + 2); };
+  EXPECT_TRUE(SameRgb(corner({0, 0}), FieldColour(d.field[0])));
+  EXPECT_TRUE(SameRgb(corner({1, 4}), StateColour(kObstacle)));
+  for (Cell t : d.targets) {
+    const Rgb star = img.At(20 + t.col * 20 + 10, 20 + t.row * 20 + 10);
+    EXPECT_GT(star.r, 180) << t.row << "," << t.col;
+    EXPECT_LT(star.g, 60) << t.row << "," << t.col;
+  }
+  EXPECT_NE(RenderEpisodeSvg(d).find("received strength"), std::string::npos);
 }
 
 // GIVEN paths WHEN replica states are derived THEN visits count per cell (1, 2,

@@ -13,6 +13,7 @@
 #include "common/render.h"
 #include "tools/commands.h"
 #include "trainer/evaluate.h"
+#include "world/world.h"
 
 namespace uavloc::cli {
 
@@ -96,6 +97,10 @@ int RunRender(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   app.add_option("--seed", seed, "seed of the policy and of placements (default: config seed)")
       ->check(CLI::NonNegativeNumber);
+  bool field = false;
+  app.add_flag("--field", field,
+               "colour free cells by the received strength at the start (env.radio: through "
+               "walls, with shadowing) instead of the replica states");
   std::string cells;
   int cells_step = -1;
   app.add_option("--cells", cells,
@@ -124,11 +129,22 @@ int RunRender(int argc, char** argv) {
   EpisodeDrawing d;
   d.scenario = &one.front();
   d.paths = r.paths;
+  World start(config.env());  // the targets (env.targets) and the field at the start
+  start.Reset(one.front(), drones, 0);
+  d.targets = start.target_cells();
+  if (field) {
+    const Grid& g = one.front().grid;
+    d.field.resize(size_t(g.size()));
+    for (int i = 0; i < g.size(); ++i) d.field[size_t(i)] = start.MeanSignalAt(g.CellAt(i));
+  }
   d.radii = {config.env().signal().strong_radius(), config.env().signal().moderate_radius(),
              config.env().signal().weak_radius()};
   d.title = r.scenario + ": " + report.policy + ", " + std::to_string(drones) + " drone" +
-            (drones > 1 ? "s" : "") + ", " + (r.success ? "localized" : "not localized") + " in " +
-            std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
+            (drones > 1 ? "s" : "") + ", " + (r.success ? "localized" : "not localized") +
+            (r.targets > 1 ? " (" + std::to_string(r.found_steps.size()) + " of " +
+                                 std::to_string(r.targets) + " targets)"
+                           : std::string()) +
+            " in " + std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
   RenderEpisode(out, d);
   std::cout << d.title << " -> " << out << "\n";
   if (!cells.empty()) WriteCellStates(cells, one.front().grid, r.paths, cells_step);

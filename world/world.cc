@@ -144,6 +144,31 @@ void World::DetectTargets() {
   success_ = found_count_ == int(targets_.size());
 }
 
+float World::SignalAt(Cell p, std::mt19937_64* rng) const {
+  // The strongest emitter not yet found (all of them once every one is).
+  const Grid& g = scenario_->grid;
+  const bool all_found = found_count_ == int(targets_.size());
+  if (env_.radio().enabled()) {
+    double rssi = -1e30;
+    for (size_t t = 0; t < targets_.size(); ++t) {
+      if (!all_found && found_step_[t] >= 0) continue;
+      // Each target its own shadowing field; target 0 keeps the one-target seed.
+      const uint64_t seed = shadow_seed_ + uint64_t(t) * 0xA24BAED4963EE407ULL;
+      rssi = std::max(rssi, radio_.ReportedRssi(g, p, targets_[t], seed, rng));
+    }
+    return radio_.Normalise(rssi);
+  }
+  const proto::SignalConfig& sig = env_.signal();
+  double dist = 1e30;
+  for (size_t t = 0; t < targets_.size(); ++t)
+    if (all_found || found_step_[t] < 0) dist = std::min(dist, Distance(p, targets_[t]));
+  return sig.quantize() ? QuantizedStrength(SignalSection(dist, sig)) : SignalStrength(dist, sig);
+}
+
+float World::MeanSignalAt(Cell at) const {
+  return scenario_ == nullptr ? 0.f : SignalAt(at, nullptr);
+}
+
 void World::Sense() {
   const Grid& g = scenario_->grid;
   const proto::SignalConfig& sig = env_.signal();
@@ -161,23 +186,8 @@ void World::Sense() {
     r.map_cols = g.cols();
     for (int a = 0; a < kNumActions; ++a) r.obstacle[size_t(a)] = g.IsObstacle(Moved(p, a));
 
-    // The strongest emitter not yet found (all of them once every one is).
-    const bool all_found = found_count_ == int(targets_.size());
-    double dist = 1e30;
-    for (size_t t = 0; t < targets_.size(); ++t)
-      if (all_found || found_step_[t] < 0) dist = std::min(dist, Distance(p, targets_[t]));
-    float s =
-        sig.quantize() ? QuantizedStrength(SignalSection(dist, sig)) : SignalStrength(dist, sig);
-    if (env_.radio().enabled()) {
-      double rssi = -1e30;
-      for (size_t t = 0; t < targets_.size(); ++t) {
-        if (!all_found && found_step_[t] >= 0) continue;
-        // Each target its own shadowing field; target 0 keeps the one-target seed.
-        const uint64_t seed = shadow_seed_ + uint64_t(t) * 0xA24BAED4963EE407ULL;
-        rssi = std::max(rssi, radio_.ReportedRssi(g, p, targets_[t], seed, r.active ? rng_ : nullptr));
-      }
-      s = radio_.Normalise(rssi);
-    } else if (noise_std > 0.f && rng_ != nullptr && r.active) {
+    float s = SignalAt(p, r.active ? rng_ : nullptr);
+    if (!env_.radio().enabled() && noise_std > 0.f && rng_ != nullptr && r.active) {
       std::normal_distribution<float> noise(0.f, noise_std);  // no allocation
       s = std::clamp(s + noise(*rng_), 0.f, 1.f);
     }

@@ -58,6 +58,10 @@ class World {
   const std::vector<Cell>& target_cells() const { return targets_; }
   int targets_found() const { return found_count_; }
   const std::vector<int>& found_step() const { return found_step_; }
+  // The strength a drone at `at` would read now without per-reading noise:
+  // of the strongest target not yet found, env.radio's mean (walls, fixed
+  // shadowing) or DESIGN's signal. For pictures (uavloc render --field).
+  float MeanSignalAt(Cell at) const;
   // The same crashes by kind (this episode; docs/swarm-scaling.md).
   const CrashKinds& crash_kinds() const { return kinds_; }
   // Of those, moves into the cell of another drone.
@@ -69,6 +73,8 @@ class World {
  private:
   void Sense();
   void MoveTargets();
+  // The strength at `at` (noise from `rng` when non-null, radio only).
+  float SignalAt(Cell at, std::mt19937_64* rng) const;
   void DetectTargets();
   proto::EnvConfig env_;
   const Scenario* scenario_ = nullptr;
