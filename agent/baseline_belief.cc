@@ -6,7 +6,7 @@
 //     candidates-within-its-box / (moves + 1) — each reading clears a disc of
 //     r_weak, so this is greedy coverage by information per move (nearest-
 //     candidate goals instead left islands behind and cost ~40% more steps on
-//     `test`; see the tuning note at kGainRadius);
+//     `test`; see the tuning note below);
 //   * pinned, after the first s > 0 has put the target on a ring: the nearest
 //     candidate; a second reading leaves a few cells.
 // Work per step: O(r_weak^2) belief update, a summed-area table of the
@@ -19,15 +19,38 @@
 
 namespace uavloc {
 
+DistanceBand SignalDistanceBand(double s, const proto::SignalConfig& sig) {
+  const double weak = sig.weak_radius(), strong = sig.strong_radius();
+  const double moderate = sig.moderate_radius();
+  const double tol = std::max(1e-4, 3.0 * sig.noise_std());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr double kEps = 1e-6;
+  double lo = 0, hi = kInf;
+  if (sig.quantize()) {
+    // Sections by level q: 0 none, 1 weak, 2 moderate, 3 strong (level q / 3).
+    const double inner[4] = {weak, moderate, strong, 0};     // exclusive lower bound
+    const double outer[4] = {kInf, weak, moderate, strong};  // inclusive upper bound
+    int qa = 4, qb = -1, nearest = 0;
+    for (int q = 0; q < 4; ++q) {
+      if (std::abs(q / 3.0 - s) <= std::max(tol, 1e-3)) qa = std::min(qa, q), qb = q;
+      if (std::abs(q / 3.0 - s) < std::abs(nearest / 3.0 - s)) nearest = q;
+    }
+    if (qb < 0) qa = qb = nearest;
+    lo = qb == 3 ? 0 : inner[qb] + kEps;
+    hi = outer[qa] + kEps;
+  } else {
+    const double s_lo = s - tol, s_hi = std::min(1.0, s + tol);
+    lo = std::max(0.0, weak * (1 - s_hi)) - kEps;
+    hi = s_lo > 0 ? weak * (1 - s_lo) + kEps : kInf;
+  }
+  return {lo, hi};
+}
+
 void SignalBelief::Reset(int rows, int cols, int max_readings, const proto::EnvConfig& env) {
   rows_ = rows;
   cols_ = cols;
-  weak_ = env.signal().weak_radius();
-  strong_ = env.signal().strong_radius();
-  moderate_ = env.signal().moderate_radius();
+  signal_ = env.signal();
   near_ = env.detection().near_range();
-  quantize_ = env.signal().quantize();
-  tol_ = std::max(1e-4, 3.0 * env.signal().noise_std());
   const int n = rows * cols;
   delta_.assign(n, 0);
   out_.assign(n, 0);
@@ -90,27 +113,9 @@ void SignalBelief::Add(const SensorReading& r) {
 
 void SignalBelief::AddSignal(Cell p, double s) {
   // The distance interval [lo, hi] (hi = inf: "at least lo") this reading allows.
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  constexpr double kEps = 1e-6;
-  double lo = 0, hi = kInf;
-  if (quantize_) {
-    // Sections by level q: 0 none, 1 weak, 2 moderate, 3 strong (level q / 3).
-    const double inner[4] = {weak_, moderate_, strong_, 0};     // exclusive lower bound
-    const double outer[4] = {kInf, weak_, moderate_, strong_};  // inclusive upper bound
-    int qa = 4, qb = -1, nearest = 0;
-    for (int q = 0; q < 4; ++q) {
-      if (std::abs(q / 3.0 - s) <= std::max(tol_, 1e-3)) qa = std::min(qa, q), qb = q;
-      if (std::abs(q / 3.0 - s) < std::abs(nearest / 3.0 - s)) nearest = q;
-    }
-    if (qb < 0) qa = qb = nearest;
-    lo = qb == 3 ? 0 : inner[qb] + kEps;
-    hi = outer[qa] + kEps;
-  } else {
-    const double s_lo = s - tol_, s_hi = std::min(1.0, s + tol_);
-    lo = std::max(0.0, weak_ * (1 - s_hi)) - kEps;
-    hi = s_lo > 0 ? weak_ * (1 - s_lo) + kEps : kInf;
-  }
-  if (hi < kInf) {
+  const DistanceBand band = SignalDistanceBand(s, signal_);
+  const double lo = band.lo, hi = band.hi;
+  if (hi < std::numeric_limits<double>::infinity()) {
     ring_ = true;
     // Every cell outside the band violates it: +1 to all (the implicit offset)
     // and -1 inside the band, so only the disc is touched.
@@ -126,17 +131,11 @@ void SignalBelief::AddSignal(Cell p, double s) {
 
 namespace {
 
-constexpr int kBeliefClaimRadius = 2;
-constexpr int kSweepClaimRadius = 6;
-// Half-width of the box whose candidates a goal "sees": the largest box inside
-// the weak disc (4 sqrt 2 < 6), so arriving at a goal clears its whole box.
-// Tuning on test / test-large with 1 and 2 drones: half-width 4 and offset 1
-// beat 5 and 6 (at 6 the box corners outside the disc never clear and drones
-// dither) and offsets 3 and 6; keeping a goal until reached was worse than
-// re-scoring every step.
-constexpr int kGainRadius = 4;
-constexpr int kDistOffset = 1;  // score = gain / (moves + offset)
-
+// Goal constants (kGainRadius, kDistOffset, claim radii) live in baselines.h,
+// shared with `bayes`. Tuning on test / test-large with 1 and 2 drones: box
+// half-width 4 and offset 1 beat 5 and 6 (at 6 the box corners outside the
+// disc never clear and drones dither) and offsets 3 and 6; keeping a goal
+// until reached was worse than re-scoring every step.
 class BeliefPolicy final : public Policy {
  public:
   BeliefPolicy(const proto::EnvConfig& env, uint64_t seed) : env_(env), rng_(seed) {}
@@ -160,81 +159,39 @@ class BeliefPolicy final : public Policy {
         // searcher decides for one drone and hears the others' (peer_readings).
         const int swarm = std::max(drones, env_ctx[0].replica->drones());
         belief.Reset(first.map_rows, first.map_cols, (env_.max_steps() + 1) * swarm, env_);
-        stall_[e] = {};
+        stall_[e].Reset();
       }
       for (const DroneContext& c : env_ctx) {
         if (!Decides(c)) continue;
         for (const SensorReading& p : c.peer_readings) belief.Add(p);
         belief.Add(*c.reading);
       }
-      // Gain-per-move goals can in principle alternate without progress; after
-      // a long stall the env falls back to nearest-candidate goals, whose BFS
-      // distance shrinks every step, until the belief shrinks again.
-      Stall& stall = stall_[e];
-      if (belief.Candidates() != stall.candidates) {
-        stall = {belief.Candidates(), 0};
-      } else {
-        ++stall.steps;
+      // After a long stall the env falls back to nearest-candidate goals,
+      // whose BFS distance shrinks every step, until the belief shrinks again.
+      stall_[e].Update(belief.Candidates());
+      const bool sweep = !belief.HasRing() && !stall_[e].Stalled(first.map_rows, first.map_cols);
+      if (sweep) {
+        gain_.Build(belief.rows(), belief.cols(), [&](int i) { return belief.IsCandidate(i); });
       }
-      const bool sweep = !belief.HasRing() && stall.steps <= first.map_rows + first.map_cols;
-      if (sweep) CountCandidates(belief);
       auto search = [&](int d, auto&& allowed) {
-        const MapReplica& map = *env_ctx[d].replica;
-        const SensorReading& r = *env_ctx[d].reading;
-        ReplicaBfs& bfs = planner_.bfs();
-        if (sweep) {
-          // No signal yet: the reachable cell whose surroundings hold the most
-          // candidates per move (each reading rules out a disc of r_weak).
-          constexpr double kMaxGain = (2 * kGainRadius + 1) * (2 * kGainRadius + 1);
-          auto res = bfs.MaxScore(
-              map, r, {},
-              [&](int i, int dist) {
-                return allowed(i) ? Gain(belief, i) / double(dist + kDistOffset) : 0.0;
-              },
-              [&](int dist) { return kMaxGain / double(dist + kDistOffset); });
-          if (res.action >= 0) return res;
-        }
-        auto res =
-            bfs.Nearest(map, r, {}, [&](int i) { return belief.IsCandidate(i) && allowed(i); });
-        if (res.action >= 0) return res;
-        // Candidates unreachable on this replica (noisy readings): the most
-        // consistent reachable cell instead.
-        return bfs.MinKey(map, r, {}, [&](int i) { return allowed(i) ? belief.Key(i) : -1; });
+        return SearchGoal(
+            planner_.bfs(), *env_ctx[d].replica, *env_ctx[d].reading, sweep,
+            [&](int i) { return gain_.Sum(i, kGainRadius); },
+            [&](int i) { return belief.IsCandidate(i); }, [&](int i) { return belief.Key(i); },
+            allowed);
       };
-      planner_.Plan(env_ctx, sweep ? kSweepClaimRadius : kBeliefClaimRadius, search, rng_,
+      planner_.Plan(env_ctx, sweep ? kSweepClaimRadius : kPinnedClaimRadius, search, rng_,
                     env_actions);
     }
   }
 
  private:
-  // Summed-area table of the candidate indicator: Gain() in O(1).
-  void CountCandidates(const SignalBelief& b) {
-    const int rows = b.rows(), cols = b.cols(), w = cols + 1;
-    sat_.assign(size_t(rows + 1) * w, 0);
-    for (int row = 0; row < rows; ++row) {
-      for (int col = 0; col < cols; ++col) {
-        sat_[(row + 1) * w + col + 1] = sat_[row * w + col + 1] + sat_[(row + 1) * w + col] -
-                                        sat_[row * w + col] + b.IsCandidate(row * cols + col);
-      }
-    }
-  }
-  int Gain(const SignalBelief& b, int i) const {
-    const int cols = b.cols(), w = cols + 1, row = i / cols, col = i % cols;
-    const int r0 = std::max(0, row - kGainRadius), r1 = std::min(b.rows(), row + kGainRadius + 1);
-    const int c0 = std::max(0, col - kGainRadius), c1 = std::min(cols, col + kGainRadius + 1);
-    return sat_[r1 * w + c1] - sat_[r0 * w + c1] - sat_[r1 * w + c0] + sat_[r0 * w + c0];
-  }
-
   proto::EnvConfig env_;
   std::mt19937_64 rng_;
   SwarmPlanner planner_;
   std::vector<SignalBelief> belief_;
-  std::vector<int32_t> sat_;
-  struct Stall {
-    int candidates = -1;  // belief size when it last shrank
-    int steps = 0;        // steps since then
-  };
-  std::vector<Stall> stall_;
+  BoxSums gain_;  // candidates per box (sweep only)
+  std::vector<StallWatch> stall_;
 };
 
 }  // namespace

@@ -101,6 +101,7 @@ std::unique_ptr<Policy> MakeBaselinePolicy(const std::string& name, const proto:
   if (name == "frontier") return MakeFrontierPolicy(seed);
   if (name == "belief") return MakeBeliefPolicy(env, seed);
   if (name == "oracle") return MakeOraclePolicy(env, seed);
+  if (name == "bayes") return MakeBayesPolicy(env, seed);
   return nullptr;
 }
 

@@ -1,4 +1,4 @@
-// The one policy interface: baselines (random, frontier, belief, oracle) and the
+// The one policy interface: baselines (random, frontier, belief, oracle, bayes) and the
 // learned recurrent policy all decide through it, batched over envs x drones.
 #pragma once
 
@@ -38,7 +38,7 @@ class Policy {
                    std::span<int> actions) = 0;
 };
 
-// "random", "frontier", "belief" or "oracle"; nullptr for another name.
+// "random", "frontier", "belief", "oracle" or "bayes"; nullptr for another name.
 std::unique_ptr<Policy> MakeBaselinePolicy(const std::string& name, const proto::EnvConfig& env,
                                            uint64_t seed);
 

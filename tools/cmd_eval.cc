@@ -22,7 +22,7 @@
 
 namespace uavloc::cli {
 
-inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle";
+inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle, bayes";
 
 // A baseline by name, else a checkpoint / exported policy file.
 std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
