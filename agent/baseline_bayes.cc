@@ -15,6 +15,7 @@
 // Work per step: a posterior update per reading (TargetPosterior's cost), a
 // summed-area table of the weights (sweep only) and early-stopping BFS.
 #include "agent/baselines.h"
+#include "agent/goal_search.h"
 #include "agent/target_posterior.h"
 
 namespace uavloc {

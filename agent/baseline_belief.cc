@@ -16,6 +16,7 @@
 #include <limits>
 
 #include "agent/baselines.h"
+#include "agent/goal_search.h"
 
 namespace uavloc {
 
@@ -131,7 +132,7 @@ void SignalBelief::AddSignal(Cell p, double s) {
 
 namespace {
 
-// Goal constants (kGainRadius, kDistOffset, claim radii) live in baselines.h,
+// Goal constants (kGainRadius, kDistOffset, claim radii) live in goal_search.h,
 // shared with `bayes`. Tuning on test / test-large with 1 and 2 drones: box
 // half-width 4 and offset 1 beat 5 and 6 (at 6 the box corners outside the
 // disc never clear and drones dither) and offsets 3 and 6; keeping a goal

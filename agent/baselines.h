@@ -130,71 +130,6 @@ class SwarmPlanner {
   std::vector<uint8_t> assigned_, waived_;
 };
 
-// Goal choice shared by `belief` and `bayes` (tuned for belief on test /
-// test-large with 1 and 2 drones: see baseline_belief.cc).
-// Half-width of the box whose candidates a goal "sees": the largest box inside
-// the weak disc (4 sqrt 2 < 6), so arriving at a goal clears its whole box.
-inline constexpr int kGainRadius = 4;
-inline constexpr int kDistOffset = 1;         // sweep score = gain / (moves + offset)
-inline constexpr int kSweepClaimRadius = 6;   // peers' goals kept apart while sweeping
-inline constexpr int kPinnedClaimRadius = 2;  // ... and once the target is pinned
-
-// Summed-area table of a per-cell weight, for box sums in O(1).
-class BoxSums {
- public:
-  // weight(index) for every cell of a rows x cols map.
-  template <class Weight>
-  void Build(int rows, int cols, Weight&& weight);
-  // Sum of the weights within Chebyshev distance `radius` of cell `index`.
-  double Sum(int index, int radius) const;
-
- private:
-  int rows_ = 0, cols_ = 0;
-  std::vector<double> sat_;
-};
-
-// One drone's goal: while `sweep`, the reachable cell of largest
-// gain(i) / (moves + kDistOffset) (gain <= (2 kGainRadius + 1)^2); else, or
-// if none scores, the nearest cell with is_candidate(i); else the reachable
-// cell of smallest key(i) >= 0 (candidates unreachable on this replica). Only
-// cells with allowed(i) (SwarmPlanner's claims).
-template <class Gain, class IsCandidate, class Key, class Allowed>
-ReplicaBfs::Result SearchGoal(ReplicaBfs& bfs, const MapReplica& map, const SensorReading& r,
-                              bool sweep, Gain&& gain, IsCandidate&& is_candidate, Key&& key,
-                              Allowed&& allowed) {
-  if (sweep) {
-    constexpr double kMaxGain = (2 * kGainRadius + 1) * (2 * kGainRadius + 1);
-    auto res = bfs.MaxScore(
-        map, r, {},
-        [&](int i, int dist) { return allowed(i) ? gain(i) / double(dist + kDistOffset) : 0.0; },
-        [&](int dist) { return kMaxGain / double(dist + kDistOffset); });
-    if (res.action >= 0) return res;
-  }
-  auto res = bfs.Nearest(map, r, {}, [&](int i) { return is_candidate(i) && allowed(i); });
-  if (res.action >= 0) return res;
-  return bfs.MinKey(map, r, {}, [&](int i) { return allowed(i) ? key(i) : -1; });
-}
-
-// Gain-per-move goals can in principle alternate without progress: Stalled()
-// turns true once the candidate count has not changed for rows + cols steps.
-class StallWatch {
- public:
-  void Reset() { candidates_ = -1, steps_ = 0; }
-  // Call once per step with the current candidate count.
-  void Update(int candidates) {
-    if (candidates != candidates_) {
-      candidates_ = candidates, steps_ = 0;
-    } else {
-      ++steps_;
-    }
-  }
-  bool Stalled(int rows, int cols) const { return steps_ > rows + cols; }
-
- private:
-  int candidates_ = -1;  // candidate count when it last changed
-  int steps_ = 0;        // steps since then
-};
-
 // The target distances d a signal reading s allows under DESIGN's ideal model
 // (SignalBelief's rule; TargetPosterior uses it too): lo <= d <= hi, hi = +inf
 // when s says only "at least lo" (s = 0, or the none section). s > 0 means d =
@@ -264,26 +199,6 @@ std::unique_ptr<Policy> MakeOraclePolicy(const proto::EnvConfig& env, uint64_t s
 std::unique_ptr<Policy> MakeBayesPolicy(const proto::EnvConfig& env, uint64_t seed);
 
 // ------------------------------------------------------------ template bodies
-
-template <class Weight>
-void BoxSums::Build(int rows, int cols, Weight&& weight) {
-  rows_ = rows, cols_ = cols;
-  const int w = cols + 1;
-  sat_.assign(size_t(rows + 1) * w, 0.0);
-  for (int row = 0; row < rows; ++row) {
-    for (int col = 0; col < cols; ++col) {
-      sat_[(row + 1) * w + col + 1] = sat_[row * w + col + 1] + sat_[(row + 1) * w + col] -
-                                      sat_[row * w + col] + double(weight(row * cols + col));
-    }
-  }
-}
-
-inline double BoxSums::Sum(int index, int radius) const {
-  const int w = cols_ + 1, row = index / cols_, col = index % cols_;
-  const int r0 = std::max(0, row - radius), r1 = std::min(rows_, row + radius + 1);
-  const int c0 = std::max(0, col - radius), c1 = std::min(cols_, col + radius + 1);
-  return sat_[r1 * w + c1] - sat_[r0 * w + c1] - sat_[r1 * w + c0] + sat_[r0 * w + c0];
-}
 
 template <class Visit>
 void ReplicaBfs::Run(const MapReplica& map, const SensorReading& r, std::span<const Cell> blocked,
