@@ -10,7 +10,8 @@
 //     heard): Phi((sensitivity - mu_c) / sigma); else Gaussian in dB. The
 //     shadowing belongs to the receiving cell, so a second reading at a cell
 //     repeats the first one's error: with a fixed target only a cell's first
-//     reading counts (counting repeats made the posterior overconfident).
+//     reading counts (counting repeats, on `test` with 1 drone: 99 % success
+//     and 63.3 steps instead of 100 % and 58.3).
 //   * ideal (DESIGN, common/signal.h): SignalBelief's distance band
 //     (SignalDistanceBand): log-likelihood 0 inside, -kViolationNats outside,
 //     so the most probable cells are exactly SignalBelief's candidates.

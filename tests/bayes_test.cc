@@ -200,6 +200,24 @@ TEST(BayesPolicy, FindsTheTargetWithTheRadioModel) {
   }
 }
 
+// GIVEN two targets in different rooms WHEN `bayes` flies one drone, with the
+// ideal signal and with the radio model THEN it finds both without a crash.
+TEST(BayesPolicy, FindsEveryTargetOfSeveral) {
+  Scenario s = Rooms();
+  s.extra_targets = {{4, 12}};
+  const std::vector<Scenario> maps = {s};
+  for (bool radio : {false, true}) {
+    proto::EnvConfig env = RadioEnv();
+    env.mutable_radio()->set_enabled(radio);
+    env.set_targets(2);
+    auto policy = MakeBaselinePolicy("bayes", env, 5);
+    const EvalReport rep = Evaluate(*policy, maps, 1, env);
+    ASSERT_EQ(rep.episodes.size(), 1u);
+    EXPECT_TRUE(rep.episodes[0].success) << "radio " << radio;
+    EXPECT_EQ(rep.episodes[0].crashes, 0) << "radio " << radio;
+  }
+}
+
 // GIVEN the same seed WHEN `bayes` runs twice with a moving target THEN every
 // drone flies the same path.
 TEST(BayesPolicy, SameSeedSameActions) {
