@@ -13,7 +13,7 @@ namespace uavloc {
 namespace {
 
 // Cells this far below the maximum can never come back with a fixed target
-// (the ideal model's levels: ~28 violations; radio: ~24 sigma).
+// (the ideal model's levels: ~28 violations; radio: ~34 sigma).
 constexpr double kPrune = 1e-250;
 
 // log Phi(z), finite for every z (the tail asymptote where erfc underflows).
@@ -32,11 +32,7 @@ void TargetPosterior::Reset(int rows, int cols, const proto::EnvConfig& env) {
   one_sided_ = env.targets() > 1;
   moving_ = env.target_speed() > 0.f;
   ring_ = false;
-  // RadioModel::MeanRssi without its shadowing term: the same model with a
-  // zero shadowing spread (radio.cc then adds exactly 0).
-  proto::RadioConfig mean_cfg = env.radio();
-  mean_cfg.set_shadowing_std_db(0.f);
-  radio_mean_ = RadioModel(mean_cfg);
+  radio_ = RadioModel(env.radio());
   const double q = env.radio().quantum_db();
   sigma_db_ = std::sqrt(std::pow(double(env.radio().shadowing_std_db()), 2) +
                         std::pow(double(env.radio().noise_std_db()), 2) + q * q / 12.0);
@@ -108,14 +104,24 @@ double TargetPosterior::LogLikelihood(Cell p, double s, const DistanceBand& band
     const bool ok = one_sided_ ? d >= band.lo : (d >= band.lo && d <= band.hi);
     return ok ? 0.0 : -kViolationNats;
   }
-  const double mu = radio_mean_.MeanRssi(walls_, p, c, 0);
-  const double rssi = radio_mean_.Denormalise(float(s));
+  const int known_walls = WallsBetween(walls_, p, c);
+  double mu = radio_.MeanRssiWithoutShadowing(p, c, known_walls);
+  double sigma_db = sigma_db_;
+  // Each unknown cell on the way is a wall with probability kUnknownWallRate:
+  // the wall loss they add has mean L u w and variance L^2 u w (1 - w).
+  const int unknown = WallsBetween(unseen_, p, c) - known_walls;
+  if (unknown > 0) {
+    const double loss = env_.radio().wall_loss_db(), w = kUnknownWallRate;
+    mu -= loss * w * unknown;
+    sigma_db = std::sqrt(sigma_db * sigma_db + loss * loss * w * (1 - w) * unknown);
+  }
+  const double rssi = radio_.Denormalise(float(s));
   const double sens = env_.radio().sensitivity_dbm();
-  if (s <= 0) return LogPhi((sens - mu) / sigma_db_);
-  if (one_sided_) return LogPhi((rssi + 0.5 * env_.radio().quantum_db() - mu) / sigma_db_);
-  if (s >= 1) return LogPhi((mu - rssi) / sigma_db_);  // clamped at the top: at least rssi
-  const double z = (rssi - mu) / sigma_db_;
-  return -0.5 * z * z;
+  if (s <= 0) return LogPhi((sens - mu) / sigma_db);
+  if (one_sided_) return LogPhi((rssi + 0.5 * env_.radio().quantum_db() - mu) / sigma_db);
+  if (s >= 1) return LogPhi((mu - rssi) / sigma_db);  // clamped at the top: at least rssi
+  const double z = (rssi - mu) / sigma_db;
+  return -0.5 * z * z - std::log(sigma_db);  // sigma differs per cell
 }
 
 void TargetPosterior::RuleOutDetected(Cell p) {

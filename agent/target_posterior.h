@@ -4,10 +4,16 @@
 // cells not known as obstacles.
 // Likelihood of a reading (position p, normalised signal s) for a target at c:
 //   * radio (env.radio.enabled): RSSI = RadioModel::Denormalise(s); the mean
-//     mu_c is path loss + wall loss on the walls the replicas know (unknown
-//     cells count as free) — the per-cell shadowing is unknowable, so it goes
-//     into sigma^2 = shadowing^2 + noise^2 + quantum^2 / 12. s = 0 (nothing
-//     heard): Phi((sensitivity - mu_c) / sigma); else Gaussian in dB. The
+//     mu_c is path loss + wall loss on the walls the replicas know — the
+//     per-cell shadowing is unknowable, so it goes into sigma^2 =
+//     shadowing^2 + noise^2 + quantum^2 / 12. A cell the replicas have not
+//     seen (neither visited nor a known wall) on the line is a wall with
+//     probability kUnknownWallRate: mu_c drops and sigma^2 grows by that
+//     expected loss and its variance. (Counting unknown cells as free, a
+//     first reading through unseen walls looked like a far target for good:
+//     on test-large with 1 drone 82 % success and 322.9 steps instead of 100 %
+//     and 165.2.) s = 0 (nothing heard): Phi((sensitivity - mu_c) / sigma);
+//     else Gaussian in dB. The
 //     shadowing belongs to the receiving cell, so a second reading at a cell
 //     repeats the first one's error: with a fixed target only a cell's first
 //     reading counts (counting repeats, on `test` with 1 drone: 99 % success
@@ -29,7 +35,7 @@
 // Moving target (env.target_speed v > 0): Predict() is the Bayes filter's
 // motion step — with probability v the target moves to a uniformly drawn
 // neighbour it can enter under Grid::MoveCrashes on the known walls.
-// Cost per reading O(live cells) (radio: times a WallsBetween walk); cells
+// Cost per reading O(live cells) (radio: times two WallsBetween walks); cells
 // below 1e-250 of the maximum are dropped for good with a fixed target.
 // Not thread-safe.
 #pragma once
@@ -51,8 +57,12 @@ class TargetPosterior {
   // Log-likelihood of one ideal-model violation; levels of the ideal
   // posterior are this far apart, far beyond any radio-driven ratio.
   static constexpr double kViolationNats = 20.0;
+  // Radio: the chance that a cell not yet seen is a wall. Tuned on test and
+  // test-large (1 and 2 drones): 0.15, 0.2, 0.25 and 0.3 within noise of each
+  // other, 0.1 clearly worse, 0 (unseen = free) much worse.
+  static constexpr double kUnknownWallRate = 0.2;
 
-  TargetPosterior() : radio_mean_(proto::RadioConfig{}) {}
+  TargetPosterior() : radio_(proto::RadioConfig{}) {}
   // New episode on a rows x cols map (uniform prior, nothing known).
   void Reset(int rows, int cols, const proto::EnvConfig& env);
   // Learns the obstacles and visited cells of a replica of this episode's
@@ -93,7 +103,7 @@ class TargetPosterior {
   int rows_ = 0, cols_ = 0;
   proto::EnvConfig env_;
   bool radio_on_ = false, one_sided_ = false, moving_ = false, ring_ = false;
-  RadioModel radio_mean_;  // env.radio without shadowing: the predictable mean
+  RadioModel radio_;  // env.radio
   double sigma_db_ = 1, level_nats_ = kViolationNats;
   std::vector<double> p_, next_;
   std::vector<int32_t> live_;    // cells with p > 0

@@ -52,12 +52,16 @@ double Shadowing(uint64_t seed, int index, double std_db) {
   return std_db * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-double RadioModel::MeanRssi(const Grid& g, Cell at, Cell target, uint64_t shadow_seed) const {
+double RadioModel::MeanRssiWithoutShadowing(Cell at, Cell target, int walls) const {
   const double cells = std::hypot(double(at.row - target.row), double(at.col - target.col));
   const double meters = std::max(1.0, cells * double(cfg_.meters_per_cell()));
   return double(cfg_.tx_power_dbm()) - double(cfg_.path_loss_1m_db()) -
          10.0 * double(cfg_.path_loss_exponent()) * std::log10(meters) -
-         double(cfg_.wall_loss_db()) * WallsBetween(g, at, target) +
+         double(cfg_.wall_loss_db()) * walls;
+}
+
+double RadioModel::MeanRssi(const Grid& g, Cell at, Cell target, uint64_t shadow_seed) const {
+  return MeanRssiWithoutShadowing(at, target, WallsBetween(g, at, target)) +
          Shadowing(shadow_seed, at.row * g.cols() + at.col, double(cfg_.shadowing_std_db()));
 }
 

@@ -35,6 +35,9 @@ class RadioModel {
   // Mean RSSI in dBm at `at` from a target at `target` (path loss, walls,
   // shadowing; no noise, not quantised). Closer than 1 m reads as 1 m.
   double MeanRssi(const Grid& g, Cell at, Cell target, uint64_t shadow_seed) const;
+  // The same mean without the shadowing, for `walls` walls crossed: what a
+  // searcher that knows walls but not the shadowing predicts.
+  double MeanRssiWithoutShadowing(Cell at, Cell target, int walls) const;
   // One report: mean + N(0, noise_std_db) (no noise when rng is null),
   // rounded to quantum_db.
   double ReportedRssi(const Grid& g, Cell at, Cell target, uint64_t shadow_seed,
