@@ -4,20 +4,21 @@
 // cells not known as obstacles.
 // Likelihood of a reading (position p, normalised signal s) for a target at c:
 //   * radio (env.radio.enabled): RSSI = RadioModel::Denormalise(s); the mean
-//     mu_c is path loss + wall loss on the walls the replicas know — the
+//     mu_c is MeanRssiWithoutShadowing on the walls the replicas know — the
 //     per-cell shadowing is unknowable, so it goes into sigma^2 =
-//     shadowing^2 + noise^2 + quantum^2 / 12. A cell the replicas have not
-//     seen (neither visited nor a known wall) on the line is a wall with
-//     probability kUnknownWallRate: mu_c drops and sigma^2 grows by that
-//     expected loss and its variance. (Counting unknown cells as free, a
-//     first reading through unseen walls looked like a far target for good:
-//     on test-large with 1 drone 82 % success and 322.9 steps instead of 100 %
-//     and 165.2.) s = 0 (nothing heard): Phi((sensitivity - mu_c) / sigma);
-//     else Gaussian in dB. The
-//     shadowing belongs to the receiving cell, so a second reading at a cell
-//     repeats the first one's error: with a fixed target only a cell's first
-//     reading counts (counting repeats, on `test` with 1 drone: 99 % success
-//     and 63.3 steps instead of 100 % and 58.3).
+//     shadowing^2 + noise^2 + quantum^2 / 12. s = 0 (nothing heard):
+//     Phi((sensitivity - mu_c) / sigma); else Gaussian in dB.
+//     A cell the replicas have not seen (neither visited nor a known wall) on
+//     the line is a wall with probability kUnknownWallRate: mu_c drops by the
+//     expected loss and sigma^2 grows by its variance. Counting unseen cells
+//     as free, a first reading through unseen walls looked like a far target
+//     for good (test-large, 1 drone: 82 % success and 322.9 steps instead of
+//     100 % and 165.2).
+//     The shadowing belongs to the receiving cell, so a second reading at a
+//     cell repeats the first one's error: with a fixed target only a cell's
+//     first reading counts. That is also cheaper; counting repeats instead
+//     cost slightly more steps (test, 1 / 2 drones: 46.0 / 29.4 instead of
+//     45.4 / 29.1; test-large, 1 drone: 167.6 instead of 165.2).
 //   * ideal (DESIGN, common/signal.h): SignalBelief's distance band
 //     (SignalDistanceBand): log-likelihood 0 inside, -kViolationNats outside,
 //     so the most probable cells are exactly SignalBelief's candidates.
