@@ -66,9 +66,8 @@ class BayesPolicy final : public Policy {
       auto search = [&](int d, auto&& allowed) {
         return SearchGoal(
             planner_.bfs(), *env_ctx[d].replica, *env_ctx[d].reading, sweep,
-            [&](int i) { return gain_.Sum(i, kGainRadius); },
-            [&](int i) { return post.IsTop(i); }, [&](int i) { return post.Level(i); },
-            allowed);
+            [&](int i) { return gain_.Sum(i, kGainRadius); }, [&](int i) { return post.IsTop(i); },
+            [&](int i) { return post.Level(i); }, allowed);
       };
       planner_.Plan(env_ctx, sweep ? kSweepClaimRadius : kPinnedClaimRadius, search, rng_,
                     env_actions);

@@ -47,9 +47,14 @@ void TargetPosterior::Reset(int rows, int cols, const proto::EnvConfig& env) {
   reads_.assign(n, 0);
   live_.resize(n);
   for (int i = 0; i < n; ++i) live_[i] = i;
-  walls_ = Grid(rows, cols);
-  unseen_ = Grid(rows, cols);
-  for (int i = 0; i < n; ++i) unseen_.SetObstacle(unseen_.CellAt(i), true);
+  if (walls_.rows() != rows || walls_.cols() != cols) {  // else reuse: no allocation
+    walls_ = Grid(rows, cols);
+    unseen_ = Grid(rows, cols);
+  }
+  for (int i = 0; i < n; ++i) {
+    walls_.SetObstacle(walls_.CellAt(i), false);
+    unseen_.SetObstacle(unseen_.CellAt(i), true);
+  }
   Normalise();
 }
 

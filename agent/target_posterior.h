@@ -64,7 +64,8 @@ class TargetPosterior {
   static constexpr double kUnknownWallRate = 0.2;
 
   TargetPosterior() : radio_(proto::RadioConfig{}) {}
-  // New episode on a rows x cols map (uniform prior, nothing known).
+  // New episode on a rows x cols map (uniform prior, nothing known). Reuses
+  // its buffers: allocates only when the map grows.
   void Reset(int rows, int cols, const proto::EnvConfig& env);
   // Learns the obstacles and visited cells of a replica of this episode's
   // map (call for each replica; knowledge only grows). Zeroes new obstacles.
@@ -107,10 +108,10 @@ class TargetPosterior {
   RadioModel radio_;  // env.radio
   double sigma_db_ = 1, level_nats_ = kViolationNats;
   std::vector<double> p_, next_;
-  std::vector<int32_t> live_;    // cells with p > 0
-  std::vector<uint8_t> reads_;   // readings taken per cell (saturating)
-  Grid walls_;                   // known obstacles (unknown = free)
-  Grid unseen_;                  // not known free (unknown = obstacle), for line of sight
+  std::vector<int32_t> live_;   // cells with p > 0
+  std::vector<uint8_t> reads_;  // readings taken per cell (saturating)
+  Grid walls_;                  // known obstacles (unknown = free)
+  Grid unseen_;                 // not known free (unknown = obstacle), for line of sight
   double max_p_ = 0, top_ = 0;
   int top_count_ = 0;
 };

@@ -81,9 +81,7 @@ proto::EnvConfig RadioEnv() {
 // A radio reading at p of a target at t on grid g (shadowing of seed 7).
 SensorReading RadioAt(const Grid& g, Cell p, Cell t, const proto::EnvConfig& env) {
   const RadioModel radio(env.radio());
-  SensorReading r = At(p, radio.Normalise(radio.ReportedRssi(g, p, t, 7, nullptr)), g.rows(),
-                       g.cols());
-  return r;
+  return At(p, radio.Normalise(radio.ReportedRssi(g, p, t, 7, nullptr)), g.rows(), g.cols());
 }
 
 // GIVEN heard radio readings around a target on an open map WHEN the
