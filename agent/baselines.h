@@ -7,6 +7,8 @@
 //   belief    keeps the set of cells where the target can still be given every
 //             signal reading so far; until a signal > 0 it sweeps (goal: most
 //             candidates per move), then walks to the nearest candidate;
+//   bayes     a grid posterior over the target's cell (ideal signal or the
+//             radio model, several or moving targets); plans like belief;
 //   oracle    reads the ground truth and follows a shortest path to the nearest
 //             localizing cell (a lower bound on steps; DESIGN §2 "oracle").
 // All are batched over envs x drones (row e * drones + d) and keep per-env
@@ -128,6 +130,17 @@ class SwarmPlanner {
   std::vector<uint8_t> assigned_, waived_;
 };
 
+// The target distances d a signal reading s allows under DESIGN's ideal model
+// (SignalBelief's rule; TargetPosterior uses it too): lo <= d <= hi, hi = +inf
+// when s says only "at least lo" (s = 0, or the none section). s > 0 means d =
+// weak_radius (1 - s) within a tolerance of 1e-4 or 3 noise_std; quantised,
+// the distance range of the sections within that tolerance of s (else the
+// nearest section).
+struct DistanceBand {
+  double lo = 0, hi = 0;
+};
+DistanceBand SignalDistanceBand(double s, const proto::SignalConfig& sig);
+
 // The belief over target cells from signal readings (the `belief` baseline,
 // exposed for tests). Each reading at cell p with strength s constrains the
 // target distance d = |p - target|: s = 0 means d >= r_weak, s > 0 means
@@ -165,8 +178,9 @@ class SignalBelief {
   template <class F>
   void ForDisc(Cell p, double radius, F&& f);
   int rows_ = 0, cols_ = 0;
-  double weak_ = 6, strong_ = 1, moderate_ = 3, near_ = 1.5, tol_ = 1e-4;
-  bool quantize_ = false, ring_ = false;
+  proto::SignalConfig signal_;
+  double near_ = 1.5;
+  bool ring_ = false;
   std::vector<int32_t> delta_;
   std::vector<uint8_t> out_;
   std::vector<int32_t> hist_;  // count of cells not ruled out per delta level
@@ -175,11 +189,14 @@ class SignalBelief {
   int readings_ = 0, max_readings_ = 0;
 };
 
-// The four baselines (MakeBaselinePolicy in agent/policy.h dispatches by name).
+// The baselines (MakeBaselinePolicy in agent/policy.h dispatches by name).
 std::unique_ptr<Policy> MakeRandomPolicy(uint64_t seed);
 std::unique_ptr<Policy> MakeFrontierPolicy(uint64_t seed);
 std::unique_ptr<Policy> MakeBeliefPolicy(const proto::EnvConfig& env, uint64_t seed);
 std::unique_ptr<Policy> MakeOraclePolicy(const proto::EnvConfig& env, uint64_t seed);
+// `bayes`: a Bayesian searcher on TargetPosterior (agent/target_posterior.h),
+// planned like `belief` (agent/baseline_bayes.cc).
+std::unique_ptr<Policy> MakeBayesPolicy(const proto::EnvConfig& env, uint64_t seed);
 
 // ------------------------------------------------------------ template bodies
 
