@@ -28,6 +28,16 @@ InputGroups InputGroupsOfWidth(int dim) {
                               " inputs: no observation has that width (allowed: " + allowed + ")");
 }
 
+namespace {
+
+// The searcher behind the belief inputs (env.input_searcher: validated by the
+// config loader to "belief" or "bayes").
+std::unique_ptr<Policy> MakeInputSearcher(const proto::EnvConfig& env) {
+  return env.input_searcher() == "bayes" ? MakeBayesPolicy(env, 0) : MakeBeliefPolicy(env, 0);
+}
+
+}  // namespace
+
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
     : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs()}) {}
 
@@ -39,7 +49,7 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
   replica_.ShareReadings(env.share_readings(), env.share_readings() && inputs_.belief);
   if (inputs_.belief) {
     searcher_.env = env;
-    searcher_.policy = MakeBeliefPolicy(env, 0);
+    searcher_.policy = MakeInputSearcher(env);
   }
   if (!inputs_.coverage) return;
   const float radius = env.signal().weak_radius();
@@ -192,12 +202,12 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
 }
 
 DroneView::Searcher::Searcher(const Searcher& o)
-    : env(o.env), policy(o.policy ? MakeBeliefPolicy(o.env, 0) : nullptr) {}
+    : env(o.env), policy(o.policy ? MakeInputSearcher(o.env) : nullptr) {}
 
 DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
   if (this != &o) {
     env = o.env;
-    policy = o.policy ? MakeBeliefPolicy(o.env, 0) : nullptr;
+    policy = o.policy ? MakeInputSearcher(o.env) : nullptr;
     episode_start = true;
   }
   return *this;

@@ -65,6 +65,7 @@ const std::vector<Rule>& Rules() {
       {"env.detection.los_range", [](const C& c) { return c.env().detection().los_range() >= 0; }, ">= 0"},
       {"env.targets", [](const C& c) { return c.env().targets() >= 1 && c.env().targets() <= kMaxTargets; }, "1..8"},
       {"env.target_speed", [](const C& c) { return c.env().target_speed() >= 0 && c.env().target_speed() < 1; }, "[0, 1) (moves per step; a drone makes 1)"},
+      {"env.input_searcher", [](const C& c) { return c.env().input_searcher() == "belief" || c.env().input_searcher() == "bayes"; }, "\"belief\" or \"bayes\""},
       {"env.map_delta_drop", [](const C& c) { return c.env().map_delta_drop() >= 0 && c.env().map_delta_drop() <= 1; }, "0..1"},
       {"env.map_delta_delay", [](const C& c) { return c.env().map_delta_delay() >= 0 && c.env().map_delta_delay() <= 1000; }, "0..1000"},
       {"env.map_full_sync_every", [](const C& c) { return c.env().map_full_sync_every() >= 1; }, ">= 1"},

@@ -258,36 +258,43 @@ proto::EnvConfig BeliefInputsEnv() {
   return env;
 }
 
-// The belief inputs are the one-hot move of a `belief` searcher that sees the
-// same readings and replica: flying by them is flying the searcher.
+// The belief inputs are the one-hot move of the env.input_searcher (`belief`,
+// or `bayes` under the radio model) that sees the same readings and replica:
+// flying by them is flying the searcher — also in a copied view (evaluation
+// copies one per drone).
 TEST(DroneView, BeliefInputsAreTheSearchersMove) {
-  const proto::EnvConfig env = BeliefInputsEnv();
-  const Scenario s = TwoRooms();
-  World w(env);
-  w.Reset(s, 1, 0);
-  DroneView v(env, false);
-  ASSERT_EQ(v.obs_dim(), 33);
-  const std::unique_ptr<Policy> belief = MakeBaselinePolicy("belief", env, 0);
-  v.OnReset(w.readings()[0], 1, 0);
-  std::vector<float> obs(33);
-  for (bool start = true; !w.done(); start = false) {
-    const SensorReading& r = w.readings()[0];
-    if (!start) v.OnStep(r);
-    v.Observe(r, obs);
-    DroneContext ctx{&r, &v.replica(), obs, start, nullptr, {}, {}};
-    int want = -1;
-    belief->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
-    const std::vector<float> hint(obs.begin() + 25, obs.end());
-    ASSERT_EQ(std::count(hint.begin(), hint.end(), 1.f), 1) << "step " << w.step();
-    ASSERT_EQ(hint[size_t(want)], 1.f) << "step " << w.step();
-    w.Step(std::span(&want, 1));
+  for (const std::string searcher : {"belief", "bayes"}) {
+    proto::EnvConfig env = BeliefInputsEnv();
+    env.set_input_searcher(searcher);
+    if (searcher == "bayes") env.mutable_radio()->set_enabled(true);
+    const Scenario s = TwoRooms();
+    World w(env);
+    w.Reset(s, 1, 0);
+    const std::vector<DroneView> views(1, DroneView(env, false));
+    DroneView v = views[0];
+    ASSERT_EQ(v.obs_dim(), 33);
+    const std::unique_ptr<Policy> policy = MakeBaselinePolicy(searcher, env, 0);
+    v.OnReset(w.readings()[0], 1, 0);
+    std::vector<float> obs(33);
+    for (bool start = true; !w.done(); start = false) {
+      const SensorReading& r = w.readings()[0];
+      if (!start) v.OnStep(r);
+      v.Observe(r, obs);
+      DroneContext ctx{&r, &v.replica(), obs, start, nullptr, {}, {}};
+      int want = -1;
+      policy->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
+      const std::vector<float> hint(obs.begin() + 25, obs.end());
+      ASSERT_EQ(std::count(hint.begin(), hint.end(), 1.f), 1) << searcher << " step " << w.step();
+      ASSERT_EQ(hint[size_t(want)], 1.f) << searcher << " step " << w.step();
+      w.Step(std::span(&want, 1));
+    }
+    EXPECT_TRUE(w.success()) << searcher;
+    EXPECT_LT(w.step(), 150) << searcher;
+    // Once the episode is over the drone decides nothing: all 0.
+    v.OnStep(w.readings()[0]);
+    v.Observe(w.readings()[0], obs);
+    EXPECT_EQ(std::count(obs.begin() + 25, obs.end(), 0.f), 8) << searcher;
   }
-  EXPECT_TRUE(w.success());
-  EXPECT_LT(w.step(), 150);
-  // Once the episode is over the drone decides nothing: all 0.
-  v.OnStep(w.readings()[0]);
-  v.Observe(w.readings()[0], obs);
-  EXPECT_EQ(std::count(obs.begin() + 25, obs.end(), 0.f), 8);
 }
 
 // env.share_readings: a peer's readings reach this drone's searcher through
