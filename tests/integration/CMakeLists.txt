@@ -26,8 +26,10 @@ if(UAVLOC_WITH_DDS)
   # The same with shared readings and the drone-cell mask (the swarm configs'
   # options): the DDS agents' searchers hear each other's readings as in-process.
   uavloc_integration(decentralized_eval_shared_readings 214 eval.sh fastdds shared)
+  # Two moving targets (env.targets, env.target_speed) on test-multi.
+  uavloc_integration(decentralized_eval_targets 214 eval.sh cyclonedds targets)
   set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
-                       PROPERTIES RESOURCE_LOCK domain214)
+                       integration.decentralized_eval_targets PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)

@@ -8,6 +8,9 @@ source "$(dirname "$0")/common.sh"
 two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
      --set topology.member_timeout_ms=6000)
 [ "${2:-}" = shared ] && two+=(--set env.share_readings=true --set env.mask_drone_cells=true)
+suite=test
+# Beyond the paper: two targets that walk, on their suite (the world alone knows them).
+[ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
 # GIVEN a checkpoint: the shipped two-drone policy (real, long episodes), or
 # one in-process update if the tree has none
 policy="$src/deploy/models/two_drones.pb"
@@ -19,14 +22,14 @@ fi
 limit=20
 # WHEN the launcher evaluates it on the first test scenarios without a trainer
 "$launch" --uavloc "$bin" "${two[@]}" --vendor "${1:-cyclonedds}" --checkpoint "$policy" \
-  --eval-suite test --limit $limit --run-dir "$tmp/eval" > "$tmp/launch.out" 2>&1
+  --eval-suite $suite --limit $limit --run-dir "$tmp/eval" > "$tmp/launch.out" 2>&1
 rc=$?
 tail -n 30 "$tmp/launch.out"
 [ "$rc" -eq 0 ] || fail "deploy/launch exited $rc"
 [ ! -e "$tmp/eval/trainer.log" ] || fail "a trainer was started"
 expect_in "$tmp/launch.out" "success %" "the world prints the eval table"
 # THEN its JSON equals the in-process evaluation's
-"$bin" eval "${two[@]}" --policy "$policy" --maps test --limit $limit --json > "$tmp/inproc.json" ||
+"$bin" eval "${two[@]}" --policy "$policy" --maps $suite --limit $limit --json > "$tmp/inproc.json" ||
   fail "uavloc eval"
 echo "dds:     $(cut -c1-160 "$tmp/eval/eval.json")"
 echo "inproc:  $(cut -c1-160 "$tmp/inproc.json")"
@@ -35,5 +38,8 @@ if [ "${2:-}" = shared ]; then  # the options took effect: the episodes differ w
   "$bin" eval --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --policy "$policy" \
     --maps test --limit $limit --json > "$tmp/plain.json" || fail "uavloc eval without the options"
   ! cmp -s "$tmp/plain.json" "$tmp/inproc.json" || fail "share_readings / mask_drone_cells changed nothing"
+fi
+if [ "${2:-}" = targets ]; then
+  expect_in "$tmp/inproc.json" '"targets":2' "the report counts two targets"
 fi
 echo "PASS: decentralized evaluation equals uavloc eval"
