@@ -120,7 +120,7 @@ void World::MoveTargets() {
   std::uniform_real_distribution<float> unit(0.f, 1.f);
   for (size_t t = 0; t < targets_.size(); ++t) {
     if (found_step_[t] >= 0 || unit(target_rng_) >= env_.target_speed()) continue;
-    moves_.clear();  // capacity kept: kNumActions reserved on the first call
+    moves_.clear();  // capacity kNumActions, reserved by Reset: no allocation
     for (int a = 0; a < kNumActions; ++a)
       if (!g.MoveCrashes(targets_[t], a)) moves_.push_back(a);
     if (moves_.empty()) continue;

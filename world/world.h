@@ -37,9 +37,11 @@ class World {
   // are applied in ascending drone id: moving into an obstacle, off the map,
   // diagonally between two obstacles, or into the cell an active drone holds
   // at that moment crashes (the drone stays where it was and is out for the
-  // episode). Then every drone is sensed; success if any active drone
-  // Localizes the target; done on success, when no drone flies, or truncated at
-  // env.max_steps. Does nothing once done() (call Reset). Fills readings().
+  // episode). Then each target not yet found is found if an active drone
+  // Localizes it (those drones' readings say localized), every drone is
+  // sensed, and success once every target is found; done on success, when no
+  // drone flies, or truncated at env.max_steps. Targets move (env.target_speed)
+  // before the drones. Does nothing once done() (call Reset). Fills readings().
   void Step(std::span<const int> actions);
 
   const std::vector<SensorReading>& readings() const { return readings_; }
