@@ -146,13 +146,7 @@ class BeliefPolicy final : public Policy {
            std::span<int> actions) override {
     if (int(belief_.size()) < envs) belief_.resize(envs);
     if (int(stall_.size()) < envs) stall_.resize(envs);
-    for (int e = 0; e < envs; ++e) {
-      auto env_ctx = ctx.subspan(size_t(e) * drones, drones);
-      auto env_actions = actions.subspan(size_t(e) * drones, drones);
-      if (std::none_of(env_ctx.begin(), env_ctx.end(), Decides)) {
-        std::fill(env_actions.begin(), env_actions.end(), 0);  // episode over
-        continue;
-      }
+    ForEachDecidingEnv(envs, drones, ctx, actions, [&](int e, auto env_ctx, auto env_actions) {
       SignalBelief& belief = belief_[e];
       const SensorReading& first = *env_ctx[0].reading;
       if (env_ctx[0].episode_start) {
@@ -183,7 +177,7 @@ class BeliefPolicy final : public Policy {
       };
       planner_.Plan(env_ctx, sweep ? kSweepClaimRadius : kPinnedClaimRadius, search, rng_,
                     env_actions);
-    }
+    });
   }
 
  private:

@@ -57,6 +57,22 @@ ReplicaBfs::Result SearchGoal(ReplicaBfs& bfs, const MapReplica& map, const Sens
 
 // Gain-per-move goals can in principle alternate without progress: Stalled()
 // turns true once the candidate count has not changed for rows + cols steps.
+// Runs plan(e, env_ctx, env_actions) for each env of a batch in which some
+// drone decides; an env whose episode is over gets action 0 for every drone.
+template <class Plan>
+void ForEachDecidingEnv(int envs, int drones, std::span<const DroneContext> ctx,
+                        std::span<int> actions, Plan&& plan) {
+  for (int e = 0; e < envs; ++e) {
+    auto env_ctx = ctx.subspan(size_t(e) * drones, drones);
+    auto env_actions = actions.subspan(size_t(e) * drones, drones);
+    if (std::none_of(env_ctx.begin(), env_ctx.end(), Decides)) {
+      std::fill(env_actions.begin(), env_actions.end(), 0);  // episode over
+      continue;
+    }
+    plan(e, env_ctx, env_actions);
+  }
+}
+
 class StallWatch {
  public:
   void Reset() { candidates_ = -1, steps_ = 0; }

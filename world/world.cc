@@ -44,15 +44,17 @@ void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
          " target(s); expected a suite with at least as many (test-multi has 3)");
   }
   scenario_ = &scenario;
-  // Also seeds the random walk, so it is a function of (scenario, episode).
-  shadow_seed_ = ShadowSeed(scenario);
+  // Also seeds the random walk, so it is a function of (scenario, episode);
+  // neither is needed (nor paid for on every reset) with DESIGN's fixed target.
+  const bool moving = env_.target_speed() > 0.f;
+  if (env_.radio().enabled() || moving) shadow_seed_ = ShadowSeed(scenario);
   targets_.assign(1, scenario.target);
   targets_.insert(targets_.end(), scenario.extra_targets.begin(),
                   scenario.extra_targets.begin() + (k - 1));
   found_step_.assign(size_t(k), -1);
   found_count_ = 0;
   moves_.reserve(kNumActions);
-  target_rng_.seed(shadow_seed_ ^ (uint64_t(episode) * 0x9E3779B97F4A7C15ULL));
+  if (moving) target_rng_.seed(shadow_seed_ ^ (uint64_t(episode) * 0x9E3779B97F4A7C15ULL));
   drones_ = drones;
   step_ = 0;
   crashes_ = 0;
