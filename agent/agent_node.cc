@@ -213,8 +213,9 @@ int AgentNode::Run() {
     o << "; dropped " << bad_obs_ + bad_incarnation_ << " observations, " << bad_weights_ << " weights, "
       << bad_deltas_ << " deltas";
   if (rounds_ > 0)
-    o << "; " << rounds_ << " rounds, gradient to new weights p50 " << round_wait_.Percentile(0.5)
-      << " ms p99 " << round_wait_.Percentile(0.99) << " ms";
+    o << "; " << rounds_ << " rounds: gradient p50 " << round_compute_.Percentile(0.5)
+      << " ms, round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
+      << " ms p99 " << round_trip_.Percentile(0.99) << " ms";
   if (resends_ > 0) o << "; gradients re-sent " << resends_;
   if (world_restarts_ + trainer_restarts_ > 0)
     o << "; followed " << world_restarts_ << " world and " << trainer_restarts_

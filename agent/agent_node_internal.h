@@ -153,7 +153,8 @@ class AgentNode {
   bool rejoin_ = false;
   double compute_ms_ = 0;
   int64_t rounds_ = 0;
-  Latency round_wait_{4096};  // gradient computed + sent -> newer weights received
+  Latency round_trip_{4096};     // gradient written -> newer weights received
+  Latency round_compute_{4096};  // one minibatch gradient
 };
 
 }  // namespace uavloc::node

@@ -45,7 +45,9 @@ Wait AgentNode::Update() {
     const auto t0 = Clock::now();
     agent_->ComputeGradient(k, &grad_);
     ++rounds_;
-    compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    compute_ms_ += ms;
+    round_compute_.Add(ms);
     grad_.agent_id = agent_id_;
     grad_.world_id = world_id_;
     grad_.drone_id = drone_;
@@ -55,7 +57,8 @@ Wait AgentNode::Update() {
     grad_w_->Write(grad_);
     late_join_ = false;
     weights_displaced_ = false;  // only a displacement after this send can hide our weights
-    auto sent = Clock::now();
+    const auto written = Clock::now();
+    auto sent = written;
     bool trainer_logged = false;
     for (;;) {
       if (!Drain()) return Wait::kStop;
@@ -79,7 +82,7 @@ Wait AgentNode::Update() {
       }
       if (!WaitInputs(weights_r_.get(), std::chrono::milliseconds(200))) return Wait::kStop;
     }
-    round_wait_.Add(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    round_trip_.Add(std::chrono::duration<double, std::milli>(Clock::now() - written).count());
   }
   ApplyLatest();
   agent_->FinishUpdate();

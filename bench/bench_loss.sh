@@ -9,7 +9,7 @@
 # and the loss run go back to back; the table shows medians over repeats of:
 #   env steps/s     median perf/steps_per_s of the updates after the first
 #   ratio           to the same vendor's no-loss figure
-#   grad->weights   the agents' "gradient to new weights" p50 / p99 (ms; the
+#   grad->weights   the agents' round trip "gradient written -> weights in" p50 / p99 (ms; the
 #                   larger of the two agents)
 #   re-sent         gradients the agents re-sent (after 2 s without new weights)
 #                   and weights the trainer re-sent
@@ -58,8 +58,8 @@ run() {
   for p in trainer world0 agent0 agent1; do kill -KILL "${NH_PID[$tag.$p]}" 2>/dev/null; done
   local m="$tmp/runs/$tag/metrics.csv" rate="-"
   [ "$(csv_rows "$m")" -ge 2 ] && rate="$(median_col "$m" perf/steps_per_s)"
-  local lat; lat="$(grep -h -E -o 'gradient to new weights p50 [0-9.]+ ms p99 [0-9.]+ ms' \
-      "$tmp/$tag".agent*.log | awk '{ if ($6 > a) a = $6; if ($9 > b) b = $9 } END { print (NR ? a " " b : "- -") }')"
+  local lat; lat="$(grep -h -E -o 'weights in\) p50 [0-9.]+ ms p99 [0-9.]+ ms' \
+      "$tmp/$tag".agent*.log | awk '{ if ($4 > a) a = $4; if ($7 > b) b = $7 } END { print (NR ? a " " b : "- -") }')"
   local gres; gres="$(cat "$tmp/$tag".agent*.log | grep -o 'gradients re-sent [0-9]*' | awk '{ s += $3 } END { print s + 0 }')"
   local wres; wres="$(grep -o 'weights re-sent [0-9]*' "$tmp/$tag.trainer.log" | awk '{ print $3 }')"
   echo "$tag $rate $lat $gres ${wres:--} $d $ok $sent" >> "$tmp/results"

@@ -116,6 +116,8 @@ TEST(BusValidate, GradientAndWeights) {
   ExpectAllRejected<GradientMsg>(
       g, {
              {"nan in grad", [](auto* m) { m->grad[999] = kNan; }, "grad[999]"},
+             {"-inf in grad", [](auto* m) { m->grad[0] = -kInf; }, "grad[0]"},
+             {"negative nan", [](auto* m) { m->grad[500] = -kNan; }, "grad[500]"},
              {"empty grad", [](auto* m) { m->grad.clear(); }, "grad"},
              {"no samples", [](auto* m) { m->samples = 0; }, "samples"},
              {"agent id", [](auto* m) { m->agent_id = -1; }, "agent_id"},
@@ -128,6 +130,7 @@ TEST(BusValidate, GradientAndWeights) {
       testing::Weights(2, 100),
       {
           {"nan param", [](auto* m) { m->params[3] = kNan; }, "params[3]"},
+          {"inf param", [](auto* m) { m->params.back() = kInf; }, "params["},
           {"too many", [](auto* m) { m->params.resize(size_t(kMaxParams) + 1, 0.f); }, "params"},
           {"version", [](auto* m) { m->version = -1; }, "version"},
           {"incarnation", [](auto* m) { m->incarnation = -1; }, "incarnation"},

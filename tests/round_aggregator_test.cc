@@ -38,6 +38,22 @@ TEST(RoundAggregator, OneAgentAveragesToItsGradientBitForBit) {
   EXPECT_EQ(std::memcmp(out.data(), g.data(), sizeof(float) * 4), 0);
 }
 
+TEST(RoundAggregator, MovedInGradientIsTakenOnlyWhenAccepted) {
+  // GIVEN a round of version 5 and a stale gradient offered by move
+  RoundAggregator agg(2);
+  agg.Begin(5, 2);
+  bus::GradientMsg stale = Grad(1, 10, {1.f, 2.f}, 4);
+  // WHEN it is refused THEN its values stay with the caller (still loggable)
+  EXPECT_EQ(agg.Offer(std::move(stale)), OfferResult::kStale);
+  EXPECT_EQ(stale.grad, (std::vector<float>{1.f, 2.f}));
+  // AND an accepted one averages exactly as a copied one would
+  bus::GradientMsg fresh = Grad(1, 10, {3.f, -4.f});
+  EXPECT_EQ(agg.Offer(std::move(fresh)), OfferResult::kAccepted);
+  std::vector<float> out(2);
+  EXPECT_EQ(agg.Average(out), 10);
+  EXPECT_EQ(out, (std::vector<float>{3.f, -4.f}));
+}
+
 TEST(RoundAggregator, WeightsBySamplesAndIgnoresArrivalOrder) {
   // GIVEN three agents of two worlds with different sample counts
   const std::vector<bus::GradientMsg> grads = {Grad(3, 10, {1.f, 0.f}, 5, 2, 0),

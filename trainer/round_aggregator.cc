@@ -35,7 +35,11 @@ void RoundAggregator::Begin(int64_t version, int64_t round, int64_t incarnation)
   accepted_.clear();
 }
 
-OfferResult RoundAggregator::Offer(const bus::GradientMsg& msg) {
+OfferResult RoundAggregator::Offer(const bus::GradientMsg& msg) { return OfferImpl(msg, nullptr); }
+
+OfferResult RoundAggregator::Offer(bus::GradientMsg&& msg) { return OfferImpl(msg, &msg.grad); }
+
+OfferResult RoundAggregator::OfferImpl(const bus::GradientMsg& msg, std::vector<float>* take) {
   // A gradient of the wrong size is wrong in any round: reported as such first.
   if (int64_t(msg.grad.size()) != num_params_) {
     ++wrong_size_;
@@ -64,7 +68,10 @@ OfferResult RoundAggregator::Offer(const bus::GradientMsg& msg) {
   s.world_id = msg.world_id;
   s.samples = msg.samples;
   s.stats = msg.stats;
-  s.grad.assign(msg.grad.begin(), msg.grad.end());  // capacity reused
+  if (take != nullptr)
+    s.grad.swap(*take);
+  else
+    s.grad.assign(msg.grad.begin(), msg.grad.end());  // capacity reused
   // Keep accepted_ sorted by agent id.
   auto at = std::lower_bound(accepted_.begin(), accepted_.end(), msg.agent_id,
                              [&](size_t i, int32_t id) { return pool_[i].agent_id < id; });

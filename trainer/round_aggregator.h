@@ -33,6 +33,10 @@ class RoundAggregator {
   // weights of trainer `incarnation` (drops what was held).
   void Begin(int64_t version, int64_t round, int64_t incarnation = 0);
   OfferResult Offer(const bus::GradientMsg& msg);
+  // The same, but an accepted gradient's values are moved in, not copied
+  // (msg.grad is left holding a spare buffer): the trainer's path, 1.3 MB a
+  // round not copied.
+  OfferResult Offer(bus::GradientMsg&& msg);
 
   int count() const { return int(accepted_.size()); }
   int64_t version() const { return version_; }
@@ -56,6 +60,7 @@ class RoundAggregator {
   int64_t duplicates() const { return duplicates_; }
 
  private:
+  OfferResult OfferImpl(const bus::GradientMsg& msg, std::vector<float>* take);
   struct Slot {
     int32_t agent_id = 0, world_id = 0;
     int64_t samples = 0;

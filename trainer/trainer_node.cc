@@ -55,8 +55,8 @@ bool TrainerNode::Drain() {
 
 void TrainerNode::TakeGradients() {
   while (grad_r_->Take(&grads_got_, 8) > 0) {
-    for (const bus::GradientMsg& g : grads_got_) {
-      const OfferResult r = agg_.Offer(g);
+    for (bus::GradientMsg& g : grads_got_) {
+      const OfferResult r = agg_.Offer(std::move(g));  // only g.grad moves, if accepted
       // An answer to an older version means that agent missed our latest
       // weights (the topic is keyless, depth 1: another writer's sample can
       // replace ours before it is read): send them again, at most once a second.

@@ -1,7 +1,9 @@
 #include "common/bus/validate.h"
 
+#include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -58,12 +60,15 @@ bool CheckSignalSums(const MapDelta& d, std::string* why) {
   return true;
 }
 
-// Index of the first non-finite value, or -1. The fast path is one branch-free,
-// vectorisable pass (a 16M-float gradient is checked in a few milliseconds).
+// Index of the first non-finite value, or -1. The fast path is one branch-free
+// pass: inf and NaN are the bit patterns whose |bits| are at or above
+// 0x7f800000 (all exponent bits set), and an integer max over them vectorises,
+// where a per-value float test did not (that test was a quarter of a training
+// round's CPU, on 1.3 MB of gradient and as much of weights: bench_fanin).
 int64_t FirstNonFinite(const std::vector<float>& v) {
-  bool bad = false;
-  for (float x : v) bad |= !Finite(x);
-  if (!bad) return -1;
+  uint32_t worst = 0;
+  for (float x : v) worst = std::max(worst, std::bit_cast<uint32_t>(x) & 0x7fffffffu);
+  if (worst < 0x7f800000u) return -1;
   for (size_t i = 0; i < v.size(); ++i)
     if (!Finite(v[i])) return int64_t(i);
   return -1;

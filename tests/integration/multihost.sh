@@ -50,7 +50,7 @@ run_split() {
   expect_in "$tmp/$tag.world0.log" "on $wv domain $domain" "$tag: world on $wv"
   expect_in "$tmp/$tag.agent0.0.log" "on $av domain $domain" "$tag: agent on $av"
   expect_in "$tmp/$tag.trainer.log" "trained $((updates * 64)) env steps" "$tag: trainer completes"
-  grep -h -E -o "[0-9]+ rounds, gradient to new weights.*" "$tmp/$tag".agent*.log | sed "s/^/$tag: /"
+  grep -h -E -o "[0-9]+ rounds: gradient.*" "$tmp/$tag".agent*.log | sed "s/^/$tag: /"
 }
 
 peers_fastdds() {  # a UDP-only profile whose initial peers are both hosts (no multicast)

@@ -172,7 +172,9 @@ struct Traits<GradientMsg> {
     s.mean_reward(m.stats.mean_reward);
     s.episodes(m.stats.episodes);
   }
-  static void FromWire(const Wire& i, GradientMsg* m) {
+  // The gradient is swapped out of the (reused) wire sample, not copied: the
+  // message's old buffer becomes the next sample's (1.3 MB a round saved).
+  static void FromWire(Wire& i, GradientMsg* m) {
     m->agent_id = i.agent_id();
     m->world_id = i.world_id();
     m->drone_id = i.drone_id();
@@ -180,7 +182,7 @@ struct Traits<GradientMsg> {
     m->trainer_incarnation = i.trainer_incarnation();
     m->round = i.round();
     m->samples = i.samples();
-    m->grad = i.grad();
+    m->grad.swap(i.grad());
     const w::RolloutStats& s = i.stats();
     m->stats = {s.policy_loss(), s.value_loss(),    s.entropy(),
                 s.approx_kl(),   s.clip_fraction(), s.explained_variance(),
@@ -199,12 +201,12 @@ struct Traits<PolicyWeightsMsg> {
     o->incarnation(m.incarnation);
     o->params() = m.params;
   }
-  static void FromWire(const Wire& i, PolicyWeightsMsg* m) {
+  static void FromWire(Wire& i, PolicyWeightsMsg* m) {  // swapped, as the gradient
     m->version = i.version();
     m->round = i.round();
     m->env_steps = i.env_steps();
     m->incarnation = i.incarnation();
-    m->params = i.params();
+    m->params.swap(i.params());
   }
 };
 
