@@ -2,11 +2,13 @@
 # Throughput and latency of the DDS runtime against the in-process trainer
 # (tests/integration cover correctness; this measures). Prints markdown:
 #   1. training env steps/s, 1 world x {1, 2} agents + trainer, per vendor, vs
-#      `uavloc train` with the same config (median over updates after the first);
+#      `uavloc train` with the same config (median over updates after the first,
+#      then over REPEATS interleaved repeats), and the agents' round trip per
+#      update round (gradient written -> weights in, p50);
 #   2. step round trip world -> agent -> world (p50 / p99, update ticks excluded)
 #      for B = 1 and B = 64, per vendor;
 #   3. peak RSS (VmHWM) of every process.
-# Usage: bench/bench_runtime.sh [BUILD_DIR] [UPDATES]   (default build, 6)
+# Usage: bench/bench_runtime.sh [BUILD_DIR] [UPDATES] [REPEATS]   (default build, 6, 3)
 # Takes a few minutes on 2 cores; run it when `uptime` shows the machine quiet
 # and report the load it ran under (printed at start and end).
 set -uo pipefail
@@ -14,37 +16,48 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 source "$here/bench/bench_lib.sh"
 bench_uavloc "${1:-}"
 updates="${2:-6}"
+repeats="${3:-3}"
 bench_default_learner bench_runtime
 echo "load before: $(uptime | sed 's/.*load/load/')"
-echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates"
-
-
+echo "config: default learner (T=$T, L=32, 4 epochs x 4 minibatches, LSTM 256), B=$B, $updates updates, $repeats repeats"
 echo
-echo "| drones | in-process steps/s | fastdds steps/s | (% of in-process) | cyclonedds steps/s | (%) |"
-echo "| --- | --- | --- | --- | --- | --- |"
+echo "| drones | in-process steps/s | fastdds steps/s | (% of in-process) | update round trip p50 (ms) | cyclonedds steps/s | (%) | update round trip p50 (ms) |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
 declare -A rss
 for n in 1 2; do
   steps=$((updates * T * B))
-  "$bin" train "${base[@]}" --set topology.drones_per_world=$n --set learner.total_env_steps=$steps \
-    --set logging.run_name="inproc$n" > "$tmp/inproc$n.out" 2>&1 || { cat "$tmp/inproc$n.out"; exit 1; }
-  ip="$(median_col "$tmp/runs/inproc$n/metrics.csv" perf/steps_per_s)"
+  declare -A rates=() trips=()
+  # Repeats interleave the three runtimes, so a change of load on the machine
+  # falls on all of them alike; each figure is the median over the repeats of
+  # a run's median update.
+  for ((rep = 1; rep <= repeats; rep++)); do
+    "$bin" train "${base[@]}" --set topology.drones_per_world=$n --set learner.total_env_steps=$steps \
+      --set logging.run_name="inproc$n.$rep" > "$tmp/inproc$n.out" 2>&1 || { cat "$tmp/inproc$n.out"; exit 1; }
+    rates[inproc]+="$(median_col "$tmp/runs/inproc$n.$rep/metrics.csv" perf/steps_per_s) "
+    for v in fastdds cyclonedds; do
+      "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --set topology.drones_per_world=$n \
+        --set learner.total_env_steps=$steps --vendor $v --run-dir "$tmp/runs/$v$n.$rep" \
+        > "$tmp/$v$n.out" 2>&1 || { tail -20 "$tmp/$v$n.out"; exit 1; }
+      rates[$v]+="$(median_col "$tmp/runs/$v$n.$rep/metrics.csv" perf/steps_per_s) "
+      trips[$v]+="$(grep -h -o 'weights in) p50 [0-9.]* ms' "$tmp/runs/$v$n.$rep"/agent*.log | awk '{ print $4 }' | median) "
+      for f in "$tmp/runs/$v$n.$rep"/*.log; do
+        p="$(basename "$f" .log)"
+        rss["$v $n drones: $p"]="$(grep -o 'VmHWM) [0-9]*' "$f" | awk '{ print $2 }')"
+      done
+    done
+  done
+  ip="$(echo "${rates[inproc]}" | tr ' ' '\n' | grep . | median)"
   row="| $n | ${ip%.*} "
   for v in fastdds cyclonedds; do
-    "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --set topology.drones_per_world=$n \
-      --set learner.total_env_steps=$steps --vendor $v --run-dir "$tmp/runs/$v$n" \
-      > "$tmp/$v$n.out" 2>&1 || { tail -20 "$tmp/$v$n.out"; exit 1; }
-    r="$(median_col "$tmp/runs/$v$n/metrics.csv" perf/steps_per_s)"
-    row+="| ${r%.*} | $(awk -v a="$r" -v b="$ip" 'BEGIN { printf "%.0f %%", 100 * a / b }') "
-    for f in "$tmp/runs/$v$n"/*.log; do
-      p="$(basename "$f" .log)"
-      rss["$v $n drones: $p"]="$(grep -o 'VmHWM) [0-9]*' "$f" | awk '{ print $2 }')"
-    done
+    r="$(echo "${rates[$v]}" | tr ' ' '\n' | grep . | median)"
+    trip="$(echo "${trips[$v]}" | tr ' ' '\n' | grep . | median)"
+    row+="| ${r%.*} | $(awk -v a="$r" -v b="$ip" 'BEGIN { printf "%.0f %%", 100 * a / b }') | $trip "
   done
   echo "$row|"
 done
 
 echo
-echo "| vendor | B | step round trip p50 (ms) | p99 (ms) | ticks |"
+echo "| vendor | B | step update round trip p50 (ms) | p99 (ms) | ticks |"
 echo "| --- | --- | --- | --- | --- |"
 for v in fastdds cyclonedds; do
   for b in 1 64; do
