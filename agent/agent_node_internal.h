@@ -13,6 +13,7 @@
 #include "agent/agent_node.h"
 #include "agent/drone_agent.h"
 #include "common/node/membership.h"
+#include "trainer/learner.h"
 
 namespace uavloc::node {
 
@@ -155,6 +156,21 @@ class AgentNode {
   int64_t rounds_ = 0;
   Latency round_trip_{4096};     // gradient written -> newer weights received
   Latency round_compute_{4096};  // one minibatch gradient
+
+  // topology.solo_local_step (agent_node_local.cc): the trainer's step, taken
+  // here by a solo agent. Null: every round waits for the trainer's weights.
+  enum class Got { kWeights, kStop, kDropped };
+  Got AwaitWeightsNewerThan(int64_t version);  // re-sends grad_ while waiting
+  void MaybeStartLocalStep();
+  void TakeLocalStep(bool first_round);  // of an update
+  bool ConfirmLocalStep();  // false: the trainer's differ; adopted, local steps off
+  std::unique_ptr<Learner> local_;
+  bool local_decided_ = false;   // MaybeStartLocalStep ran (with the first weights)
+  bool local_pending_ = false;   // agent_'s weights: a local step not yet confirmed
+  int64_t local_env_steps_ = 0;  // the trainer's env_steps_, for the learning rate
+  int64_t local_steps_ = 0, local_waits_ = 0;  // steps taken; confirmations waited for
+  std::vector<float> local_grad_;  // clipped in place by Apply; grad_ stays for re-sends
+  bus::GradientMsg next_grad_;     // computed while grad_ may still be re-sent
 };
 
 }  // namespace uavloc::node

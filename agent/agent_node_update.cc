@@ -7,9 +7,11 @@ namespace uavloc::node {
 void AgentNode::ApplyLatest() {
   if (have_latest_ &&
       (latest_.incarnation != trainer_incarnation_ || latest_.version > agent_->version())) {
+    const bool first = agent_->version() < 0;
     agent_->SetWeights(latest_.params, latest_.version, latest_.round);
     trainer_incarnation_ = latest_.incarnation;
     heartbeat_->SetVersion(latest_.version);
+    if (first) MaybeStartLocalStep();
   }
 }
 
@@ -26,6 +28,9 @@ bool AgentNode::TrainerRestarted() const {
 Wait AgentNode::DropUpdate() {
   ++trainer_restarts_;
   ++dropped_rollouts_;
+  if (local_) Log("solo local step off: a resumed trainer's Adam state is not ours");
+  local_.reset();
+  local_pending_ = false;
   Log("trainer restarted (its weights are version " + std::to_string(latest_.version) +
       ", round " + std::to_string(latest_.round) + "): dropping the rollout of version " +
       std::to_string(agent_->version()) + " (" +
@@ -38,16 +43,26 @@ Wait AgentNode::DropUpdate() {
 }
 
 Wait AgentNode::Update() {
-  const auto resend = std::chrono::milliseconds(std::max(2000, 4 * cfg_.topology().heartbeat_ms()));
-  for (int k = 0; k < agent_->rounds_per_update(); ++k) {
+  const int rounds = agent_->rounds_per_update();
+  for (int k = 0; k < rounds; ++k) {
     if (TrainerRestarted()) return DropUpdate();
-    ApplyLatest();
+    if (!local_pending_) ApplyLatest();  // a local step already holds the next weights
     const auto t0 = Clock::now();
-    agent_->ComputeGradient(k, &grad_);
+    agent_->ComputeGradient(k, &next_grad_);
     ++rounds_;
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     compute_ms_ += ms;
     round_compute_.Add(ms);
+    if (local_pending_) {
+      // The trainer's copy of the weights just used (normally here already,
+      // having travelled while we computed) must match before we send.
+      local_waits_ += !(have_latest_ && latest_.version > grad_.policy_version);
+      const Got got = AwaitWeightsNewerThan(grad_.policy_version);
+      if (got == Got::kStop) return Wait::kStop;
+      if (got == Got::kDropped) return Wait::kOk;
+      if (!ConfirmLocalStep()) agent_->RedoGradient(k, &next_grad_);
+    }
+    std::swap(grad_, next_grad_);
     grad_.agent_id = agent_id_;
     grad_.world_id = world_id_;
     grad_.drone_id = drone_;
@@ -58,35 +73,54 @@ Wait AgentNode::Update() {
     late_join_ = false;
     weights_displaced_ = false;  // only a displacement after this send can hide our weights
     const auto written = Clock::now();
-    auto sent = written;
-    bool trainer_logged = false;
-    for (;;) {
-      if (!Drain()) return Wait::kStop;
-      if (TrainerRestarted()) return DropUpdate();
-      if (have_latest_ && latest_.version > grad_.policy_version) break;
-      const auto now = Clock::now();
-      // A lost gradient, or weights displaced by a foreign sample, must not
-      // stall the round: the trainer answers a re-sent gradient with its weights.
-      const bool displaced = weights_displaced_ && now - sent > std::chrono::milliseconds(100);
-      if (displaced || now - sent > resend) {
-        weights_displaced_ = false;
-        grad_w_->Write(grad_);
-        sent = now;
-        ++resends_;
-      }
-      if (!trainer_logged && members_.Seen(MemberRole::kTrainer, 0) &&
-          !members_.Alive(MemberRole::kTrainer, 0, now)) {
-        trainer_logged = true;
-        Log("the trainer's heartbeats stopped; waiting for PolicyWeights of version " +
-            std::to_string(grad_.policy_version + 1));
-      }
-      if (!WaitInputs(weights_r_.get(), std::chrono::milliseconds(200))) return Wait::kStop;
+    if (local_) {
+      TakeLocalStep(k == 0);
+      if (k + 1 < rounds) continue;
     }
+    // Until the trainer's weights of the next version arrive; after the last
+    // round also with a local step, so the next rollout runs on them.
+    const Got got = AwaitWeightsNewerThan(grad_.policy_version);
+    if (got == Got::kStop) return Wait::kStop;
+    if (got == Got::kDropped) return Wait::kOk;
     round_trip_.Add(std::chrono::duration<double, std::milli>(Clock::now() - written).count());
+    if (local_pending_) ConfirmLocalStep();
   }
   ApplyLatest();
   agent_->FinishUpdate();
   return Wait::kOk;
+}
+
+// Drains and waits until the trainer's weights are newer than `version`,
+// re-sending grad_ when they do not come: a lost gradient, or weights
+// displaced by a foreign sample, must not stall the round (the trainer
+// answers a re-sent gradient with its weights).
+AgentNode::Got AgentNode::AwaitWeightsNewerThan(int64_t version) {
+  const auto resend = std::chrono::milliseconds(std::max(2000, 4 * cfg_.topology().heartbeat_ms()));
+  auto sent = Clock::now();
+  bool trainer_logged = false;
+  for (;;) {
+    if (!Drain()) return Got::kStop;
+    if (TrainerRestarted()) {
+      DropUpdate();
+      return Got::kDropped;
+    }
+    if (have_latest_ && latest_.version > version) return Got::kWeights;
+    const auto now = Clock::now();
+    const bool displaced = weights_displaced_ && now - sent > std::chrono::milliseconds(100);
+    if (displaced || now - sent > resend) {
+      weights_displaced_ = false;
+      grad_w_->Write(grad_);
+      sent = now;
+      ++resends_;
+    }
+    if (!trainer_logged && members_.Seen(MemberRole::kTrainer, 0) &&
+        !members_.Alive(MemberRole::kTrainer, 0, now)) {
+      trainer_logged = true;
+      Log("the trainer's heartbeats stopped; waiting for PolicyWeights of version " +
+          std::to_string(version + 1));
+    }
+    if (!WaitInputs(weights_r_.get(), std::chrono::milliseconds(200))) return Got::kStop;
+  }
 }
 
 }  // namespace uavloc::node

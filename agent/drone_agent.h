@@ -134,6 +134,10 @@ class DroneAgent {
   // (valid samples, at least 1 — an all-padding minibatch sends its zero
   // gradient with weight 1) and stats; ids and versions are left to the caller.
   void ComputeGradient(int k, bus::GradientMsg* out);
+  // ComputeGradient(k) once more on the current weights, with the shuffle
+  // draws of the last call: the same minibatch (the solo agent's local step
+  // redoes a round when the trainer's weights turned out different).
+  void RedoGradient(int k, bus::GradientMsg* out);
   void FinishUpdate() { rollout_ready_ = false; }
 
   // The policy step for the tick just processed (no exchange open, no update
@@ -182,6 +186,7 @@ class DroneAgent {
   std::unique_ptr<Rollout> rollout_;
   GradientScratch scratch_;
   std::mt19937_64 rng_, drop_rng_;
+  std::mt19937_64 rng_before_gradient_;  // rng_ when the last ComputeGradient began
   int64_t version_ = -1, round_ = 0;
 
   int64_t tick_ = -1, acted_tick_ = -1;

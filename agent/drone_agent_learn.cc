@@ -49,7 +49,13 @@ const bus::ActionMsg& DroneAgent::Act() {
 }
 
 // ---------------------------------------------------------------- update
+void DroneAgent::RedoGradient(int k, bus::GradientMsg* out) {
+  rng_ = rng_before_gradient_;
+  ComputeGradient(k, out);
+}
+
 void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
+  rng_before_gradient_ = rng_;
   const auto& L = config_.learner();
   out->grad.resize(size_t(net_.num_params()));
   // No pool: the parts run in turn, the floats are those of in-process training.

@@ -31,6 +31,9 @@ if(UAVLOC_WITH_DDS)
   set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
                        integration.decentralized_eval_targets PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
+  uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)
+  set_tests_properties(integration.equivalence_in_process integration.equivalence_in_process_cyclonedds
+                       PROPERTIES RESOURCE_LOCK domain215)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)
   # --- restart any role (crash-recovery, DESIGN §7) ---

@@ -1,20 +1,40 @@
 #!/usr/bin/env bash
 # One drone, one seed, K updates: the DDS runtime (world, agent and trainer
-# processes) must end with exactly the weights of the in-process trainer.
+# processes) must end with exactly the weights of the in-process trainer —
+# with the solo agent's local step (topology.solo_local_step, the default for
+# one agent) and without it (every round waits for the trainer's weights).
 # With the coverage and belief inputs on, as in the shipped configs (the agent
 # computes them from its readings and replica; the in-process collector from
-# the same code).
+# the same code), and a decaying learning rate, so the local step must count
+# env steps as the trainer does.
 source "$(dirname "$0")/common.sh"
+vendor="${1:-fastdds}"
 updates=3
 common=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1
-        --set env.coverage_inputs=true --set env.belief_inputs=true --set learner.total_env_steps=$((updates * 64)))
+        --set env.coverage_inputs=true --set env.belief_inputs=true
+        --set learner.lr_linear_decay=true --set learner.total_env_steps=$((updates * 64)))
 # GIVEN the in-process run
 "$bin" train "${common[@]}" --set logging.run_name=inproc > "$tmp/inproc.out" 2>&1 ||
   { cat "$tmp/inproc.out"; fail "uavloc train"; }
-# WHEN the same config runs through the DDS runtime
-"$launch" --uavloc "$bin" "${common[@]}" --vendor "${1:-fastdds}" --run-dir "$tmp/dds" \
-  > "$tmp/launch.out" 2>&1 || { tail -n 30 "$tmp/launch.out"; fail "deploy/launch"; }
-# THEN the weights are bit-identical
-"$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/dds/policy.pb" | tee "$tmp/diff.out"
-grep -q "^identical" "$tmp/diff.out" || fail "DDS weights differ from the in-process ones"
-echo "PASS: bit-identical after $updates updates"
+for local_step in true false; do
+  # WHEN the same config runs through the DDS runtime
+  run="$tmp/dds_$local_step"
+  "$launch" --uavloc "$bin" "${common[@]}" --set topology.solo_local_step=$local_step \
+    --vendor "$vendor" --run-dir "$run" > "$tmp/launch.out" 2>&1 ||
+    { tail -n 30 "$tmp/launch.out"; fail "deploy/launch (solo_local_step $local_step)"; }
+  # THEN the weights are bit-identical
+  "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$run/policy.pb" | tee "$tmp/diff.out"
+  grep -q "^identical" "$tmp/diff.out" ||
+    fail "DDS weights (solo_local_step $local_step) differ from the in-process ones"
+  # AND the agent took its steps locally only when asked to, every one confirmed
+  steps="$(grep -o 'solo local steps [0-9]*' "$run/agent0.0.log" | awk '{ print $4 }')"
+  if [ "$local_step" = true ]; then
+    # (2 rounds per update; the agent may begin a next update before the stop)
+    [ "${steps:-0}" -ge $((updates * 2)) ] || fail "expected >= $((updates * 2)) solo local steps, got '${steps:-none}'"
+    ! grep -q "differ from our step" "$run/agent0.0.log" || fail "a local step differed from the trainer's"
+  else
+    [ -z "$steps" ] || fail "solo_local_step false, yet $steps local steps"
+  fi
+  echo "solo_local_step $local_step: bit-identical, local steps ${steps:-0}"
+done
+echo "PASS: bit-identical after $updates updates, with and without the solo local step ($vendor)"

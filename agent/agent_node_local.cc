@@ -1,0 +1,73 @@
+// The agent process: a solo agent's local step (topology.solo_local_step,
+// config.proto). With one agent in the run the trainer's average of a round is
+// that agent's gradient, weight exactly 1 (RoundAggregator::Average), so the
+// agent can take the trainer's clip + Adam step itself, with the trainer's own
+// code (Learner::Apply), and go on to the next minibatch while the gradient and
+// the trainer's weights travel: a round no longer waits a round trip. What
+// keeps it exact: the local Adam starts where the trainer's does (both fresh at
+// version 0), every step is checked against the trainer's weights bit for bit
+// before the next gradient leaves, and the end of each update waits for the
+// trainer, so no rollout and no gradient the trainer receives ever rests on
+// weights the trainer does not hold. (class in agent_node_internal.h)
+#include <cstring>
+
+#include "agent/agent_node_internal.h"
+
+namespace uavloc::node {
+
+// Called with the first weights of a run: eligible only as the one agent of
+// the topology, from a fresh trainer's version 0 (a resumed trainer's Adam
+// state, or the steps a late joiner missed, cannot be known here).
+void AgentNode::MaybeStartLocalStep() {
+  if (local_decided_) return;  // once per process: a restarted world keeps our Adam
+  local_decided_ = true;
+  const auto& t = cfg_.topology();
+  if (!t.solo_local_step() || t.worlds() * t.drones_per_world() != 1) return;
+  if (latest_.version != 0) {
+    Log("solo local step off: the trainer's first weights are version " +
+        std::to_string(latest_.version) + " (a resumed run); waiting for its weights each round");
+    return;
+  }
+  proto::Config c = cfg_;
+  c.mutable_learner()->clear_init_policy();  // the weights come from the trainer
+  local_ = std::make_unique<Learner>(c, agent_->network().config().obs_dim);
+  local_env_steps_ = latest_.env_steps;
+}
+
+// The trainer's CloseRound, here: env steps of this update counted at its
+// first round (one world), then Apply, as version + 1 of round + 1.
+void AgentNode::TakeLocalStep(bool first_round) {
+  const auto& L = cfg_.learner();
+  const int64_t n = agent_->network().num_params();
+  if (first_round)
+    local_env_steps_ += int64_t(L.rollout_steps()) * cfg_.topology().envs_per_world();
+  nn::Network& net = local_->network();
+  std::memcpy(net.params(), agent_->network().params(), sizeof(float) * size_t(n));
+  local_grad_.assign(grad_.grad.begin(), grad_.grad.end());
+  local_->Apply(local_grad_.data(), local_env_steps_);
+  agent_->SetWeights({net.params(), size_t(n)}, agent_->version() + 1, agent_->round() + 1);
+  local_pending_ = true;
+  ++local_steps_;
+}
+
+bool AgentNode::ConfirmLocalStep() {
+  local_pending_ = false;
+  const nn::Network& net = agent_->network();
+  const bool same = latest_.version == agent_->version() && latest_.round == agent_->round() &&
+                    latest_.incarnation == trainer_incarnation_ &&
+                    int64_t(latest_.params.size()) == net.num_params() &&
+                    std::memcmp(latest_.params.data(), net.params(),
+                                sizeof(float) * latest_.params.size()) == 0;
+  heartbeat_->SetVersion(latest_.version);
+  if (same) return true;
+  Log("solo local step: the trainer's weights of version " + std::to_string(latest_.version) +
+      " differ from our step to version " + std::to_string(agent_->version()) +
+      " (another build, or a round the trainer closed otherwise); following the trainer's "
+      "weights, waiting for them each round from now on");
+  local_.reset();
+  agent_->SetWeights(latest_.params, latest_.version, latest_.round);
+  trainer_incarnation_ = latest_.incarnation;
+  return false;
+}
+
+}  // namespace uavloc::node
