@@ -56,6 +56,7 @@ Wait AgentNode::Update() {
     if (local_pending_) {
       // The trainer's copy of the weights just used (normally here already,
       // having travelled while we computed) must match before we send.
+      if (!Drain()) return Wait::kStop;
       local_waits_ += !(have_latest_ && latest_.version > grad_.policy_version);
       const Got got = AwaitWeightsNewerThan(grad_.policy_version);
       if (got == Got::kStop) return Wait::kStop;
@@ -69,9 +70,9 @@ Wait AgentNode::Update() {
     grad_.policy_version = agent_->version();
     grad_.trainer_incarnation = trainer_incarnation_;
     grad_.round = agent_->round();
-    grad_w_->Write(grad_);
     late_join_ = false;
     weights_displaced_ = false;  // only a displacement after this send can hide our weights
+    grad_w_->Write(grad_);
     const auto written = Clock::now();
     if (local_) {
       TakeLocalStep(k == 0);
