@@ -52,9 +52,14 @@ const bus::ActionMsg& DroneAgent::Act() {
 void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
   const auto& L = config_.learner();
   out->grad.resize(size_t(net_.num_params()));
+  // The imitation coefficient from the version of the weights, the same in
+  // every round of an update and equal to the in-process trainer's
+  // (EnvStepsBeforeUpdate). Its statistics do not fit RolloutStats on the
+  // wire: the DDS trainer's metrics lack them.
+  const nn::PpoHyper hyper = UpdateHyper(config_, EnvStepsBeforeUpdate(config_, version_));
   // No pool: the parts run in turn, the floats are those of in-process training.
   const nn::LossStats s =
-      MinibatchGradient(net_, *rollout_, L, k, rng_, &scratch_, out->grad.data());
+      MinibatchGradient(net_, *rollout_, L, hyper, k, rng_, &scratch_, out->grad.data());
   double norm = 0;
   for (float g : out->grad) norm += double(g) * g;
   out->samples = std::max(1, s.n_valid);

@@ -155,13 +155,33 @@ void DroneSteps::FinishRollout(const nn::Network& net, Rollout* rollout) {
   rollout->ComputeAdvantages(boot_values_.data(), gamma_, lambda_);
 }
 
+nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps) {
+  const proto::LearnerConfig& l = config.learner();
+  nn::PpoHyper h = nn::PpoHyperFromProto(l);
+  h.teacher_obs_col = BeliefObsOffset(InputGroupsOf(config));
+  if (l.imitation_coef() > 0 && l.imitation_env_steps() > 0 &&
+      env_steps < l.imitation_env_steps()) {
+    const double left =
+        1.0 - double(std::max<int64_t>(0, env_steps)) / double(l.imitation_env_steps());
+    h.imitation_coef = float(l.imitation_coef() * left);
+  }
+  return h;
+}
+
+int64_t EnvStepsBeforeUpdate(const proto::Config& config, int64_t version) {
+  const int64_t rounds = int64_t(config.learner().epochs()) * config.learner().minibatches();
+  const int64_t per_update = int64_t(config.learner().rollout_steps()) *
+                             config.topology().envs_per_world() * config.topology().worlds();
+  return std::max<int64_t>(0, version) / std::max<int64_t>(1, rounds) * per_update;
+}
+
 nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
-                                const proto::LearnerConfig& learner, int k, std::mt19937_64& rng,
-                                GradientScratch* s, float* grad, ThreadPool* pool) {
+                                const proto::LearnerConfig& learner, const nn::PpoHyper& hyper,
+                                int k, std::mt19937_64& rng, GradientScratch* s, float* grad,
+                                ThreadPool* pool) {
   const int mb = learner.minibatches(), m = k % mb;
   if (m == 0) rollout.Shuffle(rng, &s->order);
   const auto [begin, end] = PartRange(rollout.sequences(), mb, m);
-  const nn::PpoHyper hyper = nn::PpoHyperFromProto(learner);
   const int parts = std::clamp(learner.parallel_parts(), 1, std::max(1, end - begin));
   if (parts == 1) {
     rollout.Gather(s->order, begin, end, &s->batch);
@@ -198,6 +218,8 @@ nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
     st.loss += x.loss, st.policy_loss += x.policy_loss, st.value_loss += x.value_loss;
     st.entropy += x.entropy, st.approx_kl += x.approx_kl, st.clip_fraction += x.clip_fraction;
     st.n_valid += x.n_valid;
+    st.imitation_loss += x.imitation_loss, st.teacher_agreement += x.teacher_agreement;
+    st.n_labelled += x.n_labelled;
   }
   return st;
 }

@@ -144,6 +144,24 @@ struct GradientScratch {
   std::vector<const nn::SequenceBatch*> part_batches;
 };
 
+// The loss hyperparameters of an update whose rollout starts after
+// `env_steps` env steps of this run (PpoTrainer: its counter before it
+// collects; DroneAgent: EnvStepsBeforeUpdate of its weights): the learner's,
+// the belief inputs as teacher columns (env.belief_inputs) and the imitation
+// coefficient of that point of its linear schedule,
+//   learner.imitation_coef * max(0, 1 - env_steps / learner.imitation_env_steps)
+// (full at the first update, 0 from imitation_env_steps on).
+nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps);
+// The env steps before the current update, as a DDS agent can know them: from
+// the version of its weights (version < 0, none yet, counts as 0). An update
+// applies R = epochs * minibatches rounds, so round k of update u runs on
+// version u * R + k, and u updates of T steps x envs_per_world x worlds came
+// before. That is the trainer's counter as long as every world takes part in
+// every update (the DDS trainer counts the worlds whose gradients arrived);
+// weights carry their own env steps too, but the agent node does not pass
+// them on.
+int64_t EnvStepsBeforeUpdate(const proto::Config& config, int64_t version);
+
 // The PPO gradient of round k of an update over `rollout`: epoch k /
 // learner.minibatches, minibatch k % minibatches, the sequences shuffled by
 // `rng` at each epoch's first minibatch (the one draw order both runtimes
@@ -151,9 +169,11 @@ struct GradientScratch {
 // the gradients of P consecutive slices of the minibatch's sequences, each
 // with the minibatch's advantage normalisation and valid count (so the sum
 // is the minibatch's gradient up to float rounding), computed on `pool` if
-// given. Writes num_params floats to `grad`; LossStats are the minibatch's.
+// given. `hyper`: UpdateHyper of the update (the same for all its rounds).
+// Writes num_params floats to `grad`; LossStats are the minibatch's.
 nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,
-                                const proto::LearnerConfig& learner, int k, std::mt19937_64& rng,
-                                GradientScratch* scratch, float* grad, ThreadPool* pool = nullptr);
+                                const proto::LearnerConfig& learner, const nn::PpoHyper& hyper,
+                                int k, std::mt19937_64& rng, GradientScratch* scratch, float* grad,
+                                ThreadPool* pool = nullptr);
 
 }  // namespace uavloc

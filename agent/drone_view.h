@@ -35,6 +35,12 @@ inline int ObsDim(InputGroups g) {
   return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
          (g.belief ? kBeliefObsDim : 0);
 }
+// First column of the 8 belief inputs in an observation of groups `g` (see
+// DroneView::Observe's layout), -1 without them: what the imitation loss
+// reads its teacher's move from (nn::PpoHyper::teacher_obs_col).
+inline int BeliefObsOffset(InputGroups g) {
+  return g.belief ? kBaseObsDim + (g.coverage ? kCoverageObsDim : 0) : -1;
+}
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
   return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs()};

@@ -88,6 +88,8 @@ const std::vector<Rule>& Rules() {
       {"learner.clip_value", [](const C& c) { return c.learner().clip_value() >= 0; }, ">= 0 (0 = off)"},
       {"learner.threads", [](const C& c) { return c.learner().threads() >= 0 && c.learner().threads() <= 256; }, "0..256, 0 = one per hardware thread"},
       {"learner.parallel_parts", [](const C& c) { return c.learner().parallel_parts() >= 1 && c.learner().parallel_parts() <= 64; }, "1..64"},
+      {"learner.imitation_coef", [](const C& c) { return c.learner().imitation_coef() >= 0; }, ">= 0 (0 = off)"},
+      {"learner.imitation_env_steps", [](const C& c) { return c.learner().imitation_env_steps() >= 0; }, ">= 0"},
       {"eval.every_env_steps", [](const C& c) { return c.eval().every_env_steps() >= 0; }, ">= 0"},
       {"eval.suite", [](const C& c) { return c.eval().suite() == proto::TEST || c.eval().suite() == proto::TEST_LARGE || c.eval().suite() == proto::PAPER_TRAIN || c.eval().suite() == proto::TEST_RADIO || c.eval().suite() == proto::TEST_MULTI || c.eval().suite() == proto::TEST_MOVING; }, "TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING or PAPER_TRAIN"},
       {"eval.max_scenarios", [](const C& c) { return c.eval().max_scenarios() >= 0; }, ">= 0"},
@@ -216,6 +218,17 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.mask_peer_moves") +
                                 ": field env.mask_peer_moves needs env.mask_drone_cells: true "
                                 "(allowed: mask_peer_moves false, or both true)");
+  // The imitation labels are the belief inputs; without them, or with a
+  // schedule of length 0, the term would silently do nothing.
+  if (c.learner().imitation_coef() > 0 && !c.env().belief_inputs())
+    throw std::invalid_argument(Locate(source, text, "learner.imitation_coef") +
+                                ": field learner.imitation_coef > 0 needs env.belief_inputs: true "
+                                "(allowed: imitation_coef 0, or belief_inputs true)");
+  if (c.learner().imitation_coef() > 0 && c.learner().imitation_env_steps() <= 0)
+    throw std::invalid_argument(Locate(source, text, "learner.imitation_coef") +
+                                ": field learner.imitation_coef > 0 needs "
+                                "learner.imitation_env_steps > 0 (allowed: imitation_coef 0, or "
+                                "imitation_env_steps >= 1)");
   ValidateSecurity(c, source, text);
   const int seqs_per_rollout = c.topology().envs_per_world() * c.topology().drones_per_world() *
                                (c.learner().rollout_steps() / c.learner().seq_len());

@@ -36,6 +36,8 @@ TEST(Config, DefaultsMatchDesign) {
   EXPECT_EQ(c.topology().vendor(), proto::INPROC);
   EXPECT_EQ(c.learner().threads(), 0);  // every core
   EXPECT_EQ(c.learner().parallel_parts(), 2);
+  EXPECT_EQ(c.learner().imitation_coef(), 0.f);  // off: pure PPO
+  EXPECT_EQ(c.learner().imitation_env_steps(), 0);
 }
 
 TEST(Config, OverridesSetNestedFieldsAndEnums) {
@@ -75,6 +77,12 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"env {\n  belief_inputs: true\n}\n", {}, "bad.textproto:2: field env.belief_inputs needs env.coverage_inputs"},
       {"env {\n  mask_peer_moves: true\n}\n", {}, "bad.textproto:2: field env.mask_peer_moves needs env.mask_drone_cells: true"},
       {"", {"env.mask_peer_moves=true"}, "field env.mask_peer_moves needs env.mask_drone_cells"},
+      {"", {"learner.imitation_coef=-0.5"}, "field learner.imitation_coef out of range (allowed: >= 0 (0 = off))"},
+      {"", {"learner.imitation_env_steps=-1"}, "field learner.imitation_env_steps out of range (allowed: >= 0)"},
+      {"learner {\n  imitation_coef: 1\n  imitation_env_steps: 100\n}\n", {},
+       "bad.textproto:2: field learner.imitation_coef > 0 needs env.belief_inputs: true"},
+      {"env {\n  coverage_inputs: true\n  belief_inputs: true\n}\nlearner { imitation_coef: 1 }\n", {},
+       "bad.textproto:5: field learner.imitation_coef > 0 needs learner.imitation_env_steps > 0"},
   };
   for (const Case& c : cases) {
     const auto path = WriteTemp("bad.textproto", c.text);

@@ -79,9 +79,8 @@ bool SameFloats(const float* a, const float* b, int64_t n) {
   return std::memcmp(a, b, size_t(n) * sizeof(float)) == 0;
 }
 
-TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
-  // GIVEN one drone, the same world seed and the same rng seed on both sides
-  const proto::Config c = TinyConfig(1);
+// GIVEN one drone, the same world seed and the same rng seed on both sides
+void ExpectOneDroneEqualsInProcessTrainer(const proto::Config& c) {
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
   const int obs_dim = ObsDim(c);
   const uint64_t world_seed = 12345;
@@ -105,11 +104,17 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
   std::vector<int> acted;  // the agent's actions of the rollout being collected
   for (int update = 0; update < 3; ++update) {
     // WHEN the in-process trainer runs one update (PpoTrainer::Update) ...
+    const nn::PpoHyper hyper = UpdateHyper(c, steps_a);
     CollectStats cs;
     steps_a += collector.Collect(in_process.network(), rng, &rollout, &cs);
     std::vector<float> grads_a;
     for (int k = 0; k < L.epochs() * L.minibatches(); ++k) {
-      MinibatchGradient(in_process.network(), rollout, L, k, rng, &scratch, grad.data(), &pool);
+      const nn::LossStats s = MinibatchGradient(in_process.network(), rollout, L, hyper, k, rng,
+                                                &scratch, grad.data(), &pool);
+      if (hyper.imitation_coef > 0) {  // the term is really there
+        EXPECT_GT(s.n_labelled, 0) << "update " << update << " round " << k;
+        EXPECT_GT(s.imitation_loss, 0) << "update " << update << " round " << k;
+      }
       grads_a.insert(grads_a.end(), grad.begin(), grad.end());
       in_process.Apply(grad.data(), steps_a);
     }
@@ -148,6 +153,25 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
     for (uint8_t x : a.actions) acted.push_back(x);
     world.Step({a});
   }
+}
+
+TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
+  ExpectOneDroneEqualsInProcessTrainer(TinyConfig(1));
+}
+
+// With the imitation term, decaying over the 3 updates (coefficients 1, 2/3,
+// 1/3): the agent's coefficient, derived from its weights' version, is the
+// trainer's, derived from its env-step counter.
+TEST(DroneAgent, OneDroneWithImitationEqualsInProcessTrainerBitForBit) {
+  proto::Config c = TinyConfig(1);
+  c.mutable_env()->set_coverage_inputs(true);
+  c.mutable_env()->set_belief_inputs(true);
+  c.mutable_learner()->set_imitation_coef(1.f);
+  c.mutable_learner()->set_imitation_env_steps(3 * 16 * 4);  // 3 updates of T x B
+  ValidateConfig(c, "imitation");
+  ASSERT_EQ(UpdateHyper(c, 0).imitation_coef, 1.f);
+  ASSERT_EQ(EnvStepsBeforeUpdate(c, 2 * 4 + 3), 2 * 16 * 4);  // update 2, round 3
+  ExpectOneDroneEqualsInProcessTrainer(c);
 }
 
 // The replicas of the in-process DeltaExchange, fed the same world readings.

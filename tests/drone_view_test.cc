@@ -297,6 +297,32 @@ TEST(DroneView, BeliefInputsAreTheSearchersMove) {
   }
 }
 
+// BeliefObsOffset (where the imitation loss reads its teacher's move) is
+// where Observe writes the searcher's one-hot, with and without the
+// neighbour flags that follow the optional groups.
+TEST(DroneView, BeliefObsOffsetIsWhereObserveWritesThem) {
+  EXPECT_EQ(BeliefObsOffset({true, true, false}), -1);
+  const proto::EnvConfig env = BeliefInputsEnv();
+  for (const bool neighbour : {false, true}) {
+    World w(env);
+    w.Reset(TwoRooms(), 1, 0);
+    DroneView v(env, neighbour);
+    v.OnReset(w.readings()[0], 1, 0);
+    std::vector<float> obs(size_t(v.obs_dim()));
+    const SensorReading& r = w.readings()[0];
+    v.Observe(r, obs);
+    const std::unique_ptr<Policy> policy = MakeBaselinePolicy("belief", env, 0);
+    DroneContext ctx{&r, &v.replica(), obs, true, nullptr, {}, {}};
+    int want = -1;
+    policy->Act(1, 1, std::span(&ctx, 1), std::span(&want, 1));
+    const int off = BeliefObsOffset({neighbour, true, true});
+    ASSERT_LE(off + kBeliefObsDim, v.obs_dim()) << neighbour;
+    const auto slice = std::span(obs).subspan(size_t(off), kBeliefObsDim);
+    EXPECT_EQ(std::count(slice.begin(), slice.end(), 1.f), 1) << neighbour;
+    EXPECT_EQ(slice[size_t(want)], 1.f) << "neighbour " << neighbour << " move " << want;
+  }
+}
+
 // env.share_readings: a peer's readings reach this drone's searcher through
 // the replica, exactly as if they were handed to it (and not without the option).
 TEST(DroneView, SharedReadingsReachTheSearcher) {

@@ -187,6 +187,7 @@ struct PpoCase {
   float clip_value;
   bool normalize;
   bool masked = false;  // invalid-action masking on (needs the 8 obstacle-flag inputs)
+  bool imitation = false;  // the imitation term, teacher one-hots in inputs 9..16
 };
 
 void PrintTo(const PpoCase& c, std::ostream* os) { *os << c.name; }
@@ -197,7 +198,9 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
   // GIVEN a small network with random parameters and a minibatch of 3 x 5 steps
   // with an episode start inside a sequence, tail padding and a crashed sample
   const PpoCase& pc = GetParam();
-  NetConfig config{.obs_dim = pc.masked ? 9 : 4,
+  // 8 obstacle flags + 1 with masking; + 8 teacher inputs at 9 with imitation
+  const int obs_dim = pc.imitation ? 17 : (pc.masked ? 9 : 4);
+  NetConfig config{.obs_dim = obs_dim,
                    .lstm_hidden = 5,
                    .head_hidden = 6,
                    .actions = 8,
@@ -232,6 +235,20 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
       while (blocked[b.actions(i)]) b.actions(i) = (b.actions(i) + 1) % 8;
     }
   }
+  // Teacher moves: none on every 5th row, on the others a one-hot that the
+  // obstacle flags sometimes block (no label then).
+  int want_labelled = 0, blocked_teachers = 0;
+  if (pc.imitation) {
+    for (int i = 0; i < rows; ++i) {
+      for (int k = 0; k < 8; ++k) b.obs(i, 9 + k) = 0.0;
+      if (i % 5 == 4) continue;
+      const int a = i % 3 == 0 ? (4 - i % 4) % 4 : (i * 3 + 1) % 8;  // flagged when masked
+      b.obs(i, 9 + a) = 1.0;
+      const bool blocked = BlockedMoves([&](int k) { return b.obs(i, k); })[size_t(a)];
+      blocked_teachers += blocked && b.mask(i) != 0;
+      want_labelled += !blocked && b.mask(i) != 0;
+    }
+  }
   b.advantages = Uniform(rows, 1, &rng, 2.0);
   b.returns = Uniform(rows, 1, &rng, 2.0);
   // Old log-probs and values offset from the current ones, away from the clip
@@ -255,7 +272,9 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
                        .value_coef = 0.5f,
                        .entropy_coef = 0.05f,
                        .normalize_advantage = pc.normalize,
-                       .clip_value = pc.clip_value};
+                       .clip_value = pc.clip_value,
+                       .imitation_coef = pc.imitation ? 0.7f : 0.0f,
+                       .teacher_obs_col = pc.imitation ? 9 : -1};
   VectorXd analytic(net.num_params()), scratch_grad(net.num_params());
   // WHEN the loss is differentiated analytically and numerically
   const LossStats stats = ComputePpoGradient(net, b, hyper, &ws, analytic.data());
@@ -265,15 +284,26 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
   EXPECT_EQ(stats.n_valid, rows - 3);
   EXPECT_GT(stats.clip_fraction, 0.0);
   EXPECT_GT(analytic.norm(), 1e-3);
+  if (pc.imitation) {  // labels are there, and some were skipped as blocked
+    EXPECT_EQ(stats.n_labelled, want_labelled);
+    EXPECT_GT(want_labelled, 3);
+    if (pc.masked) {
+      EXPECT_GT(blocked_teachers, 0);
+    }
+    EXPECT_GT(stats.imitation_loss, 0.0);
+  }
   EXPECT_LT(MaxRelativeError(analytic, numeric), kTolerance) << pc.name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, PpoGradcheck,
-                         ::testing::Values(PpoCase{"shared_lstm", true, false, 0.0f, true},
-                                           PpoCase{"separate_critic_lstm", true, true, 0.1f, true},
-                                           PpoCase{"feed_forward", false, false, 0.1f, false},
-                                           PpoCase{"masked_actions", true, false, 0.0f, true, true}),
-                         [](const auto& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(
+    Variants, PpoGradcheck,
+    ::testing::Values(PpoCase{"shared_lstm", true, false, 0.0f, true},
+                      PpoCase{"separate_critic_lstm", true, true, 0.1f, true},
+                      PpoCase{"feed_forward", false, false, 0.1f, false},
+                      PpoCase{"masked_actions", true, false, 0.0f, true, true},
+                      PpoCase{"imitation_masked", true, false, 0.1f, true, true, true},
+                      PpoCase{"imitation_unmasked", true, true, 0.0f, true, false, true}),
+    [](const auto& info) { return info.param.name; });
 
 }  // namespace
 }  // namespace uavloc::nn

@@ -60,9 +60,10 @@ TEST(ThreadPool, RethrowsTheFirstErrorAndStaysUsable) {
 
 // GIVEN a random minibatch cut into consecutive slices of sequences, WHEN each
 // slice's gradient is taken with the minibatch's norm and the results summed,
-// THEN they equal the gradient of the whole minibatch (double precision).
-TEST(PpoLoss, PartsWithTheMinibatchNormSumToTheWholeGradient) {
-  const nn::NetConfig config{.obs_dim = 9, .lstm_hidden = 12, .head_hidden = 8};
+// THEN they equal the gradient of the whole minibatch (double precision),
+// also with the imitation term (its labelled count is the minibatch's too).
+void ExpectPartsSumToTheWhole(const nn::PpoHyper& hyper) {
+  const nn::NetConfig config{.obs_dim = 17, .lstm_hidden = 12, .head_hidden = 8};
   const nn::NetworkT<double> net = [&] {
     nn::Network f(config);
     std::mt19937_64 rng(3);
@@ -81,6 +82,11 @@ TEST(PpoLoss, PartsWithTheMinibatchNormSumToTheWholeGradient) {
   whole.mask.setOnes();
   whole.mask(7) = 0, whole.episode_start(12) = 1;
   for (int i = 0; i < whole.rows(); ++i) whole.actions(i) = int(rng() % 8);
+  // Teacher one-hots in inputs 9..16 on two rows of three; unlabelled with
+  // teacher_obs_col -1, where they are just inputs.
+  whole.obs.rightCols(8).setZero();
+  for (int i = 0; i < whole.rows(); ++i)
+    if (i % 3 != 2) whole.obs(i, 9 + int(rng() % 8)) = 1;
   // Slices {0, 1}, {2, 3, 4} of the sequences, time-major like Rollout::Gather.
   std::vector<nn::SequenceBatchT<double>> parts(2);
   const int cut[] = {0, 2, n_seq};
@@ -103,21 +109,35 @@ TEST(PpoLoss, PartsWithTheMinibatchNormSumToTheWholeGradient) {
       }
     }
   }
-  const nn::PpoHyper hyper{};
   nn::PpoWorkspaceT<double> ws;
   Eigen::VectorXd g_whole(net.num_params()), g_part(net.num_params()), g_sum(net.num_params());
   const nn::LossStats s_whole = nn::ComputePpoGradient(net, whole, hyper, &ws, g_whole.data());
   const nn::SequenceBatchT<double>* ptrs[] = {&parts[0], &parts[1]};
   const nn::MinibatchNorm norm = nn::MinibatchNormOf<double>(ptrs, hyper);
   EXPECT_EQ(norm.n_valid, s_whole.n_valid);
+  EXPECT_EQ(norm.n_labelled, s_whole.n_labelled);
+  if (hyper.teacher_obs_col >= 0) {
+    EXPECT_GT(norm.n_labelled, 5);
+  }
   g_sum.setZero();
-  double loss = 0;
+  double loss = 0, imitation = 0, agreement = 0;
   for (const auto& part : parts) {
-    loss += nn::ComputePpoGradient(net, part, hyper, &ws, g_part.data(), &norm).loss;
+    const nn::LossStats s = nn::ComputePpoGradient(net, part, hyper, &ws, g_part.data(), &norm);
+    loss += s.loss, imitation += s.imitation_loss, agreement += s.teacher_agreement;
     g_sum += g_part;
   }
   EXPECT_NEAR(loss, s_whole.loss, 1e-12);
+  EXPECT_NEAR(imitation, s_whole.imitation_loss, 1e-12);
+  EXPECT_NEAR(agreement, s_whole.teacher_agreement, 1e-12);
   EXPECT_LT((g_sum - g_whole).norm(), 1e-12 * g_whole.norm());
+}
+
+TEST(PpoLoss, PartsWithTheMinibatchNormSumToTheWholeGradient) {
+  ExpectPartsSumToTheWhole(nn::PpoHyper{});
+}
+
+TEST(PpoLoss, PartsSumToTheWholeGradientWithImitation) {
+  ExpectPartsSumToTheWhole(nn::PpoHyper{.imitation_coef = 0.5f, .teacher_obs_col = 9});
 }
 
 proto::Config Tiny(const std::string& name, int threads, std::vector<std::string> more = {}) {

@@ -6,22 +6,26 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <vector>
 
 #include "common/config.h"
 
 namespace uavloc {
 namespace {
 
-proto::Config Tiny(const std::string& name, int64_t total) {
-  return LoadConfig("", {"topology.envs_per_world=4", "learner.rollout_steps=16",
-                         "learner.seq_len=8", "learner.epochs=2", "learner.minibatches=2",
-                         "learner.lstm_hidden=16", "learner.head_hidden=8",
-                         "learner.total_env_steps=" + std::to_string(total),
-                         "logging.checkpoint_every_env_steps=128", "eval.every_env_steps=0",
-                         "eval.max_scenarios=2", "env.train_layout_pool=4",
-                         "env.train_max_rows=24", "env.train_max_cols=32",
-                         "logging.quiet=true", "logging.run_dir=" + ::testing::TempDir(),
-                         "logging.run_name=" + name});
+proto::Config Tiny(const std::string& name, int64_t total, std::vector<std::string> more = {}) {
+  std::vector<std::string> o = {"topology.envs_per_world=4", "learner.rollout_steps=16",
+                                "learner.seq_len=8", "learner.epochs=2", "learner.minibatches=2",
+                                "learner.lstm_hidden=16", "learner.head_hidden=8",
+                                "learner.total_env_steps=" + std::to_string(total),
+                                "logging.checkpoint_every_env_steps=128", "eval.every_env_steps=0",
+                                "eval.max_scenarios=2", "env.train_layout_pool=4",
+                                "env.train_max_rows=24", "env.train_max_cols=32",
+                                "logging.quiet=true", "logging.run_dir=" + ::testing::TempDir(),
+                                "logging.run_name=" + name};
+  o.insert(o.end(), more.begin(), more.end());
+  return LoadConfig("", o);
 }
 
 std::vector<float> Weights(const PpoTrainer& t) {
@@ -67,6 +71,43 @@ TEST(PpoTrainer, ResumeIsBitIdentical) {
   const auto a = Weights(whole), b = Weights(resumed);
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+}
+
+// GIVEN one drone with the belief inputs (the searcher's move among its
+// inputs), WHEN it trains 30 small updates with the imitation term (a high
+// learning rate keeps the run short), THEN the share of its greedy moves that
+// are the searcher's rises from about a third to nearly all, while a run
+// without the term stays far below; metrics.csv has the term's columns.
+TEST(PpoTrainer, ImitationRaisesAgreementWithTheSearcher) {
+  auto run = [](const std::string& name, const std::string& coef, std::vector<double>* agreement) {
+    PpoTrainer t(Tiny(name, 0,
+                      {"topology.envs_per_world=8", "learner.epochs=4",
+                       "logging.checkpoint_every_env_steps=0", "env.coverage_inputs=true",
+                       "env.belief_inputs=true", "learner.mask_blocked_actions=true",
+                       "learner.learning_rate=0.01", "learner.imitation_coef=" + coef,
+                       "learner.imitation_env_steps=1000000"}),
+                 "");
+    for (int u = 0; u < 30; ++u) agreement->push_back(t.Update().loss.teacher_agreement);
+    return t.run_dir();
+  };
+  auto last5 = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (size_t i = v.size() - 5; i < v.size(); ++i) sum += v[i];
+    return sum / 5;
+  };
+  std::vector<double> with, without;
+  const std::string dir = run("imitation_on", "1", &with);
+  run("imitation_off", "0", &without);
+  const double start = with.front(), end = last5(with), baseline = last5(without);
+  EXPECT_LT(start, 0.5);  // the first update's mean, already learning
+  EXPECT_GT(end, 0.9) << "start " << start;
+  EXPECT_GT(end, start + 0.4);
+  EXPECT_LT(baseline, 0.5) << "without the term";
+  std::ifstream csv(dir + "/metrics.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find("charts/teacher_agreement"), std::string::npos) << header;
+  EXPECT_NE(header.find("losses/imitation_loss"), std::string::npos) << header;
 }
 
 TEST(PpoTrainer, ResumeFromMissingDirIsAClearError) {

@@ -55,6 +55,10 @@ void PpoTrainer::StartSegment() {
 UpdateStats PpoTrainer::Update() {
   UpdateStats out;
   if (!collector_ || (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ == 0)) StartSegment();
+  // The loss of this update: its imitation coefficient from the env steps
+  // before its rollout (the DDS agent derives the same from its weights'
+  // version, agent/drone_steps.h).
+  const nn::PpoHyper hyper = UpdateHyper(config_, env_steps_);
   auto t0 = Clock::now();
   CollectStats cs;
   env_steps_ += collector_->Collect(learner_.network(), rng_, &rollout_, &cs);
@@ -70,18 +74,25 @@ UpdateStats PpoTrainer::Update() {
   // MinibatchGradient, then the trainer's Apply.
   int n_stats = 0;
   for (int k = 0; k < L.epochs() * L.minibatches(); ++k) {
-    const nn::LossStats s = MinibatchGradient(learner_.network(), rollout_, L, k, rng_, &scratch_,
-                                              grad_.data(), &pool_);
+    const nn::LossStats s = MinibatchGradient(learner_.network(), rollout_, L, hyper, k, rng_,
+                                              &scratch_, grad_.data(), &pool_);
     out.grad_norm += learner_.Apply(grad_.data(), env_steps_);
     out.loss.loss += s.loss, out.loss.policy_loss += s.policy_loss;
     out.loss.value_loss += s.value_loss, out.loss.entropy += s.entropy;
     out.loss.approx_kl += s.approx_kl, out.loss.clip_fraction += s.clip_fraction;
     out.loss.n_valid += s.n_valid;
+    // Weighted by labels: a minibatch without any must not pull the mean to 0.
+    out.loss.imitation_loss += s.imitation_loss * s.n_labelled;
+    out.loss.teacher_agreement += s.teacher_agreement * s.n_labelled;
+    out.loss.n_labelled += s.n_labelled;
     ++n_stats;
   }
   const double k = 1.0 / std::max(1, n_stats);
   out.loss.loss *= k, out.loss.policy_loss *= k, out.loss.value_loss *= k, out.loss.entropy *= k;
   out.loss.approx_kl *= k, out.loss.clip_fraction *= k, out.grad_norm *= k;
+  const double per_label = 1.0 / std::max(1, out.loss.n_labelled);
+  out.loss.imitation_loss *= per_label, out.loss.teacher_agreement *= per_label;
+  out.imitation_coef = hyper.imitation_coef;
   out.explained_variance = rollout_.ExplainedVariance();
   out.seconds_optimise = Seconds(t0);
   ++updates_;
@@ -91,6 +102,13 @@ UpdateStats PpoTrainer::Update() {
                              learner_.LearningRate(env_steps_), out.loss, out.explained_variance,
                              out.grad_norm},
                             recent_);
+  // Only in runs with the option (a fixed header per run; runs resumed from
+  // before it keep theirs).
+  if (L.imitation_coef() > 0) {
+    row.insert(row.end(), {{"losses/imitation_loss", out.loss.imitation_loss},
+                           {"charts/imitation_coef", out.imitation_coef},
+                           {"charts/teacher_agreement", out.loss.teacher_agreement}});
+  }
   row.insert(row.end(),
              {{"perf/collect_s", out.seconds_collect},
               {"perf/optimise_s", out.seconds_optimise},

@@ -3,7 +3,8 @@
 //   collect T steps x B envs (agent/swarm_collector), GAE,
 //   epochs x minibatches of shuffled sequences: MinibatchGradient (agent/
 //   drone_steps.h, the agent-side function the DDS runtime also calls) then
-//   Learner::Apply (clip, Adam, the trainer side);
+//   Learner::Apply (clip, Adam, the trainer side), with the loss of
+//   UpdateHyper (the imitation coefficient of the env steps before it);
 // plus evaluation on a schedule, metrics, progress and checkpoints.
 //
 // Determinism and resume: training runs in *segments* of
@@ -37,8 +38,9 @@
 namespace uavloc {
 
 struct UpdateStats {
-  nn::LossStats loss;  // means over the update's minibatches
+  nn::LossStats loss;  // means over the update's minibatches (imitation: over its labels)
   double grad_norm = 0, explained_variance = 0;
+  double imitation_coef = 0;  // of this update (learner.imitation_coef's schedule)
   double seconds_collect = 0, seconds_optimise = 0;
 };
 

@@ -44,6 +44,19 @@ void ValidateBatch(const NetConfig& config, const SequenceBatchT<S>& b) {
   RequireShape("critic_c0", b.critic_c0.rows(), b.critic_c0.cols(), b.n_seq, hidden);
 }
 
+constexpr int kTeacherMoves = 8;  // one belief input per move, in action order
+
+void RequireTeacherColumns(const PpoHyper& hp, Eigen::Index obs_dim, int actions) {
+  if (hp.teacher_obs_col < 0) return;
+  if (hp.teacher_obs_col + kTeacherMoves > obs_dim || actions != kTeacherMoves) {
+    throw std::invalid_argument("PpoHyper.teacher_obs_col = " + std::to_string(hp.teacher_obs_col) +
+                                " with " + std::to_string(obs_dim) + " inputs and " +
+                                std::to_string(actions) +
+                                " actions: expected -1, or 8 actions and a column in [0, " +
+                                std::to_string(obs_dim - kTeacherMoves) + "]");
+  }
+}
+
 // The scalar part of the loss: per-sample coefficients of logp, entropy and
 // value in dLoss (the masked mean is folded into them) and the statistics.
 template <typename S>
@@ -104,17 +117,61 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const Min
   return st;
 }
 
+// The imitation term (header comment), after CategoricalBackward: its share
+// of the statistics and, with a coefficient, its gradient added to
+// ws->dlogits: d(-log p_a)/dlogit_k = p_k - [k == a], where p_k = 0 at a
+// masked logit (the teacher's move is never masked: TeacherAction).
+template <typename S>
+void ImitationTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const MinibatchNorm& norm,
+                    PpoWorkspaceT<S>* ws, LossStats* st) {
+  if (hp.teacher_obs_col < 0 || norm.n_labelled == 0) return;
+  const bool train = hp.imitation_coef > 0;
+  const S g = S(hp.imitation_coef) / S(norm.n_labelled);
+  const Eigen::Index num_actions = ws->logp.cols();
+  double nll = 0, agree = 0;
+  for (Eigen::Index i = 0; i < b.rows(); ++i) {
+    const int a = TeacherAction(b, i, hp.teacher_obs_col);
+    if (a < 0) continue;
+    ++st->n_labelled;
+    nll -= ws->logp(i, a);
+    Eigen::Index best = 0;
+    ws->logits().row(i).maxCoeff(&best);  // the first maximum, as the greedy policy
+    agree += best == a ? 1 : 0;
+    if (!train) continue;
+    for (Eigen::Index k = 0; k < num_actions; ++k)
+      ws->dlogits(i, k) += g * std::exp(ws->logp(i, k));
+    ws->dlogits(i, a) -= g;
+  }
+  const double inv = 1.0 / norm.n_labelled;
+  st->imitation_loss = nll * inv;
+  st->teacher_agreement = agree * inv;
+  if (train) st->loss += hp.imitation_coef * st->imitation_loss;
+}
+
 }  // namespace
+
+template <typename S>
+int TeacherAction(const SequenceBatchT<S>& b, Eigen::Index i, int col) {
+  if (col < 0 || b.mask(i) == S(0)) return -1;
+  int best = 0;
+  for (int k = 1; k < kTeacherMoves; ++k)
+    if (b.obs(i, col + k) > b.obs(i, col + best)) best = k;
+  if (!(b.obs(i, col + best) > S(0))) return -1;  // the drone did not decide
+  const auto blocked = BlockedMoves([&](int k) { return double(b.obs(i, k)); });
+  return blocked[size_t(best)] ? -1 : best;
+}
 
 template <typename S>
 MinibatchNorm MinibatchNormOf(std::span<const SequenceBatchT<S>* const> parts, const PpoHyper& hp) {
   MinibatchNorm out;
   double adv_mean = 0, adv_m2 = 0;
   for (const SequenceBatchT<S>* b : parts) {
+    RequireTeacherColumns(hp, b->obs.cols(), kTeacherMoves);
     for (Eigen::Index i = 0; i < b->rows(); ++i) {
       if (b->mask(i) == S(0)) continue;
       ++out.n_valid;
       adv_mean += b->advantages(i);
+      out.n_labelled += TeacherAction(*b, i, hp.teacher_obs_col) >= 0 ? 1 : 0;
     }
   }
   if (out.n_valid == 0) return out;
@@ -192,17 +249,19 @@ template <typename S>
 LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
                              const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out,
                              const MinibatchNorm* norm) {
+  RequireTeacherColumns(hyper, net.config().obs_dim, net.config().actions);
   ForwardSequences(net, b, ws);
   LogSoftmax<S>(ws->logits(), &ws->logp, &ws->row_scratch);
   Entropy<S>(ws->logp, &ws->entropy);
   const SequenceBatchT<S>* whole[] = {&b};
-  const LossStats stats =
-      PpoLossTerms(b, hyper, norm ? *norm : MinibatchNormOf<S>(whole, hyper), ws);
+  const MinibatchNorm mb = norm ? *norm : MinibatchNormOf<S>(whole, hyper);
+  LossStats stats = PpoLossTerms(b, hyper, mb, ws);
   if (stats.n_valid == 0) {
     Eigen::Map<VecX<S>>(grad_out, net.num_params()).setZero();
     return stats;
   }
   CategoricalBackward<S>(ws->logp, b.actions, ws->entropy, ws->g_logp, ws->g_entropy, &ws->dlogits);
+  ImitationTerms(b, hyper, mb, ws, &stats);
 
   const NetConfig& config = net.config();
   const S* p = net.params();
@@ -235,7 +294,8 @@ LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
                                            const PpoHyper&, PpoWorkspaceT<S>*, S*,       \
                                            const MinibatchNorm*);                        \
   template MinibatchNorm MinibatchNormOf<S>(std::span<const SequenceBatchT<S>* const>,   \
-                                            const PpoHyper&);
+                                            const PpoHyper&);                            \
+  template int TeacherAction<S>(const SequenceBatchT<S>&, Eigen::Index, int);
 UAVLOC_INSTANTIATE(float)
 UAVLOC_INSTANTIATE(double)
 #undef UAVLOC_INSTANTIATE

@@ -10,6 +10,18 @@
 // std 1, over valid samples only), V' = V or, with clip_value > 0, sb3's clipped
 // old_V + clamp(V - old_V, -clip_value, clip_value); every mean runs over the
 // valid (mask != 0) samples only.
+//
+// Optional imitation term (learner.imitation_coef; DAgger-style, Ross et al.
+// 2011, "A Reduction of Imitation Learning and Structured Prediction to
+// No-Regret Online Learning": the learner's own policy collects, a teacher
+// labels the states it visits):
+//   + imitation_coef * mean over labelled samples of -log pi(teacher | obs)
+// with the teacher's move read from the sample's observation (the one-hot of
+// the belief inputs' searcher at teacher_obs_col, agent/drone_view.h). A
+// valid sample is labelled when that slice is not all 0 (the drone decided)
+// and its move is not one the obstacle flags block (masking would give it
+// log-probability -1e9; without masking it is a crash, never worth copying).
+// The value head and the PPO terms are unchanged.
 // Thread safety: reentrant; each thread needs its own workspace.
 #pragma once
 
@@ -43,16 +55,28 @@ struct PpoHyper {
   float entropy_coef = 0.01f;
   bool normalize_advantage = true;
   float clip_value = 0.0f;  // 0 = no value clipping
+  // Imitation (header comment): this minibatch's coefficient (0 = no term;
+  // the schedule is the caller's, agent/drone_steps.h UpdateHyper) and the
+  // first of the 8 teacher columns of obs (-1 = no labels). With a column
+  // and coefficient 0 the term's statistics are still reported and the
+  // gradient is bit-identical to the one without a column.
+  float imitation_coef = 0.0f;
+  int teacher_obs_col = -1;
 };
+// The learner's fields; imitation_coef and teacher_obs_col stay 0 and -1:
+// they depend on the run's progress and inputs (agent/drone_steps.h UpdateHyper).
 PpoHyper PpoHyperFromProto(const proto::LearnerConfig& learner);
 
 // The minibatch-wide terms of the loss: its number of valid samples (every
 // mean divides by it) and the advantage normalisation (A - shift) * scale.
 // A minibatch computed in parts (agent/drone_steps.h MinibatchGradient) takes
 // them over all its parts, so the parts' gradients sum to the minibatch's.
+// n_labelled: valid samples with a teacher label (the imitation mean's
+// divisor; 0 without hyper.teacher_obs_col).
 struct MinibatchNorm {
   int n_valid = 0;
   double adv_shift = 0, adv_scale = 1;
+  int n_labelled = 0;
 };
 // Over the valid samples of `parts`, in part order, then row order.
 template <typename S>
@@ -63,12 +87,24 @@ MinibatchNorm MinibatchNormOf(std::span<const SequenceBatchT<S>* const> parts,
 // Computed on a part with a MinibatchNorm, they are the part's share of the
 // minibatch's means (sums / norm.n_valid: the parts' stats add up) and
 // n_valid is the part's count.
+// The imitation statistics are means over the labelled samples instead
+// (sums / norm.n_labelled on a part; 0 when none is labelled), and loss
+// includes imitation_coef * imitation_loss.
 struct LossStats {
   double loss = 0, policy_loss = 0, value_loss = 0, entropy = 0;
   double approx_kl = 0;      // mean((r - 1) - log r)
   double clip_fraction = 0;  // share of samples with |r - 1| > clip
   int n_valid = 0;
+  double imitation_loss = 0;     // mean(-log pi(teacher | obs))
+  double teacher_agreement = 0;  // share whose argmax logit is the teacher's move
+  int n_labelled = 0;
 };
+
+// The teacher's move of row i of `batch` (0..7), or -1 when the row carries
+// no label (padding, all-0 slice, blocked move; header comment) or when
+// teacher_obs_col < 0. The first maximum of the slice, as Eigen's maxCoeff.
+template <typename S>
+int TeacherAction(const SequenceBatchT<S>& batch, Eigen::Index i, int teacher_obs_col);
 
 // Buffers of one forward + backward pass, sized at the first call and reused.
 template <typename S>
@@ -95,8 +131,9 @@ void ForwardSequences(const NetworkT<S>& net, const SequenceBatchT<S>& batch, Pp
 // valid. No allocation after the first call with the same shapes.
 // norm: the minibatch's terms when `batch` is one part of it; null = `batch`
 // is the whole minibatch (MinibatchNormOf({&batch})).
-// Throws std::invalid_argument on mismatched shapes or an out-of-range action
-// of a valid sample (grad_out untouched then).
+// Throws std::invalid_argument on mismatched shapes, an out-of-range action
+// of a valid sample or a teacher_obs_col outside the inputs (grad_out
+// untouched then; MinibatchNormOf throws the last one too).
 template <typename S>
 LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& batch,
                              const PpoHyper& hyper, PpoWorkspaceT<S>* ws, S* grad_out,
