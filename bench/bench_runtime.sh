@@ -57,7 +57,7 @@ for n in 1 2; do
 done
 
 echo
-echo "| vendor | B | step update round trip p50 (ms) | p99 (ms) | ticks |"
+echo "| vendor | B | step round trip p50 (ms) | p99 (ms) | ticks |"
 echo "| --- | --- | --- | --- | --- |"
 for v in fastdds cyclonedds; do
   for b in 1 64; do
