@@ -162,12 +162,11 @@ class AgentNode {
   enum class Got { kWeights, kStop, kDropped };
   Got AwaitWeightsNewerThan(int64_t version);  // re-sends grad_ while waiting
   void MaybeStartLocalStep();
-  void TakeLocalStep(bool first_round);  // of an update
+  void TakeLocalStep();
   bool ConfirmLocalStep();  // false: the trainer's differ; adopted, local steps off
   std::unique_ptr<Learner> local_;
   bool local_decided_ = false;   // MaybeStartLocalStep ran (with the first weights)
   bool local_pending_ = false;   // agent_'s weights: a local step not yet confirmed
-  int64_t local_env_steps_ = 0;  // the trainer's env_steps_, for the learning rate
   int64_t local_steps_ = 0, local_waits_ = 0;  // steps taken; confirmations waited for
   std::vector<float> local_grad_;  // clipped in place by Apply; grad_ stays for re-sends
   bus::GradientMsg next_grad_;     // computed while grad_ may still be re-sent

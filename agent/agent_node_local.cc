@@ -31,21 +31,21 @@ void AgentNode::MaybeStartLocalStep() {
   proto::Config c = cfg_;
   c.mutable_learner()->clear_init_policy();  // the weights come from the trainer
   local_ = std::make_unique<Learner>(c, agent_->network().config().obs_dim);
-  local_env_steps_ = latest_.env_steps;
 }
 
-// The trainer's CloseRound, here: env steps of this update counted at its
-// first round (one world), then Apply, as version + 1 of round + 1.
-void AgentNode::TakeLocalStep(bool first_round) {
-  const auto& L = cfg_.learner();
+// The trainer's CloseRound, here: its env-step counter once it holds this
+// update's rollout (one world), Apply, as version + 1 of round + 1.
+void AgentNode::TakeLocalStep() {
   const int64_t n = agent_->network().num_params();
-  if (first_round)
-    local_env_steps_ += int64_t(L.rollout_steps()) * cfg_.topology().envs_per_world();
+  const auto& L = cfg_.learner();
+  const int64_t env_steps =
+      agent_->update_env_steps() + int64_t(L.rollout_steps()) * cfg_.topology().envs_per_world();
   nn::Network& net = local_->network();
   std::memcpy(net.params(), agent_->network().params(), sizeof(float) * size_t(n));
   local_grad_.assign(grad_.grad.begin(), grad_.grad.end());
-  local_->Apply(local_grad_.data(), local_env_steps_);
-  agent_->SetWeights({net.params(), size_t(n)}, agent_->version() + 1, agent_->round() + 1);
+  local_->Apply(local_grad_.data(), env_steps);
+  agent_->SetWeights({net.params(), size_t(n)}, agent_->version() + 1, agent_->round() + 1,
+                     env_steps);
   local_pending_ = true;
   ++local_steps_;
 }
@@ -54,6 +54,7 @@ bool AgentNode::ConfirmLocalStep() {
   local_pending_ = false;
   const nn::Network& net = agent_->network();
   const bool same = latest_.version == agent_->version() && latest_.round == agent_->round() &&
+                    latest_.env_steps == agent_->weights_env_steps() &&
                     latest_.incarnation == trainer_incarnation_ &&
                     int64_t(latest_.params.size()) == net.num_params() &&
                     std::memcmp(latest_.params.data(), net.params(),
@@ -65,7 +66,7 @@ bool AgentNode::ConfirmLocalStep() {
       " (another build, or a round the trainer closed otherwise); following the trainer's "
       "weights, waiting for them each round from now on");
   local_.reset();
-  agent_->SetWeights(latest_.params, latest_.version, latest_.round);
+  agent_->SetWeights(latest_.params, latest_.version, latest_.round, latest_.env_steps);
   trainer_incarnation_ = latest_.incarnation;
   return false;
 }

@@ -100,7 +100,7 @@ Wait AgentNode::NextTick() {
         agent_ = std::make_unique<DroneAgent>(
             cfg_, world_id_, drone_, drones_, int(m.reading.size()), AgentMode::kExecute,
             cfg_.seed(), cfg_.seed() * 7919 + uint64_t(agent_id_));
-        agent_->SetWeights(ckpt_params_, ckpt_version_, 0);
+        agent_->SetWeights(ckpt_params_, ckpt_version_, 0, 0);
         agent_->SetWorldIncarnation(world_incarnation_);
         heartbeat_->SetVersion(ckpt_version_);
         for (const bus::MapDeltaMsg& d : early_deltas_) agent_->AddPeerDelta(d);

@@ -8,7 +8,7 @@ void AgentNode::ApplyLatest() {
   if (have_latest_ &&
       (latest_.incarnation != trainer_incarnation_ || latest_.version > agent_->version())) {
     const bool first = agent_->version() < 0;
-    agent_->SetWeights(latest_.params, latest_.version, latest_.round);
+    agent_->SetWeights(latest_.params, latest_.version, latest_.round, latest_.env_steps);
     trainer_incarnation_ = latest_.incarnation;
     heartbeat_->SetVersion(latest_.version);
     if (first) MaybeStartLocalStep();
@@ -75,7 +75,7 @@ Wait AgentNode::Update() {
     grad_w_->Write(grad_);
     const auto written = Clock::now();
     if (local_) {
-      TakeLocalStep(k == 0);
+      TakeLocalStep();
       if (k + 1 < rounds) continue;
     }
     // Until the trainer's weights of the next version arrive; after the last

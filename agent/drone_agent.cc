@@ -91,11 +91,13 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
   finished_.reserve(size_t(envs));
 }
 
-bool DroneAgent::SetWeights(std::span<const float> params, int64_t version, int64_t round) {
+bool DroneAgent::SetWeights(std::span<const float> params, int64_t version, int64_t round,
+                            int64_t env_steps) {
   if (int64_t(params.size()) != net_.num_params()) return false;
   std::copy(params.begin(), params.end(), net_.params());
   version_ = version;
   round_ = round;
+  weights_env_steps_ = env_steps;
   return true;
 }
 

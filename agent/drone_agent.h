@@ -100,10 +100,19 @@ class DroneAgent {
 
   // ---- weights
   const nn::Network& network() const { return net_; }
-  // Copies num_params floats (false, unchanged, on a size mismatch) tagged `version`.
-  bool SetWeights(std::span<const float> params, int64_t version, int64_t round);
+  // Copies num_params floats (false, unchanged, on a size mismatch) tagged
+  // `version`, `round` and `env_steps`: the trainer's env-step counter when it
+  // published them (PolicyWeightsMsg::env_steps; 0 in execution).
+  bool SetWeights(std::span<const float> params, int64_t version, int64_t round,
+                  int64_t env_steps);
   int64_t version() const { return version_; }  // -1 before the first SetWeights
   int64_t round() const { return round_; }
+  int64_t weights_env_steps() const { return weights_env_steps_; }
+  // The env steps before the update whose rollout is (or was last) being
+  // collected: those of the weights it is collected with, fixed at its first
+  // tick — what the in-process trainer's counter says before it collects, so
+  // the update's loss (UpdateHyper: the imitation coefficient) is the same.
+  int64_t update_env_steps() const { return update_env_steps_; }
 
   // ---- ticks
   TickStatus BeginTick(const bus::ObservationMsg& obs, bool allow_gap = false);
@@ -188,6 +197,7 @@ class DroneAgent {
   std::mt19937_64 rng_, drop_rng_;
   std::mt19937_64 rng_before_gradient_;  // rng_ when the last ComputeGradient began
   int64_t version_ = -1, round_ = 0;
+  int64_t weights_env_steps_ = 0, update_env_steps_ = 0;
 
   int64_t tick_ = -1, acted_tick_ = -1;
   int acted_step_ = -1;  // rollout step of the last Act, -1 when not recording

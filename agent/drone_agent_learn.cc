@@ -35,7 +35,10 @@ const bus::ActionMsg& DroneAgent::Act() {
     // Rollouts cover ticks [kT, (k+1)T), aligned across the agents of a world.
     if (!collecting_ && tick_ % steps_ == 0) collecting_ = true;
     if (collecting_) s = int(tick_ % steps_);
-    if (s == 0) rollout_episodes_ = 0, rollout_reward_sum_ = rollout_reward_n_ = 0;
+    if (s == 0) {
+      rollout_episodes_ = 0, rollout_reward_sum_ = rollout_reward_n_ = 0;
+      update_env_steps_ = weights_env_steps_;  // weights change only between rollouts
+    }
   }
   // Train mode samples at every tick, recorded or not, as the in-process
   // collector does: the draws from rng_ stay in the same order.
@@ -58,11 +61,11 @@ void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
   rng_before_gradient_ = rng_;
   const auto& L = config_.learner();
   out->grad.resize(size_t(net_.num_params()));
-  // The imitation coefficient from the version of the weights, the same in
-  // every round of an update and equal to the in-process trainer's
-  // (EnvStepsBeforeUpdate). Its statistics do not fit RolloutStats on the
-  // wire: the DDS trainer's metrics lack them.
-  const nn::PpoHyper hyper = UpdateHyper(config_, EnvStepsBeforeUpdate(config_, version_));
+  // The imitation coefficient from the env steps before this update, the
+  // same in every round and equal to the in-process trainer's. Its
+  // statistics do not fit RolloutStats on the wire: the DDS trainer's
+  // metrics lack them.
+  const nn::PpoHyper hyper = UpdateHyper(config_, update_env_steps_);
   // No pool: the parts run in turn, the floats are those of in-process training.
   const nn::LossStats s =
       MinibatchGradient(net_, *rollout_, L, hyper, k, rng_, &scratch_, out->grad.data());

@@ -158,21 +158,14 @@ void DroneSteps::FinishRollout(const nn::Network& net, Rollout* rollout) {
 nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps) {
   const proto::LearnerConfig& l = config.learner();
   nn::PpoHyper h = nn::PpoHyperFromProto(l);
+  if (l.imitation_coef() <= 0) return h;  // the option is off: no labels read
   h.teacher_obs_col = BeliefObsOffset(InputGroupsOf(config));
-  if (l.imitation_coef() > 0 && l.imitation_env_steps() > 0 &&
-      env_steps < l.imitation_env_steps()) {
+  if (l.imitation_env_steps() > 0 && env_steps < l.imitation_env_steps()) {
     const double left =
         1.0 - double(std::max<int64_t>(0, env_steps)) / double(l.imitation_env_steps());
     h.imitation_coef = float(l.imitation_coef() * left);
   }
   return h;
-}
-
-int64_t EnvStepsBeforeUpdate(const proto::Config& config, int64_t version) {
-  const int64_t rounds = int64_t(config.learner().epochs()) * config.learner().minibatches();
-  const int64_t per_update = int64_t(config.learner().rollout_steps()) *
-                             config.topology().envs_per_world() * config.topology().worlds();
-  return std::max<int64_t>(0, version) / std::max<int64_t>(1, rounds) * per_update;
 }
 
 nn::LossStats MinibatchGradient(const nn::Network& net, const Rollout& rollout,

@@ -146,21 +146,13 @@ struct GradientScratch {
 
 // The loss hyperparameters of an update whose rollout starts after
 // `env_steps` env steps of this run (PpoTrainer: its counter before it
-// collects; DroneAgent: EnvStepsBeforeUpdate of its weights): the learner's,
-// the belief inputs as teacher columns (env.belief_inputs) and the imitation
-// coefficient of that point of its linear schedule,
+// collects; DroneAgent: update_env_steps, from its weights): the learner's,
+// and with learner.imitation_coef > 0 the belief inputs as teacher columns and
+// the imitation coefficient of that point of its linear schedule,
 //   learner.imitation_coef * max(0, 1 - env_steps / learner.imitation_env_steps)
-// (full at the first update, 0 from imitation_env_steps on).
+// (full at the first update, 0 from imitation_env_steps on; the statistics
+// go on after that). Without the option no label is read: no work added.
 nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps);
-// The env steps before the current update, as a DDS agent can know them: from
-// the version of its weights (version < 0, none yet, counts as 0). An update
-// applies R = epochs * minibatches rounds, so round k of update u runs on
-// version u * R + k, and u updates of T steps x envs_per_world x worlds came
-// before. That is the trainer's counter as long as every world takes part in
-// every update (the DDS trainer counts the worlds whose gradients arrived);
-// weights carry their own env steps too, but the agent node does not pass
-// them on.
-int64_t EnvStepsBeforeUpdate(const proto::Config& config, int64_t version);
 
 // The PPO gradient of round k of an update over `rollout`: epoch k /
 // learner.minibatches, minibatch k % minibatches, the sequences shuffled by

@@ -55,8 +55,6 @@ ReplicaBfs::Result SearchGoal(ReplicaBfs& bfs, const MapReplica& map, const Sens
   return bfs.MinKey(map, r, {}, [&](int i) { return allowed(i) ? key(i) : -1; });
 }
 
-// Gain-per-move goals can in principle alternate without progress: Stalled()
-// turns true once the candidate count has not changed for rows + cols steps.
 // Runs plan(e, env_ctx, env_actions) for each env of a batch in which some
 // drone decides; an env whose episode is over gets action 0 for every drone.
 template <class Plan>
@@ -73,6 +71,8 @@ void ForEachDecidingEnv(int envs, int drones, std::span<const DroneContext> ctx,
   }
 }
 
+// Gain-per-move goals can in principle alternate without progress: Stalled()
+// turns true once the candidate count has not changed for rows + cols steps.
 class StallWatch {
  public:
   void Reset() { candidates_ = -1, steps_ = 0; }

@@ -95,7 +95,7 @@ void ExpectOneDroneEqualsInProcessTrainer(const proto::Config& c) {
   DroneAgent agent(c, 0, 0, 1, B, AgentMode::kTrain, c.seed(), 99);
   WorldHarness world(c, world_seed);
   ASSERT_TRUE(agent.SetWeights(
-      {distributed.network().params(), size_t(distributed.network().num_params())}, 0, 0));
+      {distributed.network().params(), size_t(distributed.network().num_params())}, 0, 0, 0));
   const auto& L = c.learner();
   std::vector<float> grad(size_t(in_process.network().num_params()));
   GradientScratch scratch;
@@ -104,6 +104,7 @@ void ExpectOneDroneEqualsInProcessTrainer(const proto::Config& c) {
   std::vector<int> acted;  // the agent's actions of the rollout being collected
   for (int update = 0; update < 3; ++update) {
     // WHEN the in-process trainer runs one update (PpoTrainer::Update) ...
+    const int64_t steps_before = steps_a;
     const nn::PpoHyper hyper = UpdateHyper(c, steps_a);
     CollectStats cs;
     steps_a += collector.Collect(in_process.network(), rng, &rollout, &cs);
@@ -127,6 +128,8 @@ void ExpectOneDroneEqualsInProcessTrainer(const proto::Config& c) {
       for (uint8_t x : a.actions) acted.push_back(x);
       world.Step({a});
     }
+    // (the agent's update starts from the env steps of the weights it collected with)
+    ASSERT_EQ(agent.update_env_steps(), steps_before) << "update " << update;
     steps_b += int64_t(T) * B;
     ASSERT_EQ(int(acted.size()), T * B) << "update " << update;
     for (int t = 0; t < T; ++t)
@@ -141,7 +144,7 @@ void ExpectOneDroneEqualsInProcessTrainer(const proto::Config& c) {
       EXPECT_GE(g.samples, 1);
       distributed.Apply(g.grad.data(), steps_b);
       ASSERT_TRUE(agent.SetWeights({distributed.network().params(), grad.size()},
-                                   distributed.version(), k + 1));
+                                   distributed.version(), k + 1, steps_b));
     }
     agent.FinishUpdate();
     // THEN the weights agree bit for bit after every update
@@ -160,8 +163,8 @@ TEST(DroneAgent, OneDroneEqualsInProcessTrainerBitForBit) {
 }
 
 // With the imitation term, decaying over the 3 updates (coefficients 1, 2/3,
-// 1/3): the agent's coefficient, derived from its weights' version, is the
-// trainer's, derived from its env-step counter.
+// 1/3): the agent's coefficient, from the env steps its weights carry, is the
+// trainer's, from its env-step counter.
 TEST(DroneAgent, OneDroneWithImitationEqualsInProcessTrainerBitForBit) {
   proto::Config c = TinyConfig(1);
   c.mutable_env()->set_coverage_inputs(true);
@@ -170,7 +173,7 @@ TEST(DroneAgent, OneDroneWithImitationEqualsInProcessTrainerBitForBit) {
   c.mutable_learner()->set_imitation_env_steps(3 * 16 * 4);  // 3 updates of T x B
   ValidateConfig(c, "imitation");
   ASSERT_EQ(UpdateHyper(c, 0).imitation_coef, 1.f);
-  ASSERT_EQ(EnvStepsBeforeUpdate(c, 2 * 4 + 3), 2 * 16 * 4);  // update 2, round 3
+  ASSERT_FLOAT_EQ(UpdateHyper(c, 2 * 16 * 4).imitation_coef, 1.f / 3);  // update 2
   ExpectOneDroneEqualsInProcessTrainer(c);
 }
 
@@ -223,7 +226,7 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
   for (int d = 0; d < N; ++d) {
     agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
     Learner l(c, ObsDim(InputGroups{.neighbour = true}));
-    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0);
+    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0, 0);
   }
   const std::vector<uint8_t> wait = {1, 1};
   int truncations = 0, two_phase_ticks = 0;
@@ -351,7 +354,7 @@ TEST(DroneAgent, LateJoinerStartsEnvsAtResetAndCollectsAlignedRollouts) {
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
   DroneAgent agent(c, 0, 0, 1, B, AgentMode::kTrain, 1, 1);
   Learner l(c, ObsDim(InputGroups{}));
-  agent.SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0);
+  agent.SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0, 0);
   WorldHarness world(c, 9);
   for (int t = 0; t < 3; ++t) {
     bus::ActionMsg a;

@@ -135,8 +135,9 @@ TEST(Imitation, RejectsATeacherColumnOutsideTheInputs) {
 
 // The schedule: the full coefficient at the first update, linear to 0 at
 // learner.imitation_env_steps; the teacher columns wherever belief inputs
-// are (25, before the neighbour flags of a swarm); the DDS agent's env steps
-// from its weights' version.
+// are (25, before the neighbour flags of a swarm) and the option is on; the
+// statistics (teacher columns) go on past the schedule's end; none are read
+// with the option off, belief inputs or not.
 TEST(Imitation, CoefficientDecaysLinearlyOverImitationEnvSteps) {
   const proto::Config c =
       LoadConfig("", {"env.coverage_inputs=true", "env.belief_inputs=true",
@@ -155,11 +156,11 @@ TEST(Imitation, CoefficientDecaysLinearlyOverImitationEnvSteps) {
   EXPECT_EQ(UpdateHyper(swarm, 0).teacher_obs_col, 25);
   EXPECT_EQ(UpdateHyper(LoadConfig(""), 0).teacher_obs_col, -1);
   EXPECT_EQ(UpdateHyper(LoadConfig(""), 0).imitation_coef, 0.f);
-  // 6 rounds per update, 10 steps x 5 envs x 2 worlds per update.
-  EXPECT_EQ(EnvStepsBeforeUpdate(c, -1), 0);
-  EXPECT_EQ(EnvStepsBeforeUpdate(c, 5), 0);
-  EXPECT_EQ(EnvStepsBeforeUpdate(c, 6), 100);
-  EXPECT_EQ(EnvStepsBeforeUpdate(c, 17), 200);
+  EXPECT_EQ(UpdateHyper(c, 5000).teacher_obs_col, 25);
+  proto::Config off = c;
+  off.mutable_learner()->set_imitation_coef(0.f);
+  EXPECT_EQ(UpdateHyper(off, 0).teacher_obs_col, -1);
+  EXPECT_EQ(UpdateHyper(off, 0).imitation_coef, 0.f);
 }
 
 }  // namespace

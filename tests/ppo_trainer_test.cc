@@ -97,12 +97,14 @@ TEST(PpoTrainer, ImitationRaisesAgreementWithTheSearcher) {
   };
   std::vector<double> with, without;
   const std::string dir = run("imitation_on", "1", &with);
-  run("imitation_off", "0", &without);
+  // A vanishing coefficient: the term pulls nothing, its statistics are measured.
+  run("imitation_off", "1e-9", &without);
   const double start = with.front(), end = last5(with), baseline = last5(without);
   EXPECT_LT(start, 0.5);  // the first update's mean, already learning
   EXPECT_GT(end, 0.9) << "start " << start;
   EXPECT_GT(end, start + 0.4);
   EXPECT_LT(baseline, 0.5) << "without the term";
+  EXPECT_GT(baseline, 0.02) << "measured, not left at 0";
   std::ifstream csv(dir + "/metrics.csv");
   std::string header;
   std::getline(csv, header);

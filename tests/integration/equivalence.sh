@@ -5,14 +5,16 @@
 # one agent) and without it (every round waits for the trainer's weights).
 # With the coverage and belief inputs on, as in the shipped configs (the agent
 # computes them from its readings and replica; the in-process collector from
-# the same code), and a decaying learning rate, so the local step must count
-# env steps as the trainer does.
+# the same code), a decaying learning rate and the imitation term decaying over
+# the run, so the agent must take the env steps its weights carry and the local
+# step must count them as the trainer does.
 source "$(dirname "$0")/common.sh"
 vendor="${1:-fastdds}"
 updates=3
 common=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1
         --set env.coverage_inputs=true --set env.belief_inputs=true
-        --set learner.lr_linear_decay=true --set learner.total_env_steps=$((updates * 64)))
+        --set learner.lr_linear_decay=true --set learner.total_env_steps=$((updates * 64))
+        --set learner.imitation_coef=1 --set learner.imitation_env_steps=$((updates * 64)))
 # GIVEN the in-process run
 "$bin" train "${common[@]}" --set logging.run_name=inproc > "$tmp/inproc.out" 2>&1 ||
   { cat "$tmp/inproc.out"; fail "uavloc train"; }
