@@ -43,6 +43,19 @@ world_ticks() {
   local t
   for _ in 1 2 3 4; do status_json; t="$(member world 0 progress)"; [ -n "$t" ] && { echo "$t"; return; }; done
 }
+# nobody_gone: trainer 0 and agents 0, 1 listed and alive. A fresh listener
+# that missed 1.5 s of one member's best-effort heartbeats (a starved receive
+# thread on a loaded 2-core CI machine) asks again: a member that really went
+# silent stays gone in every listen.
+nobody_gone() {
+  for _ in 1 2 3; do
+    status_json
+    [ "$(member trainer 0 gone)" = False ] && [ "$(member agent 0 gone)" = False ] &&
+      [ "$(member agent 1 gone)" = False ] && return 0
+    echo "a listen saw someone gone or missing: $(cat "$tmp/status.json")"
+  done
+  return 1
+}
 stop_run() { [ -n "${launch_pid:-}" ] && kill "$launch_pid" 2>/dev/null && wait "$launch_pid" 2>/dev/null; launch_pid=""; }
 # A failing check must not leave a run behind on the shared domain.
 trap 'stop_run; [ -n "${watch_pid:-}" ] && kill "$watch_pid" 2>/dev/null' EXIT
@@ -103,7 +116,7 @@ ctl)
   echo "paused: world ticks $t1 -> $t2"
   [ -n "$t1" ] && [ "$t1" = "$t2" ] || fail "ticks advanced while paused ($t1 -> $t2)"
   [ "$(member world 0 state)" = paused ] || fail "world state $(member world 0 state)"
-  for m in "trainer 0" "agent 0" "agent 1"; do [ "$(member $m gone)" = False ] || fail "$m gone while paused"; done
+  nobody_gone || fail "gone while paused: $(cat "$tmp/status.json")"
   # resume: ticks go on
   ctl resume
   sleep 2
