@@ -45,7 +45,7 @@ class BayesPolicy final : public Policy {
       for (const DroneContext& c : env_ctx) {
         if (!Decides(c)) continue;
         for (const SensorReading& p : c.peer_readings) post.Add(p);
-        post.Add(*c.reading);
+        if (!c.plan_only) post.Add(*c.reading);
       }
       stall_[e].Update(post.TopCount());
       const bool sweep = !post.HasRing() && !stall_[e].Stalled(first.map_rows, first.map_cols);

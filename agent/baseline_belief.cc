@@ -159,7 +159,7 @@ class BeliefPolicy final : public Policy {
       for (const DroneContext& c : env_ctx) {
         if (!Decides(c)) continue;
         for (const SensorReading& p : c.peer_readings) belief.Add(p);
-        belief.Add(*c.reading);
+        if (!c.plan_only) belief.Add(*c.reading);
       }
       // After a long stall the env falls back to nearest-candidate goals,
       // whose BFS distance shrinks every step, until the belief shrinks again.

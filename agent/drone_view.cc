@@ -50,6 +50,7 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
   if (inputs_.belief) {
     searcher_.env = env;
     searcher_.policy = MakeInputSearcher(env);
+    searcher_.joint = env.input_searcher_joint();
   }
   if (!inputs_.coverage) return;
   const float radius = env.signal().weak_radius();
@@ -202,12 +203,13 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
 }
 
 DroneView::Searcher::Searcher(const Searcher& o)
-    : env(o.env), policy(o.policy ? MakeInputSearcher(o.env) : nullptr) {}
+    : env(o.env), policy(o.policy ? MakeInputSearcher(o.env) : nullptr), joint(o.joint) {}
 
 DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
   if (this != &o) {
     env = o.env;
     policy = o.policy ? MakeInputSearcher(o.env) : nullptr;
+    joint = o.joint;
     episode_start = true;
   }
   return *this;
@@ -237,8 +239,46 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> out) const 
   ctx.peer_readings = searcher_.peers;
   if (!Decides(ctx)) return;
   int action = 0;
-  searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
+  if (searcher_.joint && replica_.drones() > 1) {
+    action = JointMove(ctx);
+  } else {
+    searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
+  }
   if (action >= 0 && action < kNumActions) out[size_t(action)] = 1.f;
+}
+
+// env.input_searcher_joint: the searcher decides for the whole swarm, as the
+// central `belief` does, and this drone takes its own move. A peer is placed
+// at the cell its MapDelta named for this very step (a peer whose delta is
+// late, or that is out, is left out of the plan: it records no position);
+// its obstacle flags are the replica's walls around that cell (unknown cells
+// optimistic, as the BFS takes them). With every delta in, all drones plan
+// alike, so the goals they head for are distinct, as the central searcher's.
+int DroneView::JointMove(const DroneContext& own) const {
+  const int n = replica_.drones(), self = replica_.self();
+  const SensorReading& r = *own.reading;
+  Searcher& s = searcher_;
+  s.placed.assign(size_t(n), SensorReading{});
+  s.swarm.assign(size_t(n), DroneContext{});
+  s.moves.assign(size_t(n), 0);
+  for (int d = 0; d < n; ++d) {
+    DroneContext& c = s.swarm[size_t(d)];
+    if (d == self) {
+      c = own;
+      continue;
+    }
+    SensorReading& p = s.placed[size_t(d)];
+    p.map_rows = r.map_rows, p.map_cols = r.map_cols, p.episode = r.episode, p.step = r.step;
+    p.active = replica_.PositionAt(d, r.step, &p.position);
+    for (int k = 0; k < kNumActions; ++k)
+      p.obstacle[size_t(k)] = replica_.State(Moved(p.position, k)) == kObstacle;
+    c.reading = &p;
+    c.replica = &replica_;
+    c.episode_start = own.episode_start;
+    c.plan_only = true;
+  }
+  s.policy->Act(1, n, s.swarm, s.moves);
+  return s.moves[size_t(self)];
 }
 
 }  // namespace uavloc

@@ -87,7 +87,9 @@ class DroneView {
   // Belief input k (env.belief_inputs, also a deviation): 1 for the move the
   // `belief` searcher (agent/baselines.h) would make for this drone alone,
   // fed with nothing but this drone's own readings and its replica (merged
-  // peer visits included); all 0 when the drone does not decide. The policy
+  // peer visits included; with env.input_searcher_joint, its own move of the
+  // searcher's plan for the whole swarm, JointMove); all 0 when the drone does
+  // not decide. The policy
   // learns when to follow the planner and when not (a residual-policy design;
   // README, "Design notes"). Not thread-safe (the ruled-out grid is updated
   // lazily here, also from merged peer visits, and the searcher keeps state).
@@ -103,6 +105,7 @@ class DroneView {
   void CatchUpRuledOut() const;
   void WriteCoverage(Cell at, std::span<float> out) const;
   void WriteBelief(const SensorReading& r, std::span<float> out) const;
+  int JointMove(const DroneContext& own) const;
   bool Open(int index) const;  // not ruled out and not a sensed obstacle
 
   proto::RewardConfig reward_;
@@ -123,6 +126,11 @@ class DroneView {
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added
     std::vector<SensorReading> peers;      // their readings, handed to the searcher
+    bool joint = false;                    // env.input_searcher_joint
+    // JointMove's scratch: a reading and a context per drone of the swarm.
+    std::vector<SensorReading> placed;
+    std::vector<DroneContext> swarm;
+    std::vector<int> moves;
     Searcher() = default;
     Searcher(const Searcher& o);
     Searcher& operator=(const Searcher& o);

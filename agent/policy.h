@@ -26,6 +26,11 @@ struct DroneContext {
   // Also ground truth for the oracle: where the targets not yet found are now
   // (env.targets, env.target_speed); empty = privileged->target.
   std::span<const Cell> privileged_targets;
+  // A peer placed in a joint plan by another drone's searcher (DroneView,
+  // env.input_searcher_joint): it gets a goal and a move, but its reading is
+  // no evidence (only its cell and the replica's walls are known; its readings
+  // arrived in the planning drone's peer_readings).
+  bool plan_only = false;
 };
 
 class Policy {

@@ -214,6 +214,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.belief_inputs") +
                                 ": field env.belief_inputs needs env.coverage_inputs: true "
                                 "(allowed: belief_inputs false, or both true)");
+  if (c.env().input_searcher_joint() && !c.env().belief_inputs())
+    throw std::invalid_argument(Locate(source, text, "env.input_searcher_joint") +
+                                ": field env.input_searcher_joint needs env.belief_inputs: true "
+                                "(allowed: input_searcher_joint false, or both true)");
   if (c.env().mask_peer_moves() && !c.env().mask_drone_cells())
     throw std::invalid_argument(Locate(source, text, "env.mask_peer_moves") +
                                 ": field env.mask_peer_moves needs env.mask_drone_cells: true "

@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <array>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "agent/baselines.h"
+#include "agent/delta_exchange.h"
 #include "common/map_io.h"
 #include "world/world.h"
 
@@ -365,6 +367,60 @@ TEST(DroneView, SharedReadingsReachTheSearcher) {
   // The peer's reading changes the decision: the searcher now heads for the
   // ring it puts the target on, instead of sweeping for a first signal.
   EXPECT_NE(wants[0], wants[1]);
+}
+
+// env.input_searcher_joint: each drone plans the whole swarm on its own
+// replica, the peers placed where their MapDeltas put them, and its input is
+// its own move of that plan — so a swarm flying by its inputs flies exactly as
+// the central `belief` deciding for all of them at once. Without the option a
+// drone plans alone, and the two part ways (goals are no longer claimed).
+TEST(DroneView, JointInputsAreTheCentralSearchersMoves) {
+  Scenario s = TwoRooms();
+  s.starts = {{1, 1}, {1, 3}, {3, 1}};
+  const int n = 3;
+  for (const bool joint : {true, false}) {
+    proto::EnvConfig env = BeliefInputsEnv();
+    env.set_share_readings(true);
+    env.set_input_searcher_joint(joint);
+    World w(env);
+    w.Reset(s, n, 0);
+    std::vector<DroneView> views(size_t(n), DroneView(env, true));
+    for (int d = 0; d < n; ++d) views[size_t(d)].OnReset(w.readings()[size_t(d)], n, d);
+    DeltaExchange exchange(env, n);
+    std::mt19937_64 rng(1);
+    exchange.Exchange(0, views, rng);
+    const std::unique_ptr<Policy> central = MakeBaselinePolicy("belief", env, 0);
+    std::vector<std::vector<float>> obs(size_t(n), std::vector<float>(37));
+    int differ = 0;
+    for (bool start = true; !w.done(); start = false) {
+      if (!start) {
+        for (int d = 0; d < n; ++d) views[size_t(d)].OnStep(w.readings()[size_t(d)]);
+        exchange.Exchange(w.step(), views, rng);
+      }
+      std::vector<DroneContext> ctx(static_cast<size_t>(n));
+      std::vector<int> want(static_cast<size_t>(n), -1), hinted(static_cast<size_t>(n), 0);
+      for (int d = 0; d < n; ++d) {
+        views[size_t(d)].Observe(w.readings()[size_t(d)], obs[size_t(d)]);
+        ctx[size_t(d)] = DroneContext{&w.readings()[size_t(d)], &views[size_t(d)].replica(),
+                                      obs[size_t(d)], start, nullptr, {}, {}};
+        const auto hint = std::span(obs[size_t(d)]).subspan(25, kBeliefObsDim);
+        hinted[size_t(d)] = int(std::find(hint.begin(), hint.end(), 1.f) - hint.begin());
+      }
+      central->Act(1, n, ctx, want);
+      for (int d = 0; d < n; ++d) {
+        if (!Decides(ctx[size_t(d)])) continue;
+        differ += hinted[size_t(d)] != want[size_t(d)];
+        if (joint) {
+          ASSERT_EQ(hinted[size_t(d)], want[size_t(d)]) << "drone " << d << " step " << w.step();
+        }
+      }
+      w.Step(joint ? std::span<const int>(hinted) : std::span<const int>(want));
+    }
+    EXPECT_TRUE(w.success()) << "joint " << joint;
+    if (!joint) {
+      EXPECT_GT(differ, 0) << "planning alone should part from the central plan";
+    }
+  }
 }
 
 // A copied view starts its own searcher: after a reset it gives the same
