@@ -26,10 +26,15 @@ if(UAVLOC_WITH_DDS)
   # The same with shared readings and the drone-cell mask (the swarm configs'
   # options): the DDS agents' searchers hear each other's readings as in-process.
   uavloc_integration(decentralized_eval_shared_readings 214 eval.sh fastdds shared)
+  # And with joint plans behind the belief inputs (env.input_searcher_joint):
+  # each agent plans the whole swarm from its replica, peers where their
+  # MapDeltas put them, as in-process.
+  uavloc_integration(decentralized_eval_joint 214 eval.sh cyclonedds joint)
   # Two moving targets (env.targets, env.target_speed) on test-multi.
   uavloc_integration(decentralized_eval_targets 214 eval.sh cyclonedds targets)
   set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
-                       integration.decentralized_eval_targets PROPERTIES RESOURCE_LOCK domain214)
+                       integration.decentralized_eval_targets integration.decentralized_eval_joint
+                       PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)
   set_tests_properties(integration.equivalence_in_process integration.equivalence_in_process_cyclonedds

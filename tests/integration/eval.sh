@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Decentralized evaluation: a world and two agents run a checkpoint over DDS,
 # no trainer; the report must equal `uavloc eval` on the same scenarios.
-#   eval.sh VENDOR [shared]   (shared: env.share_readings and env.mask_drone_cells on)
+#   eval.sh VENDOR [shared|joint|targets]   (shared: env.share_readings and
+#   env.mask_drone_cells on; joint: also env.input_searcher_joint)
 source "$(dirname "$0")/common.sh"
 # A generous member timeout: under a loaded ctest -j2 a slow agent must not be
 # taken for a dead one (its drone would crash and the report would differ).
 two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
      --set topology.member_timeout_ms=6000)
-[ "${2:-}" = shared ] && two+=(--set env.share_readings=true --set env.mask_drone_cells=true)
+shared=(--set env.share_readings=true --set env.mask_drone_cells=true --set env.coverage_inputs=true
+        --set env.belief_inputs=true)
+[ "${2:-}" = shared ] && two+=("${shared[@]}")
+[ "${2:-}" = joint ] && two+=("${shared[@]}" --set env.input_searcher_joint=true)
 suite=test
 # Beyond the paper: two targets that walk, on their suite (the world alone knows them).
 [ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
@@ -38,6 +42,11 @@ if [ "${2:-}" = shared ]; then  # the options took effect: the episodes differ w
   "$bin" eval --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --policy "$policy" \
     --maps test --limit $limit --json > "$tmp/plain.json" || fail "uavloc eval without the options"
   ! cmp -s "$tmp/plain.json" "$tmp/inproc.json" || fail "share_readings / mask_drone_cells changed nothing"
+fi
+if [ "${2:-}" = joint ]; then  # the joint plans took effect: the episodes differ without them
+  "$bin" eval --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 "${shared[@]}" \
+    --policy "$policy" --maps test --limit $limit --json > "$tmp/solo.json" || fail "uavloc eval, solo plans"
+  ! cmp -s "$tmp/solo.json" "$tmp/inproc.json" || fail "input_searcher_joint changed nothing"
 fi
 if [ "${2:-}" = targets ]; then
   expect_in "$tmp/inproc.json" '"targets":2' "the report counts two targets"
