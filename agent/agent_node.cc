@@ -214,11 +214,11 @@ int AgentNode::Run() {
       << bad_deltas_ << " deltas";
   if (rounds_ > 0)
     o << "; " << rounds_ << " rounds: gradient p50 " << round_compute_.Percentile(0.5)
-      << " ms, round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
+      << " ms, write p50 " << round_write_.Percentile(0.5) << " ms, round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
       << " ms p99 " << round_trip_.Percentile(0.99) << " ms";
   if (local_steps_ > 0)
-    o << "; solo local steps " << local_steps_ << " (the trainer's weights not yet in when needed: "
-      << local_waits_ << ")";
+    o << "; solo local steps " << local_steps_ << " (p50 " << local_step_.Percentile(0.5)
+      << " ms; the trainer's weights not yet in when needed: " << local_waits_ << ")";
   if (resends_ > 0) o << "; gradients re-sent " << resends_;
   if (world_restarts_ + trainer_restarts_ > 0)
     o << "; followed " << world_restarts_ << " world and " << trainer_restarts_

@@ -156,6 +156,8 @@ class AgentNode {
   int64_t rounds_ = 0;
   Latency round_trip_{4096};     // gradient written -> newer weights received
   Latency round_compute_{4096};  // one minibatch gradient
+  Latency round_write_{4096};    // handing one gradient to the vendor (serialise, send)
+  Latency local_step_{4096};     // TakeLocalStep: clip + Adam, the copies
 
   // topology.solo_local_step (agent_node_local.cc): the trainer's step, taken
   // here by a solo agent. Null: every round waits for the trainer's weights.

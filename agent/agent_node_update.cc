@@ -72,10 +72,13 @@ Wait AgentNode::Update() {
     grad_.round = agent_->round();
     late_join_ = false;
     weights_displaced_ = false;  // only a displacement after this send can hide our weights
+    const auto writing = Clock::now();
     grad_w_->Write(grad_);
     const auto written = Clock::now();
+    round_write_.Add(std::chrono::duration<double, std::milli>(written - writing).count());
     if (local_) {
       TakeLocalStep();
+      local_step_.Add(std::chrono::duration<double, std::milli>(Clock::now() - written).count());
       if (k + 1 < rounds) continue;
     }
     // Until the trainer's weights of the next version arrive; after the last
