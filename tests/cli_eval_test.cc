@@ -121,5 +121,23 @@ TEST(CliEval, RenderWritesPictures) {
   std::filesystem::remove_all(dir);
 }
 
+// GIVEN an 8-drone start where drone 1 is boxed in (every move blocked at
+// step 1: test_large_L3_p5, docs/swarm-imitation.md) WHEN `render` draws it
+// THEN its line names the crashed drone and step; a clean episode names none.
+TEST(CliEval, RenderNamesCrashedDrones) {
+  SKIP_WITHOUT_BINARY();
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("uavloc_cli_crash_" + std::to_string(::getpid()) + ".svg"))
+          .string();
+  const CmdResult boxed =
+      Uavloc("render --maps test-large --scenario test_large_L3_p5 --policy belief --drones 8 --out " + out);
+  EXPECT_EQ(boxed.code, 0) << boxed.out;
+  EXPECT_NE(boxed.out.find("crashed: drone 1 at step 1"), std::string::npos) << boxed.out;
+  const CmdResult clean = Uavloc("render --maps test --scenario 0 --policy belief --out " + out);
+  EXPECT_EQ(clean.code, 0) << clean.out;
+  EXPECT_EQ(clean.out.find("crashed"), std::string::npos) << clean.out;
+  std::filesystem::remove(out);
+}
+
 }  // namespace
 }  // namespace uavloc

@@ -74,6 +74,18 @@ void WriteCellStates(const std::string& path, const Grid& grid,
   if (!o) throw std::invalid_argument("--cells '" + path + "': cannot write");
 }
 
+// ", crashed: drone 3 after step 41, ..." for the drones whose path ends
+// before the episode does (a crashed drone stops; the others fly to the end).
+std::string CrashedDrones(const EpisodeResult& r) {
+  std::string out;
+  for (size_t d = 0; d < r.paths.size(); ++d) {
+    if (r.paths[d].size() >= size_t(r.steps) + 1) continue;
+    out += (out.empty() ? ", crashed: drone " : ", drone ") + std::to_string(d) + " at step " +
+           std::to_string(r.paths[d].size());
+  }
+  return out;
+}
+
 }  // namespace
 
 int RunRender(int argc, char** argv) {
@@ -144,7 +156,8 @@ int RunRender(int argc, char** argv) {
             (r.targets > 1 ? " (" + std::to_string(r.found_steps.size()) + " of " +
                                  std::to_string(r.targets) + " targets)"
                            : std::string()) +
-            " in " + std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")";
+            " in " + std::to_string(r.steps) + " steps (oracle " + std::to_string(r.oracle) + ")" +
+            CrashedDrones(r);
   RenderEpisode(out, d);
   std::cout << d.title << " -> " << out << "\n";
   if (!cells.empty()) WriteCellStates(cells, one.front().grid, r.paths, cells_step);
