@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <vector>
 
 #include "common/config.h"
@@ -43,6 +44,30 @@ TEST(PpoTrainer, SameSeedSameWeights) {
   EXPECT_EQ(0, std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(float)));
   EXPECT_TRUE(std::filesystem::exists(a.run_dir() + "/policy.pb"));
   EXPECT_TRUE(std::filesystem::exists(a.run_dir() + "/metrics.csv"));
+}
+
+// GIVEN a run whose last periodic evaluation falls on its last step WHEN the
+// run ends (`uavloc train` evaluates once more) THEN that evaluation is reused:
+// eval.csv holds one row per evaluation point, not the last one twice; off
+// the period, the final evaluation adds its row.
+TEST(PpoTrainer, FinalEvaluationReusesTheLastPeriodicOne) {
+  auto rows = [](const PpoTrainer& t) {
+    std::ifstream f(t.run_dir() + "/eval.csv");
+    int n = 0;
+    for (std::string line; std::getline(f, line);) n += !line.empty();
+    return n - 1;  // the header
+  };
+  PpoTrainer on(Tiny("final_on", 128, {"eval.every_env_steps=64"}), "");
+  on.Run();
+  ASSERT_EQ(rows(on), 2);
+  const EvalSummary last = on.FinalEvaluation();
+  EXPECT_EQ(rows(on), 2);
+  EXPECT_EQ(last.episodes, 2);
+  PpoTrainer off(Tiny("final_off", 192, {"eval.every_env_steps=128"}), "");  // eval at 128
+  off.Run();
+  ASSERT_EQ(rows(off), 1);
+  off.FinalEvaluation();
+  EXPECT_EQ(rows(off), 2);
 }
 
 TEST(PpoTrainer, WeightsChangeWithTraining) {

@@ -20,7 +20,7 @@ int RunTrain(int argc, char** argv) {
   const proto::Config config = LoadConfig(config_path, overrides);
   PpoTrainer trainer(config, resume);
   trainer.Run();
-  const EvalSummary s = trainer.EvaluateNow();
+  const EvalSummary s = trainer.FinalEvaluation();
   std::cout << "final: success " << 100 * s.success_rate << "% (" << s.wilson_low * 100 << "–"
             << s.wilson_high * 100 << "), avg steps " << s.avg_steps << ", steps/oracle "
             << s.steps_over_oracle << "  run: " << trainer.run_dir() << "\n";

@@ -126,12 +126,19 @@ EvalSummary PpoTrainer::EvaluateNow() {
                                 config_.env());
   const EvalSummary& s = r.overall;
   log_->Eval(env_steps_, s);
+  last_eval_steps_ = env_steps_;
+  last_eval_ = s;
   WriteLearningCurve();
   if (!config_.logging().quiet())
     std::cerr << "eval @ " << env_steps_ << " steps: success " << 100 * s.success_rate
               << "%  avg steps " << s.avg_steps << "  steps/oracle " << s.steps_over_oracle
               << std::endl;
   return s;
+}
+
+EvalSummary PpoTrainer::FinalEvaluation() {
+  if (last_eval_steps_ == env_steps_) return last_eval_;
+  return EvaluateNow();
 }
 
 void PpoTrainer::WriteLearningCurve() const {

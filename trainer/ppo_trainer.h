@@ -54,6 +54,10 @@ class PpoTrainer {
   // One rollout + optimisation (public for tests and benchmarks).
   UpdateStats Update();
   EvalSummary EvaluateNow();
+  // The evaluation that ends a run: the periodic one's, when it ran at these
+  // very env steps (the same weights on the same scenarios would repeat its
+  // result and its eval.csv row), else EvaluateNow().
+  EvalSummary FinalEvaluation();
 
   const nn::Network& network() const { return learner_.network(); }
   int64_t env_steps() const { return env_steps_; }
@@ -78,6 +82,8 @@ class PpoTrainer {
   std::vector<float> grad_;
   RunningMeanStd return_stats_;
   int64_t env_steps_ = 0, updates_ = 0, episodes_ = 0, next_eval_ = 0;
+  int64_t last_eval_steps_ = -1;  // env steps of the last EvaluateNow (-1: none)
+  EvalSummary last_eval_;
   // Recent episodes for the progress line (exponential average over ~100 episodes).
   RecentEpisodes recent_;
   std::vector<Scenario> eval_scenarios_;
