@@ -89,10 +89,10 @@ class DroneView {
   // fed with nothing but this drone's own readings and its replica (merged
   // peer visits included; with env.input_searcher_joint, its own move of the
   // searcher's plan for the whole swarm, JointMove); all 0 when the drone does
-  // not decide. The policy
-  // learns when to follow the planner and when not (a residual-policy design;
-  // README, "Design notes"). Not thread-safe (the ruled-out grid is updated
-  // lazily here, also from merged peer visits, and the searcher keeps state).
+  // not decide. The policy learns when to follow the planner and when not (a
+  // residual-policy design; README, "Design notes"). Not thread-safe (the
+  // ruled-out grid is updated lazily here, also from merged peer visits, and
+  // the searcher keeps state).
   void Observe(const SensorReading& r, std::span<float> out) const;
 
   int obs_dim() const { return ObsDim(inputs_); }

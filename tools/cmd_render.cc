@@ -74,8 +74,8 @@ void WriteCellStates(const std::string& path, const Grid& grid,
   if (!o) throw std::invalid_argument("--cells '" + path + "': cannot write");
 }
 
-// ", crashed: drone 3 after step 41, ..." for the drones whose path ends
-// before the episode does (a crashed drone stops; the others fly to the end).
+// ", crashed: drone 3 at step 41, ..." for the drones whose path ends
+// before the episode does (a drone that crashes during step s has s cells).
 std::string CrashedDrones(const EpisodeResult& r) {
   std::string out;
   for (size_t d = 0; d < r.paths.size(); ++d) {
