@@ -36,11 +36,34 @@ int Chance(const Peer& d, Cell c) {
   return 0;
 }
 
+// env.mask_seal_corridors: cell t, entered from `from` by an orthogonal move,
+// is a corridor that may end just ahead — every exit of t but c lies in the
+// row of three cells ahead of the move, and none of those is sensed yet. If
+// they turn out to be walls, t is a dead end whose one exit is c.
+bool CorridorMayEnd(Cell from, Cell t, Cell c, const std::array<bool, 8>& blocked,
+                    const MapReplica& replica) {
+  const int dr = t.row - from.row, dc = t.col - from.col;
+  int ahead = 0;
+  for (int k = 0; k < kNumActions; ++k) {
+    const Cell x = Moved(t, k);
+    if (blocked[size_t(k)] || x == c) continue;
+    const bool is_ahead = (x.row - t.row) * dr + (x.col - t.col) * dc == 1;
+    if (!is_ahead || replica.State(x) != kUnknown) return false;
+    ++ahead;
+  }
+  return ahead > 0;
+}
+
 // Moving into c seals lower-id drone d if d may move into a dead end whose
 // one exit is c: next step d can only move into this drone's cell, which it
 // still holds (a higher id moves later), a certain crash then. The chance, in
 // 1/kUnit, that d is sealed; unsensed cells count as free (no false seals).
-int SealChance(const Peer& d, Cell c, const MapReplica& replica) {
+// With `corridors` (env.mask_seal_corridors) a corridor that may end right
+// behind the cell d enters (CorridorMayEnd) counts too, at a quarter of that
+// chance: a guess, below the chance that a lower id enters a cell first, so
+// it only steers a follower to an equally safe move (test-large with 8
+// drones: 6 crashes in 100 episodes become 2; docs/swarm-imitation.md).
+int SealChance(const Peer& d, Cell c, const MapReplica& replica, bool corridors) {
   if (Chebyshev(d.at, c) > 2) return 0;
   int chance = 0;
   for (int b = 0; b < kNumActions; ++b) {
@@ -53,6 +76,11 @@ int SealChance(const Peer& d, Cell c, const MapReplica& replica) {
     bool only_c = true;
     for (int k = 0; k < kNumActions; ++k)
       if (!blocked[size_t(k)]) ++exits, only_c = only_c && Moved(t, k) == c;
+    if (!(exits == 1 && only_c) && corridors && !IsDiagonal(b) &&
+        CorridorMayEnd(d.at, t, c, blocked, replica)) {
+      chance += (d.sure ? kUnit : kUnit / std::popcount(d.dest)) / 4;
+      continue;
+    }
     if (exits == 1 && only_c) chance += d.sure ? kUnit : kUnit / std::popcount(d.dest);
   }
   return chance;
@@ -61,7 +89,7 @@ int SealChance(const Peer& d, Cell c, const MapReplica& replica) {
 // The rule of drone_mask.h for drone `id` at `p`: blocked moves and cells a
 // higher id holds are certain; the chances of the lower ids add up.
 MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<const Peer> peers,
-                const MapReplica& replica) {
+                const MapReplica& replica, bool corridors) {
   MoveRisk risk{};
   for (int k = 0; k < kNumActions; ++k) {
     bool certain = blocked[size_t(k)];
@@ -73,7 +101,7 @@ MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<co
       if (e > id) certain = q.at == c;
       const int x = e < id ? Chance(q, c) : 0;
       certain = certain || x == kCertain;
-      chance += x + (e < id && !certain ? SealChance(q, c, replica) : 0);
+      chance += x + (e < id && !certain ? SealChance(q, c, replica, corridors) : 0);
     }
     risk[size_t(k)] = certain ? kCertainCrash : uint8_t(std::min(chance, kCertain - 1));
   }
@@ -94,8 +122,8 @@ void Destinations(const MoveRisk& risk, Peer* q) {
 // Whether drone `id` (at peers[id].at, its choices peers[id].dest) leaves
 // higher id h a safe move, as far as the drones up to `id` decide it.
 bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const Peer> peers,
-                    const MapReplica& replica) {
-  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers, replica);
+                    const MapReplica& replica, bool corridors) {
+  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers, replica, corridors);
   return std::find(r.begin(), r.end(), 0) != r.end();
 }
 
@@ -107,7 +135,7 @@ bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const P
 // the drones up to this one are counted (later ones are not decided yet).
 template <typename BlockedAt>
 void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& blocked_at,
-            const MapReplica& replica) {
+            const MapReplica& replica, bool corridors) {
   Peer& me = peers[size_t(id)];
   Destinations(*risk, &me);
   if (std::popcount(me.dest) < 2) return;
@@ -121,13 +149,13 @@ void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& bloc
     const auto blocked = blocked_at(q.at);
     me.dest = choices;
     me.sure = false;
-    if (LeavesSafeMove(h, blocked, peers, replica)) continue;
+    if (LeavesSafeMove(h, blocked, peers, replica, corridors)) continue;
     pressed_any = true;
     for (int m = 0; m < kNumActions; ++m) {
       if (!(choices >> m & 1)) continue;
       me.dest = uint8_t(1u << m);
       me.sure = safe;
-      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers, replica);
+      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers, replica, corridors);
     }
   }
   me.dest = choices;  // the caller's Destinations sets the final choices
@@ -143,7 +171,7 @@ void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& bloc
 
 // The peer-move rule of drone_mask.h: the lower ids' choices in ascending id,
 // then this drone's risks, then the sensed drones the replica does not name.
-MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
+MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica, bool corridors) {
   const int self = replica.self(), n = replica.drones();
   std::array<Peer, MapReplica::kMaxDrones> peers;
   for (int e = 0; e < n; ++e) {
@@ -160,13 +188,13 @@ MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
     // A lower id's choices depend on drones within 4 cells of it (its own
     // risks, and those of the higher ids it may commit for).
     if (!q.known || Chebyshev(q.at, r.position) > 4 * (self - e)) continue;
-    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span, replica);
-    Commit(e, &risk, span, blocked_at, replica);
+    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span, replica, corridors);
+    Commit(e, &risk, span, blocked_at, replica, corridors);
     Destinations(risk, &q);
   }
   const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
-  MoveRisk risk = RiskOf(self, r.position, blocked, span, replica);
-  Commit(self, &risk, span, blocked_at, replica);
+  MoveRisk risk = RiskOf(self, r.position, blocked, span, replica, corridors);
+  Commit(self, &risk, span, blocked_at, replica, corridors);
   for (int k = 0; k < kNumActions; ++k) {
     const Cell u = Moved(r.position, k);
     bool named = false;
@@ -186,11 +214,13 @@ MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica) {
 
 DroneMask DroneMaskOf(const proto::EnvConfig& env) {
   if (!env.mask_drone_cells()) return DroneMask::kOff;
-  return env.mask_peer_moves() ? DroneMask::kPeerMoves : DroneMask::kSensed;
+  if (!env.mask_peer_moves()) return DroneMask::kSensed;
+  return env.mask_seal_corridors() ? DroneMask::kPeerMovesCorridors : DroneMask::kPeerMoves;
 }
 
 MoveRisk MoveRisks(const SensorReading& r, const MapReplica& replica, DroneMask mode) {
-  if (mode == DroneMask::kPeerMoves) return PeerMoveRisks(r, replica);
+  if (mode == DroneMask::kPeerMoves || mode == DroneMask::kPeerMovesCorridors)
+    return PeerMoveRisks(r, replica, mode == DroneMask::kPeerMovesCorridors);
   MoveRisk risk{};
   const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
   for (int k = 0; k < kNumActions; ++k) {

@@ -46,6 +46,7 @@ enum class DroneMask : uint8_t {
   kOff,        // DESIGN §2 and the paper mode: the policy's pick stands
   kSensed,     // env.mask_drone_cells: no move into a cell a sensed drone holds
   kPeerMoves,  // + env.mask_peer_moves: the certain / possible rule above
+  kPeerMovesCorridors,  // + env.mask_seal_corridors: seals of corridors that may end
 };
 DroneMask DroneMaskOf(const proto::EnvConfig& env);
 

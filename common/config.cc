@@ -218,6 +218,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.input_searcher_joint") +
                                 ": field env.input_searcher_joint needs env.belief_inputs: true "
                                 "(allowed: input_searcher_joint false, or both true)");
+  if (c.env().mask_seal_corridors() && !c.env().mask_peer_moves())
+    throw std::invalid_argument(Locate(source, text, "env.mask_seal_corridors") +
+                                ": field env.mask_seal_corridors needs env.mask_peer_moves: true "
+                                "(allowed: mask_seal_corridors false, or both true)");
   if (c.env().mask_peer_moves() && !c.env().mask_drone_cells())
     throw std::invalid_argument(Locate(source, text, "env.mask_peer_moves") +
                                 ": field env.mask_peer_moves needs env.mask_drone_cells: true "

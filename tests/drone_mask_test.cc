@@ -60,6 +60,27 @@ TEST(DroneMask, PeerMovesKnowsHigherIdsStayAndLowerIdsMayComeFirst) {
   EXPECT_EQ(sensed[kN] + sensed[kNW] + sensed[kNE], 0);
 }
 
+// env.mask_seal_corridors: drone 0, inside a one-cell-wide corridor whose far
+// end nobody has sensed, moves on; drone 1 following into the cell it leaves
+// would seal it in, should the corridor end there.
+TEST(DroneMask, CorridorsThatMayEndScoreAFollowerAsAPossibleSeal) {
+  // GIVEN drone 0 in the corridor (column 5) and drone 1 at its mouth
+  const Scenario s = Plan({"#####.#", "#####.#", "#####.#", ".......", "......."},
+                          {{2, 5}, {3, 5}});
+  Swarm plain(s, 2, DroneMask::kPeerMoves), corridors(s, 2, DroneMask::kPeerMovesCorridors);
+  const MoveRisk off = plain.Risk(1), on = corridors.Risk(1);
+  // THEN without the option following is safe; with it, a possible seal
+  EXPECT_EQ(off[kN], 0);
+  EXPECT_TRUE(Possible(on[kN]));
+  // AND a policy that picks N is steered to a safe move only with the option
+  std::array<float, kNumActions> logits{};
+  logits[kN] = 1.f;
+  EXPECT_EQ(ShieldMove(logits.data(), off, kN), kN);
+  const int moved = ShieldMove(logits.data(), on, kN);
+  EXPECT_NE(moved, kN);
+  EXPECT_EQ(on[size_t(moved)], 0);
+}
+
 TEST(DroneMask, SensedDroneWithoutADeltaCountsAsLowerId) {
   // GIVEN drone 1 with a sensed drone east whose MapDelta never arrived
   SensorReading r;

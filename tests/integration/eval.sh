@@ -2,7 +2,8 @@
 # Decentralized evaluation: a world and two agents run a checkpoint over DDS,
 # no trainer; the report must equal `uavloc eval` on the same scenarios.
 #   eval.sh VENDOR [shared|joint|targets]   (shared: env.share_readings and
-#   env.mask_drone_cells on; joint: also env.input_searcher_joint)
+#   env.mask_drone_cells on; joint: also env.input_searcher_joint, mask_peer_moves
+#   and mask_seal_corridors, as deploy/configs/swarm_joint_8.textproto)
 source "$(dirname "$0")/common.sh"
 # A generous member timeout: under a loaded ctest -j2 a slow agent must not be
 # taken for a dead one (its drone would crash and the report would differ).
@@ -11,7 +12,8 @@ two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
 shared=(--set env.share_readings=true --set env.mask_drone_cells=true --set env.coverage_inputs=true
         --set env.belief_inputs=true)
 [ "${2:-}" = shared ] && two+=("${shared[@]}")
-[ "${2:-}" = joint ] && two+=("${shared[@]}" --set env.input_searcher_joint=true)
+[ "${2:-}" = joint ] && two+=("${shared[@]}" --set env.input_searcher_joint=true
+                               --set env.mask_peer_moves=true --set env.mask_seal_corridors=true)
 suite=test
 # Beyond the paper: two targets that walk, on their suite (the world alone knows them).
 [ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
