@@ -214,7 +214,8 @@ int AgentNode::Run() {
       << bad_deltas_ << " deltas";
   if (rounds_ > 0)
     o << "; " << rounds_ << " rounds: gradient p50 " << round_compute_.Percentile(0.5)
-      << " ms, write p50 " << round_write_.Percentile(0.5) << " ms, round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
+      << " ms, write p50 " << round_write_.Percentile(0.5)
+      << " ms, round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
       << " ms p99 " << round_trip_.Percentile(0.99) << " ms";
   if (local_steps_ > 0)
     o << "; solo local steps " << local_steps_ << " (p50 " << local_step_.Percentile(0.5)

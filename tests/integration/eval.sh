@@ -12,8 +12,8 @@ two=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
 shared=(--set env.share_readings=true --set env.mask_drone_cells=true --set env.coverage_inputs=true
         --set env.belief_inputs=true)
 [ "${2:-}" = shared ] && two+=("${shared[@]}")
-[ "${2:-}" = joint ] && two+=("${shared[@]}" --set env.input_searcher_joint=true
-                               --set env.mask_peer_moves=true --set env.mask_seal_corridors=true)
+masks=(--set env.mask_peer_moves=true --set env.mask_seal_corridors=true)
+[ "${2:-}" = joint ] && two+=("${shared[@]}" "${masks[@]}" --set env.input_searcher_joint=true)
 suite=test
 # Beyond the paper: two targets that walk, on their suite (the world alone knows them).
 [ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
@@ -47,7 +47,8 @@ if [ "${2:-}" = shared ]; then  # the options took effect: the episodes differ w
 fi
 if [ "${2:-}" = joint ]; then  # the joint plans took effect: the episodes differ without them
   "$bin" eval --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 "${shared[@]}" \
-    --policy "$policy" --maps test --limit $limit --json > "$tmp/solo.json" || fail "uavloc eval, solo plans"
+    "${masks[@]}" --policy "$policy" --maps test --limit $limit --json > "$tmp/solo.json" ||
+    fail "uavloc eval, solo plans"
   ! cmp -s "$tmp/solo.json" "$tmp/inproc.json" || fail "input_searcher_joint changed nothing"
 fi
 if [ "${2:-}" = targets ]; then
