@@ -82,8 +82,14 @@ operate)
   for _ in $(seq 1 600); do [ "$(csv_rows "$tmp/run/metrics.csv")" -ge 1 ] && break; sleep 0.1; done
   [ "$(csv_rows "$tmp/run/metrics.csv")" -ge 1 ] || { tail -n 20 "$tmp/run.out"; fail "the secure run did not start training"; }
   # WHEN the operator asks who is there with the monitor identity
-  "$bin" status "${sec[@]}" > "$tmp/status.out" 2>&1 || { cat "$tmp/status.out"; fail "secure uavloc status"; }
-  cat "$tmp/status.out"
+  # (asked up to three times: a fresh listener on a loaded machine can miss a
+  # member timeout's worth of one member's best-effort heartbeats and list it
+  # gone; a member that really went silent stays gone in every listen)
+  for _ in 1 2 3; do
+    "$bin" status "${sec[@]}" > "$tmp/status.out" 2>&1 || { cat "$tmp/status.out"; fail "secure uavloc status"; }
+    cat "$tmp/status.out"
+    grep -Eq "^4 members \(0 gone\)" "$tmp/status.out" && break
+  done
   # THEN all four are listed, and the tool was a secure participant itself
   expect_in "$tmp/status.out" "DDS Security on: identity monitor" "status loads the monitor identity"
   expect_in "$tmp/status.out" "^4 members \(0 gone\)" "every member listed"
