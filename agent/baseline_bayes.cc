@@ -40,7 +40,8 @@ class BayesPolicy final : public Policy {
         post.Predict();  // the targets moved before this step's readings
       }
       for (const DroneContext& c : env_ctx) {
-        if (Decides(c)) post.SyncMap(*c.replica);
+        // (a plan_only peer's replica is the planning drone's: synced once)
+        if (Decides(c) && !c.plan_only) post.SyncMap(*c.replica);
       }
       for (const DroneContext& c : env_ctx) {
         if (!Decides(c)) continue;

@@ -76,12 +76,12 @@ int SealChance(const Peer& d, Cell c, const MapReplica& replica, bool corridors)
     bool only_c = true;
     for (int k = 0; k < kNumActions; ++k)
       if (!blocked[size_t(k)]) ++exits, only_c = only_c && Moved(t, k) == c;
-    if (!(exits == 1 && only_c) && corridors && !IsDiagonal(b) &&
-        CorridorMayEnd(d.at, t, c, blocked, replica)) {
-      chance += (d.sure ? kUnit : kUnit / std::popcount(d.dest)) / 4;
-      continue;
+    const int sealed = d.sure ? kUnit : kUnit / std::popcount(d.dest);  // if t is a dead end
+    if (exits == 1 && only_c) {
+      chance += sealed;
+    } else if (corridors && !IsDiagonal(b) && CorridorMayEnd(d.at, t, c, blocked, replica)) {
+      chance += sealed / 4;
     }
-    if (exits == 1 && only_c) chance += d.sure ? kUnit : kUnit / std::popcount(d.dest);
   }
   return chance;
 }

@@ -50,7 +50,6 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
   if (inputs_.belief) {
     searcher_.env = env;
     searcher_.policy = MakeInputSearcher(env);
-    searcher_.joint = env.input_searcher_joint();
   }
   if (!inputs_.coverage) return;
   const float radius = env.signal().weak_radius();
@@ -203,13 +202,12 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
 }
 
 DroneView::Searcher::Searcher(const Searcher& o)
-    : env(o.env), policy(o.policy ? MakeInputSearcher(o.env) : nullptr), joint(o.joint) {}
+    : env(o.env), policy(o.policy ? MakeInputSearcher(o.env) : nullptr) {}
 
 DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
   if (this != &o) {
     env = o.env;
     policy = o.policy ? MakeInputSearcher(o.env) : nullptr;
-    joint = o.joint;
     episode_start = true;
   }
   return *this;
@@ -239,7 +237,7 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> out) const 
   ctx.peer_readings = searcher_.peers;
   if (!Decides(ctx)) return;
   int action = 0;
-  if (searcher_.joint && replica_.drones() > 1) {
+  if (searcher_.env.input_searcher_joint() && replica_.drones() > 1) {
     action = JointMove(ctx);
   } else {
     searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
@@ -270,7 +268,7 @@ int DroneView::JointMove(const DroneContext& own) const {
     SensorReading& p = s.placed[size_t(d)];
     p.map_rows = r.map_rows, p.map_cols = r.map_cols, p.episode = r.episode, p.step = r.step;
     p.active = replica_.PositionAt(d, r.step, &p.position);
-    for (int k = 0; k < kNumActions; ++k)
+    for (int k = 0; k < kNumActions && p.active; ++k)
       p.obstacle[size_t(k)] = replica_.State(Moved(p.position, k)) == kObstacle;
     c.reading = &p;
     c.replica = &replica_;

@@ -126,7 +126,6 @@ class DroneView {
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added
     std::vector<SensorReading> peers;      // their readings, handed to the searcher
-    bool joint = false;                    // env.input_searcher_joint
     // JointMove's scratch: a reading and a context per drone of the swarm.
     std::vector<SensorReading> placed;
     std::vector<DroneContext> swarm;
