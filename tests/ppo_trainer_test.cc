@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "common/config.h"
+#include "trainer/evaluate.h"
+#include "world/suites.h"
 
 namespace uavloc {
 namespace {
@@ -68,6 +70,28 @@ TEST(PpoTrainer, FinalEvaluationReusesTheLastPeriodicOne) {
   ASSERT_EQ(rows(off), 1);
   off.FinalEvaluation();
   EXPECT_EQ(rows(off), 2);
+}
+
+// GIVEN a 3-drone run evaluating on the authors' maps, whose scenarios have
+// one or two starts WHEN it evaluates THEN it runs them as `uavloc eval
+// --drones 3` does — their starts kept, more added — instead of stopping the
+// run with "3 drones but the scenario has 2 starts".
+TEST(PpoTrainer, EvaluatesASwarmOnMapsWithFewerStarts) {
+  const proto::Config c = Tiny("paper_three", 128, {"topology.drones_per_world=3",
+                                                    "eval.every_env_steps=128",
+                                                    "eval.suite=PAPER_TRAIN"});
+  const std::vector<Scenario> plain = LoadSuite(proto::PAPER_TRAIN);
+  const std::vector<Scenario> loaded = LoadEvalScenarios(c);
+  ASSERT_EQ(loaded.size(), 2u);
+  for (size_t i = 0; i < loaded.size(); ++i) {
+    ASSERT_LT(plain[i].starts.size(), 3u);
+    ASSERT_EQ(loaded[i].starts.size(), 3u);
+    for (size_t k = 0; k < plain[i].starts.size(); ++k)
+      EXPECT_EQ(loaded[i].starts[k], plain[i].starts[k]);
+  }
+  PpoTrainer t(c, "");
+  t.Run();
+  EXPECT_EQ(t.FinalEvaluation().episodes, 2);
 }
 
 TEST(PpoTrainer, WeightsChangeWithTraining) {

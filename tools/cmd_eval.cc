@@ -38,11 +38,8 @@ std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvC
 // The scenarios of --maps with at least `drones` starts each.
 std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones, int placements,
                                   uint64_t seed) {
-  SuiteOptions opt;
+  SuiteOptions opt = SuiteOptionsFor(drones, seed);
   opt.placements = placements;
-  opt.drones = std::max(drones, kSuiteStarts);
-  opt.min_starts = drones;
-  opt.seed = seed;
   std::vector<Scenario> scenarios;
   try {
     scenarios = LoadSuite(maps, opt);

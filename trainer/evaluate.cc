@@ -17,6 +17,7 @@
 #include "agent/delta_exchange.h"
 #include "agent/drone_view.h"
 #include "common/shortest_path.h"
+#include "world/suites.h"
 #include "world/world.h"
 
 namespace uavloc {
@@ -137,6 +138,16 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   }
   SummarizeReport(&report);
   return report;
+}
+
+std::vector<Scenario> LoadEvalScenarios(const proto::Config& config,
+                                        const std::string& suite) {
+  const SuiteOptions o = SuiteOptionsFor(config.topology().drones_per_world(), config.seed());
+  std::vector<Scenario> scenarios =
+      suite.empty() ? LoadSuite(config.eval().suite(), o) : LoadSuite(suite, o);
+  const int cap = config.eval().max_scenarios();
+  if (cap > 0 && int(scenarios.size()) > cap) scenarios.resize(size_t(cap));
+  return scenarios;
 }
 
 }  // namespace uavloc

@@ -17,5 +17,11 @@ namespace uavloc {
 EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int drones,
                     const proto::EnvConfig& env, bool record_paths = false);
 
+// The scenarios a training run evaluates on: `suite` (a name or path; empty =
+// the config's eval.suite) as `uavloc eval --drones N` loads it for the
+// config's drones_per_world and seed, capped at eval.max_scenarios.
+std::vector<Scenario> LoadEvalScenarios(const proto::Config& config,
+                                        const std::string& suite = "");
+
 
 }  // namespace uavloc

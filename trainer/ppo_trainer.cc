@@ -35,9 +35,7 @@ PpoTrainer::PpoTrainer(const proto::Config& config, const std::string& resume_di
                        ? std::max<int64_t>(1, (every + per_rollout - 1) / per_rollout) * per_rollout
                        : INT64_MAX;
   grad_.assign(size_t(learner_.network().num_params()), 0.f);
-  eval_scenarios_ = LoadSuite(config.eval().suite());
-  if (config.eval().max_scenarios() > 0 && int(eval_scenarios_.size()) > config.eval().max_scenarios())
-    eval_scenarios_.resize(size_t(config.eval().max_scenarios()));
+  eval_scenarios_ = LoadEvalScenarios(config);
   next_eval_ = config.eval().every_env_steps();
   log_ = std::make_unique<RunLog>(config, resume_dir);
   if (!resume_dir.empty()) LoadCheckpoint(resume_dir + "/checkpoint.pb");

@@ -45,12 +45,7 @@ class TrainerNode {
     next_ckpt_ = every_ckpt > 0 ? (env_steps_ / every_ckpt + 1) * every_ckpt : INT64_MAX;
     if (opt.resume.empty()) next_eval_ = cfg_.eval().every_env_steps();  // 0 = never
     steps_at_update_ = env_steps_;
-    if (cfg_.eval().every_env_steps() > 0) {
-      eval_scenarios_ = LoadSuite(cfg_.eval().suite());
-      if (cfg_.eval().max_scenarios() > 0 &&
-          int(eval_scenarios_.size()) > cfg_.eval().max_scenarios())
-        eval_scenarios_.resize(size_t(cfg_.eval().max_scenarios()));
-    }
+    if (cfg_.eval().every_env_steps() > 0) eval_scenarios_ = LoadEvalScenarios(cfg_);
     round_ = learner_.version();
     bus_ = bus::MakeBus(cfg_.topology().vendor(), cfg_.topology().domain_id(), name_);
     stop_->Attach(bus_.get());

@@ -139,13 +139,11 @@ void TrainerNode::Operate() {
 bool TrainerNode::EvaluateSuite(const std::string& suite, std::string* note) {
   std::vector<Scenario> scenarios;
   try {
-    scenarios = suite.empty() ? LoadSuite(cfg_.eval().suite()) : LoadSuite(suite);
+    scenarios = LoadEvalScenarios(cfg_, suite);
   } catch (const std::exception& e) {
     *note = std::string("suite: ") + e.what();
     return false;
   }
-  if (cfg_.eval().max_scenarios() > 0 && int(scenarios.size()) > cfg_.eval().max_scenarios())
-    scenarios.resize(size_t(cfg_.eval().max_scenarios()));
   if (scenarios.empty()) {
     *note = "suite '" + suite + "' has no scenario";
     return false;

@@ -219,6 +219,14 @@ std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& optio
   }
 }
 
+SuiteOptions SuiteOptionsFor(int drones, uint64_t seed) {
+  SuiteOptions o;
+  o.drones = std::max(drones, kSuiteStarts);
+  o.min_starts = drones;
+  o.seed = seed;
+  return o;
+}
+
 const SuiteSpec& TestSuiteSpec() {
   static const SuiteSpec spec{"test", "test.textproto", kTestStream, 1, 10, 10, 22, 40, 32, 40};
   return spec;

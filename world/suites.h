@@ -59,6 +59,12 @@ std::vector<Scenario> LoadSuite(const std::vector<std::string>& names_or_paths,
 // TEST, TEST_LARGE or PAPER_TRAIN (others throw std::invalid_argument).
 std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& options = {});
 
+// The options behind `uavloc eval --drones N --seed S`: every scenario gets at
+// least N starts (the authors' maps have one or two; extra starts are drawn
+// near the first, seeded), so a training run's evaluation with N drones runs
+// the scenarios the CLI does. Used by every evaluator of a suite.
+SuiteOptions SuiteOptionsFor(int drones, uint64_t seed);
+
 // ------------------------------------------------------------ generation
 struct SuiteSpec {
   const char* name;    // suite name and layout prefix ("test" -> "test_L3")

@@ -13,11 +13,7 @@ namespace uavloc::node {
 
 void WorldNode::LoadEvalScenarios() {
   // The scenarios `uavloc eval --maps S` runs (tools/cmd_eval.cc LoadCliMaps).
-  SuiteOptions o;
-  o.drones = std::max(drones_, kSuiteStarts);
-  o.min_starts = drones_;
-  o.seed = cfg_.seed();
-  scenarios_ = LoadSuite(opt_.eval_suite, o);
+  scenarios_ = LoadSuite(opt_.eval_suite, SuiteOptionsFor(drones_, cfg_.seed()));
   if (opt_.limit > 0 && size_t(opt_.limit) < scenarios_.size())
     scenarios_.resize(size_t(opt_.limit));
   if (scenarios_.empty())
