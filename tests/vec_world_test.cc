@@ -187,5 +187,51 @@ TEST(VecWorld, StepEnvInAnyOrderThenResetDoneEqualsStep) {
   }
 }
 
+// GIVEN two worlds of one seed, on generated plans and on the authors' maps,
+// WHEN one draws its next scenarios ahead after every step (as the DDS world
+// does while its agents compute) THEN both run the same episodes — the same
+// scenarios, positions and signals — and a scenario drawn ahead never
+// overwrites the one the env is still flying. With signal noise (sensing
+// draws from the env's rng) drawing ahead is refused.
+TEST(VecWorld, ScenariosDrawnAheadEqualThoseDrawnAtTheReset) {
+  for (const proto::MapSuite suite : {proto::TRAIN, proto::PAPER_TRAIN}) {
+    proto::EnvConfig env;
+    env.set_max_steps(9);
+    env.set_train_suite(suite);
+    env.set_train_max_rows(24), env.set_train_max_cols(32), env.set_train_layout_pool(4);
+    env.set_paper_switch_every(1);
+    VecWorld a(env, 4, 2, 7, MakeTrainSource(env, 7)), b(env, 4, 2, 7, MakeTrainSource(env, 7));
+    a.ResetAll(), b.ResetAll();
+    std::mt19937_64 rng(3);
+    int resets = 0;
+    for (int t = 0; t < 60; ++t) {
+      ASSERT_TRUE(a.PrefetchResets());
+      std::vector<int> actions(8);
+      for (int& x : actions) x = int(rng() % 8);
+      a.Step(actions), b.Step(actions);
+      resets += int(b.finished().size());
+      ASSERT_EQ(a.finished().size(), b.finished().size()) << "step " << t;
+      for (int e = 0; e < 4; ++e) {
+        const Scenario &sa = a.world(e).scenario(), &sb = b.world(e).scenario();
+        EXPECT_EQ(sa.name, sb.name) << "step " << t;
+        EXPECT_EQ(sa.target, sb.target) << "step " << t;
+        EXPECT_EQ(sa.starts, sb.starts) << "step " << t;
+        for (int d = 0; d < 2; ++d) {
+          EXPECT_EQ(a.Current(e, d).position, b.Current(e, d).position) << "step " << t;
+          EXPECT_EQ(a.Current(e, d).episode, b.Current(e, d).episode) << "step " << t;
+          EXPECT_EQ(a.Current(e, d).signal, b.Current(e, d).signal) << "step " << t;
+        }
+      }
+    }
+    EXPECT_GE(resets, 20) << proto::MapSuite_Name(suite);  // the test saw many resets
+  }
+  proto::EnvConfig noisy;
+  noisy.mutable_signal()->set_noise_std(0.1f);
+  noisy.set_train_max_rows(24), noisy.set_train_max_cols(32), noisy.set_train_layout_pool(2);
+  VecWorld n(noisy, 2, 1, 7, MakeTrainSource(noisy, 7));
+  n.ResetAll();
+  EXPECT_FALSE(n.PrefetchResets());
+}
+
 }  // namespace
 }  // namespace uavloc

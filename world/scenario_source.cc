@@ -29,17 +29,25 @@
 namespace uavloc {
 namespace {
 
-// Per-env scenario slots; unique_ptr keeps references stable as envs are added.
+// Two scenario slots per env, taken in turn by Next (the contract's "until
+// the second-next call"); unique_ptr keeps references stable as envs are added.
 class EnvSlots {
  public:
-  Scenario& at(int env_id) {
+  Scenario& Next(int env_id) {
     if (env_id < 0) throw std::invalid_argument("ScenarioSource: env_id " + std::to_string(env_id));
-    while (int(slots_.size()) <= env_id) slots_.push_back(std::make_unique<Scenario>());
-    return *slots_[size_t(env_id)];
+    while (int(turn_.size()) <= env_id) {
+      slots_.push_back(std::make_unique<Scenario>());
+      slots_.push_back(std::make_unique<Scenario>());
+      turn_.push_back(0);
+    }
+    uint8_t& turn = turn_[size_t(env_id)];
+    turn ^= 1;
+    return *slots_[2 * size_t(env_id) + turn];
   }
 
  private:
   std::vector<std::unique_ptr<Scenario>> slots_;
+  std::vector<uint8_t> turn_;
 };
 
 class GeneratedSource : public ScenarioSource {
@@ -51,7 +59,7 @@ class GeneratedSource : public ScenarioSource {
   }
 
   const Scenario& Next(int env_id, int drones, std::mt19937_64& rng) override {
-    Scenario& s = slots_.at(env_id);
+    Scenario& s = slots_.Next(env_id);
     for (int attempt = 0; attempt < 16; ++attempt) {
       const int i = UniformInt(rng, 0, int(pool_.size()) - 1);
       if (!pool_[size_t(i)]) {
@@ -88,7 +96,7 @@ class PaperSource : public ScenarioSource {
         maps_(LoadSuite("paper-train")) {}
 
   const Scenario& Next(int env_id, int drones, std::mt19937_64& rng) override {
-    Scenario& slot = slots_.at(env_id);
+    Scenario& slot = slots_.Next(env_id);
     if (int(resets_.size()) <= env_id) resets_.resize(size_t(env_id) + 1, 0);
     const int64_t r = resets_[size_t(env_id)]++;
     const Scenario& map = maps_[size_t((env_id + r / switch_every_) % int64_t(maps_.size()))];

@@ -13,7 +13,9 @@ class ScenarioSource {
  public:
   virtual ~ScenarioSource() = default;
   // The scenario of the next episode of env `env_id`, with at least `drones`
-  // starts. The returned reference stays valid until the next call for the same env.
+  // starts. The returned reference stays valid until the second-next call for
+  // the same env: a scenario drawn ahead of its reset does not overwrite the
+  // one the env's running episode uses (VecWorld::PrefetchResets).
   virtual const Scenario& Next(int env_id, int drones, std::mt19937_64& rng) = 0;
 };
 

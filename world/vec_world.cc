@@ -4,12 +4,13 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace uavloc {
 
 VecWorld::VecWorld(const proto::EnvConfig& env, int envs, int drones, uint64_t seed,
                    std::unique_ptr<ScenarioSource> source)
-    : drones_(drones), source_(std::move(source)) {
+    : drones_(drones), source_(std::move(source)), can_prefetch_(!SensingDrawsFromRng(env)) {
   if (envs < 1 || drones < 1) {
     throw std::invalid_argument("VecWorld: envs " + std::to_string(envs) + ", drones " +
                                 std::to_string(drones) + "; expected both >= 1");
@@ -25,13 +26,23 @@ VecWorld::VecWorld(const proto::EnvConfig& env, int envs, int drones, uint64_t s
     worlds_.back().SetRng(&rngs_[size_t(e)]);
   }
   episode_.assign(size_t(envs), 0);
+  prefetched_.assign(size_t(envs), nullptr);
   final_.assign(size_t(envs) * size_t(drones), SensorReading{});
   finished_.reserve(size_t(envs));
 }
 
 void VecWorld::ResetEnv(int e) {
-  const Scenario& s = source_->Next(e, drones_, rngs_[size_t(e)]);
-  worlds_[size_t(e)].Reset(s, drones_, episode_[size_t(e)]++);
+  const Scenario* s = std::exchange(prefetched_[size_t(e)], nullptr);
+  if (s == nullptr) s = &source_->Next(e, drones_, rngs_[size_t(e)]);
+  worlds_[size_t(e)].Reset(*s, drones_, episode_[size_t(e)]++);
+}
+
+bool VecWorld::PrefetchResets() {
+  if (!can_prefetch_) return false;
+  for (int e = 0; e < envs(); ++e)
+    if (prefetched_[size_t(e)] == nullptr)
+      prefetched_[size_t(e)] = &source_->Next(e, drones_, rngs_[size_t(e)]);
+  return true;
 }
 
 void VecWorld::ResetAll() {

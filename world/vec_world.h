@@ -49,6 +49,13 @@ class VecWorld {
   // set and world(e).done() tells whether env e's episode ended.
   void StepEnv(int e, std::span<const int> actions);
   void ResetDone();
+  // Draws the next scenario of every env that has none drawn yet, for its
+  // next reset — for a caller with time to spare between steps (the DDS
+  // world while its agents compute). The draws come from each env's rng in
+  // the order its resets would make them, so results equal those without
+  // it; where sensing draws from the same rng (SensingDrawsFromRng) that
+  // order would change, and this does nothing. False when it did nothing.
+  bool PrefetchResets();
 
   int envs() const { return int(worlds_.size()); }
   int drones() const { return drones_; }
@@ -65,6 +72,8 @@ class VecWorld {
   std::vector<World> worlds_;
   std::vector<std::mt19937_64> rngs_;
   std::vector<int64_t> episode_;
+  bool can_prefetch_;
+  std::vector<const Scenario*> prefetched_;  // per env; null = none drawn
   std::vector<SensorReading> final_;
   std::vector<EpisodeSummary> finished_;
 };

@@ -167,6 +167,10 @@ float World::SignalAt(Cell p, std::mt19937_64* rng) const {
   return sig.quantize() ? QuantizedStrength(SignalSection(dist, sig)) : SignalStrength(dist, sig);
 }
 
+bool SensingDrawsFromRng(const proto::EnvConfig& env) {
+  return env.radio().enabled() || env.signal().noise_std() > 0.f;
+}
+
 float World::MeanSignalAt(Cell at) const {
   return scenario_ == nullptr ? 0.f : SignalAt(at, nullptr);
 }

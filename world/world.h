@@ -20,6 +20,12 @@
 
 namespace uavloc {
 
+// Whether World's steps and resets draw from the env's rng (signal noise,
+// the radio's per-reading noise). When they do not, only the scenario source
+// draws from it, so scenarios can be drawn ahead of their reset without
+// changing any result (VecWorld::PrefetchResets).
+bool SensingDrawsFromRng(const proto::EnvConfig& env);
+
 class World {
  public:
   explicit World(const proto::EnvConfig& env);

@@ -128,6 +128,16 @@ int WorldNode::Run() {
           (rejoined_ ? " (the running agents reset their envs and follow this world)" : ""));
     world_->Step(actions_);
     ++tick_;
+    if (eval_) {
+      RecordEval();
+      if (n_recorded_ == envs_) finished = true;
+    }
+    if (opt_.max_ticks > 0 && tick_ >= opt_.max_ticks) finished = true;
+    FillObservations();
+    if (!finished) Publish(false);
+    // The episodes' statistics after the observations: the agents wait for
+    // those, the trainer reads these whenever they come (one write each, up
+    // to ~0.2 ms a tick early in training, when many episodes end at once).
     for (const EpisodeSummary& s : world_->finished()) {
       st.env = s.env;
       st.episode = s.episode;
@@ -136,13 +146,6 @@ int WorldNode::Run() {
       st.crashes = s.crashes;
       stats_w_->Write(st);
     }
-    if (eval_) {
-      RecordEval();
-      if (n_recorded_ == envs_) finished = true;
-    }
-    if (opt_.max_ticks > 0 && tick_ >= opt_.max_ticks) finished = true;
-    FillObservations();
-    if (!finished) Publish(false);
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ostringstream o;

@@ -30,6 +30,10 @@ void WorldNode::Publish(bool only_missing) {
 bool WorldNode::CollectActions() {
   std::fill(answered_.begin(), answered_.end(), 0);
   const auto t0 = Clock::now();
+  // The observations are out: while the agents compute, draw the scenarios
+  // the next resets will need (a placement's two BFS passes each, ~0.2 ms a
+  // tick with B = 32 that would otherwise wait in the next step).
+  if (!eval_) world_->PrefetchResets();
   auto last_send = t0, last_log = t0;
   for (;;) {
     while (act_r_->Take(&act_got_, 64) > 0) {
