@@ -9,7 +9,6 @@
 #include "common/nn/ppo_loss.h"
 #include "common/proto_io.h"
 #include "common/render.h"
-#include "world/suites.h"
 
 namespace uavloc {
 namespace {

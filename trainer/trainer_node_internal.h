@@ -19,7 +19,6 @@
 #include "trainer/round_aggregator.h"
 #include "trainer/run_log.h"
 #include "trainer/trainer_node.h"
-#include "world/suites.h"
 
 namespace uavloc::node {
 
