@@ -91,7 +91,7 @@ const std::vector<Rule>& Rules() {
       {"learner.imitation_coef", [](const C& c) { return c.learner().imitation_coef() >= 0; }, ">= 0 (0 = off)"},
       {"learner.imitation_env_steps", [](const C& c) { return c.learner().imitation_env_steps() >= 0; }, ">= 0"},
       {"eval.every_env_steps", [](const C& c) { return c.eval().every_env_steps() >= 0; }, ">= 0"},
-      {"eval.suite", [](const C& c) { return c.eval().suite() == proto::TEST || c.eval().suite() == proto::TEST_LARGE || c.eval().suite() == proto::PAPER_TRAIN || c.eval().suite() == proto::TEST_RADIO || c.eval().suite() == proto::TEST_MULTI || c.eval().suite() == proto::TEST_MOVING; }, "TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING or PAPER_TRAIN"},
+      {"eval.suite", [](const C& c) { return c.eval().suite() == proto::TEST || c.eval().suite() == proto::TEST_LARGE || c.eval().suite() == proto::PAPER_TRAIN || c.eval().suite() == proto::TEST_RADIO || c.eval().suite() == proto::TEST_MULTI || c.eval().suite() == proto::TEST_MOVING || c.eval().suite() == proto::VAL; }, "TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING, VAL or PAPER_TRAIN"},
       {"eval.max_scenarios", [](const C& c) { return c.eval().max_scenarios() >= 0; }, ">= 0"},
       {"topology.vendor", [](const C& c) { return c.topology().vendor() != proto::VENDOR_UNSET; }, "INPROC, FASTDDS or CYCLONEDDS"},
       {"topology.worlds", [](const C& c) { return c.topology().worlds() >= 1 && c.topology().worlds() <= 64; }, "1..64"},

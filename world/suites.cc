@@ -149,7 +149,7 @@ void LoadOne(const std::string& item, const SuiteOptions& o, std::vector<Scenari
   if (fs::is_regular_file(item, ec)) return LoadFile(item, o, out);
   throw std::invalid_argument("'" + item +
                               "': no such suite, directory or file; expected test, "
-                              "test-large, test-radio, test-multi, test-moving, paper-train, a "
+                              "test-large, test-radio, test-multi, test-moving, val, paper-train, a "
                               "directory, or .map/.csv/.textproto files (comma-separated)");
 }
 
@@ -212,10 +212,12 @@ std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& optio
       return LoadSuite("test-multi", options);
     case proto::TEST_MOVING:
       return LoadSuite("test-moving", options);
+    case proto::VAL:
+      return LoadSuite("val", options);
     default:
       throw std::invalid_argument("suite " + proto::MapSuite_Name(suite) +
                                   " is not a fixed list; expected TEST, TEST_LARGE, TEST_RADIO, "
-                                  "TEST_MULTI, TEST_MOVING or PAPER_TRAIN");
+                                  "TEST_MULTI, TEST_MOVING, VAL or PAPER_TRAIN");
   }
 }
 
@@ -245,8 +247,12 @@ const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs() {
                                22, 40, 32, 40, 3, "env.targets 2 or 3 (3 targets per placement)"};
   static const SuiteSpec moving{"test_moving", "test_moving.textproto", kTestMovingStream, 1, 10,
                                 10, 22, 40, 32, 40, 1, "env.target_speed (a moving target)"};
+  // Sized like test from its own stream: a training run's eval.suite for
+  // choosing among checkpoints, so that test stays unseen until the choice.
+  static const SuiteSpec val{"val", "val.textproto", kValStream, 1, 10, 10, 22, 40, 32, 40, 1,
+                             "choosing checkpoints (eval.suite VAL); report on test, not here"};
   static const std::vector<const SuiteSpec*> all = {&TestSuiteSpec(), &TestLargeSuiteSpec(), &radio,
-                                                    &multi, &moving};
+                                                    &multi, &moving, &val};
   return all;
 }
 

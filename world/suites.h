@@ -6,6 +6,8 @@
 //   test-large   world/suites/test_large.textproto: 10 x 10, 64x64 .. 96x96.
 //   test-radio, test-multi, test-moving: like test on their own layouts, for
 //                env.radio, env.targets (3 targets each) and env.target_speed.
+//   val          world/suites/val.textproto: like test on its own layouts, for
+//                choosing checkpoints (eval.suite VAL) without seeing test.
 //   paper-train  world/suites/paper_train/*.csv: the authors' 72 maps (name =
 //                file stem, layout = map_io's size group "<rows>x<cols>").
 //
@@ -80,7 +82,8 @@ const SuiteSpec& TestSuiteSpec();       // test: 10 x 10, 22..40 rows x 32..40 c
 const SuiteSpec& TestLargeSuiteSpec();  // test-large: 10 x 10, 64..96 x 64..96
 // Every checked-in generated suite: test, test-large, and like test (own
 // layouts, never trained on) test-radio (env.radio), test-multi (3 targets
-// per placement, env.targets 2 or 3) and test-moving (env.target_speed).
+// per placement, env.targets 2 or 3) and test-moving (env.target_speed); and
+// val, like test, for choosing checkpoints (eval.suite VAL) without looking at test.
 const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs();
 // The suite named `key` (`-` or `_`), or nullptr.
 const SuiteSpec* FindGeneratedSuite(const std::string& key);
