@@ -7,32 +7,40 @@
 # root and tcpdump (deploy/setup.sh installs it); exit 77 = skipped without.
 # (The permissions documents that the handshakes carry name the granted topics:
 # secure_pcap.py counts those apart; docs/security.md says so.)
+# The runs and tcpdump share one network namespace (netns.sh) that nothing
+# else uses: on the host's own interfaces the other tests that `ctest -j2`
+# runs beside this one can send from random ports inside this domain's port
+# range (Cyclone DDS's unicast ports are ephemeral), and their insecure
+# traffic then showed up as plaintext in this capture.
 source "$(dirname "$0")/common.sh"
+source "$(dirname "$0")/netns.sh"
 vendor="${1:-}"
 case "$vendor" in fastdds | cyclonedds) ;; *) fail "usage: secure_capture.sh fastdds|cyclonedds" ;; esac
 command -v tcpdump > /dev/null || { echo "SKIP: no tcpdump (apt-get install tcpdump)"; exit 77; }
-[ "$(id -u)" -eq 0 ] || { echo "SKIP: capturing on lo needs root"; exit 77; }
+[ "$(id -u)" -eq 0 ] || { echo "SKIP: capturing needs root"; exit 77; }
+netns_up 1
 pcap_py="$(dirname "$0")/secure_pcap.py"
 pki="$tmp/pki"
 "$src/deploy/security/make_pki.sh" "$pki" --worlds 1 --drones 2 > /dev/null || fail "make_pki.sh"
-# RTPS ports of this domain only (7400 + 250 * domain + up to 250): other tests
-# may run at the same time on other domains.
+# RTPS ports of this domain only (7400 + 250 * domain + up to 250).
 ports="$((7400 + 250 * domain))-$((7400 + 250 * domain + 249))"
 # Cyclone DDS picks random unicast ports unless participants take an index.
 if [ "$vendor" = cyclonedds ]; then
-  export CYCLONEDDS_URI="file://$src/deploy/dds/cyclonedds.xml,<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex></Discovery>"
+  export CYCLONEDDS_URI="$CYCLONEDDS_URI,<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex></Discovery>"
 fi
 updates=3
 
 # capture NAME [launch args...]: a 2-drone run while tcpdump writes $tmp/NAME.pcap.
 capture() {
   local name="$1" tpid rc; shift
-  # Every interface: Cyclone DDS sends to this host's own multicast-capable
-  # interface (looped-back multicast shows on eth0, not lo).
-  tcpdump -i any -U -s 0 -w "$tmp/$name.pcap" udp portrange "$ports" > "$tmp/$name.tcpdump" 2>&1 &
+  # Every interface of the namespace: Cyclone DDS sends to its multicast-
+  # capable interface (looped-back multicast shows on eth0, not lo).
+  # (ip netns exec becomes tcpdump: $! is the pid to interrupt.)
+  ip netns exec "$(nh_ns 1)" tcpdump -i any -U -s 0 -w "$tmp/$name.pcap" udp portrange "$ports" \
+    > "$tmp/$name.tcpdump" 2>&1 &
   tpid=$!
   sleep 1
-  "$launch" --uavloc "$bin" --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 \
+  nh_exec 1 "$launch" --uavloc "$bin" --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 \
     --set learner.total_env_steps=$((updates * 64)) --vendor "$vendor" --run-dir "$tmp/$name" \
     --grace 10 "$@" > "$tmp/$name.out" 2>&1
   rc=$?
