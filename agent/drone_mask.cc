@@ -25,6 +25,13 @@ struct Peer {
   bool sure = false;   // dest is one move that cannot crash: it will be there
 };
 
+// What the seal rule reads besides the peers: this drone's replica, and
+// whether env.mask_seal_corridors is on.
+struct Board {
+  const MapReplica& replica;
+  bool corridors = false;
+};
+
 // The chance, in 1/kUnit, that lower-id drone d holds cell c once it has
 // moved; kCertainCrash when it surely does. Its own cell is free either way: a
 // drone that crashes is out at once (World::Step).
@@ -58,12 +65,12 @@ bool CorridorMayEnd(Cell from, Cell t, Cell c, const std::array<bool, 8>& blocke
 // one exit is c: next step d can only move into this drone's cell, which it
 // still holds (a higher id moves later), a certain crash then. The chance, in
 // 1/kUnit, that d is sealed; unsensed cells count as free (no false seals).
-// With `corridors` (env.mask_seal_corridors) a corridor that may end right
+// With board.corridors (env.mask_seal_corridors) a corridor that may end right
 // behind the cell d enters (CorridorMayEnd) counts too, at a quarter of that
 // chance: a guess, below the chance that a lower id enters a cell first, so
 // it only steers a follower to an equally safe move (test-large with 8
 // drones: 6 crashes in 100 episodes become 2; docs/swarm-imitation.md).
-int SealChance(const Peer& d, Cell c, const MapReplica& replica, bool corridors) {
+int SealChance(const Peer& d, Cell c, const Board& board) {
   if (Chebyshev(d.at, c) > 2) return 0;
   int chance = 0;
   for (int b = 0; b < kNumActions; ++b) {
@@ -71,7 +78,7 @@ int SealChance(const Peer& d, Cell c, const MapReplica& replica, bool corridors)
     const Cell t = Moved(d.at, b);
     if (Chebyshev(t, c) != 1) continue;
     const auto blocked = nn::BlockedMoves(
-        [&](int k) { return replica.State(Moved(t, k)) == kObstacle ? 1.0 : 0.0; });
+        [&](int k) { return board.replica.State(Moved(t, k)) == kObstacle ? 1.0 : 0.0; });
     int exits = 0;
     bool only_c = true;
     for (int k = 0; k < kNumActions; ++k)
@@ -79,7 +86,8 @@ int SealChance(const Peer& d, Cell c, const MapReplica& replica, bool corridors)
     const int sealed = d.sure ? kUnit : kUnit / std::popcount(d.dest);  // if t is a dead end
     if (exits == 1 && only_c) {
       chance += sealed;
-    } else if (corridors && !IsDiagonal(b) && CorridorMayEnd(d.at, t, c, blocked, replica)) {
+    } else if (board.corridors && !IsDiagonal(b) &&
+               CorridorMayEnd(d.at, t, c, blocked, board.replica)) {
       chance += sealed / 4;
     }
   }
@@ -89,7 +97,7 @@ int SealChance(const Peer& d, Cell c, const MapReplica& replica, bool corridors)
 // The rule of drone_mask.h for drone `id` at `p`: blocked moves and cells a
 // higher id holds are certain; the chances of the lower ids add up.
 MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<const Peer> peers,
-                const MapReplica& replica, bool corridors) {
+                const Board& board) {
   MoveRisk risk{};
   for (int k = 0; k < kNumActions; ++k) {
     bool certain = blocked[size_t(k)];
@@ -101,7 +109,7 @@ MoveRisk RiskOf(int id, Cell p, const std::array<bool, 8>& blocked, std::span<co
       if (e > id) certain = q.at == c;
       const int x = e < id ? Chance(q, c) : 0;
       certain = certain || x == kCertain;
-      chance += x + (e < id && !certain ? SealChance(q, c, replica, corridors) : 0);
+      chance += x + (e < id && !certain ? SealChance(q, c, board) : 0);
     }
     risk[size_t(k)] = certain ? kCertainCrash : uint8_t(std::min(chance, kCertain - 1));
   }
@@ -122,8 +130,8 @@ void Destinations(const MoveRisk& risk, Peer* q) {
 // Whether drone `id` (at peers[id].at, its choices peers[id].dest) leaves
 // higher id h a safe move, as far as the drones up to `id` decide it.
 bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const Peer> peers,
-                    const MapReplica& replica, bool corridors) {
-  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers, replica, corridors);
+                    const Board& board) {
+  const MoveRisk r = RiskOf(h, peers[size_t(h)].at, blocked, peers, board);
   return std::find(r.begin(), r.end(), 0) != r.end();
 }
 
@@ -135,7 +143,7 @@ bool LeavesSafeMove(int h, const std::array<bool, 8>& blocked, std::span<const P
 // the drones up to this one are counted (later ones are not decided yet).
 template <typename BlockedAt>
 void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& blocked_at,
-            const MapReplica& replica, bool corridors) {
+            const Board& board) {
   Peer& me = peers[size_t(id)];
   Destinations(*risk, &me);
   if (std::popcount(me.dest) < 2) return;
@@ -149,13 +157,13 @@ void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& bloc
     const auto blocked = blocked_at(q.at);
     me.dest = choices;
     me.sure = false;
-    if (LeavesSafeMove(h, blocked, peers, replica, corridors)) continue;
+    if (LeavesSafeMove(h, blocked, peers, board)) continue;
     pressed_any = true;
     for (int m = 0; m < kNumActions; ++m) {
       if (!(choices >> m & 1)) continue;
       me.dest = uint8_t(1u << m);
       me.sure = safe;
-      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers, replica, corridors);
+      helped[size_t(m)] += LeavesSafeMove(h, blocked, peers, board);
     }
   }
   me.dest = choices;  // the caller's Destinations sets the final choices
@@ -172,6 +180,7 @@ void Commit(int id, MoveRisk* risk, std::span<Peer> peers, const BlockedAt& bloc
 // The peer-move rule of drone_mask.h: the lower ids' choices in ascending id,
 // then this drone's risks, then the sensed drones the replica does not name.
 MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica, bool corridors) {
+  const Board board{replica, corridors};
   const int self = replica.self(), n = replica.drones();
   std::array<Peer, MapReplica::kMaxDrones> peers;
   for (int e = 0; e < n; ++e) {
@@ -188,13 +197,13 @@ MoveRisk PeerMoveRisks(const SensorReading& r, const MapReplica& replica, bool c
     // A lower id's choices depend on drones within 4 cells of it (its own
     // risks, and those of the higher ids it may commit for).
     if (!q.known || Chebyshev(q.at, r.position) > 4 * (self - e)) continue;
-    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span, replica, corridors);
-    Commit(e, &risk, span, blocked_at, replica, corridors);
+    MoveRisk risk = RiskOf(e, q.at, blocked_at(q.at), span, board);
+    Commit(e, &risk, span, blocked_at, board);
     Destinations(risk, &q);
   }
   const auto blocked = nn::BlockedMoves([&](int k) { return double(r.obstacle[size_t(k)]); });
-  MoveRisk risk = RiskOf(self, r.position, blocked, span, replica, corridors);
-  Commit(self, &risk, span, blocked_at, replica, corridors);
+  MoveRisk risk = RiskOf(self, r.position, blocked, span, board);
+  Commit(self, &risk, span, blocked_at, board);
   for (int k = 0; k < kNumActions; ++k) {
     const Cell u = Moved(r.position, k);
     bool named = false;

@@ -91,7 +91,8 @@ const std::vector<Rule>& Rules() {
       {"learner.imitation_coef", [](const C& c) { return c.learner().imitation_coef() >= 0; }, ">= 0 (0 = off)"},
       {"learner.imitation_env_steps", [](const C& c) { return c.learner().imitation_env_steps() >= 0; }, ">= 0"},
       {"eval.every_env_steps", [](const C& c) { return c.eval().every_env_steps() >= 0; }, ">= 0"},
-      {"eval.suite", [](const C& c) { return c.eval().suite() == proto::TEST || c.eval().suite() == proto::TEST_LARGE || c.eval().suite() == proto::PAPER_TRAIN || c.eval().suite() == proto::TEST_RADIO || c.eval().suite() == proto::TEST_MULTI || c.eval().suite() == proto::TEST_MOVING || c.eval().suite() == proto::VAL; }, "TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING, VAL or PAPER_TRAIN"},
+      // Every fixed list of MapSuite (world/suites.cc LoadSuite(MapSuite)); TRAIN is endless.
+      {"eval.suite", [](const C& c) { return c.eval().suite() != proto::SUITE_UNSET && c.eval().suite() != proto::TRAIN; }, "TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING, VAL or PAPER_TRAIN"},
       {"eval.max_scenarios", [](const C& c) { return c.eval().max_scenarios() >= 0; }, ">= 0"},
       {"topology.vendor", [](const C& c) { return c.topology().vendor() != proto::VENDOR_UNSET; }, "INPROC, FASTDDS or CYCLONEDDS"},
       {"topology.worlds", [](const C& c) { return c.topology().worlds() >= 1 && c.topology().worlds() <= 64; }, "1..64"},
@@ -210,22 +211,31 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
       throw std::invalid_argument(Locate(source, text, r.path) + ": field " + r.path +
                                   " out of range (allowed: " + r.allowed + ")");
   }
-  if (c.env().belief_inputs() && !c.env().coverage_inputs())
-    throw std::invalid_argument(Locate(source, text, "env.belief_inputs") +
-                                ": field env.belief_inputs needs env.coverage_inputs: true "
-                                "(allowed: belief_inputs false, or both true)");
-  if (c.env().input_searcher_joint() && !c.env().belief_inputs())
-    throw std::invalid_argument(Locate(source, text, "env.input_searcher_joint") +
-                                ": field env.input_searcher_joint needs env.belief_inputs: true "
-                                "(allowed: input_searcher_joint false, or both true)");
-  if (c.env().mask_seal_corridors() && !c.env().mask_peer_moves())
-    throw std::invalid_argument(Locate(source, text, "env.mask_seal_corridors") +
-                                ": field env.mask_seal_corridors needs env.mask_peer_moves: true "
-                                "(allowed: mask_seal_corridors false, or both true)");
-  if (c.env().mask_peer_moves() && !c.env().mask_drone_cells())
-    throw std::invalid_argument(Locate(source, text, "env.mask_peer_moves") +
-                                ": field env.mask_peer_moves needs env.mask_drone_cells: true "
-                                "(allowed: mask_peer_moves false, or both true)");
+  // Env options that build on another: "field env.X needs env.Y: true".
+  struct Needs {
+    const char* field;
+    const char* needs;
+    bool (*on)(const proto::EnvConfig&);
+    bool (*needed_on)(const proto::EnvConfig&);
+  };
+  using E = proto::EnvConfig;
+  static const Needs kNeeds[] = {
+      {"belief_inputs", "coverage_inputs", [](const E& e) { return e.belief_inputs(); },
+       [](const E& e) { return e.coverage_inputs(); }},
+      {"input_searcher_joint", "belief_inputs", [](const E& e) { return e.input_searcher_joint(); },
+       [](const E& e) { return e.belief_inputs(); }},
+      {"mask_seal_corridors", "mask_peer_moves", [](const E& e) { return e.mask_seal_corridors(); },
+       [](const E& e) { return e.mask_peer_moves(); }},
+      {"mask_peer_moves", "mask_drone_cells", [](const E& e) { return e.mask_peer_moves(); },
+       [](const E& e) { return e.mask_drone_cells(); }},
+  };
+  for (const Needs& n : kNeeds) {
+    if (!n.on(c.env()) || n.needed_on(c.env())) continue;
+    const std::string field = std::string("env.") + n.field;
+    throw std::invalid_argument(Locate(source, text, field) + ": field " + field + " needs env." +
+                                n.needs + ": true (allowed: " + n.field +
+                                " false, or both true)");
+  }
   // The imitation labels are the belief inputs; without them, or with a
   // schedule of length 0, the term would silently do nothing.
   if (c.learner().imitation_coef() > 0 && !c.env().belief_inputs())

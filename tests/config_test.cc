@@ -80,6 +80,7 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"env.mask_drone_cells=true", "env.mask_seal_corridors=true"},
        "field env.mask_seal_corridors needs env.mask_peer_moves"},
       {"", {"env.input_searcher_joint=true"}, "field env.input_searcher_joint needs env.belief_inputs"},
+      {"", {"eval.suite=TRAIN"}, "field eval.suite out of range (allowed: TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING, VAL or PAPER_TRAIN)"},
       {"", {"learner.imitation_coef=-0.5"}, "field learner.imitation_coef out of range (allowed: >= 0 (0 = off))"},
       {"", {"learner.imitation_env_steps=-1"}, "field learner.imitation_env_steps out of range (allowed: >= 0)"},
       {"learner {\n  imitation_coef: 1\n  imitation_env_steps: 100\n}\n", {},
