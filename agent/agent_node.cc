@@ -185,6 +185,12 @@ int AgentNode::Run() {
     const auto t1 = Clock::now();
     action_w_->Write(agent_->Act());
     last_act_ = Clock::now();
+    // The world steps and the next observation travels (~0.2-0.4 ms on
+    // loopback): meanwhile the bulk of the next policy step, which needs only
+    // our LSTM state. Not at a rollout's last tick: an update changes the
+    // weights first.
+    if (!train_ || (agent_->tick() + 1) % cfg_.learner().rollout_steps() != 0)
+      agent_->PrepareNextAct();
     if (log_first_action_) {
       log_first_action_ = false;
       const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(last_act_ - recover_since_);
@@ -215,7 +221,9 @@ int AgentNode::Run() {
   if (rounds_ > 0)
     o << "; " << rounds_ << " rounds: gradient p50 " << round_compute_.Percentile(0.5)
       << " ms, write p50 " << round_write_.Percentile(0.5)
-      << " ms, round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
+      << " ms";
+  if (round_trip_.count() > 0)  // a solo agent with local steps never waits a round trip
+    o << ", round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
       << " ms p99 " << round_trip_.Percentile(0.99) << " ms";
   if (local_steps_ > 0)
     o << "; solo local steps " << local_steps_ << " (p50 " << local_step_.Percentile(0.5)

@@ -43,12 +43,20 @@ void AgentNode::FollowNewWorld(int64_t incarnation, int64_t tick) {
       (rollout ? std::string("; the rollout in progress is dropped") : std::string()));
   world_incarnation_ = incarnation;
   if (train_) {
-    agent_ = std::make_unique<DroneAgent>(
+    auto fresh = std::make_unique<DroneAgent>(
         cfg_, world_id_, drone_, drones_, cfg_.topology().envs_per_world(), AgentMode::kTrain,
         cfg_.seed() + uint64_t(agent_id_) * 0x9E3779B97F4A7C15ULL + uint64_t(world_restarts_),
         cfg_.seed() * 7919 + 1 + uint64_t(world_restarts_));
-    trainer_incarnation_ = -1;  // ApplyLatest sets the current weights
-    ApplyLatest();
+    if (local_pending_) {  // our local step, not yet compared with the trainer's, carries over
+      const nn::Network& net = agent_->network();
+      fresh->SetWeights({net.params(), size_t(net.num_params())}, agent_->version(),
+                        agent_->round(), agent_->weights_env_steps());
+      agent_ = std::move(fresh);
+    } else {
+      agent_ = std::move(fresh);
+      trainer_incarnation_ = -1;  // ApplyLatest sets the current weights
+      ApplyLatest();
+    }
     agent_->SetWorldIncarnation(incarnation);
   } else {
     agent_.reset();  // re-created from the new world's first observation

@@ -1,5 +1,7 @@
 // The agent process: an update's rounds with the trainer — gradients out,
 // weights in, following a resumed trainer (class in agent_node_internal.h).
+#include <thread>
+
 #include "agent/agent_node_internal.h"
 
 namespace uavloc::node {
@@ -8,6 +10,16 @@ void AgentNode::ApplyLatest() {
   if (have_latest_ &&
       (latest_.incarnation != trainer_incarnation_ || latest_.version > agent_->version())) {
     const bool first = agent_->version() < 0;
+    if (local_pending_) {
+      // Between updates a solo agent runs on its own step; weights that
+      // supersede it (a resumed trainer, which keeps its own Adam state) end
+      // the local steps.
+      Log("solo local step off: the trainer's weights of version " +
+          std::to_string(latest_.version) + " (incarnation " + std::to_string(latest_.incarnation) +
+          ") supersede our step to version " + std::to_string(agent_->version()));
+      local_.reset();
+      local_pending_ = false;
+    }
     agent_->SetWeights(latest_.params, latest_.version, latest_.round, latest_.env_steps);
     trainer_incarnation_ = latest_.incarnation;
     heartbeat_->SetVersion(latest_.version);
@@ -73,23 +85,35 @@ Wait AgentNode::Update() {
     late_join_ = false;
     weights_displaced_ = false;  // only a displacement after this send can hide our weights
     const auto writing = Clock::now();
+    if (local_) {
+      // The vendor serialises and sends the 1.3 MB gradient (~1 ms) on a
+      // thread of its own while this one takes the step: grad_ is only read
+      // by both (Apply clips a copy).
+      std::thread send([&] {
+        grad_w_->Write(grad_);
+        round_write_.Add(
+            std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
+      });
+      TakeLocalStep();
+      local_step_.Add(std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
+      send.join();
+      // The next rollout, too, runs on the local step: the trainer's weights
+      // are compared when the next update's first gradient is ready, as every
+      // other round's are (a mismatch there recomputes that gradient on the
+      // trainer's weights; the rollout stays, off-policy by that one step, as
+      // a lagging worker's in any distributed PPO).
+      continue;
+    }
     grad_w_->Write(grad_);
     const auto written = Clock::now();
     round_write_.Add(std::chrono::duration<double, std::milli>(written - writing).count());
-    if (local_) {
-      TakeLocalStep();
-      local_step_.Add(std::chrono::duration<double, std::milli>(Clock::now() - written).count());
-      if (k + 1 < rounds) continue;
-    }
-    // Until the trainer's weights of the next version arrive; after the last
-    // round also with a local step, so the next rollout runs on them.
+    // Until the trainer's weights of the next version arrive.
     const Got got = AwaitWeightsNewerThan(grad_.policy_version);
     if (got == Got::kStop) return Wait::kStop;
     if (got == Got::kDropped) return Wait::kOk;
     round_trip_.Add(std::chrono::duration<double, std::milli>(Clock::now() - written).count());
-    if (local_pending_) ConfirmLocalStep();
   }
-  ApplyLatest();
+  if (!local_pending_) ApplyLatest();
   agent_->FinishUpdate();
   return Wait::kOk;
 }

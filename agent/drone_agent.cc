@@ -95,6 +95,7 @@ bool DroneAgent::SetWeights(std::span<const float> params, int64_t version, int6
                             int64_t env_steps) {
   if (int64_t(params.size()) != net_.num_params()) return false;
   std::copy(params.begin(), params.end(), net_.params());
+  drone_steps_.ForgetPrepared();
   version_ = version;
   round_ = round;
   weights_env_steps_ = env_steps;

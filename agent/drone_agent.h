@@ -152,6 +152,11 @@ class DroneAgent {
   // The policy step for the tick just processed (no exchange open, no update
   // pending). Train mode samples (recording the rollout), execute mode argmax.
   const bus::ActionMsg& Act();
+  // After Act, while the next observation is on its way: the next policy
+  // step's recurrent products (DroneSteps::PrepareAct), so the next Act only
+  // adds what depends on the observation. Changes no result; SetWeights
+  // discards them.
+  void PrepareNextAct() { drone_steps_.PrepareAct(net_); }
   const bus::ActionMsg& last_action() const { return action_; }
   int64_t acted_tick() const { return acted_tick_; }
 

@@ -36,6 +36,19 @@ DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_di
 void DroneSteps::ResetState(const nn::NetConfig& net) {
   state_.Resize(net, rows_);
   state_.SetZero();
+  ForgetPrepared();
+}
+
+void DroneSteps::PrepareAct(const nn::Network& net) {
+  const int parts = int(parts_.size());
+  ParallelFor(pool_, parts, [&](int p) {
+    const auto [first, last] = PartRange(rows_, parts, p);
+    net.PrepareRows(first, last - first, state_, &parts_[size_t(p)].ws);
+  });
+}
+
+void DroneSteps::ForgetPrepared() {
+  for (Part& part : parts_) part.ws.recurrent_ready = false;
 }
 
 void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* rollout, int t) {
@@ -48,6 +61,13 @@ void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* roll
   ParallelFor(pool_, parts, [&](int p) {
     const auto [first, last] = PartRange(rows_, parts, p);
     Part& part = parts_[size_t(p)];
+    if (part.ws.recurrent_ready)  // PrepareAct's products of rows reset since: h = 0
+      for (int r = first; r < last; ++r)
+        if (start_[size_t(r)]) {
+          part.ws.recurrent.row(r - first).setZero();
+          if (part.ws.critic_recurrent.rows() == last - first)
+            part.ws.critic_recurrent.row(r - first).setZero();
+        }
     net.StepRows(obs_.data() + size_t(first) * obs_dim_, first, last - first, &state_, &part.logits,
                  &part.values, &part.ws);
     logits_.middleRows(first, last - first) = part.logits;

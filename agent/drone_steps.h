@@ -69,6 +69,13 @@ class DroneSteps {
   // the row's last reading and replica, taken in Continue / Start) while the
   // rollout keeps the policy's pick and its log-probability.
   void Act(const nn::Network& net, std::mt19937_64* rng, Rollout* rollout, int t);
+  // Computes now the part of the next Act that depends only on the recurrent
+  // state (Network::PrepareRows for every part), e.g. while the next readings
+  // are on their way; the next Act then takes the same floats as without it.
+  // Valid until that Act, provided `net`'s parameters do not change before
+  // it: whoever changes them calls ForgetPrepared (ResetState does).
+  void PrepareAct(const nn::Network& net);
+  void ForgetPrepared();
   const std::vector<int>& actions() const { return actions_; }
 
   void ClearStep();

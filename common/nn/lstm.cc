@@ -169,21 +169,32 @@ void LstmSequence<S>::Backward(const LstmView<const S>& w, const ConstRef<S>& x,
 }
 
 template <typename S>
+void LstmRecurrentProduct(const LstmView<const S>& w, const ConstRef<S>& h, MatX<S>* recurrent) {
+  EnsureShape(recurrent, h.rows(), 4 * w.hidden());
+  recurrent->noalias() = h * w.w_hh;
+}
+
+template <typename S>
 void LstmStep(const LstmView<const S>& w, const ConstRef<S>& x, MutRef<S> h, MutRef<S> c,
-              MatX<S>* gates) {
+              MatX<S>* gates, MatX<S>* recurrent, bool recurrent_ready) {
   const Index hidden = w.hidden(), n = x.rows();
+  if (!recurrent_ready) LstmRecurrentProduct<S>(w, h, recurrent);
   EnsureShape(gates, n, 4 * hidden);
   gates->noalias() = w.b.replicate(n, 1);
   gates->noalias() += x * w.w_ih;
-  gates->noalias() += h * w.w_hh;
+  *gates += *recurrent;
   CellForward<S>(n, hidden, *gates, c.data(), c.outerStride(), nullptr, c, nullptr, 0, h);
 }
 
 template class LstmSequence<float>;
 template class LstmSequence<double>;
 template void LstmStep<float>(const LstmView<const float>&, const ConstRef<float>&, MutRef<float>,
-                              MutRef<float>, MatX<float>*);
+                              MutRef<float>, MatX<float>*, MatX<float>*, bool);
 template void LstmStep<double>(const LstmView<const double>&, const ConstRef<double>&,
-                               MutRef<double>, MutRef<double>, MatX<double>*);
+                               MutRef<double>, MutRef<double>, MatX<double>*, MatX<double>*, bool);
+template void LstmRecurrentProduct<float>(const LstmView<const float>&, const ConstRef<float>&,
+                                          MatX<float>*);
+template void LstmRecurrentProduct<double>(const LstmView<const double>&, const ConstRef<double>&,
+                                           MatX<double>*);
 
 }  // namespace uavloc::nn

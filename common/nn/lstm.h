@@ -57,8 +57,17 @@ class LstmSequence {
 // One rollout step for B environments: updates h, c (B x H) in place from the
 // input x (B x in). `gates` is caller-owned scratch (resized to B x 4H once).
 // Rows whose episode starts must have been zeroed by the caller.
+//   gates = b + x W_ih + (h W_hh)
+// The recurrent product h W_hh (B x 4H; ~94 % of the step's multiply-adds
+// with 17 inputs) is `*recurrent` when given — LstmRecurrentProduct of this h,
+// computed ahead while the next input was on its way — and computed here into
+// it otherwise: the same floats either way.
 template <typename S>
 void LstmStep(const LstmView<const S>& w, const ConstRef<S>& x, MutRef<S> h, MutRef<S> c,
-              MatX<S>* gates);
+              MatX<S>* gates, MatX<S>* recurrent, bool recurrent_ready);
+// *recurrent = h W_hh (B x 4H), the part of the next LstmStep that does not
+// depend on its input.
+template <typename S>
+void LstmRecurrentProduct(const LstmView<const S>& w, const ConstRef<S>& h, MatX<S>* recurrent);
 
 }  // namespace uavloc::nn

@@ -183,14 +183,16 @@ void NetworkT<S>::StepBlock(const ConstRef<S>& obs, RecurrentStateT<S>* state, E
     RequireShape("state.h", rows, state->h.cols(), rows, hidden);
     RequireShape("state.c", state->c.rows(), state->c.cols(), rows, hidden);
     auto h = state->h.middleRows(row0, batch), c = state->c.middleRows(row0, batch);
-    LstmStep<S>(LstmAt(p, false), obs, h, c, &ws->gates);
+    const bool ready = ws->recurrent_ready && ws->recurrent.rows() == batch;
+    ws->recurrent_ready = false;  // used once: the step changes h
+    LstmStep<S>(LstmAt(p, false), obs, h, c, &ws->gates, &ws->recurrent, ready);
     ws->actor.Forward(HeadAt(p, false), h);
     if (config_.separate_critic_lstm) {
       RequireShape("state.critic_h", state->critic_h.rows(), state->critic_h.cols(), rows, hidden);
       RequireShape("state.critic_c", state->critic_c.rows(), state->critic_c.cols(), rows, hidden);
       auto ch = state->critic_h.middleRows(row0, batch);
       auto cc = state->critic_c.middleRows(row0, batch);
-      LstmStep<S>(LstmAt(p, true), obs, ch, cc, &ws->gates);
+      LstmStep<S>(LstmAt(p, true), obs, ch, cc, &ws->gates, &ws->critic_recurrent, ready);
       ws->critic.Forward(HeadAt(p, true), ch);
     } else {
       ws->critic.Forward(HeadAt(p, true), h);
@@ -212,6 +214,23 @@ void NetworkT<S>::StepRows(const S* obs_rows, int row0, int batch, RecurrentStat
   EnsureShape(&ws->obs, batch, config_.obs_dim);
   ws->obs = Eigen::Map<const RowMajorMatX<S>>(obs_rows, batch, config_.obs_dim);
   StepBlock(ws->obs, state, row0, logits, values, ws);
+}
+
+template <typename S>
+void NetworkT<S>::PrepareRows(int row0, int batch, const RecurrentStateT<S>& state,
+                              StepWorkspaceT<S>* ws) const {
+  ws->recurrent_ready = false;
+  if (!config_.recurrent) return;
+  if (row0 < 0 || row0 + batch > state.h.rows())
+    throw std::invalid_argument("Network::PrepareRows: rows " + std::to_string(row0) + ".." +
+                                std::to_string(row0 + batch) + " outside the state's " +
+                                std::to_string(state.h.rows()));
+  const S* p = params_.data();
+  LstmRecurrentProduct<S>(LstmAt(p, false), state.h.middleRows(row0, batch), &ws->recurrent);
+  if (config_.separate_critic_lstm)
+    LstmRecurrentProduct<S>(LstmAt(p, true), state.critic_h.middleRows(row0, batch),
+                            &ws->critic_recurrent);
+  ws->recurrent_ready = true;
 }
 
 template struct RecurrentStateT<float>;

@@ -73,6 +73,10 @@ template <typename S>
 struct StepWorkspaceT {
   MatX<S> obs;    // copy of row-major observations (StepRows)
   MatX<S> gates;  // B x 4H
+  // B x 4H: h W_hh of the actor's (and a separate critic's) LSTM, from
+  // PrepareRows when recurrent_ready; the next step of these rows uses it.
+  MatX<S> recurrent, critic_recurrent;
+  bool recurrent_ready = false;
   MlpHead<S> actor, critic;
 };
 
@@ -129,6 +133,16 @@ class NetworkT {
   // its own workspace and outputs (DroneSteps::Act's parallel parts).
   void StepRows(const S* obs_rows, int row0, int batch, RecurrentStateT<S>* state, MatX<S>* logits,
                 VecX<S>* values, StepWorkspaceT<S>* ws) const;
+  // The part of the next StepRows(…, row0, batch, state, …, ws) that does not
+  // depend on its observations — the recurrent products h W_hh of those rows —
+  // computed now, e.g. while the observations are on their way (the DDS
+  // agent). The step then takes the same floats as without it, provided that
+  // neither those rows of `state` nor the parameters change in between except
+  // by zeroing a row whose episode starts; the caller then zeroes that row of
+  // ws->recurrent (and critic_recurrent) too (h = 0: its product is +0).
+  // No-op for a feed-forward network.
+  void PrepareRows(int row0, int batch, const RecurrentStateT<S>& state,
+                   StepWorkspaceT<S>* ws) const;
 
   // Views of one block of a flat vector with this network's layout: `base` is
   // params() (T = const S) or a gradient buffer (T = S).

@@ -42,11 +42,17 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)
   # --- restart any role (crash-recovery, DESIGN §7) ---
-  # One domain for all six: RESOURCE_LOCK runs them one after another.
+  # One domain for all ten: RESOURCE_LOCK runs them one after another. The
+  # solo ones have one drone, whose agent steps the optimiser itself.
   foreach(vendor fastdds cyclonedds)
     foreach(role world trainer agent)
       uavloc_integration(restart_${role}_${vendor} 218 restart.sh ${role} ${vendor})
       set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES TIMEOUT 120
+                           RESOURCE_LOCK domain218)
+    endforeach()
+    foreach(role world trainer)
+      uavloc_integration(restart_${role}_solo_${vendor} 218 restart.sh ${role} ${vendor} 1)
+      set_tests_properties(integration.restart_${role}_solo_${vendor} PROPERTIES TIMEOUT 120
                            RESOURCE_LOCK domain218)
     endforeach()
   endforeach()

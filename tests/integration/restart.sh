@@ -9,12 +9,16 @@
 # With UAVLOC_RESTART_CONFIG=F (bench/bench_faults.sh --config F) it runs F as
 # shipped instead of the tiny test budget — the issue's "as a new user would"
 # — for UAVLOC_RESTART_STEPS env steps, killing the process after
-# UAVLOC_RESTART_KILL_AFTER seconds (default 20).
+# UAVLOC_RESTART_KILL_AFTER seconds (default 20). With a third argument 1 the
+# run has one drone (world and trainer only): the solo agent then takes its
+# own optimiser steps (topology.solo_local_step) across the restart.
+#   restart.sh world|trainer fastdds|cyclonedds 1
 source "$(dirname "$0")/common.sh"
 # Processes an earlier run on this domain left behind (a run killed by ctest's
 # timeout never reaches its cleanup) would talk to this one: stop them first.
 pkill -KILL -f -- "uavloc [a-z]+ --config .*topology.domain_id=$domain( |$)" 2>/dev/null && sleep 1
-role="${1:?role}" vendor="${2:?vendor}"
+role="${1:?role}" vendor="${2:?vendor}" drones="${3:-2}"
+[ "$drones" = 1 ] && [ "$role" = agent ] && fail "an agent restart needs two drones (one goes on alone)"
 run="$tmp/runs/restart"
 if [ -n "${UAVLOC_RESTART_CONFIG:-}" ]; then
   steps="${UAVLOC_RESTART_STEPS:-300000}"
@@ -30,7 +34,7 @@ else
   # The two agents' run goes on with one: it must last long enough for the
   # restarted agent to rejoin on a loaded machine (CI measured > 3 s there).
   [ "$role" = agent ] && steps=19200
-  c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --vendor "$vendor"
+  c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=$drones --vendor "$vendor"
      --set learner.total_env_steps=$steps --set logging.checkpoint_every_env_steps=$rollout)
 fi
 updates=$((steps / rollout))
@@ -50,7 +54,8 @@ start_role() {
     agent1) start agent1 agent "${c[@]}" --drone 1 ;;
   esac
 }
-for r in trainer world agent0 agent1; do start_role "$r"; done
+agents=(agent0); [ "$drones" = 2 ] && agents+=(agent1)
+for r in trainer world "${agents[@]}"; do start_role "$r"; done
 metrics="$run/metrics.csv"
 # GIVEN a run that has finished two updates (or run for kill_after seconds)
 for _ in $(seq 300); do [ "$(csv_rows "$metrics")" -ge 2 ] && break; sleep 0.1; done
@@ -67,7 +72,7 @@ sleep 3
   fail "the trainer wrote no checkpoint before it was killed"
 start_role "$victim" "--resume $run"
 # THEN training reaches its budget and everyone exits cleanly
-for n in trainer world agent0 agent1; do
+for n in trainer world "${agents[@]}"; do
   for _ in $(seq $((kill_after ? 6000 : 600))); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
   kill -0 "${pid[$n]}" 2>/dev/null && { tail -n 30 "$tmp"/*.log; fail "$n still running long after the restart"; }
   wait "${pid[$n]}"; rc=$?
@@ -79,7 +84,7 @@ expect_in "$tmp/trainer.log" "trained [0-9]+ env steps" "training finished"
 case "$victim" in
   world)
     expect_in "$tmp/agent0.log" "world 0 restarted" "agent 0 follows the new world"
-    expect_in "$tmp/agent1.log" "world 0 restarted" "agent 1 follows the new world"
+    [ "$drones" = 1 ] || expect_in "$tmp/agent1.log" "world 0 restarted" "agent 1 follows the new world"
     expect_in "$tmp/world.log" "recovered: first tick answered" "the world reports its recovery" ;;
   trainer)
     expect_in "$tmp/trainer.log" "resumed from .*checkpoint.pb at version" "the trainer resumed"
@@ -106,5 +111,6 @@ case "$victim" in
                      $k < 2 { n++ } END { print n + 0 }' "$metrics")
     lost="$alone of $updates updates without agent 1's gradients" ;;
 esac
-echo "fault: role=$role vendor=$vendor recovery=${recovery_ms:-?} lost=$lost"
-echo "PASS: the run survived kill -9 and a restart of the $role ($vendor)"
+[ "$drones" = 1 ] && expect_in "$tmp/agent0.log" "solo local steps [1-9]" "the solo agent took local steps"
+echo "fault: role=$role vendor=$vendor drones=$drones recovery=${recovery_ms:-?} lost=$lost"
+echo "PASS: the run survived kill -9 and a restart of the $role ($vendor, $drones drones)"
