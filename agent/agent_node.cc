@@ -207,6 +207,7 @@ int AgentNode::Run() {
     if (!train_ || (agent_->collecting() && !late_join_))
       heartbeat_->SetState(MemberState::kRunning);
   }
+  JoinGradientSend();  // its figures go into the line below
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ostringstream o;
   o.precision(4);

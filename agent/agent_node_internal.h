@@ -8,6 +8,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "agent/agent_node.h"
@@ -68,7 +69,10 @@ class AgentNode {
     heartbeat_ = std::make_unique<Heartbeat>(
         *bus_, self, std::chrono::milliseconds(cfg_.topology().heartbeat_ms()));
   }
-  ~AgentNode() { stop_->Detach(); }
+  ~AgentNode() {
+    JoinGradientSend();
+    stop_->Detach();
+  }
 
   int Run();
   // Run() gave up on a participant that heard no peer (HandshakeLost): the
@@ -172,6 +176,12 @@ class AgentNode {
   int64_t local_steps_ = 0, local_waits_ = 0;  // steps taken; confirmations waited for
   std::vector<float> local_grad_;  // clipped in place by Apply; grad_ stays for re-sends
   bus::GradientMsg next_grad_;     // computed while grad_ may still be re-sent
+  // A solo agent's gradient being written (Update): grad_ is read-only and
+  // grad_w_ and round_write_ are this thread's until JoinGradientSend.
+  std::thread grad_send_;
+  void JoinGradientSend() {
+    if (grad_send_.joinable()) grad_send_.join();
+  }
 };
 
 }  // namespace uavloc::node

@@ -1,7 +1,5 @@
 // The agent process: an update's rounds with the trainer — gradients out,
 // weights in, following a resumed trainer (class in agent_node_internal.h).
-#include <thread>
-
 #include "agent/agent_node_internal.h"
 
 namespace uavloc::node {
@@ -75,6 +73,7 @@ Wait AgentNode::Update() {
       if (got == Got::kDropped) return Wait::kOk;
       if (!ConfirmLocalStep()) agent_->RedoGradient(k, &next_grad_);
     }
+    JoinGradientSend();
     std::swap(grad_, next_grad_);
     grad_.agent_id = agent_id_;
     grad_.world_id = world_id_;
@@ -86,17 +85,17 @@ Wait AgentNode::Update() {
     weights_displaced_ = false;  // only a displacement after this send can hide our weights
     const auto writing = Clock::now();
     if (local_) {
-      // The vendor serialises and sends the 1.3 MB gradient (~1 ms) on a
-      // thread of its own while this one takes the step: grad_ is only read
-      // by both (Apply clips a copy).
-      std::thread send([&] {
+      // The vendor serialises and sends the 1.3 MB gradient (1-2 ms with the
+      // loopback delivery) on a thread of its own, while this one takes the
+      // step and computes the next gradient: grad_ is only read until the
+      // next round's swap joins the thread (Apply clips a copy).
+      grad_send_ = std::thread([this, writing] {
         grad_w_->Write(grad_);
         round_write_.Add(
             std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
       });
       TakeLocalStep();
       local_step_.Add(std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
-      send.join();
       // The next rollout, too, runs on the local step: the trainer's weights
       // are compared when the next update's first gradient is ready, as every
       // other round's are (a mismatch there recomputes that gradient on the
@@ -137,6 +136,7 @@ AgentNode::Got AgentNode::AwaitWeightsNewerThan(int64_t version) {
     const bool displaced = weights_displaced_ && now - sent > std::chrono::milliseconds(100);
     if (displaced || now - sent > resend) {
       weights_displaced_ = false;
+      JoinGradientSend();
       grad_w_->Write(grad_);
       sent = now;
       ++resends_;
