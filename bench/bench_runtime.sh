@@ -4,7 +4,8 @@
 #   1. training env steps/s, 1 world x {1, 2} agents + trainer, per vendor, vs
 #      `uavloc train` with the same config (median over updates after the first,
 #      then over REPEATS interleaved repeats), and the agents' round trip per
-#      update round (gradient written -> weights in, p50);
+#      update round (gradient written -> weights in, p50; "-" with one drone,
+#      whose agent takes the optimiser step itself and waits for none);
 #   2. step round trip world -> agent -> world (p50 / p99, update ticks excluded)
 #      for B = 1 and B = 64, per vendor;
 #   3. peak RSS (VmHWM) of every process.

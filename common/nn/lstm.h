@@ -58,7 +58,7 @@ class LstmSequence {
 // input x (B x in). `gates` is caller-owned scratch (resized to B x 4H once).
 // Rows whose episode starts must have been zeroed by the caller.
 //   gates = b + x W_ih + (h W_hh)
-// The recurrent product h W_hh (B x 4H; ~94 % of the step's multiply-adds
+// The recurrent product h W_hh (B x 4H; ~94 % of the LSTM's multiply-adds
 // with 17 inputs) is `*recurrent` when given — LstmRecurrentProduct of this h,
 // computed ahead while the next input was on its way — and computed here into
 // it otherwise: the same floats either way.
