@@ -170,6 +170,7 @@ class AgentNode {
   void MaybeStartLocalStep();
   void TakeLocalStep();
   bool ConfirmLocalStep();  // false: the trainer's differ; adopted, local steps off
+  Wait DropLocalRollout();  // the rollout ran on a local step the trainer's weights belie
   std::unique_ptr<Learner> local_;
   bool local_decided_ = false;   // MaybeStartLocalStep ran (with the first weights)
   bool local_pending_ = false;   // agent_'s weights: a local step not yet confirmed

@@ -5,10 +5,11 @@
 // code (Learner::Apply), and go on to the next minibatch while the gradient and
 // the trainer's weights travel: a round no longer waits a round trip. What
 // keeps it exact: the local Adam starts where the trainer's does (both fresh at
-// version 0), every step is checked against the trainer's weights bit for bit
-// before the next gradient leaves, and the end of each update waits for the
-// trainer, so no rollout and no gradient the trainer receives ever rests on
-// weights the trainer does not hold. (class in agent_node_internal.h)
+// version 0), and every step — the last of an update too, on which the next
+// rollout runs — is checked against the trainer's weights bit for bit before
+// the next gradient leaves, so no gradient the trainer receives ever rests on
+// weights or a rollout the trainer does not hold (Update drops a rollout that
+// ran on a differing step). (class in agent_node_internal.h)
 #include <cstring>
 
 #include "agent/agent_node_internal.h"

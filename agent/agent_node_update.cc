@@ -52,6 +52,16 @@ Wait AgentNode::DropUpdate() {
   return Wait::kOk;
 }
 
+Wait AgentNode::DropLocalRollout() {
+  ++dropped_rollouts_;
+  Log("solo local step: dropping the rollout of version " + std::to_string(grad_.policy_version + 1) +
+      ", which ran on our step, not on the trainer's weights (" +
+      std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
+      " env steps); the next one runs on the trainer's");
+  agent_->FinishUpdate();
+  return Wait::kOk;
+}
+
 Wait AgentNode::Update() {
   const int rounds = agent_->rounds_per_update();
   for (int k = 0; k < rounds; ++k) {
@@ -71,7 +81,14 @@ Wait AgentNode::Update() {
       const Got got = AwaitWeightsNewerThan(grad_.policy_version);
       if (got == Got::kStop) return Wait::kStop;
       if (got == Got::kDropped) return Wait::kOk;
-      if (!ConfirmLocalStep()) agent_->RedoGradient(k, &next_grad_);
+      if (!ConfirmLocalStep()) {
+        // Round 0 confirms the step the rollout ran on (the last one of the
+        // update before): a rollout on weights the trainer does not hold is
+        // dropped, the next one runs on the trainer's. Later rounds only
+        // recompute their gradient on them.
+        if (k == 0) return DropLocalRollout();
+        agent_->RedoGradient(k, &next_grad_);
+      }
     }
     JoinGradientSend();
     std::swap(grad_, next_grad_);
@@ -97,10 +114,8 @@ Wait AgentNode::Update() {
       TakeLocalStep();
       local_step_.Add(std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
       // The next rollout, too, runs on the local step: the trainer's weights
-      // are compared when the next update's first gradient is ready, as every
-      // other round's are (a mismatch there recomputes that gradient on the
-      // trainer's weights; the rollout stays, off-policy by that one step, as
-      // a lagging worker's in any distributed PPO).
+      // are compared when the next update's first gradient is ready, before
+      // any gradient of that rollout leaves (a mismatch drops the rollout).
       continue;
     }
     grad_w_->Write(grad_);

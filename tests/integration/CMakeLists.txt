@@ -37,7 +37,11 @@ if(UAVLOC_WITH_DDS)
                        PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)
+  # The solo agent's local step belied by the trainer's weights: its rollout dropped.
+  uavloc_integration(solo_mismatch_fastdds 215 solo_mismatch.sh fastdds)
+  uavloc_integration(solo_mismatch_cyclonedds 215 solo_mismatch.sh cyclonedds)
   set_tests_properties(integration.equivalence_in_process integration.equivalence_in_process_cyclonedds
+                       integration.solo_mismatch_fastdds integration.solo_mismatch_cyclonedds
                        PROPERTIES RESOURCE_LOCK domain215)
   uavloc_integration(agent_killed 216 crash.sh)
   uavloc_integration(hostile_messages 217 hostile.sh)
