@@ -103,31 +103,37 @@ void AgentNode::OfferPeerDelta(const bus::MapDeltaMsg& d) {
 }
 
 // Fast DDS 2.9 with DDS Security can lose a participant's authentication
-// handshakes at start and never retry them (seen in two of nine full
-// suite runs on a loaded machine: the agent heard neither trainer nor world
-// for minutes, all three waiting for each other). A secure Fast DDS agent
-// that has not heard its world (or, training, the trainer) 20 s after start
-// starts over with a new participant, i.e. new handshakes.
+// handshakes, or some of its secure endpoints' discovery, at start and never
+// retry them (seen in two of nine full suite runs on a loaded machine: the
+// agent heard neither trainer nor world for minutes; and once with every
+// heartbeat and the weights in but the observations or actions never
+// matched). A secure Fast DDS agent that is still not matched 20 s after
+// start (Run calls this only while NotReadyFor() names something) starts over with a new
+// participant, i.e. new handshakes and discovery.
 bool AgentNode::HandshakeLost(Clock::time_point since) const {
   if (!cfg_.security().enabled() || bus_->vendor() != proto::FASTDDS) return false;
-  if (Clock::now() - since < std::chrono::seconds(20)) return false;
-  return !members_.Seen(MemberRole::kWorld, world_id_) ||
-         (train_ && !members_.Seen(MemberRole::kTrainer, 0));
+  return Clock::now() - since >= std::chrono::seconds(20);
 }
 
-bool AgentNode::Ready() const {
-  if (train_ && !have_latest_) return false;
-  if (obs_r_->Matched() < 1 || action_w_->Matched() < 1) return false;
-  if (!cfg_.env().share_map() || drones_ <= 1) return true;
-  if (delta_w_->Matched() < drones_ || delta_r_->Matched() < drones_) return false;
+// What the agent still waits for before its first tick ("" once ready).
+std::string AgentNode::NotReadyFor() const {
+  if (train_ && !have_latest_) return "the trainer's PolicyWeights";
+  if (obs_r_->Matched() < 1) return "its world's Observation writer";
+  if (action_w_->Matched() < 1) return "its world's Action reader";
+  if (!cfg_.env().share_map() || drones_ <= 1) return "";
+  if (delta_w_->Matched() < drones_ || delta_r_->Matched() < drones_)
+    return "the MapDelta endpoints of its " + std::to_string(drones_ - 1) + " peers (matched " +
+           std::to_string(std::min(delta_w_->Matched(), delta_r_->Matched())) + " of " +
+           std::to_string(drones_) + ", itself included)";
   // Exchange() waits only for the peers it has heard from, so a peer whose
   // first heartbeat is still in flight at tick 0 would have its first MapDelta
   // skipped (seen with Fast DDS under load: the replicas then differ from the
   // in-process run until the next full sync). Hear every peer first.
   const auto now = Clock::now();
   for (int p = 0; p < drones_; ++p)
-    if (p != drone_ && !members_.Alive(MemberRole::kAgent, AgentId(world_id_, p), now)) return false;
-  return true;
+    if (p != drone_ && !members_.Alive(MemberRole::kAgent, AgentId(world_id_, p), now))
+      return "the heartbeat of drone " + std::to_string(p) + "'s agent";
+  return "";
 }
 
 // Blocks until `first` or any input Drain() consumes has data: deltas,
@@ -157,15 +163,15 @@ int AgentNode::Run() {
       LogPeakRss();
       return 0;
     }
-    if (Ready()) break;
+    const std::string waiting_for = NotReadyFor();
+    if (waiting_for.empty()) break;
     if (HandshakeLost(t_start)) {
       rejoin_ = true;
       return 0;
     }
     if (Clock::now() - last_log > std::chrono::seconds(5)) {
       last_log = Clock::now();
-      Log(train_ && !have_latest_ ? "waiting for the trainer's PolicyWeights"
-                                  : "waiting for matching");
+      Log("waiting for " + waiting_for);
     }
     WaitInputs(member_r_.get(), std::chrono::milliseconds(50));
   }
@@ -244,10 +250,10 @@ int RunAgentNode(const NodeOptions& options, StopSignal* stop) {
     auto node = std::make_unique<AgentNode>(options, stop);
     const int code = node->Run();
     if (node->rejoin()) {
-      Log("did not hear its world or the trainer within 20 s on a secure Fast DDS "
-          "domain (Fast DDS 2.9 can lose an "
-          "authentication handshake and never retry it): starting over with a new "
-          "participant (attempt " + std::to_string(attempt + 1) + ")");
+      Log("not matched with its world, peers and trainer within 20 s on a secure Fast DDS "
+          "domain (Fast DDS 2.9 can lose an authentication handshake or a secure endpoint's "
+          "discovery and never retry it): starting over with a new participant (attempt " +
+          std::to_string(attempt + 1) + ")");
       continue;
     }
     if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next

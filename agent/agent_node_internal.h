@@ -75,7 +75,7 @@ class AgentNode {
   }
 
   int Run();
-  // Run() gave up on a participant that heard no peer (HandshakeLost): the
+  // Run() gave up on a participant still unmatched after 20 s (HandshakeLost): the
   // caller may build a new node, i.e. a new DDS participant, and run again.
   bool rejoin() const { return rejoin_; }
 
@@ -84,7 +84,7 @@ class AgentNode {
   void Log(const std::string& m) const { node::Log(m); }
   void LoadCheckpoint();
   bool Drain();  // false on STOP
-  bool Ready() const;
+  std::string NotReadyFor() const;  // what the first tick waits for; "" when ready
   Wait NextTick();
   Wait Exchange();
   Wait Update();

@@ -3,7 +3,8 @@
 # (tests/integration cover correctness; this measures). Prints markdown:
 #   1. training env steps/s, 1 world x {1, 2} agents + trainer, per vendor, vs
 #      `uavloc train` with the same config (median over updates after the first,
-#      then over REPEATS interleaved repeats), and the agents' round trip per
+#      then over REPEATS interleaved repeats; in brackets the range of the
+#      repeats' own ratios), and the agents' round trip per
 #      update round (gradient written -> weights in, p50; "-" with one drone,
 #      whose agent takes the optimiser step itself and waits for none);
 #   2. step round trip world -> agent -> world (p50 / p99, update ticks excluded)
@@ -27,7 +28,7 @@ echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
 declare -A rss
 for n in 1 2; do
   steps=$((updates * T * B))
-  declare -A rates=() trips=()
+  declare -A rates=() trips=() pairs=()
   # Repeats interleave the three runtimes, so a change of load on the machine
   # falls on all of them alike; each figure is the median over the repeats of
   # a run's median update.
@@ -39,7 +40,12 @@ for n in 1 2; do
       "$here/deploy/launch" --uavloc "$bin" "${base[@]}" --set topology.drones_per_world=$n \
         --set learner.total_env_steps=$steps --vendor $v --run-dir "$tmp/runs/$v$n.$rep" \
         > "$tmp/$v$n.out" 2>&1 || { tail -20 "$tmp/$v$n.out"; exit 1; }
-      rates[$v]+="$(median_col "$tmp/runs/$v$n.$rep/metrics.csv" perf/steps_per_s) "
+      rate="$(median_col "$tmp/runs/$v$n.$rep/metrics.csv" perf/steps_per_s)"
+      rates[$v]+="$rate "
+      # This repeat's ratio to the in-process run just before it: the scatter
+      # of the pairs, printed beside the ratio of the medians.
+      pairs[$v]+="$(awk -v a="$rate" -v b="$(echo "${rates[inproc]}" | awk '{ print $NF }')" \
+                     'BEGIN { printf "%.0f", 100 * a / b }') "
       trips[$v]+="$(grep -h -o 'weights in) p50 [0-9.]* ms' "$tmp/runs/$v$n.$rep"/agent*.log | awk '{ print $4 }' | median) "
       for f in "$tmp/runs/$v$n.$rep"/*.log; do
         p="$(basename "$f" .log)"
@@ -52,7 +58,8 @@ for n in 1 2; do
   for v in fastdds cyclonedds; do
     r="$(echo "${rates[$v]}" | tr ' ' '\n' | grep . | median)"
     trip="$(echo "${trips[$v]}" | tr ' ' '\n' | grep . | median)"
-    row+="| ${r%.*} | $(awk -v a="$r" -v b="$ip" 'BEGIN { printf "%.0f %%", 100 * a / b }') | $trip "
+    span="$(echo "${pairs[$v]}" | tr ' ' '\n' | grep . | sort -n | awk 'NR == 1 { lo = $1 } { hi = $1 } END { print lo "–" hi }')"
+    row+="| ${r%.*} | $(awk -v a="$r" -v b="$ip" 'BEGIN { printf "%.0f %%", 100 * a / b }') ($span) | $trip "
   done
   echo "$row|"
 done

@@ -11,8 +11,8 @@
 #            to a second secure run, never gets a tick, and the weights are
 #            again the undisturbed ones. (Two runs: the two outsiders would match
 #            each other.) The probe against an insecure run shows the forgeries bite;
-#   rejoin   (Fast DDS) a secure agent that hears no world or trainer 20 s after
-#            start starts over with a new participant (AgentNode::HandshakeLost),
+#   rejoin   (Fast DDS) a secure agent still unmatched (here: no world, no
+#            trainer) 20 s after start starts over with a new participant (AgentNode::HandshakeLost),
 #            and trains once they come;
 #   rogue    a process with a valid identity but an agent's permissions
 #            (agent0.1, not in the run) cannot create writers of weights or
@@ -44,7 +44,7 @@ rejoin)
   trap 'kill -KILL $apid ${wpid:-} ${tpid:-} 2>/dev/null' EXIT
   # WHEN 20 s pass THEN it starts over with a new participant, saying why
   for _ in $(seq 1 300); do grep -q "starting over with a new participant" "$tmp/agent.log" && break; sleep 0.1; done
-  expect_in "$tmp/agent.log" "did not hear its world or the trainer within 20 s.*starting over with a new participant" \
+  expect_in "$tmp/agent.log" "not matched with its world, peers and trainer within 20 s.*starting over with a new participant" \
     "the lone agent starts over"
   # AND once the world and the trainer come, the run trains to its budget
   "$bin" world "${sec[@]}" --world-id 0 > "$tmp/world.log" 2>&1 & wpid=$!
