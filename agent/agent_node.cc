@@ -108,8 +108,8 @@ void AgentNode::OfferPeerDelta(const bus::MapDeltaMsg& d) {
 // agent heard neither trainer nor world for minutes; and once with every
 // heartbeat and the weights in but the observations or actions never
 // matched). A secure Fast DDS agent that is still not matched 20 s after
-// start (Run calls this only while NotReadyFor() names something) starts over with a new
-// participant, i.e. new handshakes and discovery.
+// start (Run calls this only while NotReadyFor() names something) starts
+// over with a new participant, i.e. new handshakes and discovery.
 bool AgentNode::HandshakeLost(Clock::time_point since) const {
   if (!cfg_.security().enabled() || bus_->vendor() != proto::FASTDDS) return false;
   return Clock::now() - since >= std::chrono::seconds(20);

@@ -41,8 +41,8 @@ Wait AgentNode::DropUpdate() {
   if (local_) Log("solo local step off: a resumed trainer's Adam state is not ours");
   local_.reset();
   local_pending_ = false;
-  Log("trainer restarted (its weights are version " + std::to_string(latest_.version) +
-      ", round " + std::to_string(latest_.round) + "): dropping the rollout of version " +
+  Log("trainer restarted (its weights are version " + std::to_string(latest_.version) + ", round " +
+      std::to_string(latest_.round) + "): dropping the rollout of version " +
       std::to_string(agent_->version()) + " (" +
       std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
       " env steps) and following it");
@@ -54,7 +54,8 @@ Wait AgentNode::DropUpdate() {
 
 Wait AgentNode::DropLocalRollout() {
   ++dropped_rollouts_;
-  Log("solo local step: dropping the rollout of version " + std::to_string(grad_.policy_version + 1) +
+  Log("solo local step: dropping the rollout of version " +
+      std::to_string(grad_.policy_version + 1) +
       ", which ran on our step, not on the trainer's weights (" +
       std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
       " env steps); the next one runs on the trainer's");
@@ -108,8 +109,7 @@ Wait AgentNode::Update() {
       // next round's swap joins the thread (Apply clips a copy).
       grad_send_ = std::thread([this, writing] {
         grad_w_->Write(grad_);
-        round_write_.Add(
-            std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
+        round_write_.Add(std::chrono::duration<double, std::milli>(Clock::now() - writing).count());
       });
       TakeLocalStep();
       local_step_.Add(std::chrono::duration<double, std::milli>(Clock::now() - writing).count());

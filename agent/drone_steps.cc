@@ -10,8 +10,8 @@
 
 namespace uavloc {
 
-DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim,
-                       DroneMask mask, ThreadPool* pool)
+DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_dim, DroneMask mask,
+                       ThreadPool* pool)
     : rows_(rows),
       obs_dim_(obs_dim),
       gamma_(learner.gamma()),

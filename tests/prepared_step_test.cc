@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "agent/drone_steps.h"
-#include "tests/drone_mask_harness.h"
 #include "common/nn/network.h"
+#include "tests/drone_mask_harness.h"
 
 namespace uavloc::nn {
 namespace {
@@ -56,8 +56,8 @@ TEST(PreparedStep, EqualsTheStepWithoutItBitForBitIncludingRowsThatReset) {
       net.StepRows(obs.data(), row0, batch, &plain, &l1, &v1, &ws_plain);
       net.StepRows(obs.data(), row0, batch, &prepared, &l2, &v2, &ws_prepared);
       // THEN logits, values and the states are equal bit for bit
-      const std::string at = std::string(separate ? "separate critic" : "shared") +
-                             " t=" + std::to_string(t);
+      const std::string at =
+          std::string(separate ? "separate critic" : "shared") + " t=" + std::to_string(t);
       EXPECT_TRUE(l1 == l2 && v1 == v2) << at;
       EXPECT_TRUE(plain.h == prepared.h && plain.c == prepared.c) << at;
       if (separate) {
@@ -93,8 +93,8 @@ namespace {
 TEST(PreparedStep, DroneStepsActAlikeWithAndWithoutPrepareAct) {
   testing::Swarm env(testing::Plan({".....", ".....", "....."}, {{1, 1}}), 1, DroneMask::kOff);
   const int obs_dim = 21;  // DESIGN's inputs with the neighbour flags (the harness's view)
-  const nn::NetConfig config = {.obs_dim = obs_dim, .lstm_hidden = 24, .head_hidden = 16,
-                                .actions = 8, .recurrent = true};
+  const nn::NetConfig config = {
+      .obs_dim = obs_dim, .lstm_hidden = 24, .head_hidden = 16, .actions = 8, .recurrent = true};
   nn::Network net(config);
   std::mt19937_64 init(3);
   net.Init(&init);
@@ -109,7 +109,8 @@ TEST(PreparedStep, DroneStepsActAlikeWithAndWithoutPrepareAct) {
   for (int t = 0; t < steps; ++t) {
     for (DroneSteps* d : {&plain, &prepared})
       for (int r = 0; r < rows; ++r)
-        (t == 0 || (t + r) % 4 == 0) ? d->Start(r, env.views[0], f) : d->Continue(r, env.views[0], f);
+        (t == 0 || (t + r) % 4 == 0) ? d->Start(r, env.views[0], f)
+                                     : d->Continue(r, env.views[0], f);
     plain.Act(net, &rng1, &r1, t);
     prepared.Act(net, &rng2, &r2, t);
     EXPECT_EQ(plain.actions(), prepared.actions()) << "t=" << t;
