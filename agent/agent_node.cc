@@ -4,9 +4,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agent/agent_node_internal.h"
 #include "agent/learned_policy.h"
 #include "common/config.h"
-#include "agent/agent_node_internal.h"
 
 namespace uavloc::node {
 
@@ -60,8 +60,7 @@ bool AgentNode::Drain() {
       if (int64_t(w.params.size()) != agent_->network().num_params()) {
         if (bad_weights_++ == 0)
           Log("dropped PolicyWeights with " + std::to_string(w.params.size()) +
-              " parameters (this network has " +
-              std::to_string(agent_->network().num_params()) +
+              " parameters (this network has " + std::to_string(agent_->network().num_params()) +
               "; further ones are counted, and each one re-sends a pending gradient)");
         // The topic is keyless with depth 1: this sample may have displaced the
         // trainer's. Update() asks again at once instead of after a timeout.
@@ -192,14 +191,12 @@ int AgentNode::Run() {
     action_w_->Write(agent_->Act());
     last_act_ = Clock::now();
     // The world steps and the next observation travels (~0.2-0.4 ms on
-    // loopback): meanwhile the bulk of the next policy step, which needs only
-    // our LSTM state. Not at a rollout's last tick: an update changes the
-    // weights first.
-    if (!train_ || (agent_->tick() + 1) % cfg_.learner().rollout_steps() != 0)
-      agent_->PrepareNextAct();
+    // loopback): meanwhile the bulk of the next policy step.
+    agent_->PrepareNextAct();
     if (log_first_action_) {
       log_first_action_ = false;
-      const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(last_act_ - recover_since_);
+      const auto ms =
+          std::chrono::duration_cast<std::chrono::milliseconds>(last_act_ - recover_since_);
       Log("recovered: first action " + std::to_string(ms.count()) + " ms " + first_action_note_);
     }
     compute_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
@@ -223,12 +220,11 @@ int AgentNode::Run() {
     o << "; peer deltas dropped " << agent_->dropped_deltas();
   if (missed_deltas_ > 0) o << "; ticks without a peer's delta " << missed_deltas_;
   if (bad_obs_ + bad_incarnation_ + bad_weights_ + bad_deltas_ > 0)
-    o << "; dropped " << bad_obs_ + bad_incarnation_ << " observations, " << bad_weights_ << " weights, "
-      << bad_deltas_ << " deltas";
+    o << "; dropped " << bad_obs_ + bad_incarnation_ << " observations, " << bad_weights_
+      << " weights, " << bad_deltas_ << " deltas";
   if (rounds_ > 0)
     o << "; " << rounds_ << " rounds: gradient p50 " << round_compute_.Percentile(0.5)
-      << " ms, write p50 " << round_write_.Percentile(0.5)
-      << " ms";
+      << " ms, write p50 " << round_write_.Percentile(0.5) << " ms";
   if (round_trip_.count() > 0)  // a solo agent with local steps never waits a round trip
     o << ", round trip (gradient written -> weights in) p50 " << round_trip_.Percentile(0.5)
       << " ms p99 " << round_trip_.Percentile(0.99) << " ms";

@@ -83,14 +83,15 @@ class AgentNode {
   bool HandshakeLost(Clock::time_point since) const;
   void Log(const std::string& m) const { node::Log(m); }
   void LoadCheckpoint();
-  bool Drain();  // false on STOP
+  bool Drain();                     // false on STOP
   std::string NotReadyFor() const;  // what the first tick waits for; "" when ready
   Wait NextTick();
   Wait Exchange();
   Wait Update();
   void ApplyLatest();
   bool TrainerRestarted() const;
-  Wait DropUpdate();
+  Wait DropUpdate();  // a resumed trainer: the rollout goes, its weights are followed
+  void DropRollout(int64_t version, const std::string& why);
   void FollowNewWorld(int64_t incarnation, int64_t tick);
   void OfferPeerDelta(const bus::MapDeltaMsg& d);
   void WorldStatus();
@@ -136,12 +137,12 @@ class AgentNode {
   // Crash-recovery (DESIGN §7): the incarnations this agent follows. A world
   // or trainer with a larger one is a restarted process: the agent resets its
   // envs for a new world, and drops its rollout for a resumed trainer.
-  int64_t world_incarnation_ = -1;    // of the world whose ticks we answer
-  int64_t world_member_incarnation_ = -1;  // of the world heartbeats we track
-  int64_t trainer_incarnation_ = -1;  // of the weights agent_ runs
+  int64_t world_incarnation_ = -1;               // of the world whose ticks we answer
+  int64_t world_member_incarnation_ = -1;        // of the world heartbeats we track
+  int64_t trainer_incarnation_ = -1;             // of the weights agent_ runs
   std::vector<bus::MapDeltaMsg> future_deltas_;  // peers already on a newer world
-  int64_t bad_incarnation_ = 0;
-  int64_t answers_resent_ = 0;  // actions sent again for a tick the world re-sent  // observations not from the world we hear
+  int64_t bad_incarnation_ = 0;  // observations not from the world we hear
+  int64_t answers_resent_ = 0;   // actions sent again for a tick the world re-sent
   int64_t world_restarts_ = 0, trainer_restarts_ = 0, dropped_rollouts_ = 0;
   bool late_join_ = false;  // joined a running world: not a round member before its first gradient
   bool log_first_action_ = false;  // the next action ends a recovery: say how long it took
@@ -170,10 +171,9 @@ class AgentNode {
   void MaybeStartLocalStep();
   void TakeLocalStep();
   bool ConfirmLocalStep();  // false: the trainer's differ; adopted, local steps off
-  Wait DropLocalRollout();  // the rollout ran on a local step the trainer's weights belie
   std::unique_ptr<Learner> local_;
-  bool local_decided_ = false;   // MaybeStartLocalStep ran (with the first weights)
-  bool local_pending_ = false;   // agent_'s weights: a local step not yet confirmed
+  bool local_decided_ = false;                 // MaybeStartLocalStep ran (with the first weights)
+  bool local_pending_ = false;                 // agent_'s weights: a local step not yet confirmed
   int64_t local_steps_ = 0, local_waits_ = 0;  // steps taken; confirmations waited for
   std::vector<float> local_grad_;  // clipped in place by Apply; grad_ stays for re-sends
   bus::GradientMsg next_grad_;     // computed while grad_ may still be re-sent

@@ -35,31 +35,25 @@ bool AgentNode::TrainerRestarted() const {
 // the rollout (and any gradient of it) built on them is dropped, and the next
 // rollout, at the next multiple of T — the same tick for every agent of the
 // world, which steps in lockstep — uses the trainer's weights.
+// Ends the update without a gradient: the rollout of `version` is not
+// trained on, the next one (from the next multiple of T) is collected.
+void AgentNode::DropRollout(int64_t version, const std::string& why) {
+  ++dropped_rollouts_;
+  Log(why + ": dropping the rollout of version " + std::to_string(version) + " (" +
+      std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) + " env steps)");
+  agent_->FinishUpdate();
+}
+
 Wait AgentNode::DropUpdate() {
   ++trainer_restarts_;
-  ++dropped_rollouts_;
   if (local_) Log("solo local step off: a resumed trainer's Adam state is not ours");
   local_.reset();
   local_pending_ = false;
-  Log("trainer restarted (its weights are version " + std::to_string(latest_.version) + ", round " +
-      std::to_string(latest_.round) + "): dropping the rollout of version " +
-      std::to_string(agent_->version()) + " (" +
-      std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
-      " env steps) and following it");
-  agent_->FinishUpdate();
+  DropRollout(agent_->version(), "trainer restarted (its weights are version " +
+                                     std::to_string(latest_.version) + ", round " +
+                                     std::to_string(latest_.round) + "), following it");
   ApplyLatest();
   StartRecovery(Clock::now(), "after the resumed trainer's weights arrived");
-  return Wait::kOk;
-}
-
-Wait AgentNode::DropLocalRollout() {
-  ++dropped_rollouts_;
-  Log("solo local step: dropping the rollout of version " +
-      std::to_string(grad_.policy_version + 1) +
-      ", which ran on our step, not on the trainer's weights (" +
-      std::to_string(int64_t(cfg_.learner().rollout_steps()) * agent_->envs()) +
-      " env steps); the next one runs on the trainer's");
-  agent_->FinishUpdate();
   return Wait::kOk;
 }
 
@@ -87,7 +81,11 @@ Wait AgentNode::Update() {
         // update before): a rollout on weights the trainer does not hold is
         // dropped, the next one runs on the trainer's. Later rounds only
         // recompute their gradient on them.
-        if (k == 0) return DropLocalRollout();
+        if (k == 0) {
+          DropRollout(grad_.policy_version + 1,
+                      "solo local step: the rollout ran on our step, not on the trainer's weights");
+          return Wait::kOk;
+        }
         agent_->RedoGradient(k, &next_grad_);
       }
     }

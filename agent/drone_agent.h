@@ -103,8 +103,7 @@ class DroneAgent {
   // Copies num_params floats (false, unchanged, on a size mismatch) tagged
   // `version`, `round` and `env_steps`: the trainer's env-step counter when it
   // published them (PolicyWeightsMsg::env_steps; 0 in execution).
-  bool SetWeights(std::span<const float> params, int64_t version, int64_t round,
-                  int64_t env_steps);
+  bool SetWeights(std::span<const float> params, int64_t version, int64_t round, int64_t env_steps);
   int64_t version() const { return version_; }  // -1 before the first SetWeights
   int64_t round() const { return round_; }
   int64_t weights_env_steps() const { return weights_env_steps_; }
@@ -155,8 +154,11 @@ class DroneAgent {
   // After Act, while the next observation is on its way: the next policy
   // step's recurrent products (DroneSteps::PrepareAct), so the next Act only
   // adds what depends on the observation. Changes no result; SetWeights
-  // discards them.
-  void PrepareNextAct() { drone_steps_.PrepareAct(net_); }
+  // discards them, so nothing is prepared when the next tick ends a rollout
+  // (an update changes the weights first).
+  void PrepareNextAct() {
+    if (!(collecting_ && (tick_ + 1) % steps_ == 0)) drone_steps_.PrepareAct(net_);
+  }
   const bus::ActionMsg& last_action() const { return action_; }
   int64_t acted_tick() const { return acted_tick_; }
 

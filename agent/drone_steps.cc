@@ -65,8 +65,7 @@ void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* roll
       for (int r = first; r < last; ++r)
         if (start_[size_t(r)]) {
           part.ws.recurrent.row(r - first).setZero();
-          if (part.ws.critic_recurrent.rows() == last - first)
-            part.ws.critic_recurrent.row(r - first).setZero();
+          if (net.config().separate_critic_lstm) part.ws.critic_recurrent.row(r - first).setZero();
         }
     net.StepRows(obs_.data() + size_t(first) * obs_dim_, first, last - first, &state_, &part.logits,
                  &part.values, &part.ws);

@@ -29,7 +29,7 @@ for n in trainer world agent; do
 done
 # THEN the agent noticed, dropped the rollout of its own step and followed the trainer
 expect_in "$tmp/agent.log" "differ from our step" "the agent compared the trainer's weights with its step"
-expect_in "$tmp/agent.log" "dropping the rollout of version 1, which ran on our step" \
+expect_in "$tmp/agent.log" "rollout ran on our step, not on the trainer's weights: dropping the rollout of version 1" \
   "the agent dropped the rollout that ran on its own step"
 expect_in "$tmp/trainer.log" "trained [0-9]+ env steps" "training finished"
 [ "$(csv_last "$tmp/runs/mismatch/metrics.csv" env_steps)" -ge "$steps" ] ||
