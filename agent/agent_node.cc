@@ -211,6 +211,7 @@ int AgentNode::Run() {
       heartbeat_->SetState(MemberState::kRunning);
   }
   JoinGradientSend();  // its figures go into the line below
+  episodes_.SendIf(true, *stats_w_);  // a run stopped mid-rollout
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ostringstream o;
   o.precision(4);

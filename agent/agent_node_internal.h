@@ -111,6 +111,7 @@ class AgentNode {
   std::unique_ptr<bus::TopicWriter<bus::ActionMsg>> action_w_;
   std::unique_ptr<bus::TopicWriter<bus::MapDeltaMsg>> delta_w_;
   std::unique_ptr<bus::TopicWriter<bus::EpisodeStatsMsg>> stats_w_;
+  EpisodeBatch episodes_{world_id_, drone_};
   std::unique_ptr<bus::TopicWriter<bus::GradientMsg>> grad_w_;
   std::unique_ptr<bus::TopicReader<bus::ObservationMsg>> obs_r_;
   std::unique_ptr<bus::TopicReader<bus::MapDeltaMsg>> delta_r_;

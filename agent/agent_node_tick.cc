@@ -171,19 +171,11 @@ Wait AgentNode::Exchange() {
   return Wait::kOk;
 }
 
+// Training: one sample per rollout, sent before its update (EpisodeBatch).
 void AgentNode::PublishEpisodes() {
-  bus::EpisodeStatsMsg st;
-  st.world_id = world_id_;
-  st.drone_id = drone_;
-  for (const AgentEpisode& e : agent_->finished()) {
-    st.env = e.env;
-    st.episode = e.episode;
-    st.success = e.success;
-    st.steps = e.steps;
-    st.crashes = e.crashed ? 1 : 0;
-    st.episode_return = e.episode_return;
-    stats_w_->Write(st);
-  }
+  for (const AgentEpisode& e : agent_->finished())
+    episodes_.Add({e.env, e.episode, e.success, e.steps, e.crashed ? 1 : 0, e.episode_return});
+  episodes_.SendIf(!train_ || agent_->rollout_ready(), *stats_w_);
 }
 
 }  // namespace uavloc::node

@@ -98,6 +98,30 @@ TEST_P(BusConformance, CarriesIncarnations) {
   EXPECT_EQ(RoundTrip(a.get(), b.get(), Topic::kMember, member).incarnation, member.incarnation);
 }
 
+TEST_P(BusConformance, CarriesEpisodeBatchesWhole) {
+  // GIVEN a batch of three finished episodes (EpisodeStats, one sample per rollout)
+  auto a = NewBus("world"), b = NewBus("trainer");
+  EpisodeStatsMsg m;
+  m.world_id = 5;
+  m.drone_id = 2;
+  for (int k = 0; k < 3; ++k)
+    m.episodes.push_back({10 + k, 1000 + k, k == 1, 40 + k, k, -2.5f * float(k)});
+  // WHEN it crosses the bus THEN every record arrives, in order, every field intact
+  const EpisodeStatsMsg got = RoundTrip(a.get(), b.get(), Topic::kEpisodeStats, m);
+  EXPECT_EQ(got.world_id, 5);
+  EXPECT_EQ(got.drone_id, 2);
+  ASSERT_EQ(got.episodes.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const EpisodeRecord& e = got.episodes[size_t(k)];
+    EXPECT_EQ(e.env, 10 + k);
+    EXPECT_EQ(e.episode, 1000 + k);
+    EXPECT_EQ(e.success, k == 1);
+    EXPECT_EQ(e.steps, 40 + k);
+    EXPECT_EQ(e.crashes, k);
+    EXPECT_EQ(e.episode_return, -2.5f * float(k));
+  }
+}
+
 TEST_P(BusConformance, CarriesTwoMegabyteSamples) {
   // GIVEN a gradient writer and reader (reliable, ~1.2 MB in production)
   auto a = NewBus("agent"), b = NewBus("trainer");

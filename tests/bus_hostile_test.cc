@@ -21,18 +21,19 @@ void Put(std::vector<uint8_t>* b, size_t offset, V v) {
   std::memcpy(b->data() + offset, &v, sizeof(V));
 }
 
-// XCDR1 little-endian body of an EpisodeStats (@final: plain CDR, aligned
-// relative to the end of the encapsulation header).
+// XCDR1 little-endian body of an EpisodeStats with one EpisodeRecord (@final:
+// plain CDR, aligned relative to the end of the encapsulation header).
 std::vector<uint8_t> EpisodeStatsBody(int32_t env, int64_t episode, uint8_t success) {
   std::vector<uint8_t> b(40, 0);
   Put<int32_t>(&b, 0, 1);         // world_id
-  Put<int32_t>(&b, 4, env);       // env
-  Put<int32_t>(&b, 8, -1);        // drone_id
-  Put<int64_t>(&b, 16, episode);  // episode (8-aligned)
-  b[24] = success;                // boolean
-  Put<int32_t>(&b, 28, 17);       // steps
-  Put<int32_t>(&b, 32, 0);        // crashes
-  Put<float>(&b, 36, 12.5f);      // episode_return
+  Put<int32_t>(&b, 4, -1);        // drone_id
+  Put<uint32_t>(&b, 8, 1);        // episodes: length 1
+  Put<int32_t>(&b, 12, env);      // episodes[0].env
+  Put<int64_t>(&b, 16, episode);  // .episode (8-aligned)
+  b[24] = success;                // .success (boolean)
+  Put<int32_t>(&b, 28, 17);       // .steps
+  Put<int32_t>(&b, 32, 0);        // .crashes
+  Put<float>(&b, 36, 12.5f);      // .episode_return
   return b;
 }
 
@@ -79,9 +80,13 @@ TEST_P(BusHostile, GarbledEpisodeStatsNeverReachTheNode) {
   got.insert(got.end(), more.begin(), more.end());
   ASSERT_EQ(got.size(), size_t(good));
   for (int i = 0; i < good; ++i) {
-    EXPECT_EQ(got[size_t(i)].episode, 100 + i);
-    EXPECT_TRUE(got[size_t(i)].success);
-    EXPECT_EQ(got[size_t(i)].episode_return, 12.5f);
+    ASSERT_EQ(got[size_t(i)].episodes.size(), 1u);
+    const EpisodeRecord& e = got[size_t(i)].episodes[0];
+    EXPECT_EQ(e.env, i);
+    EXPECT_EQ(e.episode, 100 + i);
+    EXPECT_TRUE(e.success);
+    EXPECT_EQ(e.steps, 17);
+    EXPECT_EQ(e.episode_return, 12.5f);
   }
   EXPECT_GE(r->dropped(), 1);  // the one that decodes
   EXPECT_FALSE(r->HasData());  // nothing undeliverable is left behind

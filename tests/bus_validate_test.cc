@@ -139,11 +139,17 @@ TEST(BusValidate, GradientAndWeights) {
 
 TEST(BusValidate, StatsMemberControlEnumsAndRanges) {
   EpisodeStatsMsg s;
+  s.episodes.resize(3);
   ExpectAllRejected<EpisodeStatsMsg>(
       s, {
-             {"env", [](auto* m) { m->env = 4096; }, "env"},
-             {"crashes", [](auto* m) { m->crashes = -1; }, "crashes"},
-             {"return", [](auto* m) { m->episode_return = kNan; }, "episode_return"},
+             {"env", [](auto* m) { m->episodes[1].env = 4096; }, "episodes[1].env"},
+             {"crashes", [](auto* m) { m->episodes[2].crashes = -1; }, "episodes[2].crashes"},
+             {"return", [](auto* m) { m->episodes[0].episode_return = kNan; },
+              "episodes[0].episode_return"},
+             {"drone id", [](auto* m) { m->drone_id = -2; }, "drone_id"},
+             {"no episodes", [](auto* m) { m->episodes.clear(); }, "episodes"},
+             {"too many", [](auto* m) { m->episodes.resize(size_t(kMaxEpisodeRecords) + 1); },
+              "episodes"},
          });
   ExpectAllRejected<MemberMsg>(MemberMsg{},
                                {

@@ -40,13 +40,15 @@ bool TrainerNode::Drain() {
     for (const bus::MemberMsg& m : member_got_) members_.Observe(m, now);
   while (stats_r_->Take(&stats_got_, 256) > 0) {
     for (const bus::EpisodeStatsMsg& s : stats_got_) {
-      if (s.drone_id < 0) {  // a world's swarm summary
-        ++ep_;
-        ep_success_ += s.success;
-        ep_length_ += s.steps;
-      } else {
-        ++ret_n_;
-        ret_sum_ += s.episode_return;
+      for (const bus::EpisodeRecord& e : s.episodes) {
+        if (s.drone_id < 0) {  // a world's swarm summaries
+          ++ep_;
+          ep_success_ += e.success;
+          ep_length_ += e.steps;
+        } else {
+          ++ret_n_;
+          ret_sum_ += e.episode_return;
+        }
       }
     }
   }

@@ -118,8 +118,6 @@ int WorldNode::Run() {
   if (!Operate()) return 0;  // held here if paused while waiting for the agents
   started_ = true;
   Publish(false);
-  bus::EpisodeStatsMsg st;
-  st.world_id = world_id_;
   bool finished = false;
   while (!finished && CollectActions() && Operate()) {
     if (tick_ == 0)
@@ -136,17 +134,12 @@ int WorldNode::Run() {
     FillObservations();
     if (!finished) Publish(false);
     // The episodes' statistics after the observations: the agents wait for
-    // those, the trainer reads these whenever they come (one write each, up
-    // to ~0.2 ms a tick early in training, when many episodes end at once).
-    for (const EpisodeSummary& s : world_->finished()) {
-      st.env = s.env;
-      st.episode = s.episode;
-      st.success = s.success;
-      st.steps = s.steps;
-      st.crashes = s.crashes;
-      stats_w_->Write(st);
-    }
+    // those, the trainer counts these by its update's end.
+    for (const EpisodeSummary& s : world_->finished())
+      episodes_.Add({s.env, s.episode, s.success, s.steps, s.crashes, 0.f});
+    episodes_.SendIf(eval_ || finished || tick_ % cfg_.learner().rollout_steps() == 0, *stats_w_);
   }
+  episodes_.SendIf(true, *stats_w_);  // a run stopped mid-rollout
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ostringstream o;
   o.precision(4);

@@ -114,6 +114,7 @@ class WorldNode {
   std::unique_ptr<bus::Bus> bus_;
   std::unique_ptr<bus::TopicWriter<bus::ObservationMsg>> obs_w_;
   std::unique_ptr<bus::TopicWriter<bus::EpisodeStatsMsg>> stats_w_;
+  EpisodeBatch episodes_{world_id_, -1};
   std::unique_ptr<bus::TopicReader<bus::ActionMsg>> act_r_;
   std::unique_ptr<bus::TopicReader<bus::MemberMsg>> member_r_;
   std::unique_ptr<ControlWatch> control_;

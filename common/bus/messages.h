@@ -90,15 +90,18 @@ struct PolicyWeightsMsg {
   std::vector<float> params;
 };
 
-struct EpisodeStatsMsg {
-  int32_t world_id = 0;
+struct EpisodeRecord {
   int32_t env = 0;
-  int32_t drone_id = -1;  // -1: the world's swarm summary
   int64_t episode = 0;
   bool success = false;
   int32_t steps = 0;
   int32_t crashes = 0;
   float episode_return = 0.f;
+};
+struct EpisodeStatsMsg {
+  int32_t world_id = 0;
+  int32_t drone_id = -1;  // -1: the world's swarm summaries
+  std::vector<EpisodeRecord> episodes;
 };
 
 // Enum values equal the IDL's (ROLE_WORLD = 0, ...). Values read off the wire

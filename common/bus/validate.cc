@@ -233,13 +233,25 @@ bool Validate(const PolicyWeightsMsg& m, std::string* why) {
 bool Validate(const EpisodeStatsMsg& m, std::string* why) {
   if (m.world_id < 0 || m.world_id >= kMaxWorlds)
     return Bad(why, "world_id", m.world_id, "[0, 1024)");
-  if (m.env < 0 || m.env >= kMaxEnvs) return Bad(why, "env", m.env, "[0, 4096)");
   if (m.drone_id < -1 || m.drone_id >= kMaxDrones)
     return Bad(why, "drone_id", m.drone_id, "[-1, 255)");
-  if (m.episode < 0) return Bad(why, "episode", m.episode, ">= 0");
-  if (m.steps < 0 || m.steps > kMaxEpisodeSteps) return Bad(why, "steps", m.steps, "[0, 2^24]");
-  if (m.crashes < 0 || m.crashes > kMaxDrones) return Bad(why, "crashes", m.crashes, "[0, 255]");
-  if (!Finite(m.episode_return)) return Bad(why, "episode_return", m.episode_return, "finite");
+  if (m.episodes.empty() || m.episodes.size() > size_t(kMaxEpisodeRecords))
+    return Bad(why, "episodes", m.episodes.size(), "[1, 8192] entries");
+  for (size_t i = 0; i < m.episodes.size(); ++i) {
+    const EpisodeRecord& e = m.episodes[i];
+    bool ok = true;
+    if (e.env < 0 || e.env >= kMaxEnvs)
+      ok = Bad(why, "env", e.env, "[0, 4096)");
+    else if (e.episode < 0)
+      ok = Bad(why, "episode", e.episode, ">= 0");
+    else if (e.steps < 0 || e.steps > kMaxEpisodeSteps)
+      ok = Bad(why, "steps", e.steps, "[0, 2^24]");
+    else if (e.crashes < 0 || e.crashes > kMaxDrones)
+      ok = Bad(why, "crashes", e.crashes, "[0, 255]");
+    else if (!Finite(e.episode_return))
+      ok = Bad(why, "episode_return", e.episode_return, "finite");
+    if (!ok) return In(why, "episodes", i);
+  }
   return true;
 }
 

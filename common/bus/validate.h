@@ -26,7 +26,10 @@ inline constexpr int32_t kMaxDrones = 255;                       // drone_id < k
 inline constexpr int32_t kMaxEnvs = 4096;                        // B, env < kMaxEnvs
 inline constexpr int32_t kMaxMapSide = 1024;                     // map rows / cols
 inline constexpr int32_t kMaxCells = kMaxMapSide * kMaxMapSide;  // cell index < kMaxCells
-inline constexpr int32_t kMaxEpisodeSteps = 1 << 24;      // SensorReading.step, EpisodeStats.steps
+inline constexpr int32_t kMaxEpisodeSteps = 1 << 24;      // SensorReading.step, EpisodeRecord.steps
+// EpisodeStats.episodes: a writer sends its batch once it holds kMaxEnvs, and
+// one tick adds fewer than kMaxEnvs more.
+inline constexpr int32_t kMaxEpisodeRecords = 2 * kMaxEnvs;
 inline constexpr int64_t kMaxParams = int64_t{16} << 20;  // gradient / weights floats (64 MiB)
 inline constexpr int32_t kMaxAgents = kMaxWorlds * kMaxDrones;  // agent_id < kMaxAgents
 

@@ -262,6 +262,13 @@ double Latency::Percentile(double q) const {
   return v[k];
 }
 
+void EpisodeBatch::SendIf(bool due, bus::TopicWriter<bus::EpisodeStatsMsg>& w) {
+  if (msg_.episodes.empty()) return;
+  if (!due && msg_.episodes.size() < size_t(bus::kMaxEnvs)) return;
+  w.Write(msg_);
+  msg_.episodes.clear();
+}
+
 int64_t PeakRssKb() {
   std::ifstream in("/proc/self/status");
   std::string key;

@@ -193,6 +193,30 @@ class Latency {
   int64_t count_ = 0;
 };
 
+// The finished episodes a world (swarm summaries, drone_id -1) or an agent
+// (its returns) reports to the trainer, sent as one EpisodeStats sample per
+// batch: a sample per episode cost a one-drone Fast DDS run ~5 % of its speed
+// early in training, when several episodes end every tick, the writes falling
+// between an observation and its answer (docs/performance.md). Training nodes
+// send at each rollout's end — the agents' update follows, the wire is quiet,
+// and the trainer still counts the episodes in that update's metrics row — an
+// evaluating world after every tick. Not thread-safe.
+class EpisodeBatch {
+ public:
+  EpisodeBatch(int world_id, int drone_id) {
+    msg_.world_id = world_id;
+    msg_.drone_id = drone_id;
+  }
+  void Add(const bus::EpisodeRecord& e) { msg_.episodes.push_back(e); }
+  // Writes what is held (nothing if empty) when `due`, or regardless once it
+  // holds bus::kMaxEnvs records (a tick adds fewer, so a sample stays within
+  // bus::kMaxEpisodeRecords).
+  void SendIf(bool due, bus::TopicWriter<bus::EpisodeStatsMsg>& w);
+
+ private:
+  bus::EpisodeStatsMsg msg_;
+};
+
 // VmHWM of /proc/self/status in kB (-1 if unavailable), and the one exit line
 // every node prints: "peak RSS (VmHWM) <kB> kB".
 int64_t PeakRssKb();

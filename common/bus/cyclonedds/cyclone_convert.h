@@ -235,14 +235,27 @@ template <>
 struct Traits<EpisodeStatsMsg> {
   using Wire = uavloc_wire_EpisodeStats;
   static const dds_topic_descriptor_t* Desc() { return &uavloc_wire_EpisodeStats_desc; }
-  using Scratch = NoScratch;
-  static void ToWire(const EpisodeStatsMsg& m, Scratch*, Wire* o) {
-    *o = {m.world_id, m.env,   m.drone_id, m.episode,
-          m.success,  m.steps, m.crashes,  m.episode_return};
+  struct Scratch {
+    std::vector<uavloc_wire_EpisodeRecord> episodes;
+  };
+  static void ToWire(const EpisodeStatsMsg& m, Scratch* s, Wire* o) {
+    o->world_id = m.world_id;
+    o->drone_id = m.drone_id;
+    s->episodes.resize(m.episodes.size());
+    for (size_t k = 0; k < m.episodes.size(); ++k) {
+      const EpisodeRecord& e = m.episodes[k];
+      s->episodes[k] = {e.env, e.episode, e.success, e.steps, e.crashes, e.episode_return};
+    }
+    Borrow(&o->episodes, s->episodes.data(), s->episodes.size());
   }
   static void FromWire(const Wire& i, EpisodeStatsMsg* m) {
-    *m = {i.world_id, i.env,   i.drone_id, i.episode,
-          i.success,  i.steps, i.crashes,  i.episode_return};
+    m->world_id = i.world_id;
+    m->drone_id = i.drone_id;
+    m->episodes.resize(i.episodes._length);
+    for (size_t k = 0; k < m->episodes.size(); ++k) {
+      const uavloc_wire_EpisodeRecord& r = i.episodes._buffer[k];
+      m->episodes[k] = {r.env, r.episode, r.success, r.steps, r.crashes, r.episode_return};
+    }
   }
 };
 

@@ -216,17 +216,24 @@ struct Traits<EpisodeStatsMsg> {
   using PubSub = w::EpisodeStatsPubSubType;
   static void ToWire(const EpisodeStatsMsg& m, Wire* o) {
     o->world_id(m.world_id);
-    o->env(m.env);
     o->drone_id(m.drone_id);
-    o->episode(m.episode);
-    o->success(m.success);
-    o->steps(m.steps);
-    o->crashes(m.crashes);
-    o->episode_return(m.episode_return);
+    o->episodes().resize(m.episodes.size());
+    for (size_t k = 0; k < m.episodes.size(); ++k) {
+      const EpisodeRecord& e = m.episodes[k];
+      w::EpisodeRecord& r = o->episodes()[k];
+      r.env(e.env), r.episode(e.episode), r.success(e.success);
+      r.steps(e.steps), r.crashes(e.crashes), r.episode_return(e.episode_return);
+    }
   }
   static void FromWire(const Wire& i, EpisodeStatsMsg* m) {
-    *m = {i.world_id(), i.env(),   i.drone_id(), i.episode(),
-          i.success(),  i.steps(), i.crashes(),  i.episode_return()};
+    m->world_id = i.world_id();
+    m->drone_id = i.drone_id();
+    m->episodes.resize(i.episodes().size());
+    for (size_t k = 0; k < m->episodes.size(); ++k) {
+      const w::EpisodeRecord& r = i.episodes()[k];
+      m->episodes[k] = {r.env(),   r.episode(), r.success(),
+                        r.steps(), r.crashes(), r.episode_return()};
+    }
   }
 };
 
