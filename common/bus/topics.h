@@ -15,7 +15,7 @@
 // - Gradient: reliable, keep-last 4 per agent (~1.2 MB each).
 // - PolicyWeights: reliable, TRANSIENT_LOCAL, depth 1: a late-joining agent gets
 //   the current policy (Cyclone also gets durability_service history depth 1).
-// - EpisodeStats: reliable, keep-last 1024 (keyless; bursts when many envs end).
+// - EpisodeStats: reliable, keep-last 1024 (keyless; one batch per writer and rollout).
 // - Member: best-effort heartbeats, keep-last 1 per member; a lost one is
 //   superseded by the next.
 // - Control: reliable, TRANSIENT_LOCAL depth 1: the latest order stands and a
