@@ -51,9 +51,9 @@ void AgentNode::FollowNewWorld(int64_t incarnation, int64_t tick) {
       const nn::Network& net = agent_->network();
       fresh->SetWeights({net.params(), size_t(net.num_params())}, agent_->version(),
                         agent_->round(), agent_->weights_env_steps());
-      agent_ = std::move(fresh);
-    } else {
-      agent_ = std::move(fresh);
+    }
+    agent_ = std::move(fresh);
+    if (!local_pending_) {
       trainer_incarnation_ = -1;  // ApplyLatest sets the current weights
       ApplyLatest();
     }

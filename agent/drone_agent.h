@@ -153,9 +153,9 @@ class DroneAgent {
   const bus::ActionMsg& Act();
   // After Act, while the next observation is on its way: the next policy
   // step's recurrent products (DroneSteps::PrepareAct), so the next Act only
-  // adds what depends on the observation. Changes no result; SetWeights
-  // discards them, so nothing is prepared when the next tick ends a rollout
-  // (an update changes the weights first).
+  // adds what depends on the observation. Changes no result. Skipped when the
+  // next tick ends a rollout: the update that follows changes the weights,
+  // and SetWeights discards what was prepared.
   void PrepareNextAct() {
     if (!(collecting_ && (tick_ + 1) % steps_ == 0)) drone_steps_.PrepareAct(net_);
   }

@@ -62,7 +62,7 @@ TEST_F(EpisodeBatchTest, HoldsEpisodesUntilDueThenSendsThemAsOneSample) {
 TEST_F(EpisodeBatchTest, AFullBatchLeavesBeforeItIsDueAndStaysValid) {
   // GIVEN an agent's batch that reaches kMaxEnvs records within one rollout
   EpisodeBatch batch(0, 1);
-  for (int k = 0; k < bus::kMaxEnvs - 1; ++k) batch.Add(Record(k % bus::kMaxEnvs));
+  for (int k = 0; k < bus::kMaxEnvs - 1; ++k) batch.Add(Record(k));
   batch.SendIf(false, *w_);
   EXPECT_TRUE(Arrived().empty());
   // WHEN one more tick ends episodes THEN the batch leaves at once, within the wire's limit

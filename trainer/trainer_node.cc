@@ -40,12 +40,14 @@ bool TrainerNode::Drain() {
     for (const bus::MemberMsg& m : member_got_) members_.Observe(m, now);
   while (stats_r_->Take(&stats_got_, 256) > 0) {
     for (const bus::EpisodeStatsMsg& s : stats_got_) {
-      for (const bus::EpisodeRecord& e : s.episodes) {
-        if (s.drone_id < 0) {  // a world's swarm summaries
+      if (s.drone_id < 0) {  // a world's swarm summaries
+        for (const bus::EpisodeRecord& e : s.episodes) {
           ++ep_;
           ep_success_ += e.success;
           ep_length_ += e.steps;
-        } else {
+        }
+      } else {  // an agent's returns
+        for (const bus::EpisodeRecord& e : s.episodes) {
           ++ret_n_;
           ret_sum_ += e.episode_return;
         }

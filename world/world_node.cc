@@ -137,7 +137,7 @@ int WorldNode::Run() {
     // those, the trainer counts these by its update's end.
     for (const EpisodeSummary& s : world_->finished())
       episodes_.Add({s.env, s.episode, s.success, s.steps, s.crashes, 0.f});
-    episodes_.SendIf(eval_ || finished || tick_ % cfg_.learner().rollout_steps() == 0, *stats_w_);
+    episodes_.SendIf(eval_ || UpdateFollows(tick_), *stats_w_);
   }
   episodes_.SendIf(true, *stats_w_);  // a run stopped mid-rollout
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -97,6 +97,11 @@ class WorldNode {
   bool Drain();  // false on STOP
   bool WaitForAgents();
   bool CollectActions();
+  // Training: the agents' PPO update follows the observations of `tick` (a
+  // rollout ends there), so its actions come late and its statistics go out.
+  bool UpdateFollows(int64_t tick) const {
+    return !eval_ && tick > 0 && tick % cfg_.learner().rollout_steps() == 0;
+  }
   bool Operate();  // `uavloc ctl pause | resume`; false on STOP
   void TakeOperatorCommands();
   void Publish(bool only_missing);

@@ -129,8 +129,7 @@ bool WorldNode::CollectActions() {
                   std::chrono::milliseconds(100));
   }
   const double ms = Ms(Clock::now() - t0);
-  const int T = cfg_.learner().rollout_steps();
-  (tick_ > 0 && tick_ % T == 0 && !eval_ ? update_rtt_ : step_rtt_).Add(ms);
+  (UpdateFollows(tick_) ? update_rtt_ : step_rtt_).Add(ms);
   for (int d = 0; d < drones_; ++d)
     if (!answered_[size_t(d)])
       for (int e = 0; e < envs_; ++e) actions_[size_t(e) * drones_ + d] = -1;  // invalid: crash

@@ -195,7 +195,7 @@ class Latency {
 
 // The finished episodes a world (swarm summaries, drone_id -1) or an agent
 // (its returns) reports to the trainer, sent as one EpisodeStats sample per
-// batch: a sample per episode cost a one-drone Fast DDS run ~5 % of its speed
+// batch: a sample per episode cost a one-drone Fast DDS run 8-9 % of its speed
 // early in training, when several episodes end every tick, the writes falling
 // between an observation and its answer (docs/performance.md). Training nodes
 // send at each rollout's end — the agents' update follows, the wire is quiet,
