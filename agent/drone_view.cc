@@ -16,40 +16,60 @@ namespace uavloc {
 
 InputGroups InputGroupsOfWidth(int dim) {
   std::string allowed;
-  for (const bool belief : {false, true})
-    for (const bool coverage : {false, true})
-      for (const bool neighbour : {false, true}) {
-        const InputGroups g{neighbour, coverage, belief};
-        if (belief && !coverage) continue;
-        if (ObsDim(g) == dim) return g;
-        allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
-      }
+  for (const bool joint : {false, true})
+    for (const bool belief : {false, true})
+      for (const bool coverage : {false, true})
+        for (const bool neighbour : {false, true}) {
+          const InputGroups g{neighbour, coverage, belief, joint};
+          if ((belief && !coverage) || (joint && !belief)) continue;
+          if (ObsDim(g) == dim) return g;
+          allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
+        }
   throw std::invalid_argument("a policy with " + std::to_string(dim) +
                               " inputs: no observation has that width (allowed: " + allowed + ")");
 }
 
-namespace {
-
-// The searcher behind the belief inputs (env.input_searcher: validated by the
-// config loader to "belief" or "bayes").
-std::unique_ptr<Policy> MakeInputSearcher(const proto::EnvConfig& env) {
-  return env.input_searcher() == "bayes" ? MakeBayesPolicy(env, 0) : MakeBeliefPolicy(env, 0);
+std::vector<int> InputColumnsIn(InputGroups from, InputGroups to) {
+  const std::pair<bool, bool> groups[] = {{from.neighbour, to.neighbour},
+                                          {from.coverage, to.coverage},
+                                          {from.belief, to.belief},
+                                          {from.joint, to.joint}};
+  const char* names[] = {"neighbour", "coverage", "belief", "joint belief"};
+  for (size_t g = 0; g < 4; ++g)
+    if (groups[g].first && !groups[g].second)
+      throw std::invalid_argument(std::string("a policy with the ") + names[g] +
+                                  " inputs cannot be read by an observation without them");
+  // Observe's layout: base, coverage, belief, joint, quadrant flags.
+  std::vector<int> out;
+  int at = 0;
+  const auto group = [&](bool in_from, bool in_to, int width) {
+    for (int k = 0; k < width && in_from; ++k) out.push_back(at + k);
+    if (in_to) at += width;
+  };
+  group(true, true, kBaseObsDim);
+  group(from.coverage, to.coverage, kCoverageObsDim);
+  group(from.belief, to.belief, kBeliefObsDim);
+  group(from.joint, to.joint, kJointObsDim);
+  group(from.neighbour, to.neighbour, kNeighbourObsDim - kBaseObsDim);
+  return out;
 }
 
-}  // namespace
-
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs()}) {}
+    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs(),
+                                 env.joint_belief_inputs()}) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()),
       inputs_(inputs) {
   if (inputs_.belief && !inputs_.coverage)
     throw std::invalid_argument("DroneView: belief inputs need coverage inputs");
+  if (inputs_.joint && !inputs_.belief)
+    throw std::invalid_argument("DroneView: joint belief inputs need belief inputs");
   replica_.ShareReadings(env.share_readings(), env.share_readings() && inputs_.belief);
   if (inputs_.belief) {
     searcher_.env = env;
-    searcher_.policy = MakeInputSearcher(env);
+    searcher_.policy = MakeSearcher(env);
+    if (inputs_.joint) searcher_.joint_policy = MakeSearcher(env);
   }
   if (!inputs_.coverage) return;
   const float radius = env.signal().weak_radius();
@@ -134,8 +154,9 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
     next += kCoverageObsDim;
   }
   if (inputs_.belief) {
-    WriteBelief(r, out.subspan(next, kBeliefObsDim));
-    next += kBeliefObsDim;
+    const size_t joint = inputs_.joint ? kJointObsDim : 0;
+    WriteBelief(r, out.subspan(next, kBeliefObsDim), out.subspan(next + kBeliefObsDim, joint));
+    next += kBeliefObsDim + joint;
   }
   if (inputs_.neighbour) {
     for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);
@@ -199,84 +220,6 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
   }
   for (int k = 0; k < kNumActions; ++k)
     out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
-}
-
-DroneView::Searcher::Searcher(const Searcher& o)
-    : env(o.env), policy(o.policy ? MakeInputSearcher(o.env) : nullptr) {}
-
-DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
-  if (this != &o) {
-    env = o.env;
-    policy = o.policy ? MakeInputSearcher(o.env) : nullptr;
-    episode_start = true;
-  }
-  return *this;
-}
-
-// Called once per reading (Observe's contract): the searcher adds the reading
-// to its signal belief and plans on the replica as it is after the merge.
-void DroneView::WriteBelief(const SensorReading& r, std::span<float> out) const {
-  std::fill(out.begin(), out.end(), 0.f);
-  DroneContext ctx;
-  ctx.reading = &r;
-  ctx.replica = &replica_;
-  ctx.episode_start = searcher_.episode_start;
-  searcher_.episode_start = false;
-  // Peers' readings merged since the last decision (env.share_readings), as
-  // readings at their cells: one per visit, exact detection ruled out there.
-  searcher_.peers.clear();
-  const auto log = replica_.peer_readings();
-  for (const PeerReading& p : log.subspan(std::min(searcher_.peers_taken, log.size()))) {
-    SensorReading s;
-    s.map_rows = r.map_rows, s.map_cols = r.map_cols, s.episode = r.episode;
-    s.position = {p.cell / r.map_cols, p.cell % r.map_cols};
-    s.signal = std::clamp(p.mean, 0.f, 1.f);
-    for (int k = 0; k < p.count; ++k) searcher_.peers.push_back(s);
-  }
-  searcher_.peers_taken = log.size();
-  ctx.peer_readings = searcher_.peers;
-  if (!Decides(ctx)) return;
-  int action = 0;
-  if (searcher_.env.input_searcher_joint() && replica_.drones() > 1) {
-    action = JointMove(ctx);
-  } else {
-    searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
-  }
-  if (action >= 0 && action < kNumActions) out[size_t(action)] = 1.f;
-}
-
-// env.input_searcher_joint: the searcher decides for the whole swarm, as the
-// central `belief` does, and this drone takes its own move. A peer is placed
-// at the cell its MapDelta named for this very step (a peer whose delta is
-// late, or that is out, is left out of the plan: it records no position);
-// its obstacle flags are the replica's walls around that cell (unknown cells
-// optimistic, as the BFS takes them). With every delta in, all drones plan
-// alike, so the goals they head for are distinct, as the central searcher's.
-int DroneView::JointMove(const DroneContext& own) const {
-  const int n = replica_.drones(), self = replica_.self();
-  const SensorReading& r = *own.reading;
-  Searcher& s = searcher_;
-  s.placed.assign(size_t(n), SensorReading{});
-  s.swarm.assign(size_t(n), DroneContext{});
-  s.moves.assign(size_t(n), 0);
-  for (int d = 0; d < n; ++d) {
-    DroneContext& c = s.swarm[size_t(d)];
-    if (d == self) {
-      c = own;
-      continue;
-    }
-    SensorReading& p = s.placed[size_t(d)];
-    p.map_rows = r.map_rows, p.map_cols = r.map_cols, p.episode = r.episode, p.step = r.step;
-    p.active = replica_.PositionAt(d, r.step, &p.position);
-    for (int k = 0; k < kNumActions && p.active; ++k)
-      p.obstacle[size_t(k)] = replica_.State(Moved(p.position, k)) == kObstacle;
-    c.reading = &p;
-    c.replica = &replica_;
-    c.episode_start = own.episode_start;
-    c.plan_only = true;
-  }
-  s.policy->Act(1, n, s.swarm, s.moves);
-  return s.moves[size_t(self)];
 }
 
 }  // namespace uavloc

@@ -23,17 +23,19 @@ inline constexpr int kBaseObsDim = 17;       // 8 obstacle flags, 8 neighbour st
 inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, SE)
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
 inline constexpr int kBeliefObsDim = 8;      // env.belief_inputs: one per move direction
+inline constexpr int kJointObsDim = 8;       // env.joint_belief_inputs: one per move direction
 
 // The optional input groups of an observation (DESIGN §2 has only the first).
 struct InputGroups {
   bool neighbour = false;  // 4 quadrant flags (forced on with several drones)
   bool coverage = false;   // env.coverage_inputs
   bool belief = false;     // env.belief_inputs (only together with coverage)
+  bool joint = false;      // env.joint_belief_inputs (only together with belief)
   friend bool operator==(const InputGroups&, const InputGroups&) = default;
 };
 inline int ObsDim(InputGroups g) {
   return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
-         (g.belief ? kBeliefObsDim : 0);
+         (g.belief ? kBeliefObsDim : 0) + (g.joint ? kJointObsDim : 0);
 }
 // First column of the 8 belief inputs in an observation of groups `g` (see
 // DroneView::Observe's layout), -1 without them: what the imitation loss
@@ -43,12 +45,19 @@ inline int BeliefObsOffset(InputGroups g) {
 }
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
-  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs()};
+  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs(),
+          config.env().joint_belief_inputs()};
 }
 inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
 // The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
-// (+ coverage), 33, 37 (+ belief). Throws std::invalid_argument for any other width.
+// (+ coverage), 33, 37 (+ belief), 41, 45 (+ joint). Throws
+// std::invalid_argument for any other width.
 InputGroups InputGroupsOfWidth(int dim);
+// Where each column of an observation of groups `from` sits in one of groups
+// `to` (a policy trained with fewer groups, widened by learner.init_policy:
+// the new columns start with zero weights). Throws std::invalid_argument
+// naming the group when `from` has one `to` lacks.
+std::vector<int> InputColumnsIn(InputGroups from, InputGroups to);
 
 class DroneView {
  public:
@@ -72,7 +81,8 @@ class DroneView {
   // coverage per move direction (below); with belief inputs [25,33) belief flag per
   // move (below); then, with neighbour inputs, 4 quadrant flags NE NW SW SE
   // ([17,21) without the optional groups, [25,29) with coverage, [33,37) with
-  // coverage and belief).
+  // coverage and belief); with joint belief inputs the quadrant flags move 8
+  // on, after the joint inputs at [33,41).
   //
   // Coverage input k (a deviation from DESIGN §2, env.coverage_inputs): over
   // the map cells c whose direction from the drone is nearest to move k (45°
@@ -90,7 +100,13 @@ class DroneView {
   // peer visits included; with env.input_searcher_joint, its own move of the
   // searcher's plan for the whole swarm, JointMove); all 0 when the drone does
   // not decide. The policy learns when to follow the planner and when not (a
-  // residual-policy design; README, "Design notes"). Not thread-safe (the
+  // residual-policy design; README, "Design notes").
+  //
+  // Joint belief input k (env.joint_belief_inputs): 1 for this drone's move of
+  // a second searcher's plan for the whole swarm (JointMove), beside the solo
+  // move of the belief inputs; all 0 when the drone does not decide.
+  //
+  // Not thread-safe (the
   // ruled-out grid is updated lazily here, also from merged peer visits, and
   // the searcher keeps state).
   void Observe(const SensorReading& r, std::span<float> out) const;
@@ -104,8 +120,9 @@ class DroneView {
  private:
   void CatchUpRuledOut() const;
   void WriteCoverage(Cell at, std::span<float> out) const;
-  void WriteBelief(const SensorReading& r, std::span<float> out) const;
-  int JointMove(const DroneContext& own) const;
+  void WriteBelief(const SensorReading& r, std::span<float> solo, std::span<float> joint) const;
+  int JointMove(const DroneContext& own, Policy& searcher) const;
+  static std::unique_ptr<Policy> MakeSearcher(const proto::EnvConfig& env);
   bool Open(int index) const;  // not ruled out and not a sensed obstacle
 
   proto::RewardConfig reward_;
@@ -123,6 +140,9 @@ class DroneView {
   struct Searcher {
     proto::EnvConfig env;
     std::unique_ptr<Policy> policy;  // null without belief inputs
+    // The joint plan's searcher beside the solo one (env.joint_belief_inputs;
+    // null otherwise): its own instance, as a searcher keeps per-episode state.
+    std::unique_ptr<Policy> joint_policy;
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added
     std::vector<SensorReading> peers;      // their readings, handed to the searcher

@@ -224,6 +224,8 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
        [](const E& e) { return e.coverage_inputs(); }},
       {"input_searcher_joint", "belief_inputs", [](const E& e) { return e.input_searcher_joint(); },
        [](const E& e) { return e.belief_inputs(); }},
+      {"joint_belief_inputs", "belief_inputs", [](const E& e) { return e.joint_belief_inputs(); },
+       [](const E& e) { return e.belief_inputs(); }},
       {"mask_seal_corridors", "mask_peer_moves", [](const E& e) { return e.mask_seal_corridors(); },
        [](const E& e) { return e.mask_peer_moves(); }},
       {"mask_peer_moves", "mask_drone_cells", [](const E& e) { return e.mask_peer_moves(); },
@@ -236,6 +238,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
                                 n.needs + ": true (allowed: " + n.field +
                                 " false, or both true)");
   }
+  if (c.env().joint_belief_inputs() && c.env().input_searcher_joint())
+    throw std::invalid_argument(Locate(source, text, "env.joint_belief_inputs") +
+                                ": field env.joint_belief_inputs excludes "
+                                "env.input_searcher_joint (allowed: at most one of them true)");
   // The imitation labels are the belief inputs; without them, or with a
   // schedule of length 0, the term would silently do nothing.
   if (c.learner().imitation_coef() > 0 && !c.env().belief_inputs())

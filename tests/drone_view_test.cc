@@ -12,6 +12,7 @@
 
 #include "agent/baselines.h"
 #include "agent/delta_exchange.h"
+#include "tests/drone_view_fixtures.h"
 #include "common/map_io.h"
 #include "world/world.h"
 
@@ -231,35 +232,6 @@ TEST(DroneView, CoverageSectorsAreNearestDirection) {
   }
 }
 
-// A 12 x 16 floor with two walls, the target in the far corner.
-Scenario TwoRooms() {
-  Scenario s;
-  s.name = s.layout = "two_rooms";
-  s.grid = ParseLayoutRows({"................",
-                            "................",
-                            "......#.........",
-                            "......#.........",
-                            "......#.........",
-                            "......#.........",
-                            "......#...######",
-                            "......#.........",
-                            "................",
-                            "................",
-                            "................",
-                            "................"},
-                           "two_rooms");
-  s.target = {10, 14};
-  s.starts = {{1, 1}};
-  return s;
-}
-
-proto::EnvConfig BeliefInputsEnv() {
-  proto::EnvConfig env;
-  env.set_coverage_inputs(true);
-  env.set_belief_inputs(true);
-  return env;
-}
-
 // The belief inputs are the one-hot move of the env.input_searcher (`belief`,
 // or `bayes` under the radio model) that sees the same readings and replica:
 // flying by them is flying the searcher — also in a copied view (evaluation
@@ -466,13 +438,15 @@ TEST(DroneView, InputGroupsOfWidth) {
   EXPECT_EQ(InputGroupsOfWidth(29), (InputGroups{true, true, false}));
   EXPECT_EQ(InputGroupsOfWidth(33), (InputGroups{false, true, true}));
   EXPECT_EQ(InputGroupsOfWidth(37), (InputGroups{true, true, true}));
+  EXPECT_EQ(InputGroupsOfWidth(41), (InputGroups{false, true, true, true}));
+  EXPECT_EQ(InputGroupsOfWidth(45), (InputGroups{true, true, true, true}));
   EXPECT_THROW(InputGroupsOfWidth(18), std::invalid_argument);
   try {
     InputGroupsOfWidth(18);
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(),
                  "a policy with 18 inputs: no observation has that width (allowed: 17, 21, 25, "
-                 "29, 33, 37)");
+                 "29, 33, 37, 41, 45)");
   }
 }
 

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agent/drone_view.h"
 #include "agent/learned_policy.h"
 #include "common/nn/serialize.h"
 #include "common/proto_io.h"
@@ -20,17 +21,23 @@ Learner::Learner(const proto::Config& config, int obs_dim)
   if (init.empty()) return;
   const nn::Network from = LoadPolicyNetwork(init);
   const nn::NetConfig a = from.config(), b = net_.config();
-  if (a.obs_dim != b.obs_dim || a.lstm_hidden != b.lstm_hidden || a.head_hidden != b.head_hidden ||
-      a.recurrent != b.recurrent || a.separate_critic_lstm != b.separate_critic_lstm ||
-      from.num_params() != net_.num_params()) {
+  if (a.lstm_hidden != b.lstm_hidden || a.head_hidden != b.head_hidden ||
+      a.recurrent != b.recurrent || a.separate_critic_lstm != b.separate_critic_lstm) {
     throw std::invalid_argument(
-        "learner.init_policy " + init + ": its network (" + std::to_string(a.obs_dim) +
-        " inputs, LSTM " + std::to_string(a.lstm_hidden) + ", heads " +
-        std::to_string(a.head_hidden) + ") differs from this config's (" +
-        std::to_string(b.obs_dim) + " inputs, LSTM " + std::to_string(b.lstm_hidden) +
-        ", heads " + std::to_string(b.head_hidden) + "); expected the same inputs and sizes");
+        "learner.init_policy " + init + ": its network (LSTM " + std::to_string(a.lstm_hidden) +
+        ", heads " + std::to_string(a.head_hidden) + ") differs from this config's (LSTM " +
+        std::to_string(b.lstm_hidden) + ", heads " + std::to_string(b.head_hidden) +
+        "); expected the same sizes");
   }
-  std::copy(from.params(), from.params() + from.num_params(), net_.params());
+  // A policy trained with fewer input groups is widened: the new inputs start
+  // at zero weight, so it acts as it did (env.joint_belief_inputs).
+  try {
+    const std::vector<int> columns =
+        InputColumnsIn(InputGroupsOfWidth(a.obs_dim), InputGroupsOfWidth(b.obs_dim));
+    nn::CopyWidened(from, columns, &net_);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("learner.init_policy " + init + ": " + e.what());
+  }
 }
 
 float Learner::LearningRate(int64_t env_steps) const {

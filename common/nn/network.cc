@@ -1,7 +1,9 @@
 #include "common/nn/network.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "common/nn/action_mask.h"
 #include "common/nn/init.h"
@@ -231,6 +233,42 @@ void NetworkT<S>::PrepareRows(int row0, int batch, const RecurrentStateT<S>& sta
     LstmRecurrentProduct<S>(LstmAt(p, true), state.critic_h.middleRows(row0, batch),
                             &ws->critic_recurrent);
   ws->recurrent_ready = true;
+}
+
+void CopyWidened(const Network& from, std::span<const int> input_column, Network* to) {
+  const NetConfig a = from.config(), b = to->config();
+  const std::vector<ParamSpec>& fs = from.Parameters();
+  const std::vector<ParamSpec>& ts = to->Parameters();
+  bool fits = int(input_column.size()) == a.obs_dim && fs.size() == ts.size() &&
+              a.lstm_hidden == b.lstm_hidden && a.head_hidden == b.head_hidden &&
+              a.recurrent == b.recurrent && a.separate_critic_lstm == b.separate_critic_lstm &&
+              a.actions == b.actions;
+  for (const int c : input_column) fits = fits && c >= 0 && c < b.obs_dim;
+  if (!fits)
+    throw std::invalid_argument("CopyWidened: a network of " + std::to_string(a.obs_dim) +
+                                " inputs and " + std::to_string(from.num_params()) +
+                                " parameters does not widen into one of " +
+                                std::to_string(b.obs_dim) + " inputs and " +
+                                std::to_string(to->num_params()));
+  to->param_vector().setZero();
+  for (size_t i = 0; i < fs.size(); ++i) {
+    const ParamSpec& f = fs[i];
+    const ParamSpec& t = ts[i];
+    const float* src = from.params() + f.offset;
+    float* dst = to->params() + t.offset;
+    // The tensors that read the observation (one row per input, column-major
+    // rows x cols: types.h) are the first LSTM's, or without an LSTM the
+    // heads' first layers; every other tensor has the same shape in both.
+    const bool reads_obs =
+        f.name.ends_with("weight_ih") || (!a.recurrent && f.name.ends_with(".0.weight"));
+    if (!reads_obs) {
+      std::copy(src, src + f.size(), dst);
+      continue;
+    }
+    for (int col = 0; col < f.cols; ++col)
+      for (int row = 0; row < f.rows; ++row)
+        dst[int64_t(col) * t.rows + input_column[size_t(row)]] = src[int64_t(col) * f.rows + row];
+  }
 }
 
 template struct RecurrentStateT<float>;

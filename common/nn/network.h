@@ -168,6 +168,14 @@ class NetworkT {
 
 // Production (float32) names; the T templates also exist for double (checks).
 using Network = NetworkT<float>;
+
+// Copies `from`'s parameters into `to`, a network of the same sizes reading a
+// wider observation: column i of from's input is column input_column[i] of
+// to's, the other input columns get zero weights, so `to` computes exactly
+// what `from` did on the columns they share (learner.init_policy widened by
+// new input groups). Throws std::invalid_argument when the sizes differ or
+// the map does not fit.
+void CopyWidened(const Network& from, std::span<const int> input_column, Network* to);
 using RecurrentState = RecurrentStateT<float>;
 using StepWorkspace = StepWorkspaceT<float>;
 
