@@ -179,6 +179,7 @@ nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps) {
   nn::PpoHyper h = nn::PpoHyperFromProto(l);
   if (l.imitation_coef() <= 0) return h;  // the option is off: no labels read
   h.teacher_obs_col = BeliefObsOffset(InputGroupsOf(config));
+  if (l.imitate_joint_plan()) h.teacher_obs_col += kBeliefObsDim;  // the joint belief inputs
   if (l.imitation_env_steps() > 0 && env_steps < l.imitation_env_steps()) {
     const double left =
         1.0 - double(std::max<int64_t>(0, env_steps)) / double(l.imitation_env_steps());

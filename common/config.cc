@@ -242,6 +242,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.joint_belief_inputs") +
                                 ": field env.joint_belief_inputs excludes "
                                 "env.input_searcher_joint (allowed: at most one of them true)");
+  if (c.learner().imitate_joint_plan() && !c.env().joint_belief_inputs())
+    throw std::invalid_argument(Locate(source, text, "learner.imitate_joint_plan") +
+                                ": field learner.imitate_joint_plan needs env.joint_belief_inputs: "
+                                "true (allowed: imitate_joint_plan false, or both true)");
   // The imitation labels are the belief inputs; without them, or with a
   // schedule of length 0, the term would silently do nothing.
   if (c.learner().imitation_coef() > 0 && !c.env().belief_inputs())

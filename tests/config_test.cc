@@ -84,6 +84,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
       {"", {"env.coverage_inputs=true", "env.belief_inputs=true", "env.joint_belief_inputs=true",
             "env.input_searcher_joint=true"},
        "field env.joint_belief_inputs excludes env.input_searcher_joint (allowed: at most one of them true)"},
+      {"", {"learner.imitate_joint_plan=true"},
+       "field learner.imitate_joint_plan needs env.joint_belief_inputs: true"},
       {"", {"eval.suite=TRAIN"}, "field eval.suite out of range (allowed: TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI, TEST_MOVING, VAL or PAPER_TRAIN)"},
       {"", {"learner.imitation_coef=-0.5"}, "field learner.imitation_coef out of range (allowed: >= 0 (0 = off))"},
       {"", {"learner.imitation_env_steps=-1"}, "field learner.imitation_env_steps out of range (allowed: >= 0)"},

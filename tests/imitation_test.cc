@@ -135,7 +135,8 @@ TEST(Imitation, RejectsATeacherColumnOutsideTheInputs) {
 
 // The schedule: the full coefficient at the first update, linear to 0 at
 // learner.imitation_env_steps; the teacher columns wherever belief inputs
-// are (25, before the neighbour flags of a swarm) and the option is on; the
+// are (25, before the neighbour flags of a swarm; 33, the joint ones, with
+// learner.imitate_joint_plan) and the option is on; the
 // statistics (teacher columns) go on past the schedule's end; none are read
 // with the option off, belief inputs or not.
 TEST(Imitation, CoefficientDecaysLinearlyOverImitationEnvSteps) {
@@ -154,6 +155,11 @@ TEST(Imitation, CoefficientDecaysLinearlyOverImitationEnvSteps) {
   proto::Config swarm = c;
   swarm.mutable_topology()->set_drones_per_world(2);
   EXPECT_EQ(UpdateHyper(swarm, 0).teacher_obs_col, 25);
+  // learner.imitate_joint_plan: the joint belief inputs, right after the solo ones.
+  swarm.mutable_env()->set_joint_belief_inputs(true);
+  EXPECT_EQ(UpdateHyper(swarm, 0).teacher_obs_col, 25);
+  swarm.mutable_learner()->set_imitate_joint_plan(true);
+  EXPECT_EQ(UpdateHyper(swarm, 0).teacher_obs_col, 33);
   EXPECT_EQ(UpdateHyper(LoadConfig(""), 0).teacher_obs_col, -1);
   EXPECT_EQ(UpdateHyper(LoadConfig(""), 0).imitation_coef, 0.f);
   EXPECT_EQ(UpdateHyper(c, 5000).teacher_obs_col, 25);

@@ -33,8 +33,14 @@ const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs() {
   // choosing among checkpoints, so that test stays unseen until the choice.
   static const SuiteSpec val{"val", "val.textproto", kValStream, 1, 10, 10, 22, 40, 32, 40, 1,
                              "choosing checkpoints (eval.suite VAL); report on test, not here"};
+  // Like val with six times the layouts, fewer placements each: what a choice
+  // between policies within a step of each other needs (the layout, not the
+  // placement, moves a suite's mean most: docs/swarm-imitation.md).
+  static const SuiteSpec val_wide{"val_wide", "val_wide.textproto", kValWideStream, 1, 60, 5,
+                                  22, 40, 32, 40, 1,
+                                  "choosing between close policies; report on test, not here"};
   static const std::vector<const SuiteSpec*> all = {&TestSuiteSpec(), &TestLargeSuiteSpec(), &radio,
-                                                    &multi, &moving, &val};
+                                                    &multi, &moving, &val, &val_wide};
   return all;
 }
 

@@ -8,6 +8,9 @@
 //                env.radio, env.targets (3 targets each) and env.target_speed.
 //   val          world/suites/val.textproto: like test on its own layouts, for
 //                choosing checkpoints (eval.suite VAL) without seeing test.
+//   val-wide     world/suites/val_wide.textproto: 60 layouts x 5 placements of
+//                test's sizes from their own stream, for choosing between close
+//                policies (a 10-layout suite's mean moves by a step with the layouts).
 //   paper-train  world/suites/paper_train/*.csv: the authors' 72 maps (name =
 //                file stem, layout = map_io's size group "<rows>x<cols>").
 //
@@ -83,7 +86,8 @@ const SuiteSpec& TestLargeSuiteSpec();  // test-large: 10 x 10, 64..96 x 64..96
 // Every checked-in generated suite: test, test-large, and like test (own
 // layouts, never trained on) test-radio (env.radio), test-multi (3 targets
 // per placement, env.targets 2 or 3) and test-moving (env.target_speed); and
-// val, like test, for choosing checkpoints (eval.suite VAL) without looking at test.
+// val, like test, for choosing checkpoints (eval.suite VAL) without looking at
+// test; val-wide, 60 layouts of test's sizes, for choosing between close policies.
 const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs();
 // The suite named `key` (`-` or `_`), or nullptr.
 const SuiteSpec* FindGeneratedSuite(const std::string& key);
