@@ -65,6 +65,10 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     throw std::invalid_argument("DroneView: belief inputs need coverage inputs");
   if (inputs_.joint && !inputs_.belief)
     throw std::invalid_argument("DroneView: joint belief inputs need belief inputs");
+  if (inputs_.joint && env.input_searcher_joint())
+    throw std::invalid_argument(
+        "env.input_searcher_joint with joint belief inputs (a policy of 41 or 45 inputs): the "
+        "belief inputs would hold the joint plan as well; expected env.input_searcher_joint: false");
   replica_.ShareReadings(env.share_readings(), env.share_readings() && inputs_.belief);
   if (inputs_.belief) {
     searcher_.env = env;

@@ -102,11 +102,16 @@ TEST(JointBeliefInputs, AloneTheJointMoveIsTheSoloMove) {
   EXPECT_TRUE(w.success());
 }
 
-TEST(JointBeliefInputs, NeedBeliefInputs) {
+TEST(JointBeliefInputs, NeedBeliefInputsAndSoloPlans) {
   proto::EnvConfig env;
   env.set_coverage_inputs(true);
   env.set_joint_belief_inputs(true);
   EXPECT_THROW(DroneView(env, true), std::invalid_argument);
+  // Nor with the solo inputs turned joint: the two groups would be one plan
+  // twice (a 45-input policy evaluated under a joint-plan config).
+  env.set_belief_inputs(true);
+  env.set_input_searcher_joint(true);
+  EXPECT_THROW(DroneView(env, InputGroups{true, true, true, true}), std::invalid_argument);
 }
 
 // Observation columns of fewer groups inside more: the joint group lands

@@ -39,8 +39,12 @@ const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs() {
   static const SuiteSpec val_wide{"val_wide", "val_wide.textproto", kValWideStream, 1, 60, 5,
                                   22, 40, 32, 40, 1,
                                   "choosing between close policies; report on test, not here"};
+  // Sized like test-large from its own stream: the same choice on large maps.
+  static const SuiteSpec val_large{"val_large", "val_large.textproto", kValLargeStream, 1, 30, 4,
+                                   64, 96, 64, 96, 1,
+                                   "choosing policies for large maps; report on test-large, not here"};
   static const std::vector<const SuiteSpec*> all = {&TestSuiteSpec(), &TestLargeSuiteSpec(), &radio,
-                                                    &multi, &moving, &val, &val_wide};
+                                                    &multi, &moving, &val, &val_wide, &val_large};
   return all;
 }
 

@@ -148,7 +148,7 @@ void LoadOne(const std::string& item, const SuiteOptions& o, std::vector<Scenari
   if (fs::is_regular_file(item, ec)) return LoadFile(item, o, out);
   throw std::invalid_argument("'" + item +
                               "': no such suite, directory or file; expected test, "
-                              "test-large, test-radio, test-multi, test-moving, val, val-wide, paper-train, a "
+                              "test-large, test-radio, test-multi, test-moving, val, val-wide, val-large, paper-train, a "
                               "directory, or .map/.csv/.textproto files (comma-separated)");
 }
 

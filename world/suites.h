@@ -11,6 +11,8 @@
 //   val-wide     world/suites/val_wide.textproto: 60 layouts x 5 placements of
 //                test's sizes from their own stream, for choosing between close
 //                policies (a 10-layout suite's mean moves by a step with the layouts).
+//   val-large    world/suites/val_large.textproto: 30 layouts x 4 placements of
+//                test-large's sizes, the same choice on large maps.
 //   paper-train  world/suites/paper_train/*.csv: the authors' 72 maps (name =
 //                file stem, layout = map_io's size group "<rows>x<cols>").
 //
@@ -87,7 +89,8 @@ const SuiteSpec& TestLargeSuiteSpec();  // test-large: 10 x 10, 64..96 x 64..96
 // layouts, never trained on) test-radio (env.radio), test-multi (3 targets
 // per placement, env.targets 2 or 3) and test-moving (env.target_speed); and
 // val, like test, for choosing checkpoints (eval.suite VAL) without looking at
-// test; val-wide, 60 layouts of test's sizes, for choosing between close policies.
+// test; val-wide (60 layouts of test's sizes) and val-large (30 of
+// test-large's) for choosing between close policies.
 const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs();
 // The suite named `key` (`-` or `_`), or nullptr.
 const SuiteSpec* FindGeneratedSuite(const std::string& key);
