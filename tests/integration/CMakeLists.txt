@@ -30,10 +30,13 @@ if(UAVLOC_WITH_DDS)
   # each agent plans the whole swarm from its replica, peers where their
   # MapDeltas put them, as in-process.
   uavloc_integration(decentralized_eval_joint 214 eval.sh cyclonedds joint)
+  # Both plans as inputs (env.joint_belief_inputs, swarm_both.pb), on Fast DDS.
+  uavloc_integration(decentralized_eval_both 214 eval.sh fastdds both)
   # Two moving targets (env.targets, env.target_speed) on test-multi.
   uavloc_integration(decentralized_eval_targets 214 eval.sh cyclonedds targets)
   set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
                        integration.decentralized_eval_targets integration.decentralized_eval_joint
+                       integration.decentralized_eval_both
                        PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)

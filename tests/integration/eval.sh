@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Decentralized evaluation: a world and two agents run a checkpoint over DDS,
 # no trainer; the report must equal `uavloc eval` on the same scenarios.
-#   eval.sh VENDOR [shared|joint|targets]   (shared: env.share_readings and
+#   eval.sh VENDOR [shared|joint|both|targets]   (shared: env.share_readings and
 #   env.mask_drone_cells on; joint: also env.input_searcher_joint, mask_peer_moves
-#   and mask_seal_corridors, as deploy/configs/swarm_joint_8.textproto)
+#   and mask_seal_corridors, as deploy/configs/swarm_joint_8.textproto; both:
+#   swarm_both.pb, its 45 inputs the solo and the joint plan side by side)
 source "$(dirname "$0")/common.sh"
 # A generous member timeout: under a loaded ctest -j2 a slow agent must not be
 # taken for a dead one (its drone would crash and the report would differ).
@@ -14,12 +15,14 @@ shared=(--set env.share_readings=true --set env.mask_drone_cells=true --set env.
 [ "${2:-}" = shared ] && two+=("${shared[@]}")
 masks=(--set env.mask_peer_moves=true --set env.mask_seal_corridors=true)
 [ "${2:-}" = joint ] && two+=("${shared[@]}" "${masks[@]}" --set env.input_searcher_joint=true)
+[ "${2:-}" = both ] && two+=("${shared[@]}" --set env.mask_peer_moves=true --set env.joint_belief_inputs=true)
 suite=test
 # Beyond the paper: two targets that walk, on their suite (the world alone knows them).
 [ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
 # GIVEN a checkpoint: the shipped two-drone policy (real, long episodes), or
 # one in-process update if the tree has none
 policy="$src/deploy/models/two_drones.pb"
+[ "${2:-}" = both ] && policy="$src/deploy/models/swarm_both.pb"
 if [ ! -f "$policy" ]; then
   "$bin" train "${two[@]}" --set learner.total_env_steps=64 --set logging.run_name=ckpt \
     > "$tmp/train.out" 2>&1 || { cat "$tmp/train.out"; fail "uavloc train"; }
