@@ -106,9 +106,8 @@ class DroneView {
   // a second searcher's plan for the whole swarm (JointMove), beside the solo
   // move of the belief inputs; all 0 when the drone does not decide.
   //
-  // Not thread-safe (the
-  // ruled-out grid is updated lazily here, also from merged peer visits, and
-  // the searcher keeps state).
+  // Not thread-safe (the ruled-out grid is updated lazily here, also from
+  // merged peer visits, and the searchers keep state).
   void Observe(const SensorReading& r, std::span<float> out) const;
 
   int obs_dim() const { return ObsDim(inputs_); }

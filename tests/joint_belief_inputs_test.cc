@@ -11,7 +11,9 @@
 
 #include "agent/delta_exchange.h"
 #include "agent/drone_view.h"
+#include "common/config.h"
 #include "common/nn/network.h"
+#include "trainer/learner.h"
 #include "tests/drone_view_fixtures.h"
 #include "world/world.h"
 
@@ -173,6 +175,50 @@ TEST(JointBeliefInputs, WidenedNetworkActsAsBefore) {
   nn::Network from(small), to(other);
   EXPECT_THROW(nn::CopyWidened(from, InputColumnsIn(InputGroupsOfWidth(37), InputGroupsOfWidth(45)), &to),
                std::invalid_argument);
+}
+
+// learner.init_policy: a 37-input policy starts a 45-input run acting as it
+// did; a 45-input policy cannot start a run without the joint inputs.
+TEST(JointBeliefInputs, InitPolicyIsWidenedNotNarrowed) {
+  const std::vector<std::string> swarm = {"topology.drones_per_world=2", "env.coverage_inputs=true",
+                                          "env.belief_inputs=true", "learner.lstm_hidden=16",
+                                          "learner.head_hidden=8"};
+  const proto::Config narrow = LoadConfig("", swarm);
+  ASSERT_EQ(ObsDim(narrow), 37);
+  Learner from(narrow, 37);
+  const std::string path = ::testing::TempDir() + "narrow_policy.pb";
+  from.SavePolicy(path, 0);
+  std::vector<std::string> wide_set = swarm;
+  wide_set.push_back("env.joint_belief_inputs=true");
+  wide_set.push_back("learner.init_policy=" + path);
+  const proto::Config wide = LoadConfig("", wide_set);
+  ASSERT_EQ(ObsDim(wide), 45);
+  Learner to(wide, 45);
+  nn::MatX<float> x = nn::MatX<float>::Random(3, 37), y = nn::MatX<float>::Random(3, 45);
+  const std::vector<int> cols = InputColumnsIn(InputGroupsOf(narrow), InputGroupsOf(wide));
+  for (int c = 0; c < 37; ++c) y.col(cols[size_t(c)]) = x.col(c);
+  nn::RecurrentState sa, sb;
+  sa.Resize(from.network().config(), 3), sb.Resize(to.network().config(), 3);
+  nn::MatX<float> la, lb;
+  nn::VecX<float> va, vb;
+  from.network().Step(x, &sa, &la, &va);
+  to.network().Step(y, &sb, &lb, &vb);
+  EXPECT_TRUE(la.isApprox(lb, 1e-5f));
+  EXPECT_TRUE(va.isApprox(vb, 1e-5f));
+
+  const std::string wide_path = ::testing::TempDir() + "wide_policy.pb";
+  to.SavePolicy(wide_path, 0);
+  std::vector<std::string> back = swarm;
+  back.push_back("learner.init_policy=" + wide_path);
+  try {
+    Learner l(LoadConfig("", back), 37);
+    ADD_FAILURE() << "a 45-input policy started a 37-input run";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.init_policy " + wide_path +
+                                         ": a policy with the joint belief inputs cannot be read"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -11,6 +11,16 @@
 
 namespace uavloc {
 
+namespace {
+
+std::string Describe(const nn::NetConfig& c) {
+  return "LSTM " + std::to_string(c.recurrent ? c.lstm_hidden : 0) +
+         (c.separate_critic_lstm ? " + critic LSTM" : "") + ", heads " +
+         std::to_string(c.head_hidden);
+}
+
+}  // namespace
+
 Learner::Learner(const proto::Config& config, int obs_dim)
     : config_(config),
       net_(nn::NetConfigFromProto(config.learner(), obs_dim)),
@@ -24,10 +34,8 @@ Learner::Learner(const proto::Config& config, int obs_dim)
   if (a.lstm_hidden != b.lstm_hidden || a.head_hidden != b.head_hidden ||
       a.recurrent != b.recurrent || a.separate_critic_lstm != b.separate_critic_lstm) {
     throw std::invalid_argument(
-        "learner.init_policy " + init + ": its network (LSTM " + std::to_string(a.lstm_hidden) +
-        ", heads " + std::to_string(a.head_hidden) + ") differs from this config's (LSTM " +
-        std::to_string(b.lstm_hidden) + ", heads " + std::to_string(b.head_hidden) +
-        "); expected the same sizes");
+        "learner.init_policy " + init + ": its network (" + Describe(a) +
+        ") differs from this config's (" + Describe(b) + "); expected the same sizes");
   }
   // A policy trained with fewer input groups is widened: the new inputs start
   // at zero weight, so it acts as it did (env.joint_belief_inputs).

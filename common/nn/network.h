@@ -169,6 +169,9 @@ class NetworkT {
 // Production (float32) names; the T templates also exist for double (checks).
 using Network = NetworkT<float>;
 
+using RecurrentState = RecurrentStateT<float>;
+using StepWorkspace = StepWorkspaceT<float>;
+
 // Copies `from`'s parameters into `to`, a network of the same sizes reading a
 // wider observation: column i of from's input is column input_column[i] of
 // to's, the other input columns get zero weights, so `to` computes exactly
@@ -176,8 +179,6 @@ using Network = NetworkT<float>;
 // new input groups). Throws std::invalid_argument when the sizes differ or
 // the map does not fit.
 void CopyWidened(const Network& from, std::span<const int> input_column, Network* to);
-using RecurrentState = RecurrentStateT<float>;
-using StepWorkspace = StepWorkspaceT<float>;
 
 template <typename S>
 template <typename T>
