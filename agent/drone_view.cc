@@ -59,8 +59,7 @@ DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
                                  env.joint_belief_inputs()}) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
-    : reward_(env.reward()),
-      inputs_(inputs) {
+    : reward_(env.reward()), inputs_(inputs) {
   if (inputs_.belief && !inputs_.coverage)
     throw std::invalid_argument("DroneView: belief inputs need coverage inputs");
   if (inputs_.joint && !inputs_.belief)
@@ -68,7 +67,8 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
   if (inputs_.joint && env.input_searcher_joint())
     throw std::invalid_argument(
         "env.input_searcher_joint with joint belief inputs (a policy of 41 or 45 inputs): the "
-        "belief inputs would hold the joint plan as well; expected env.input_searcher_joint: false");
+        "belief inputs would hold the joint plan as well; expected env.input_searcher_joint: "
+        "false");
   replica_.ShareReadings(env.share_readings(), env.share_readings() && inputs_.belief);
   if (inputs_.belief) {
     searcher_.env = env;

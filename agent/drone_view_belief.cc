@@ -64,23 +64,19 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
   int action = 0;
   searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
   mark(solo, action);
-  if (!searcher_.joint_policy) return;
-  // Alone, the joint plan is the solo one; its searcher still sees the reading.
-  if (swarm) {
-    action = JointMove(ctx, *searcher_.joint_policy);
-  } else {
-    searcher_.joint_policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
-  }
-  mark(joint, action);
+  // Alone, the joint plan is the solo one: no second search. (The joint
+  // searcher, left out of such an episode, resets at the next one's start.)
+  if (searcher_.joint_policy) mark(joint, swarm ? JointMove(ctx, *searcher_.joint_policy) : action);
 }
 
-// env.input_searcher_joint: the searcher decides for the whole swarm, as the
-// central `belief` does, and this drone takes its own move. A peer is placed
-// at the cell its MapDelta named for this very step (a peer whose delta is
-// late, or that is out, is left out of the plan: it records no position);
-// its obstacle flags are the replica's walls around that cell (unknown cells
-// optimistic, as the BFS takes them). With every delta in, all drones plan
-// alike, so the goals they head for are distinct, as the central searcher's.
+// env.input_searcher_joint or the joint belief inputs: `searcher` decides for
+// the whole swarm, as the central `belief` does, and this drone takes its own
+// move. A peer is placed at the cell its MapDelta named for this very step (a
+// peer whose delta is late, or that is out, is left out of the plan: it
+// records no position); its obstacle flags are the replica's walls around
+// that cell (unknown cells optimistic, as the BFS takes them). With every
+// delta in, all drones plan alike, so the goals they head for are distinct,
+// as the central searcher's.
 int DroneView::JointMove(const DroneContext& own, Policy& searcher) const {
   const int n = replica_.drones(), self = replica_.self();
   const SensorReading& r = *own.reading;

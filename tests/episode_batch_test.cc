@@ -3,7 +3,8 @@
 // once when the batch is full — never as a sample per episode, never empty.
 #include <gtest/gtest.h>
 
-#include <thread>
+#include <string>
+#include <vector>
 
 #include "common/bus/bus.h"
 #include "common/node/node_runtime.h"

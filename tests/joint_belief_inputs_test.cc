@@ -13,8 +13,8 @@
 #include "agent/drone_view.h"
 #include "common/config.h"
 #include "common/nn/network.h"
-#include "trainer/learner.h"
 #include "tests/drone_view_fixtures.h"
+#include "trainer/learner.h"
 #include "world/world.h"
 
 namespace uavloc {
@@ -72,9 +72,12 @@ TEST(JointBeliefInputs, SitBesideTheSoloOnes) {
     std::vector<int> moves(size_t(n), 0);
     for (size_t d = 0; d < size_t(n); ++d) {
       const std::vector<float>& b = both.obs[d];
-      ASSERT_TRUE(std::ranges::equal(Cols(b, 0, 33), Cols(solo.obs[d], 0, 33))) << "step " << w.step();
-      ASSERT_TRUE(std::ranges::equal(Cols(b, 33, 8), Cols(joint.obs[d], 25, 8))) << "step " << w.step();
-      ASSERT_TRUE(std::ranges::equal(Cols(b, 41, 4), Cols(solo.obs[d], 33, 4))) << "step " << w.step();
+      ASSERT_TRUE(std::ranges::equal(Cols(b, 0, 33), Cols(solo.obs[d], 0, 33)))
+          << "step " << w.step();
+      ASSERT_TRUE(std::ranges::equal(Cols(b, 33, 8), Cols(joint.obs[d], 25, 8)))
+          << "step " << w.step();
+      ASSERT_TRUE(std::ranges::equal(Cols(b, 41, 4), Cols(solo.obs[d], 33, 4)))
+          << "step " << w.step();
       const auto j = Cols(b, 33, 8);
       moves[d] = int(std::find(j.begin(), j.end(), 1.f) - j.begin()) % kNumActions;
       parted += !std::ranges::equal(Cols(b, 25, 8), j);
@@ -131,8 +134,9 @@ TEST(JointBeliefInputs, InputColumnsIn) {
     InputColumnsIn(InputGroups{.neighbour = true}, InputGroups{});
     ADD_FAILURE() << "no throw";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "a policy with the neighbour inputs cannot be read by an observation "
-                           "without them");
+    EXPECT_STREQ(e.what(),
+                 "a policy with the neighbour inputs cannot be read by an observation "
+                 "without them");
   }
 }
 
@@ -173,8 +177,9 @@ TEST(JointBeliefInputs, WidenedNetworkActsAsBefore) {
   other = small;
   other.obs_dim = 45, other.lstm_hidden = 32;
   nn::Network from(small), to(other);
-  EXPECT_THROW(nn::CopyWidened(from, InputColumnsIn(InputGroupsOfWidth(37), InputGroupsOfWidth(45)), &to),
-               std::invalid_argument);
+  EXPECT_THROW(
+      nn::CopyWidened(from, InputColumnsIn(InputGroupsOfWidth(37), InputGroupsOfWidth(45)), &to),
+      std::invalid_argument);
 }
 
 // learner.init_policy: a 37-input policy starts a 45-input run acting as it
