@@ -82,7 +82,7 @@ int RunEval(int argc, char** argv) {
                      ") and/or checkpoint / policy files; one table row each")
       ->required();
   app.add_option("--maps", maps,
-                 "suite name (test, test-large, test-radio, test-multi, test-moving, val, val-wide, val-large, paper-train), directory or map files")
+                 "suite name (" + SuiteNames() + "), directory or map files")
       ->required();
   app.add_option("--drones", drones, "drones per env (default: config topology.drones_per_world)")
       ->check(CLI::Range(1, kMaxDronesPerWorld));

@@ -13,6 +13,7 @@
 #include "common/render.h"
 #include "tools/commands.h"
 #include "trainer/evaluate.h"
+#include "world/suites.h"
 #include "world/world.h"
 
 namespace uavloc::cli {
@@ -95,7 +96,7 @@ int RunRender(int argc, char** argv) {
   int drones = 0, placements = 10;
   int64_t seed = -1;
   app.add_option("--maps", maps,
-                 "suite name (test, test-large, test-radio, test-multi, test-moving, val, val-wide, val-large, paper-train), directory or map files")
+                 "suite name (" + SuiteNames() + "), directory or map files")
       ->required();
   app.add_option("--scenario", scenario, "scenario name or 0-based index (default 0)");
   app.add_option("--policy", policy_spec,

@@ -1,5 +1,7 @@
 // The generator of the checked-in map suites (world/suites.h "generation"):
-// their specs, the scenarios of a spec, and the header of a generated file.
+// their specs, the scenarios of a spec, the header of a generated file, and
+// the names the suites go by.
+#include <algorithm>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -54,6 +56,16 @@ const SuiteSpec* FindGeneratedSuite(const std::string& key) {
   for (const SuiteSpec* spec : GeneratedSuiteSpecs())
     if (k == spec->name) return spec;
   return nullptr;
+}
+
+std::string SuiteNames() {
+  std::string out;
+  for (const SuiteSpec* spec : GeneratedSuiteSpecs()) {
+    std::string name = spec->name;
+    std::replace(name.begin(), name.end(), '_', '-');
+    out += name + ", ";
+  }
+  return out + "paper-train";
 }
 
 std::vector<Scenario> GenerateSuite(const SuiteSpec& spec) {

@@ -146,10 +146,9 @@ void LoadOne(const std::string& item, const SuiteOptions& o, std::vector<Scenari
   std::error_code ec;
   if (fs::is_directory(item, ec)) return LoadDir(item, o, out);
   if (fs::is_regular_file(item, ec)) return LoadFile(item, o, out);
-  throw std::invalid_argument("'" + item +
-                              "': no such suite, directory or file; expected test, "
-                              "test-large, test-radio, test-multi, test-moving, val, val-wide, val-large, paper-train, a "
-                              "directory, or .map/.csv/.textproto files (comma-separated)");
+  throw std::invalid_argument("'" + item + "': no such suite, directory or file; expected " +
+                              SuiteNames() +
+                              ", a directory, or .map/.csv/.textproto files (comma-separated)");
 }
 
 }  // namespace

@@ -94,6 +94,9 @@ const SuiteSpec& TestLargeSuiteSpec();  // test-large: 10 x 10, 64..96 x 64..96
 const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs();
 // The suite named `key` (`-` or `_`), or nullptr.
 const SuiteSpec* FindGeneratedSuite(const std::string& key);
+// The names --maps and eval.suite know, for help texts and errors: the
+// generated suites ("test", "test-large", …, "val-large") and "paper-train".
+std::string SuiteNames();
 
 // The scenarios of `spec`, deterministic: layout i is MakeLayoutSpec(stream,
 // base_seed, i, ...); its placements are PlaceScenario draws with kSuiteStarts
