@@ -63,8 +63,13 @@ target_compile_options(uavloc_proto PRIVATE -O2)
 # Files are globbed so that adding a source needs no CMake edit; node files
 # (*_node.cc, *_node_<part>.cc) wire a library to the bus and are built into the
 # uavloc executable.
-macro(uavloc_library name dir)
-  file(GLOB ${name}_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cc)
+# Each library is one folder or a few (its rooms, e.g. agent/search agent/view).
+macro(uavloc_library name)
+  set(${name}_SRCS)
+  foreach(dir ${ARGN})
+    file(GLOB dir_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cc)
+    list(APPEND ${name}_SRCS ${dir_srcs})
+  endforeach()
   list(FILTER ${name}_SRCS EXCLUDE REGEX ".*_node(_[a-z]+)?\\.cc$")
   if(NOT ${name}_SRCS)  # a library still being written
     file(WRITE ${PROJECT_BINARY_DIR}/${name}_empty.cc "")
@@ -74,7 +79,7 @@ macro(uavloc_library name dir)
   uavloc_target_defaults(${name})
 endmacro()
 
-uavloc_library(uavloc_common common)
+uavloc_library(uavloc_common common common/map common/sensing common/report)
 target_link_libraries(uavloc_common PUBLIC uavloc_proto Eigen3::Eigen PNG::PNG Threads::Threads)
 
 # Neural network and PPO maths (Eigen only).
@@ -86,7 +91,7 @@ target_link_libraries(uavloc_world PUBLIC uavloc_common)
 # world/suites.cc falls back to the source tree's world/suites (SuitesDir()).
 target_compile_definitions(uavloc_world PRIVATE UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-uavloc_library(uavloc_agent agent)
+uavloc_library(uavloc_agent agent/search agent/view agent/mask agent/learned)
 target_link_libraries(uavloc_agent PUBLIC uavloc_nn uavloc_common)
 
 uavloc_library(uavloc_trainer trainer)
@@ -104,9 +109,9 @@ target_link_libraries(uavloc_node_runtime PUBLIC uavloc_bus uavloc_proto)
 
 # --- nodes and the one command-line front end ---
 file(GLOB NODE_SRCS CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/world/*_node.cc ${PROJECT_SOURCE_DIR}/agent/*_node.cc
+  ${PROJECT_SOURCE_DIR}/world/*_node.cc ${PROJECT_SOURCE_DIR}/agent/node/*_node.cc
   ${PROJECT_SOURCE_DIR}/trainer/*_node.cc ${PROJECT_SOURCE_DIR}/world/*_node_*.cc
-  ${PROJECT_SOURCE_DIR}/agent/*_node_*.cc ${PROJECT_SOURCE_DIR}/trainer/*_node_*.cc)
+  ${PROJECT_SOURCE_DIR}/agent/node/*_node_*.cc ${PROJECT_SOURCE_DIR}/trainer/*_node_*.cc)
 file(GLOB CLI_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
 add_executable(uavloc ${NODE_SRCS} ${CLI_SRCS})
 uavloc_target_defaults(uavloc)

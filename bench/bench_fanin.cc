@@ -24,7 +24,7 @@
 #include <thread>
 #include <vector>
 
-#include "agent/drone_view.h"
+#include "agent/view/drone_view.h"
 #include "common/bus/bus.h"
 #include "common/node/node_runtime.h"
 #include "common/config.h"

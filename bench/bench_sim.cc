@@ -2,7 +2,7 @@
 // with several drones, the in-process MapDelta exchange) on a 32x32 room map,
 // random actions that avoid sensed obstacles; and VecWorld::Step over 64 envs.
 // BM_SimStep's second argument picks the observation: 0 DESIGN's inputs,
-// 1 + coverage inputs, 2 + coverage and belief inputs (agent/drone_view.h).
+// 1 + coverage inputs, 2 + coverage and belief inputs (agent/view/drone_view.h).
 // Reports drone-steps per second (CPU time) and heap allocations per swarm
 // step (counted by replacing operator new in this binary only).
 // Target: >= 5 M drone-steps/s on one core for one drone.
@@ -14,8 +14,8 @@
 #include <new>
 #include <vector>
 
-#include "agent/drone_view.h"
-#include "common/map_io.h"
+#include "agent/view/drone_view.h"
+#include "common/map/map_io.h"
 #include "world/vec_world.h"
 #include "world/world.h"
 

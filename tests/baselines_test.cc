@@ -1,14 +1,14 @@
-// The non-learned policies (agent/baselines.h): crash rule on flags, the signal
+// The non-learned policies (agent/search/baselines.h): crash rule on flags, the signal
 // belief, and each baseline on hand-made maps.
-#include "agent/baselines.h"
+#include "agent/search/baselines.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/map_io.h"
-#include "common/shortest_path.h"
-#include "common/signal.h"
+#include "common/map/map_io.h"
+#include "common/map/shortest_path.h"
+#include "common/sensing/signal.h"
 #include "trainer/evaluate.h"
 
 namespace uavloc {

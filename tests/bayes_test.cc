@@ -1,17 +1,17 @@
-// The `bayes` searcher: its posterior (agent/target_posterior.h) against
+// The `bayes` searcher: its posterior (agent/search/target_posterior.h) against
 // SignalBelief on the ideal model, under the radio model, with a moving target
 // and several targets, and whole episodes of the policy.
-#include "agent/target_posterior.h"
+#include "agent/search/target_posterior.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-#include "agent/baselines.h"
-#include "common/map_io.h"
-#include "common/radio.h"
-#include "common/signal.h"
+#include "agent/search/baselines.h"
+#include "common/map/map_io.h"
+#include "common/sensing/radio.h"
+#include "common/sensing/signal.h"
 #include "trainer/evaluate.h"
 
 namespace uavloc {

@@ -1,4 +1,4 @@
-// The crash kinds the World counts (common/crash_kinds.h, issue 14 item 2),
+// The crash kinds the World counts (common/report/crash_kinds.h, issue 14 item 2),
 // each reproduced in the scenario that makes it: with the sensed-only mask
 // (env.mask_drone_cells) it happens, with env.mask_peer_moves it does not; and
 // the two rules that make more of a lower id's move certain (commit, seal).

@@ -3,14 +3,14 @@
 // (visits, obstacles, the peers' positions) equal to the in-process
 // DeltaExchange's with peers that run ahead or behind,
 // and refuse semantically wrong input without throwing.
-#include "agent/drone_agent.h"
+#include "agent/learned/drone_agent.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 
-#include "agent/delta_exchange.h"
-#include "agent/swarm_collector.h"
+#include "agent/learned/delta_exchange.h"
+#include "agent/learned/swarm_collector.h"
 #include "common/config.h"
 #include "common/thread_pool.h"
 #include "trainer/learner.h"
@@ -263,7 +263,7 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
         ASSERT_TRUE(SameFloats(agents[d]->observation(e), want.data(), int64_t(want.size())))
             << "tick " << tick << " env " << e << " drone " << d;
         // AND it knows where its active peer is after the step it decides on
-        // (what env.mask_peer_moves needs: agent/drone_mask.h)
+        // (what env.mask_peer_moves needs: agent/mask/drone_mask.h)
         const int p = 1 - d;
         const SensorReading& rp = world.world().Final(e, 0).done ? world.world().Current(e, p)
                                                                  : world.world().Final(e, p);

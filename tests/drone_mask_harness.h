@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "agent/delta_exchange.h"
-#include "agent/drone_mask.h"
-#include "agent/drone_view.h"
-#include "common/map_io.h"
+#include "agent/learned/delta_exchange.h"
+#include "agent/mask/drone_mask.h"
+#include "agent/view/drone_view.h"
+#include "common/map/map_io.h"
 #include "world/world.h"
 
 namespace uavloc::testing {

@@ -5,7 +5,7 @@
 // crash kinds, one scenario each: tests/crash_kinds_test.cc.
 #include <gtest/gtest.h>
 
-#include "agent/drone_steps.h"
+#include "agent/learned/drone_steps.h"
 #include "tests/drone_mask_harness.h"
 
 namespace uavloc {

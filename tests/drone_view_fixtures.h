@@ -2,7 +2,7 @@
 // joint_belief_inputs_test.cc).
 #pragma once
 
-#include "common/map_io.h"
+#include "common/map/map_io.h"
 #include "common/proto/config.pb.h"
 #include "world/world.h"
 

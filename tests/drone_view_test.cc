@@ -1,5 +1,5 @@
-// Reward and observation of one drone (agent/drone_view.h, DESIGN §2 table).
-#include "agent/drone_view.h"
+// Reward and observation of one drone (agent/view/drone_view.h, DESIGN §2 table).
+#include "agent/view/drone_view.h"
 
 #include <gtest/gtest.h>
 
@@ -10,10 +10,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "agent/baselines.h"
-#include "agent/delta_exchange.h"
+#include "agent/search/baselines.h"
+#include "agent/learned/delta_exchange.h"
 #include "tests/drone_view_fixtures.h"
-#include "common/map_io.h"
+#include "common/map/map_io.h"
 #include "world/world.h"
 
 namespace uavloc {

@@ -6,8 +6,8 @@
 
 #include <functional>
 
-#include "common/map_io.h"
-#include "common/eval_format.h"
+#include "common/map/map_io.h"
+#include "common/report/eval_format.h"
 
 namespace uavloc {
 namespace {

@@ -2,7 +2,7 @@
 // ppo_loss.h): which samples carry a teacher label, that the term is
 // coef * mean(-log pi(teacher)) with the reported agreement, that a teacher
 // column with coefficient 0 leaves the gradient bit for bit, and the linear
-// schedule both runtimes derive (agent/drone_steps.h UpdateHyper). Its
+// schedule both runtimes derive (agent/learned/drone_steps.h UpdateHyper). Its
 // gradient is checked by finite differences in nn_gradcheck_test.cc, the
 // parts-sum property in parallel_training_test.cc.
 #include <gtest/gtest.h>
@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "agent/drone_steps.h"
+#include "agent/learned/drone_steps.h"
 #include "common/config.h"
 #include "common/nn/action_mask.h"
 #include "common/nn/categorical.h"

@@ -1,5 +1,5 @@
 // env.joint_belief_inputs: the solo and the joint searcher's moves side by
-// side in one observation (agent/drone_view.h), and the widening of a policy
+// side in one observation (agent/view/drone_view.h), and the widening of a policy
 // trained without them (learner.init_policy, nn::CopyWidened).
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "agent/delta_exchange.h"
-#include "agent/drone_view.h"
+#include "agent/learned/delta_exchange.h"
+#include "agent/view/drone_view.h"
 #include "common/config.h"
 #include "common/nn/network.h"
 #include "tests/drone_view_fixtures.h"

@@ -8,7 +8,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "common/signal.h"
+#include "common/sensing/signal.h"
 #include "world/suites.h"
 
 namespace uavloc {

@@ -1,5 +1,5 @@
 // Map files: the authors' CSV maps, MovingAI .map files, errors and validation.
-#include "common/map_io.h"
+#include "common/map/map_io.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// The map replica CRDT (common/map_replica.h, DESIGN §4): visible states,
+// The map replica CRDT (common/map/map_replica.h, DESIGN §4): visible states,
 // deltas, rejection of malformed deltas, and the merge laws under random
 // loss, duplication and reordering.
-#include "common/map_replica.h"
+#include "common/map/map_replica.h"
 
 #include <gtest/gtest.h>
 

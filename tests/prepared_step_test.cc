@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/drone_steps.h"
+#include "agent/learned/drone_steps.h"
 #include "common/nn/network.h"
 #include "tests/drone_mask_harness.h"
 

@@ -1,13 +1,13 @@
-// The radio model (common/radio.h): walls crossed, path loss, shadowing fixed
+// The radio model (common/sensing/radio.h): walls crossed, path loss, shadowing fixed
 // per cell, sensitivity, whole-dBm reports, and the world's readings with it.
-#include "common/radio.h"
+#include "common/sensing/radio.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "common/map_io.h"
+#include "common/map/map_io.h"
 #include "world/world.h"
 
 namespace uavloc {

@@ -1,6 +1,6 @@
-// Pictures (common/render.h): PNG structure, SVG content, raster primitives,
+// Pictures (common/report/render.h): PNG structure, SVG content, raster primitives,
 // replica states from paths and the line chart.
-#include "common/render.h"
+#include "common/report/render.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,8 +10,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/map_io.h"
-#include "common/map_replica.h"
+#include "common/map/map_io.h"
+#include "common/map/map_replica.h"
 #include "world/world.h"
 
 namespace uavloc {

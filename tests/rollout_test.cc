@@ -1,8 +1,8 @@
-#include "agent/rollout.h"
+#include "agent/learned/rollout.h"
 
 #include <gtest/gtest.h>
 
-#include "agent/reward_scaler.h"
+#include "agent/learned/reward_scaler.h"
 
 namespace uavloc {
 namespace {

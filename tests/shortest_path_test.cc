@@ -1,5 +1,5 @@
 // BFS distances and the oracle on hand-made maps (DESIGN §2 move rules).
-#include "common/shortest_path.h"
+#include "common/map/shortest_path.h"
 
 #include <gtest/gtest.h>
 

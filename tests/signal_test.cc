@@ -1,9 +1,9 @@
-// The signal model and the detection rule (common/signal.h, DESIGN §2).
-#include "common/signal.h"
+// The signal model and the detection rule (common/sensing/signal.h, DESIGN §2).
+#include "common/sensing/signal.h"
 
 #include <gtest/gtest.h>
 
-#include "common/map_io.h"
+#include "common/map/map_io.h"
 
 namespace uavloc {
 namespace {

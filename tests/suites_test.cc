@@ -1,5 +1,5 @@
 // Suite files, suite lookup and the training scenario sources
-// (common/suite_io.h, world/suites.h, world/scenario_source.h).
+// (common/map/suite_io.h, world/suites.h, world/scenario_source.h).
 #include "world/suites.h"
 
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/shortest_path.h"
-#include "common/signal.h"
-#include "common/suite_io.h"
+#include "common/map/shortest_path.h"
+#include "common/sensing/signal.h"
+#include "common/map/suite_io.h"
 #include "world/scenario_source.h"
 
 namespace uavloc {

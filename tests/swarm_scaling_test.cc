@@ -5,10 +5,10 @@
 // training and the DDS agents).
 #include <gtest/gtest.h>
 
-#include "agent/drone_mask.h"
-#include "agent/drone_steps.h"
-#include "agent/learned_policy.h"
-#include "common/map_io.h"
+#include "agent/mask/drone_mask.h"
+#include "agent/learned/drone_steps.h"
+#include "agent/learned/learned_policy.h"
+#include "common/map/map_io.h"
 #include "common/nn/network.h"
 #include "trainer/evaluate.h"
 #include "world/suites.h"

@@ -1,6 +1,6 @@
-// TensorBoard event files (common/tb_events.h) read back: framing, CRCs and
+// TensorBoard event files (common/report/tb_events.h) read back: framing, CRCs and
 // the scalars a run directory's RunLog writes.
-#include "common/tb_events.h"
+#include "common/report/tb_events.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "common/map_io.h"
+#include "common/map/map_io.h"
 #include "world/scenario_source.h"
 
 namespace uavloc {

@@ -5,10 +5,10 @@
 
 #include <set>
 
-#include "agent/drone_view.h"
-#include "agent/policy.h"
-#include "common/map_io.h"
-#include "common/signal.h"
+#include "agent/view/drone_view.h"
+#include "agent/search/policy.h"
+#include "common/map/map_io.h"
+#include "common/sensing/signal.h"
 #include "trainer/evaluate.h"
 #include "world/world.h"
 

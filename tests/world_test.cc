@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "common/map_io.h"
-#include "common/signal.h"
+#include "common/map/map_io.h"
+#include "common/sensing/signal.h"
 
 namespace uavloc {
 namespace {

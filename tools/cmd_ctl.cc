@@ -15,7 +15,7 @@
 #include <map>
 
 #include "common/node/node_runtime.h"
-#include "common/eval_format.h"
+#include "common/report/eval_format.h"
 #include "tools/commands.h"
 #include "tools/operating.h"
 

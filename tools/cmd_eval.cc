@@ -11,13 +11,13 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "agent/baselines.h"
-#include "agent/learned_policy.h"
+#include "agent/search/baselines.h"
+#include "agent/learned/learned_policy.h"
 #include "common/config.h"
-#include "common/render.h"
+#include "common/report/render.h"
 #include "tools/commands.h"
 #include "trainer/evaluate.h"
-#include "common/eval_format.h"
+#include "common/report/eval_format.h"
 #include "world/suites.h"
 
 namespace uavloc::cli {

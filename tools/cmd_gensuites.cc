@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/shortest_path.h"
-#include "common/suite_io.h"
+#include "common/map/shortest_path.h"
+#include "common/map/suite_io.h"
 #include "tools/commands.h"
 #include "world/suites.h"
 

@@ -13,7 +13,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "agent/agent_node.h"
+#include "agent/node/agent_node.h"
 #include "common/bus/bus.h"
 #include "common/bus/signal_wake.h"
 #include "common/config.h"

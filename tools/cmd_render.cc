@@ -1,5 +1,5 @@
 // `uavloc render`: runs one episode of a policy on one scenario and draws it
-// (common/render.h: replica states like the paper's Figure 1, paths, starts,
+// (common/report/render.h: replica states like the paper's Figure 1, paths, starts,
 // target and signal radii) as PNG or SVG.
 //   uavloc render --maps M... --scenario NAME|INDEX --policy P [--drones N]
 //                 --out FILE.png|FILE.svg [--config F] [--set k=v]...
@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "common/config.h"
-#include "common/render.h"
+#include "common/report/render.h"
 #include "tools/commands.h"
 #include "trainer/evaluate.h"
 #include "world/suites.h"

@@ -3,7 +3,7 @@
 //   uavloc watch --config F [--set k=v]... [--vendor V] --world-id W --out live.png|live.svg
 //                [--env E] [--every-ms MS] [--cells FILE]
 // The map is rebuilt from the agents' MapDeltas with the drones' own CRDT
-// (common/map_replica.h: per-(drone, cell) maximum), the paths from the
+// (common/map/map_replica.h: per-(drone, cell) maximum), the paths from the
 // world's Observations; one replica per episode of env E, so the trailing
 // deltas of an episode that just ended still land in it. The picture is
 // drawn like `uavloc render` (cell states, paths, starts) but without the
@@ -22,7 +22,7 @@
 #include <optional>
 
 #include "common/node/node_runtime.h"
-#include "common/render.h"
+#include "common/report/render.h"
 #include "tools/commands.h"
 #include "tools/operating.h"
 

@@ -14,9 +14,9 @@
 #include <random>
 #include <stdexcept>
 
-#include "agent/delta_exchange.h"
-#include "agent/drone_view.h"
-#include "common/shortest_path.h"
+#include "agent/learned/delta_exchange.h"
+#include "agent/view/drone_view.h"
+#include "common/map/shortest_path.h"
 #include "world/suites.h"
 #include "world/world.h"
 

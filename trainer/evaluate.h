@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "agent/policy.h"
-#include "common/eval_report.h"
+#include "agent/search/policy.h"
+#include "common/report/eval_report.h"
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
 

@@ -4,8 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "agent/drone_view.h"
-#include "agent/learned_policy.h"
+#include "agent/view/drone_view.h"
+#include "agent/learned/learned_policy.h"
 #include "common/nn/serialize.h"
 #include "common/proto_io.h"
 
@@ -24,7 +24,7 @@ std::string Describe(const nn::NetConfig& c) {
 Learner::Learner(const proto::Config& config, int obs_dim)
     : config_(config),
       net_(nn::NetConfigFromProto(config.learner(), obs_dim)),
-      adam_(net_.num_params(), nn::AdamOptions{0.9f, 0.999f, config.learner().adam_eps()}) {
+      step_(config.learner(), net_.num_params()) {
   std::mt19937_64 init_rng(config.seed() ^ 0x1a2b3c4d5e6fULL);
   net_.Init(&init_rng);
   const std::string& init = config.learner().init_policy();
@@ -48,16 +48,8 @@ Learner::Learner(const proto::Config& config, int obs_dim)
   }
 }
 
-float Learner::LearningRate(int64_t env_steps) const {
-  const float lr = config_.learner().learning_rate();
-  if (!config_.learner().lr_linear_decay() || config_.learner().total_env_steps() <= 0) return lr;
-  const double left = 1.0 - double(env_steps) / double(config_.learner().total_env_steps());
-  return float(lr * std::max(0.0, left));
-}
-
 double Learner::Apply(float* grad, int64_t env_steps) {
-  const double norm = nn::ClipGradNorm(grad, net_.num_params(), config_.learner().max_grad_norm());
-  adam_.Step(net_.params(), grad, LearningRate(env_steps));
+  const double norm = step_.Apply(net_.params(), grad, env_steps);
   ++version_;
   return norm;
 }
@@ -74,7 +66,7 @@ void Learner::WriteCheckpoint(const std::string& path, const Counters& counters,
                               const RunningMeanStd* returns) const {
   proto::Checkpoint ckpt;
   PolicyToProto(counters.env_steps, ckpt.mutable_policy());
-  nn::AdamToProto(adam_, ckpt.mutable_adam());
+  nn::AdamToProto(step_.adam(), ckpt.mutable_adam());
   ckpt.set_env_steps(counters.env_steps);
   ckpt.set_updates(counters.updates);
   ckpt.set_episodes(counters.episodes);
@@ -116,7 +108,7 @@ Learner::Counters Learner::Resume(const std::string& path, std::mt19937_64* rng,
 void Learner::Load(const proto::Checkpoint& ckpt, const std::string& source) {
   try {
     nn::ParamsFromProto(ckpt.policy(), &net_);
-    nn::AdamFromProto(ckpt.adam(), &adam_);
+    nn::AdamFromProto(ckpt.adam(), &step_.adam());
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }

@@ -1,6 +1,6 @@
 // The optimiser side of PPO, shared by the in-process trainer and the DDS
-// trainer process: global gradient-norm clipping, Adam, learning-rate schedule
-// and the policy version counter. The gradient itself is computed elsewhere
+// trainer process: the network, its optimiser step (nn::GradientStep: clipping,
+// Adam, learning-rate schedule) and the policy version counter. The gradient itself is computed elsewhere
 // (nn::ComputePpoGradient, inside the agent) — this boundary is what lets the
 // distributed runtime send gradients instead of samples. Checkpoints of both
 // trainers are written and read here, once: the optimiser state, the progress
@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <random>
 
-#include "agent/reward_scaler.h"
-#include "common/nn/adam.h"
+#include "agent/learned/reward_scaler.h"
+#include "common/nn/gradient_step.h"
 #include "common/nn/network.h"
 #include "common/proto/checkpoint.pb.h"
 #include "common/proto/config.pb.h"
@@ -29,7 +29,7 @@ class Learner {
   // Clips `grad` (num_params floats) in place to learner.max_grad_norm, takes
   // one Adam step with the scheduled learning rate. Returns the norm before clipping.
   double Apply(float* grad, int64_t env_steps);
-  float LearningRate(int64_t env_steps) const;
+  float LearningRate(int64_t env_steps) const { return step_.LearningRate(env_steps); }
 
   // The progress counters every trainer keeps (in-process and DDS).
   struct Counters {
@@ -58,7 +58,7 @@ class Learner {
   void PolicyToProto(int64_t env_steps, proto::PolicyPb* policy) const;
   proto::Config config_;
   nn::Network net_;
-  nn::Adam adam_;
+  nn::GradientStep step_;
   int64_t version_ = 0;
 };
 

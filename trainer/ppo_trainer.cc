@@ -4,11 +4,11 @@
 #include <filesystem>
 #include <iostream>
 
-#include "agent/learned_policy.h"
+#include "agent/learned/learned_policy.h"
 #include "common/config.h"
 #include "common/nn/ppo_loss.h"
 #include "common/proto_io.h"
-#include "common/render.h"
+#include "common/report/render.h"
 
 namespace uavloc {
 namespace {
@@ -54,7 +54,7 @@ UpdateStats PpoTrainer::Update() {
   if (!collector_ || (segment_steps_ != INT64_MAX && env_steps_ % segment_steps_ == 0)) StartSegment();
   // The loss of this update: its imitation coefficient from the env steps
   // before its rollout (the DDS agent derives the same from its weights'
-  // version, agent/drone_steps.h).
+  // version, agent/learned/drone_steps.h).
   const nn::PpoHyper hyper = UpdateHyper(config_, env_steps_);
   auto t0 = Clock::now();
   CollectStats cs;

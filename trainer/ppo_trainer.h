@@ -1,6 +1,6 @@
 // In-process recurrent PPO training (`uavloc train`): world, agents and learner
 // in one process, the embedded default with no DDS. One update =
-//   collect T steps x B envs (agent/swarm_collector), GAE,
+//   collect T steps x B envs (agent/learned/swarm_collector), GAE,
 //   epochs x minibatches of shuffled sequences: MinibatchGradient (agent/
 //   drone_steps.h, the agent-side function the DDS runtime also calls) then
 //   Learner::Apply (clip, Adam, the trainer side), with the loss of
@@ -19,16 +19,16 @@
 // (to train longer) starts a new segment there.
 //
 // Threads: learner.threads run collection and the gradients on one pool
-// (agent/swarm_collector.h, MinibatchGradient); results do not depend on
+// (agent/learned/swarm_collector.h, MinibatchGradient); results do not depend on
 // their number, only on learner.parallel_parts.
 #pragma once
 
 #include <memory>
 #include <string>
 
-#include "agent/drone_steps.h"
-#include "agent/rollout.h"
-#include "agent/swarm_collector.h"
+#include "agent/learned/drone_steps.h"
+#include "agent/learned/rollout.h"
+#include "agent/learned/swarm_collector.h"
 #include "common/proto/config.pb.h"
 #include "common/thread_pool.h"
 #include "trainer/evaluate.h"

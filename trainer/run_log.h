@@ -1,6 +1,6 @@
 // A training run's directory and what goes into it: the resolved config,
 // metrics.csv (one row per update), eval.csv (one row per evaluation), the
-// same rows as TensorBoard scalars (logging.tensorboard, common/tb_events.h)
+// same rows as TensorBoard scalars (logging.tensorboard, common/report/tb_events.h)
 // and the live progress line on stderr (steps, steps/s, success rate, return, ETA).
 // Run names follow cleanrl: {suite}__{experiment}__{seed}__{unixtime}.
 #pragma once
@@ -15,7 +15,7 @@
 
 #include "common/nn/ppo_loss.h"
 #include "common/proto/config.pb.h"
-#include "common/tb_events.h"
+#include "common/report/tb_events.h"
 #include "trainer/evaluate.h"
 
 namespace uavloc {

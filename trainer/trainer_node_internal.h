@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/drone_view.h"
+#include "agent/view/drone_view.h"
 #include "common/node/membership.h"
 #include "trainer/evaluate.h"
 #include "trainer/learner.h"

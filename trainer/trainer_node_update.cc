@@ -3,7 +3,7 @@
 // trainer_node_internal.h).
 #include <sstream>
 
-#include "agent/learned_policy.h"
+#include "agent/learned/learned_policy.h"
 #include "trainer/trainer_node_internal.h"
 
 namespace uavloc::node {

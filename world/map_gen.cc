@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "common/signal.h"
+#include "common/sensing/signal.h"
 
 namespace uavloc {
 

@@ -21,7 +21,7 @@
 
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
-#include "common/shortest_path.h"
+#include "common/map/shortest_path.h"
 
 namespace uavloc {
 

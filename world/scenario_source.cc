@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "common/shortest_path.h"
+#include "common/map/shortest_path.h"
 #include "world/map_gen.h"
 #include "world/suites.h"
 

@@ -6,8 +6,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "common/shortest_path.h"
-#include "common/suite_io.h"
+#include "common/map/shortest_path.h"
+#include "common/map/suite_io.h"
 #include "world/map_gen.h"
 #include "world/suites.h"
 

@@ -8,9 +8,9 @@
 #include <random>
 #include <stdexcept>
 
-#include "common/map_io.h"
-#include "common/shortest_path.h"
-#include "common/suite_io.h"
+#include "common/map/map_io.h"
+#include "common/map/shortest_path.h"
+#include "common/map/suite_io.h"
 #include "world/map_gen.h"
 
 namespace uavloc {

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/signal.h"
+#include "common/sensing/signal.h"
 
 namespace uavloc {
 

@@ -12,11 +12,11 @@
 #include <span>
 #include <vector>
 
-#include "common/crash_kinds.h"
+#include "common/report/crash_kinds.h"
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
-#include "common/radio.h"
-#include "common/sensor.h"
+#include "common/sensing/radio.h"
+#include "common/sensing/sensor.h"
 
 namespace uavloc {
 

@@ -2,7 +2,7 @@
 // agents, the tick loop; see world_node_step.cc and world_node_eval.cc.
 #include <sstream>
 
-#include "common/shortest_path.h"
+#include "common/map/shortest_path.h"
 #include "world/world_node_internal.h"
 
 namespace uavloc::node {

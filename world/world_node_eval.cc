@@ -5,7 +5,7 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "common/eval_format.h"
+#include "common/report/eval_format.h"
 #include "world/suites.h"
 #include "world/world_node_internal.h"
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/eval_report.h"
+#include "common/report/eval_report.h"
 #include "common/node/membership.h"
 #include "world/vec_world.h"
 #include "world/world_node.h"

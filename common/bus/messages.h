@@ -4,15 +4,15 @@
 // Field meanings, units and what counts as invalid are stated once, in the IDL;
 // the limits are enforced by Validate() (validate.h) on every received sample.
 // Sensor readings and map deltas reuse the project's own structs
-// (common/sensor.h, common/map_replica.h) so nodes need no second conversion.
+// (common/sensing/sensor.h, common/map/map_replica.h) so nodes need no second conversion.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "common/map_replica.h"
-#include "common/sensor.h"
+#include "common/map/map_replica.h"
+#include "common/sensing/sensor.h"
 
 namespace uavloc::bus {
 

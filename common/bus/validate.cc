@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "common/map_io.h"
-#include "common/map_replica.h"
+#include "common/map/map_io.h"
+#include "common/map/map_replica.h"
 
 namespace uavloc::bus {
 

@@ -4,7 +4,7 @@
 // observation inputs (obstacle flags in action order, DESIGN §2), so execution
 // stays decentralized. Other drones are not obstacles here: with
 // env.mask_drone_cells a shield after the policy keeps a drone out of their
-// cells (agent/drone_mask.h, which uses BlockedMoves below).
+// cells (agent/mask/drone_mask.h, which uses BlockedMoves below).
 //
 // A masked logit is set to kMaskedLogit rather than -inf: exp() of it is exactly
 // 0 in float and double, and p * log p stays 0 * finite = 0, so softmax, entropy

@@ -17,7 +17,7 @@
 // labels the states it visits):
 //   + imitation_coef * mean over labelled samples of -log pi(teacher | obs)
 // with the teacher's move read from the sample's observation (the one-hot of
-// the belief inputs' searcher at teacher_obs_col, agent/drone_view.h). A
+// the belief inputs' searcher at teacher_obs_col, agent/view/drone_view.h). A
 // valid sample is labelled when that slice is not all 0 (the drone decided)
 // and its move is not one the obstacle flags block (masking would give it
 // log-probability -1e9; without masking it is a crash, never worth copying).
@@ -56,7 +56,7 @@ struct PpoHyper {
   bool normalize_advantage = true;
   float clip_value = 0.0f;  // 0 = no value clipping
   // Imitation (header comment): this minibatch's coefficient (0 = no term;
-  // the schedule is the caller's, agent/drone_steps.h UpdateHyper) and the
+  // the schedule is the caller's, agent/learned/drone_steps.h UpdateHyper) and the
   // first of the 8 teacher columns of obs (-1 = no labels). With a column
   // and coefficient 0 the term's statistics are still reported and the
   // gradient is bit-identical to the one without a column.
@@ -64,12 +64,12 @@ struct PpoHyper {
   int teacher_obs_col = -1;
 };
 // The learner's fields; imitation_coef and teacher_obs_col stay 0 and -1:
-// they depend on the run's progress and inputs (agent/drone_steps.h UpdateHyper).
+// they depend on the run's progress and inputs (agent/learned/drone_steps.h UpdateHyper).
 PpoHyper PpoHyperFromProto(const proto::LearnerConfig& learner);
 
 // The minibatch-wide terms of the loss: its number of valid samples (every
 // mean divides by it) and the advantage normalisation (A - shift) * scale.
-// A minibatch computed in parts (agent/drone_steps.h MinibatchGradient) takes
+// A minibatch computed in parts (agent/learned/drone_steps.h MinibatchGradient) takes
 // them over all its parts, so the parts' gradients sum to the minibatch's.
 // n_labelled: valid samples with a teacher label (the imitation mean's
 // divisor; 0 without hyper.teacher_obs_col).

@@ -1,5 +1,5 @@
 // Plumbing shared by the three DDS runtime processes (world/world_node.cc,
-// agent/agent_node.cc, trainer/trainer_node.cc): their command-line options,
+// agent/node/agent_node.cc, trainer/trainer_node.cc): their command-line options,
 // the process incarnation, the Member heartbeat thread, shutdown on SIGINT /
 // SIGTERM / Control STOP, log lines, latency percentiles and the peak-RSS
 // report printed at exit. It talks to the bus, never to a vendor; the

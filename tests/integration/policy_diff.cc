@@ -10,7 +10,7 @@
 #include <exception>
 #include <string>
 
-#include "agent/learned_policy.h"
+#include "agent/learned/learned_policy.h"
 
 int main(int argc, char** argv) {
   if (argc != 3 && !(argc == 5 && std::strcmp(argv[3], "--tol") == 0)) {

@@ -1,0 +1,159 @@
+// The agent side of one drone in one env: its map replica, its observation and
+// its reward, computed only from its SensorReadings and the replica (DESIGN §2).
+// Order within a step (so all agents agree, in-process and over DDS):
+//   1. OnStep(reading)     reward from the replica state *before* this move,
+//                          then the own visit and sensing are recorded;
+//   2. peers' MapDeltas merged into replica();
+//   3. Observe(reading)    the next observation.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "agent/search/baselines.h"
+#include "common/config.h"
+#include "common/map/map_replica.h"
+#include "common/proto/config.pb.h"
+#include "common/sensing/sensor.h"
+
+namespace uavloc {
+
+inline constexpr int kBaseObsDim = 17;       // 8 obstacle flags, 8 neighbour states / 4, signal
+inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, SE)
+inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
+inline constexpr int kBeliefObsDim = 8;      // env.belief_inputs: one per move direction
+inline constexpr int kJointObsDim = 8;       // env.joint_belief_inputs: one per move direction
+
+// The optional input groups of an observation (DESIGN §2 has only the first).
+struct InputGroups {
+  bool neighbour = false;  // 4 quadrant flags (forced on with several drones)
+  bool coverage = false;   // env.coverage_inputs
+  bool belief = false;     // env.belief_inputs (only together with coverage)
+  bool joint = false;      // env.joint_belief_inputs (only together with belief)
+  friend bool operator==(const InputGroups&, const InputGroups&) = default;
+};
+inline int ObsDim(InputGroups g) {
+  return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
+         (g.belief ? kBeliefObsDim : 0) + (g.joint ? kJointObsDim : 0);
+}
+// First column of the 8 belief inputs in an observation of groups `g` (see
+// DroneView::Observe's layout), -1 without them: what the imitation loss
+// reads its teacher's move from (nn::PpoHyper::teacher_obs_col).
+inline int BeliefObsOffset(InputGroups g) {
+  return g.belief ? kBaseObsDim + (g.coverage ? kCoverageObsDim : 0) : -1;
+}
+// The input groups a training config implies, and their width.
+inline InputGroups InputGroupsOf(const proto::Config& config) {
+  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs(),
+          config.env().joint_belief_inputs()};
+}
+inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
+// The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
+// (+ coverage), 33, 37 (+ belief), 41, 45 (+ joint). Throws
+// std::invalid_argument for any other width.
+InputGroups InputGroupsOfWidth(int dim);
+// Where each column of an observation of groups `from` sits in one of groups
+// `to` (a policy trained with fewer groups, widened by learner.init_policy:
+// the new columns start with zero weights). Throws std::invalid_argument
+// naming the group when `from` has one `to` lacks.
+std::vector<int> InputColumnsIn(InputGroups from, InputGroups to);
+
+class DroneView {
+ public:
+  // Coverage and belief inputs as env.coverage_inputs() / env.belief_inputs(), or
+  // as `inputs` says (evaluation passes the groups a policy was trained with).
+  DroneView(const proto::EnvConfig& env, bool neighbour_inputs);
+  DroneView(const proto::EnvConfig& env, InputGroups inputs);
+
+  // First reading of an episode: clears the replica (drones, self), records the
+  // start cell as one visit and the sensed obstacles around it.
+  void OnReset(const SensorReading& first, int drones, int self);
+  // Reward of the step that produced `r` (DESIGN §2 table), then records the visit.
+  // Finder (r.localized: found a target this step): exactly reward.success;
+  // other active drones on a success step (every target found): their step
+  // reward + reward.success. A crash pays
+  // reward.crash only (nothing recorded); a drone already out pays 0.
+  float OnStep(const SensorReading& r);
+  // Writes obs_dim() floats to out[0..obs_dim()) (nothing if out is shorter).
+  // Layout: [0,8) obstacle flags, [8,16) replica state of each neighbour / 4
+  // (off map = obstacle = 0.25), [16] signal; with coverage inputs [17,25)
+  // coverage per move direction (below); with belief inputs [25,33) belief flag per
+  // move (below); then, with neighbour inputs, 4 quadrant flags NE NW SW SE
+  // ([17,21) without the optional groups, [25,29) with coverage, [33,37) with
+  // coverage and belief); with joint belief inputs the quadrant flags move 8
+  // on, after the joint inputs at [33,41).
+  //
+  // Coverage input k (a deviation from DESIGN §2, env.coverage_inputs): over
+  // the map cells c whose direction from the drone is nearest to move k (45°
+  // sectors), with weight w(c) = 1 / Chebyshev distance (moves, ignoring walls),
+  //   sum of w over cells not yet ruled out / sum of w over all cells,
+  // where a cell is ruled out once any drone visited a cell within
+  // signal.weak_radius of it (a zero signal there excludes the target; a
+  // non-zero one is the signal input's business) or it is a sensed obstacle.
+  // That is the one fact the `belief` searcher reasons with, summarised from
+  // the replica alone; 0 where a sector has no cell.
+  //
+  // Belief input k (env.belief_inputs, also a deviation): 1 for the move the
+  // `belief` searcher (agent/search/baselines.h) would make for this drone alone,
+  // fed with nothing but this drone's own readings and its replica (merged
+  // peer visits included; with env.input_searcher_joint, its own move of the
+  // searcher's plan for the whole swarm, JointMove); all 0 when the drone does
+  // not decide. The policy learns when to follow the planner and when not (a
+  // residual-policy design; README, "Design notes").
+  //
+  // Joint belief input k (env.joint_belief_inputs): 1 for this drone's move of
+  // a second searcher's plan for the whole swarm (JointMove), beside the solo
+  // move of the belief inputs; all 0 when the drone does not decide.
+  //
+  // Not thread-safe (the ruled-out grid is updated lazily here, also from
+  // merged peer visits, and the searchers keep state).
+  void Observe(const SensorReading& r, std::span<float> out) const;
+
+  int obs_dim() const { return ObsDim(inputs_); }
+  bool coverage_inputs() const { return inputs_.coverage; }
+  bool belief_inputs() const { return inputs_.belief; }
+  MapReplica& replica() { return replica_; }
+  const MapReplica& replica() const { return replica_; }
+
+ private:
+  void CatchUpRuledOut() const;
+  void WriteCoverage(Cell at, std::span<float> out) const;
+  void WriteBelief(const SensorReading& r, std::span<float> solo, std::span<float> joint) const;
+  int JointMove(const DroneContext& own, Policy& searcher) const;
+  static std::unique_ptr<Policy> MakeSearcher(const proto::EnvConfig& env);
+  bool Open(int index) const;  // not ruled out and not a sensed obstacle
+
+  proto::RewardConfig reward_;
+  InputGroups inputs_;
+  std::vector<Cell> cover_disk_;  // offsets within signal.weak_radius
+  MapReplica replica_;
+  // Coverage cache (mutable: Observe is logically const; it only catches up
+  // with visits the replica already holds).
+  mutable std::vector<uint8_t> ruled_out_;  // [cell]
+  mutable size_t stamped_ = 0;              // replica().first_visits() already in ruled_out_
+  // The belief inputs' searcher: one env, one drone. A copy starts a fresh
+  // searcher that resets on the next reading (views are copied before their
+  // first episode; a copy made mid-episode forgets the readings so far), so
+  // views stay copyable.
+  struct Searcher {
+    proto::EnvConfig env;
+    std::unique_ptr<Policy> policy;  // null without belief inputs
+    // The joint plan's searcher beside the solo one (env.joint_belief_inputs;
+    // null otherwise): its own instance, as a searcher keeps per-episode state.
+    std::unique_ptr<Policy> joint_policy;
+    bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
+    size_t peers_taken = 0;                // replica().peer_readings() already added
+    std::vector<SensorReading> peers;      // their readings, handed to the searcher
+    // JointMove's scratch: a reading and a context per drone of the swarm.
+    std::vector<SensorReading> placed;
+    std::vector<DroneContext> swarm;
+    std::vector<int> moves;
+    Searcher() = default;
+    Searcher(const Searcher& o);
+    Searcher& operator=(const Searcher& o);
+  };
+  mutable Searcher searcher_;
+};
+
+}  // namespace uavloc

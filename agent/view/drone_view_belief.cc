@@ -1,0 +1,107 @@
+// The belief inputs of a drone's observation (contract in drone_view.h): the
+// searcher that plans for this drone alone, and with env.input_searcher_joint
+// or env.joint_belief_inputs its plan for the whole swarm.
+#include <algorithm>
+
+#include "agent/view/drone_view.h"
+
+namespace uavloc {
+
+// The searcher behind the belief inputs (env.input_searcher: validated by the
+// config loader to "belief" or "bayes").
+std::unique_ptr<Policy> DroneView::MakeSearcher(const proto::EnvConfig& env) {
+  return env.input_searcher() == "bayes" ? MakeBayesPolicy(env, 0) : MakeBeliefPolicy(env, 0);
+}
+
+DroneView::Searcher::Searcher(const Searcher& o)
+    : env(o.env),
+      policy(o.policy ? MakeSearcher(o.env) : nullptr),
+      joint_policy(o.joint_policy ? MakeSearcher(o.env) : nullptr) {}
+
+DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
+  if (this != &o) {
+    env = o.env;
+    policy = o.policy ? MakeSearcher(o.env) : nullptr;
+    joint_policy = o.joint_policy ? MakeSearcher(o.env) : nullptr;
+    episode_start = true;
+  }
+  return *this;
+}
+
+// Called once per reading (Observe's contract): the searcher adds the reading
+// to its signal belief and plans on the replica as it is after the merge.
+void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
+                            std::span<float> joint) const {
+  std::fill(solo.begin(), solo.end(), 0.f);
+  std::fill(joint.begin(), joint.end(), 0.f);
+  DroneContext ctx;
+  ctx.reading = &r;
+  ctx.replica = &replica_;
+  ctx.episode_start = searcher_.episode_start;
+  searcher_.episode_start = false;
+  // Peers' readings merged since the last decision (env.share_readings), as
+  // readings at their cells: one per visit, exact detection ruled out there.
+  searcher_.peers.clear();
+  const auto log = replica_.peer_readings();
+  for (const PeerReading& p : log.subspan(std::min(searcher_.peers_taken, log.size()))) {
+    SensorReading s;
+    s.map_rows = r.map_rows, s.map_cols = r.map_cols, s.episode = r.episode;
+    s.position = {p.cell / r.map_cols, p.cell % r.map_cols};
+    s.signal = std::clamp(p.mean, 0.f, 1.f);
+    for (int k = 0; k < p.count; ++k) searcher_.peers.push_back(s);
+  }
+  searcher_.peers_taken = log.size();
+  ctx.peer_readings = searcher_.peers;
+  if (!Decides(ctx)) return;
+  const auto mark = [](std::span<float> out, int action) {
+    if (action >= 0 && size_t(action) < out.size()) out[size_t(action)] = 1.f;
+  };
+  const bool swarm = replica_.drones() > 1;
+  if (searcher_.env.input_searcher_joint() && swarm) {
+    mark(solo, JointMove(ctx, *searcher_.policy));
+    return;
+  }
+  int action = 0;
+  searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
+  mark(solo, action);
+  // Alone, the joint plan is the solo one: no second search. (The joint
+  // searcher, left out of such an episode, resets at the next one's start.)
+  if (searcher_.joint_policy) mark(joint, swarm ? JointMove(ctx, *searcher_.joint_policy) : action);
+}
+
+// env.input_searcher_joint or the joint belief inputs: `searcher` decides for
+// the whole swarm, as the central `belief` does, and this drone takes its own
+// move. A peer is placed at the cell its MapDelta named for this very step (a
+// peer whose delta is late, or that is out, is left out of the plan: it
+// records no position); its obstacle flags are the replica's walls around
+// that cell (unknown cells optimistic, as the BFS takes them). With every
+// delta in, all drones plan alike, so the goals they head for are distinct,
+// as the central searcher's.
+int DroneView::JointMove(const DroneContext& own, Policy& searcher) const {
+  const int n = replica_.drones(), self = replica_.self();
+  const SensorReading& r = *own.reading;
+  Searcher& s = searcher_;
+  s.placed.assign(size_t(n), SensorReading{});
+  s.swarm.assign(size_t(n), DroneContext{});
+  s.moves.assign(size_t(n), 0);
+  for (int d = 0; d < n; ++d) {
+    DroneContext& c = s.swarm[size_t(d)];
+    if (d == self) {
+      c = own;
+      continue;
+    }
+    SensorReading& p = s.placed[size_t(d)];
+    p.map_rows = r.map_rows, p.map_cols = r.map_cols, p.episode = r.episode, p.step = r.step;
+    p.active = replica_.PositionAt(d, r.step, &p.position);
+    for (int k = 0; k < kNumActions && p.active; ++k)
+      p.obstacle[size_t(k)] = replica_.State(Moved(p.position, k)) == kObstacle;
+    c.reading = &p;
+    c.replica = &replica_;
+    c.episode_start = own.episode_start;
+    c.plan_only = true;
+  }
+  searcher.Act(1, n, s.swarm, s.moves);
+  return s.moves[size_t(self)];
+}
+
+}  // namespace uavloc
