@@ -92,7 +92,8 @@ target_link_libraries(uavloc_world PUBLIC uavloc_common)
 target_compile_definitions(uavloc_world PRIVATE UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 uavloc_library(uavloc_agent agent/search agent/view agent/mask agent/learned)
-target_link_libraries(uavloc_agent PUBLIC uavloc_nn uavloc_common)
+# agent/learned/swarm_collector runs a VecWorld in-process (agent/learned/README.md).
+target_link_libraries(uavloc_agent PUBLIC uavloc_nn uavloc_world uavloc_common)
 
 uavloc_library(uavloc_trainer trainer)
 target_link_libraries(uavloc_trainer PUBLIC uavloc_agent uavloc_world uavloc_common)
@@ -116,6 +117,8 @@ file(GLOB CLI_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
 add_executable(uavloc ${NODE_SRCS} ${CLI_SRCS})
 uavloc_target_defaults(uavloc)
 target_link_libraries(uavloc PRIVATE uavloc_trainer uavloc_node_runtime uavloc_bus)
+# tools/model_shelf.cc falls back to the source tree for deploy/models/index.tsv (DataRoot()).
+target_compile_definitions(uavloc PRIVATE UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 enable_testing()
 add_subdirectory(tests)

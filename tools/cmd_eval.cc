@@ -3,9 +3,11 @@
 // breakdown of each, or one JSON object per policy (one per line).
 //   uavloc eval --policy P... --maps M... [--drones N] [--json] [--config F]
 //               [--set k=v]... [--placements K] [--seed S] [--limit K]
-//               [--render-dir D]
-// The helpers below (maps and policy from the command line) are shared with
-// tools/cmd_render.cc.
+//               [--render-dir D] [--force-config] [--task T]
+// `--policy best` is the model deploy/models/index.tsv recommends for --task
+// and --drones, run with its indexed config (tools/model_shelf.h). Without
+// --config a model runs with the env it was trained with. The helpers below
+// (maps and policy from the command line) are shared with tools/cmd_render.cc.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -16,6 +18,7 @@
 #include "common/config.h"
 #include "common/report/render.h"
 #include "tools/commands.h"
+#include "tools/model_shelf.h"
 #include "trainer/evaluate.h"
 #include "common/report/eval_format.h"
 #include "world/suites.h"
@@ -24,11 +27,33 @@ namespace uavloc::cli {
 
 inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle, bayes";
 
+// Relative to the working directory when below it (table rows stay short).
+// Shared with tools/cmd_compare.cc.
+std::string ShortPath(const std::string& path) {
+  const std::string rel = std::filesystem::proximate(path).string();
+  return rel.rfind("..", 0) == 0 ? path : rel;
+}
+
+bool IsBaselineName(const std::string& spec) {
+  return MakeBaselinePolicy(spec, proto::EnvConfig(), 1) != nullptr;
+}
+
+bool IsPolicyFile(const std::string& spec) {
+  return !IsBaselineName(spec) && std::filesystem::is_regular_file(spec);
+}
+
+std::vector<std::string> PolicyFiles(const std::vector<std::string>& specs) {
+  std::vector<std::string> files;
+  for (const std::string& s : specs)
+    if (IsPolicyFile(s)) files.push_back(s);
+  return files;
+}
+
 // A baseline by name, else a checkpoint / exported policy file.
 std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
                                       uint64_t seed, bool deterministic) {
   if (auto p = MakeBaselinePolicy(spec, env, seed)) return p;
-  if (!std::filesystem::is_regular_file(spec)) {
+  if (!IsPolicyFile(spec)) {
     throw std::invalid_argument("--policy '" + spec + "': expected one of " + kBaselineNames +
                                 ", or a checkpoint / policy file (no such file)");
   }
@@ -72,15 +97,21 @@ void RenderEpisodes(const std::string& dir, const std::vector<Scenario>& scenari
 
 int RunEval(int argc, char** argv) {
   CLI::App app("Evaluate a policy on a map suite (paper metrics).", "uavloc eval");
-  std::string config_path, render_dir;
+  std::string config_path, render_dir, task = "paper";
   std::vector<std::string> policy_specs, maps, sets;
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
-  bool json = false, delta_stats = false;
+  bool json = false, delta_stats = false, force_config = false;
   app.add_option("--policy", policy_specs,
                  std::string("baselines (") + kBaselineNames +
-                     ") and/or checkpoint / policy files; one table row each")
+                     ") and/or checkpoint / policy files; one table row each; `best`: the "
+                     "model deploy/models/index.tsv names for --task and --drones")
       ->required();
+  app.add_option("--task", task, "with --policy best: the index's task (paper, radio, multi, "
+                 "moving; default paper)");
+  app.add_flag("--force-config", force_config,
+               "run a model with --config even where it makes it another drone than trained "
+               "(input groups, their searcher, masks, shared readings)");
   app.add_option("--maps", maps,
                  "suite name (" + SuiteNames() + "), directory or map files")
       ->required();
@@ -107,7 +138,21 @@ int RunEval(int argc, char** argv) {
   if (!render_dir.empty() && policy_specs.size() != 1)
     throw std::invalid_argument("--render-dir: give exactly one --policy (got " +
                                 std::to_string(policy_specs.size()) + ")");
-  const proto::Config config = LoadConfig(config_path, sets);
+  for (std::string& spec : policy_specs) {
+    if (spec != "best") continue;
+    if (drones == 0) throw std::invalid_argument("--policy best: give --drones N");
+    if (!config_path.empty())
+      throw std::invalid_argument("--policy best runs with its indexed config; drop --config " +
+                                  config_path);
+    const IndexRow row = FindBestModel(task, drones);
+    spec = ShortPath(row.model);
+    config_path = ShortPath(row.config);
+    force_config = true;  // the index pairs them on purpose (swarm_joint_8 runs swarm_imitation)
+    std::cerr << "--policy best (" << task << ", " << drones << " drones): " << spec
+              << " with --config " << config_path << "\n";
+  }
+  const proto::Config config =
+      ResolveEvalConfig(config_path, sets, PolicyFiles(policy_specs), force_config);
   if (drones == 0) drones = std::max(1, config.topology().drones_per_world());
   const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
   std::vector<Scenario> scenarios = LoadCliMaps(maps, drones, placements, s);

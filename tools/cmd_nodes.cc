@@ -13,6 +13,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "agent/learned/learned_policy.h"
 #include "agent/node/agent_node.h"
 #include "common/bus/bus.h"
 #include "common/bus/signal_wake.h"
@@ -126,12 +127,28 @@ int RunTrainer(int argc, char** argv) {
 int RunConfig(int argc, char** argv) {
   CLI::App app{"Print the resolved config, or one field of it (for scripts)", "uavloc config"};
   Common c;
-  std::string get;
+  std::string get, policy;
   AddCommon(app, &c);
+  app.get_option("--config")->required(false);
+  app.add_option("--policy", policy,
+                 "instead of --config: the config a model file was trained with (PolicyPb.config)");
   app.add_option("--get", get, "a field path, e.g. topology.worlds");
   CLI11_PARSE(app, argc, argv);
-  const proto::Config config = Resolve(c);
+  if (c.config_path.empty() == policy.empty())
+    throw std::invalid_argument("give one of --config FILE or --policy MODEL");
+  proto::PolicyPb meta;
+  proto::Config config;
+  if (policy.empty()) {
+    config = Resolve(c);
+  } else {
+    LoadPolicyNetwork(policy, &meta);
+    config = meta.config();
+    for (const std::string& s : c.sets) ApplyOverride(&config, s);
+  }
   if (get.empty()) {
+    if (!policy.empty())
+      std::cout << "# " << policy << ": version " << meta.version() << ", env_steps "
+                << meta.env_steps() << "\n";
     std::cout << ResolvedConfigText(config);
     return 0;
   }

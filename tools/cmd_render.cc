@@ -4,6 +4,7 @@
 //   uavloc render --maps M... --scenario NAME|INDEX --policy P [--drones N]
 //                 --out FILE.png|FILE.svg [--config F] [--set k=v]...
 //                 [--placements K] [--seed S] [--cells FILE [--cells-step S]]
+//                 [--force-config]   (a model without --config: its training env)
 #include <CLI/CLI.hpp>
 #include <fstream>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "common/config.h"
 #include "common/report/render.h"
 #include "tools/commands.h"
+#include "tools/model_shelf.h"
 #include "trainer/evaluate.h"
 #include "world/suites.h"
 #include "world/world.h"
@@ -23,6 +25,7 @@ std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvC
                                       uint64_t seed, bool deterministic = true);
 std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones, int placements,
                                   uint64_t seed);
+std::vector<std::string> PolicyFiles(const std::vector<std::string>& specs);
 
 namespace {
 
@@ -95,6 +98,7 @@ int RunRender(int argc, char** argv) {
   std::vector<std::string> maps, sets;
   int drones = 0, placements = 10;
   int64_t seed = -1;
+  bool force_config = false;
   app.add_option("--maps", maps,
                  "suite name (" + SuiteNames() + "), directory or map files")
       ->required();
@@ -106,6 +110,8 @@ int RunRender(int argc, char** argv) {
   app.add_option("--out", out, "output picture, .png or .svg")->required();
   app.add_option("--config", config_path, "experiment config (text-format proto)");
   app.add_option("--set", sets, "override a config field, a.b=value (repeatable)");
+  app.add_flag("--force-config", force_config,
+               "run a model with --config even where it makes it another drone than trained");
   app.add_option("--placements", placements, "placements per bare .map file")
       ->check(CLI::Range(1, 1000));
   app.add_option("--seed", seed, "seed of the policy and of placements (default: config seed)")
@@ -130,7 +136,8 @@ int RunRender(int argc, char** argv) {
   if (!HasPictureExtension(out)) {
     throw std::invalid_argument("--out '" + out + "': expected a file ending in .png or .svg");
   }
-  const proto::Config config = LoadConfig(config_path, sets);
+  const proto::Config config =
+      ResolveEvalConfig(config_path, sets, PolicyFiles({policy_spec}), force_config);
   if (drones == 0) drones = std::max(1, config.topology().drones_per_world());
   const uint64_t s = seed >= 0 ? uint64_t(seed) : config.seed();
   const std::vector<Scenario> all = LoadCliMaps(maps, drones, placements, s);

@@ -5,6 +5,7 @@
 namespace uavloc::cli {
 
 int RunEval(int argc, char** argv);     // tools/cmd_eval.cc
+int RunCompare(int argc, char** argv);  // tools/cmd_compare.cc: the best models against the searchers
 int RunRender(int argc, char** argv);   // tools/cmd_render.cc
 int RunTrain(int argc, char** argv);    // tools/cmd_train.cc
 int RunWorld(int argc, char** argv);    // tools/cmd_nodes.cc

@@ -17,6 +17,7 @@ struct Command {
 const Command kCommands[] = {
     {"train", uavloc::cli::RunTrain, "in-process training (no DDS)"},
     {"eval", uavloc::cli::RunEval, "evaluate a policy on a map suite"},
+    {"compare", uavloc::cli::RunCompare, "the best shipped model per swarm size against the searchers"},
     {"render", uavloc::cli::RunRender, "draw a scenario and an episode to PNG/SVG"},
     {"world", uavloc::cli::RunWorld, "DDS runtime: the world process"},
     {"agent", uavloc::cli::RunAgent, "DDS runtime: one drone's agent process"},
