@@ -116,12 +116,20 @@ IndexRow FindBestModel(const std::string& task, int drones) {
 static void CheckTrainedAgainst(const proto::Config& config, const std::string& here,
                          const std::vector<std::string>& files, bool force) {
   for (const std::string& file : files) {
-    const TrainedEnvDiff d = CompareTrainedEnv(TrainedConfig(file).env(), config.env());
+    proto::PolicyPb meta;
+    LoadPolicyNetwork(file, &meta);
+    if (!meta.has_config()) {  // nothing to check against: the given config is all there is
+      std::cerr << "note: " << file << " carries no training config; running it with " << here
+                << " unchecked\n";
+      continue;
+    }
+    const TrainedEnvDiff d = CompareTrainedEnv(meta.config().env(), config.env());
     if (!d.drone.empty() && !force)
       throw std::invalid_argument(
           "--policy " + file + " was trained as another drone than " + here + " describes (" +
           DescribeDifferences(d.drone, "trained", "here") +
-          "); omit --config to run it as trained, or pass --force-config to run it so anyway");
+          (here == "--set" ? "); drop those --set" : "); omit --config") +
+          " to run it as trained, or pass --force-config to run it so anyway");
     if (!d.drone.empty())
       std::cerr << "note: --force-config: " << file << " runs as another drone than trained: "
                 << DescribeDifferences(d.drone, "trained", "here") << "\n";
