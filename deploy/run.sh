@@ -27,7 +27,7 @@ for drones in 2 8; do
   run="runs/run_sh_dds_${drones}"
   echo
   echo "== DDS runtime ($vendor, loopback): world + $drones agent processes running $model on test"
-  rm -rf "$run"
+  rm -rf "$run"; mkdir -p runs
   deploy/launch --config "$config" --vendor "$vendor" --set topology.drones_per_world="$drones" \
     --checkpoint "$model" --eval-suite test --run-dir "$run" > "$run.log" 2>&1 ||
     { tail -n 30 "$run.log"; echo "run.sh: deploy/launch failed (log: $run.log)"; exit 1; }
