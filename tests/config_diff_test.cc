@@ -110,16 +110,14 @@ TEST(ConfigDiff, DescribeDifferencesNamesBothSides) {
   EXPECT_EQ(DescribeDifferences({}, "trained", "here"), "");
 }
 
-// GIVEN a run env with another belief-input searcher and the joint plan inputs
-// on WHEN compared with the training env THEN both are drone differences,
-// trained value first, and the world has none.
-TEST(TrainedEnv, InputSearcherAndJointBeliefInputsAreTheDrone) {
+// GIVEN a run env with another belief-input searcher WHEN compared with the
+// training env THEN it is a drone difference, trained value first, and the
+// world has none.
+TEST(TrainedEnv, InputSearcherIsTheDrone) {
   proto::EnvConfig trained, run;
   trained.set_input_searcher("bayes");
-  run.set_joint_belief_inputs(true);
   const TrainedEnvDiff d = CompareTrainedEnv(trained, run);
-  EXPECT_EQ(Paths(d.drone),
-            (std::vector<std::string>{"env.input_searcher", "env.joint_belief_inputs"}));
+  EXPECT_EQ(Paths(d.drone), (std::vector<std::string>{"env.input_searcher"}));
   EXPECT_TRUE(d.world.empty()) << DescribeDifferences(d.world, "trained", "run");
   for (const FieldDifference& f : d.drone) {
     if (f.path != "env.input_searcher") continue;
@@ -128,14 +126,25 @@ TEST(TrainedEnv, InputSearcherAndJointBeliefInputsAreTheDrone) {
   }
 }
 
-// GIVEN each of the other drone settings (input groups, masks, shared
+// GIVEN a run env whose input groups differ from the training env's WHEN
+// compared THEN nothing is reported: a loaded model's input groups follow from
+// its input width, whatever the config says.
+TEST(TrainedEnv, InputGroupsAreNotADifference) {
+  proto::EnvConfig trained, run;
+  trained.set_coverage_inputs(true);
+  trained.set_belief_inputs(true);
+  run.set_neighbour_inputs(true);
+  run.set_joint_belief_inputs(true);
+  const TrainedEnvDiff d = CompareTrainedEnv(trained, run);
+  EXPECT_TRUE(d.drone.empty()) << DescribeDifferences(d.drone, "trained", "run");
+  EXPECT_TRUE(d.world.empty()) << DescribeDifferences(d.world, "trained", "run");
+}
+
+// GIVEN each of the other drone settings (joint plans, masks, shared
 // readings) changed alone WHEN compared THEN it lands in drone, not world.
-TEST(TrainedEnv, EveryInputGroupMaskAndSharedReadingsIsTheDrone) {
+TEST(TrainedEnv, EveryMaskJointPlanAndSharedReadingsIsTheDrone) {
   using Setter = void (proto::EnvConfig::*)(bool);
   const std::pair<const char*, Setter> fields[] = {
-      {"env.neighbour_inputs", &proto::EnvConfig::set_neighbour_inputs},
-      {"env.coverage_inputs", &proto::EnvConfig::set_coverage_inputs},
-      {"env.belief_inputs", &proto::EnvConfig::set_belief_inputs},
       {"env.input_searcher_joint", &proto::EnvConfig::set_input_searcher_joint},
       {"env.mask_drone_cells", &proto::EnvConfig::set_mask_drone_cells},
       {"env.mask_peer_moves", &proto::EnvConfig::set_mask_peer_moves},

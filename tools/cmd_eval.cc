@@ -111,7 +111,7 @@ int RunEval(int argc, char** argv) {
                  "moving; default paper)");
   app.add_flag("--force-config", force_config,
                "run a model with --config even where it makes it another drone than trained "
-               "(input groups, their searcher, masks, shared readings)");
+               "(the searcher behind its belief inputs, masks, shared readings)");
   app.add_option("--maps", maps,
                  "suite name (" + SuiteNames() + "), directory or map files")
       ->required();

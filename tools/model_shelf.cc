@@ -65,6 +65,7 @@ std::vector<IndexRow> ReadModelIndex(const std::string& path) {
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // an index saved with CRLF
     const std::string where = path + ":" + std::to_string(n) + ": ";
     if (n == 1) {
       if (line != kIndexHeader)

@@ -39,7 +39,7 @@ IndexRow FindBestModel(const std::string& task, int drones);
 // (`config_path` empty) the first model's training env and swarm size are the
 // defaults, every other model must have been trained for the same env, and
 // `sets` apply on top. With --config, a model trained with other drone
-// settings (input groups, their searcher, masks, shared readings) is refused
+// settings (the searcher behind its belief inputs, masks, shared readings) is refused
 // unless `force`; every difference of the world is noted on stderr.
 proto::Config ResolveEvalConfig(const std::string& config_path,
                                 const std::vector<std::string>& sets,

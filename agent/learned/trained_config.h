@@ -16,9 +16,10 @@
 namespace uavloc {
 
 struct TrainedEnvDiff {
-  // What the drone is: its input groups, the searcher behind its belief
-  // inputs, its masks, whether it shares readings. A difference changes what
-  // the network sees or how its moves are shielded.
+  // What the drone is: the searcher behind its belief inputs, its masks,
+  // whether it shares readings. A difference changes what the network sees
+  // or how its moves are shielded. (Its input groups follow from the model's
+  // input width, so the config's never differ from them.)
   std::vector<FieldDifference> drone;
   // The world it flies in: signal or radio model, targets, their speed, the
   // links, the time limit. A difference is an experiment (how does it fare
@@ -28,7 +29,7 @@ struct TrainedEnvDiff {
 
 // Compares the env a model was trained with (first) with the one it is run
 // with (second). Training-only fields (train_*, paper_switch_every, reward)
-// are ignored: they shape learning, not acting.
+// are ignored: they shape learning, not acting; so are the input groups.
 TrainedEnvDiff CompareTrainedEnv(const proto::EnvConfig& trained, const proto::EnvConfig& run);
 
 }  // namespace uavloc

@@ -37,8 +37,9 @@ tail -n 30 "$tmp/launch.out"
 [ "$rc" -eq 0 ] || fail "deploy/launch exited $rc"
 [ ! -e "$tmp/eval/trainer.log" ] || fail "a trainer was started"
 expect_in "$tmp/launch.out" "success %" "the world prints the eval table"
-# THEN its JSON equals the in-process evaluation's
-"$bin" eval "${two[@]}" --policy "$policy" --maps $suite --limit $limit --json > "$tmp/inproc.json" ||
+# THEN its JSON equals the in-process evaluation's (--force-config: the
+# options above make two_drones.pb another drone than trained, on purpose)
+"$bin" eval "${two[@]}" --force-config --policy "$policy" --maps $suite --limit $limit --json > "$tmp/inproc.json" ||
   fail "uavloc eval"
 echo "dds:     $(cut -c1-160 "$tmp/eval/eval.json")"
 echo "inproc:  $(cut -c1-160 "$tmp/inproc.json")"
@@ -50,7 +51,7 @@ if [ "${2:-}" = shared ]; then  # the options took effect: the episodes differ w
 fi
 if [ "${2:-}" = joint ]; then  # the joint plans took effect: the episodes differ without them
   "$bin" eval --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 "${shared[@]}" \
-    "${masks[@]}" --policy "$policy" --maps test --limit $limit --json > "$tmp/solo.json" ||
+    "${masks[@]}" --force-config --policy "$policy" --maps test --limit $limit --json > "$tmp/solo.json" ||
     fail "uavloc eval, solo plans"
   ! cmp -s "$tmp/solo.json" "$tmp/inproc.json" || fail "input_searcher_joint changed nothing"
 fi
