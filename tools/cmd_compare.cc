@@ -116,7 +116,8 @@ int RunCompare(int argc, char** argv) {
       for (const std::string& s : kSearchers) {
         auto p = MakeCliPolicy(s, config.env(), config.seed());
         base.push_back(Evaluate(*p, scenarios, n, config.env(), false).overall);
-        if (s != "oracle" && base.back().successes > 0) best = std::min(best, base.back().avg_steps);
+        if (s != "oracle" && base.back().successes > 0)
+          best = std::min(best, base.back().avg_steps);
       }
       char ratio[32];
       std::snprintf(ratio, sizeof ratio, "%.3f", l.overall.avg_steps / best);
@@ -127,7 +128,8 @@ int RunCompare(int argc, char** argv) {
   }
   std::cout << "\nSuccess % / average steps of the successful episodes / crashes per episode, "
                "100 scenarios per suite, deterministic, the searchers in the model's config. "
-               "Models (deploy/models/index.tsv, task " << task << "):" << models << "\n";
+               "Models (deploy/models/index.tsv, task "
+            << task << "):" << models << "\n";
   if (!mismatches.empty())
     throw std::runtime_error("the DDS evaluation in" + mismatches +
                              " differs from the in-process one");

@@ -29,7 +29,8 @@ proto::Config TrainedConfig(const std::string& path) {
   proto::PolicyPb meta;
   LoadPolicyNetwork(path, &meta);
   if (!meta.has_config())
-    throw std::invalid_argument(path + ": carries no training config (PolicyPb.config); give "
+    throw std::invalid_argument(path +
+                                ": carries no training config (PolicyPb.config); give "
                                 "--config with the settings it was trained with");
   return meta.config();
 }
@@ -69,14 +70,17 @@ std::vector<IndexRow> ReadModelIndex(const std::string& path) {
     const std::string where = path + ":" + std::to_string(n) + ": ";
     if (n == 1) {
       if (line != kIndexHeader)
-        throw std::invalid_argument(where + "expected the header 'task<TAB>drones<TAB>config<TAB>model'");
+        throw std::invalid_argument(where +
+                                    "expected the header 'task<TAB>drones<TAB>config<TAB>model'");
       continue;
     }
     if (line.empty() || line[0] == '#') continue;
     const std::vector<std::string> cells = SplitTabs(line);
     if (cells.size() != 4)
-      throw std::invalid_argument(where + "expected 4 tab-separated columns (task, drones, "
-                                  "config, model), got " + std::to_string(cells.size()));
+      throw std::invalid_argument(where +
+                                  "expected 4 tab-separated columns (task, drones, "
+                                  "config, model), got " +
+                                  std::to_string(cells.size()));
     IndexRow row{cells[0], 0, cells[2], cells[3]};
     try {
       size_t used = 0;
@@ -89,8 +93,8 @@ std::vector<IndexRow> ReadModelIndex(const std::string& path) {
     }
     for (const IndexRow& r : rows)
       if (r.task == row.task && r.drones == row.drones)
-        throw std::invalid_argument(where + "a second row for task " + row.task + ", " +
-                                    cells[1] + " drones");
+        throw std::invalid_argument(where + "a second row for task " + row.task + ", " + cells[1] +
+                                    " drones");
     rows.push_back(row);
   }
   if (rows.empty()) throw std::invalid_argument(path + ": no rows");
@@ -115,7 +119,7 @@ IndexRow FindBestModel(const std::string& task, int drones) {
 // Refuses (unless `force`) a config that makes any of `files` another drone
 // than it was trained as; notes every other difference on stderr.
 static void CheckTrainedAgainst(const proto::Config& config, const std::string& here,
-                         const std::vector<std::string>& files, bool force) {
+                                const std::vector<std::string>& files, bool force) {
   for (const std::string& file : files) {
     proto::PolicyPb meta;
     LoadPolicyNetwork(file, &meta);
