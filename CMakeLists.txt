@@ -117,9 +117,28 @@ file(GLOB CLI_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
 add_executable(uavloc ${NODE_SRCS} ${CLI_SRCS})
 uavloc_target_defaults(uavloc)
 target_link_libraries(uavloc PRIVATE uavloc_trainer uavloc_node_runtime uavloc_bus)
+# uavloc serve: Debian's cpp-httplib is a compiled library whose header must see
+# the same CPPHTTPLIB_* definitions it was built with (pkg-config gives them).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(uavloc PRIVATE PkgConfig::HTTPLIB)
 # tools/model_shelf.cc falls back to the source tree for deploy/models/index.tsv (DataRoot()).
 target_compile_definitions(uavloc PRIVATE UAVLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(bench)
+
+# --- uavloc serve's page (tools/web/index.html, docs/serve-api.md) ---
+# Compiled into the binary: tools/web/embed.cmake turns the page into the raw
+# string uavloc::cli::kWebPage in ${PROJECT_BINARY_DIR}/tools/web_page.h, again
+# whenever the page changes; tools/cmd_serve.cc includes "tools/web_page.h" (the
+# binary dir is on uavloc's include path, uavloc_target_defaults).
+set(UAVLOC_WEB_PAGE_H ${PROJECT_BINARY_DIR}/tools/web_page.h)
+add_custom_command(OUTPUT ${UAVLOC_WEB_PAGE_H}
+  COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/tools/web/index.html -DOUT=${UAVLOC_WEB_PAGE_H}
+          -P ${PROJECT_SOURCE_DIR}/tools/web/embed.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/tools/web/index.html ${PROJECT_SOURCE_DIR}/tools/web/embed.cmake
+  COMMENT "Embedding tools/web/index.html (uavloc serve's page) into tools/web_page.h" VERBATIM)
+target_sources(uavloc PRIVATE ${UAVLOC_WEB_PAGE_H})
+# --- end of uavloc serve's page ---

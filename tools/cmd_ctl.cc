@@ -1,36 +1,17 @@
 // `uavloc ctl`: one Control command, acknowledged end to end.
 //   uavloc ctl --config F [--set k=v]... [--vendor V] [--timeout-s S] [--json]
 //              pause | resume | checkpoint | eval [--suite S] | stop
-// It writes Control (seq = microseconds since the epoch: unique and larger
-// than the runtime's own STOP seq 1) and returns once every member that must
-// carry it out has echoed the seq in its Member heartbeat (control_seq):
-//   pause, resume  every live world (held between ticks / stepping again)
-//   checkpoint     the trainer (checkpoint.pb written atomically)
-//   eval           the trainer (current weights on the suite, a row in eval.csv)
-//   stop           the trainer (final checkpoint + policy), then everyone left
-// Exit 0 when done, 1 with the reason on failure or timeout. The writer is
-// TRANSIENT_LOCAL: a member that matches late still gets the order while we wait.
+// What each command waits for: tools/control.h (shared with `uavloc serve`).
+// Exit 0 when done, 1 with the reason on failure or timeout.
 #include <CLI/CLI.hpp>
 #include <iostream>
-#include <map>
 
-#include "common/node/node_runtime.h"
 #include "common/report/eval_format.h"
 #include "tools/commands.h"
+#include "tools/control.h"
 #include "tools/operating.h"
 
 namespace uavloc::cli {
-namespace {
-
-using bus::ControlCommand;
-using bus::MemberRole;
-
-const std::map<std::string, ControlCommand> kCommandNames = {
-    {"pause", ControlCommand::kPause},           {"resume", ControlCommand::kStart},
-    {"checkpoint", ControlCommand::kCheckpoint}, {"eval", ControlCommand::kEval},
-    {"stop", ControlCommand::kStop}};
-
-}  // namespace
 
 int RunCtl(int argc, char** argv) {
   CLI::App app("Send one command to a running swarm and wait for its acknowledgement.",
@@ -55,120 +36,23 @@ int RunCtl(int argc, char** argv) {
   }
   if (!suite.empty() && command != "eval") throw std::invalid_argument("--suite: only with eval");
   if (suite.size() > bus::kMaxSuiteName) throw std::invalid_argument("--suite: over 128 characters");
-  const ControlCommand cmd = kCommandNames.at(command);
-  if (timeout_s == 0) timeout_s = cmd == ControlCommand::kEval ? 300 : 30;
+  if (timeout_s == 0) timeout_s = DefaultControlTimeoutS(command);
   const proto::Config config = args.Resolve("ctl");
 
   ToolBus bus(config, "uavloc-ctl");
   MemberTable table(config, *bus);
-  auto writer = bus->Writer<bus::ControlMsg>(bus::Topic::kControl);
-  const auto t0 = node::Clock::now();
-  const auto deadline = t0 + std::chrono::seconds(timeout_s);
-  proto::ControlReport report;
-  report.set_command(command);
-  auto finish = [&](bool ok, const std::string& error) {
-    report.set_ok(ok);
-    report.set_error(error);
-    report.set_elapsed_ms(
-        std::chrono::duration_cast<std::chrono::milliseconds>(node::Clock::now() - t0).count());
-    if (json) {
-      std::cout << ProtoJson(report) << std::endl;
-    } else {
-      for (const proto::MemberStatus& a : report.acks())
-        std::cout << a.role() << " " << a.id() << ": " << a.control_note() << "\n";
-      if (ok)
-        std::cout << command << ": done in " << report.elapsed_ms() << " ms\n";
-      else
-        std::cerr << "uavloc ctl " << command << ": " << error << "\n";
-    }
-    return ok ? 0 : 1;
-  };
-
-  // Who must answer: hear everyone first (one discovery plus a heartbeat).
-  MemberRole acker = cmd == ControlCommand::kPause || cmd == ControlCommand::kStart
-                         ? MemberRole::kWorld
-                         : MemberRole::kTrainer;
-  auto alive_ackers = [&] {
-    std::vector<int32_t> ids;
-    table.membership().ForEachAlive(acker, node::Clock::now(),
-                                    [&](const bus::MemberMsg& m) { ids.push_back(m.id); });
-    return ids;
-  };
-  const auto hear_until = t0 + std::chrono::milliseconds(std::max(3000, 3 * config.topology().heartbeat_ms()));
-  while (node::Clock::now() < hear_until && !bus->woken()) table.Listen(std::chrono::milliseconds(100));
-  std::vector<int32_t> ackers = alive_ackers();
-  if (ackers.empty() && cmd == ControlCommand::kStop) {
-    // A decentralized evaluation has no trainer: its worlds stop it (they
-    // acknowledge by leaving; the loop below then waits for everyone to leave).
-    acker = MemberRole::kWorld;
-    ackers = alive_ackers();
+  const proto::ControlReport report = SendControl(config, *bus, table, command, suite, timeout_s);
+  if (json) {
+    std::cout << ProtoJson(report) << std::endl;
+  } else {
+    for (const proto::MemberStatus& a : report.acks())
+      std::cout << a.role() << " " << a.id() << ": " << a.control_note() << "\n";
+    if (report.ok())
+      std::cout << command << ": done in " << report.elapsed_ms() << " ms\n";
+    else
+      std::cerr << "uavloc ctl " << command << ": " << report.error() << "\n";
   }
-  while (ackers.empty() && node::Clock::now() < deadline && !bus->woken()) {
-    table.Listen(std::chrono::milliseconds(200));
-    ackers = alive_ackers();
-  }
-  if (ackers.empty())
-    return finish(false, "no live " + RoleName(acker) + " heard on " +
-                             bus::VendorName(config.topology().vendor()) + " domain " +
-                             std::to_string(config.topology().domain_id()) + " within " +
-                             std::to_string(timeout_s) + " s (is the run up? same config?)");
-
-  bus::ControlMsg c;
-  c.seq = node::Incarnation();  // microseconds since the epoch: unique per invocation
-  c.command = cmd;
-  c.suite = suite;
-  report.set_seq(c.seq);
-  if (!writer->Write(c)) return finish(false, "could not write Control");
-
-  for (;;) {
-    table.Drain();
-    const auto now = node::Clock::now();
-    std::vector<std::string> waiting;
-    report.clear_acks();
-    bool failed = false;
-    std::string failures;
-    for (int32_t id : ackers) {
-      const bus::MemberMsg* m = table.membership().Last(acker, id);
-      const bool alive = table.membership().Alive(acker, id, now);
-      // On stop, a member that has left (LEAVING, or silent: the best-effort
-      // LEAVING heartbeats can all be lost) has done what was asked.
-      const bool left_on_stop = cmd == ControlCommand::kStop && m != nullptr &&
-                                (m->state == bus::MemberState::kLeaving || !alive);
-      if (m != nullptr && (m->control_seq == c.seq || left_on_stop)) {
-        *report.add_acks() = ToStatus(*m, alive, table.membership().SilentMs(acker, id, now));
-        if (m->control_seq == c.seq && !m->control_ok) {
-          failed = true;
-          failures += " " + RoleName(acker) + " " + std::to_string(id) + ": " + m->control_note;
-        }
-      } else if (!alive && !(cmd == ControlCommand::kStop && m && m->state == bus::MemberState::kLeaving)) {
-        return finish(false, RoleName(acker) + " " + std::to_string(id) +
-                                 " went away before acknowledging");
-      } else {
-        waiting.push_back(RoleName(acker) + " " + std::to_string(id));
-      }
-    }
-    if (failed) return finish(false, "refused:" + failures);
-    bool done = waiting.empty();
-    if (done && cmd == ControlCommand::kStop) {
-      // A clean end: every member it heard has left (or is gone).
-      table.membership().ForEach(now, [&](const bus::MemberMsg& m, bool alive, int64_t) {
-        if (alive) {
-          done = false;
-          waiting.push_back(RoleName(m.role) + " " + std::to_string(m.id) + " (still running)");
-        }
-      });
-    }
-    if (done) return finish(true, "");
-    if (bus->woken()) return finish(false, "interrupted");
-    if (now >= deadline) {
-      std::string who;
-      for (const std::string& w : waiting) who += " " + w;
-      return finish(false, "no acknowledgement within " + std::to_string(timeout_s) +
-                               " s from" + who + " (a member busy in a long evaluation or "
-                               "update answers later; see its log)");
-    }
-    bus->WaitAny({table.reader()}, std::chrono::milliseconds(200));
-  }
+  return report.ok() ? 0 : 1;
 }
 
 }  // namespace uavloc::cli

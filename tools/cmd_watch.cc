@@ -2,10 +2,7 @@
 // every second (read-only: MapDelta, Observation and Member readers).
 //   uavloc watch --config F [--set k=v]... [--vendor V] --world-id W --out live.png|live.svg
 //                [--env E] [--every-ms MS] [--cells FILE]
-// The map is rebuilt from the agents' MapDeltas with the drones' own CRDT
-// (common/map/map_replica.h: per-(drone, cell) maximum), the paths from the
-// world's Observations; one replica per episode of env E, so the trailing
-// deltas of an episode that just ended still land in it. The picture is
+// The map is rebuilt from the wire as tools/map_watch.h says. The picture is
 // drawn like `uavloc render` (cell states, paths, starts) but without the
 // target: no message names its cell — the title says when it was found.
 // Each frame is written to a temporary file and renamed, so an image viewer
@@ -18,99 +15,20 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <optional>
 
 #include "common/node/node_runtime.h"
 #include "common/report/render.h"
 #include "tools/commands.h"
+#include "tools/map_watch.h"
 #include "tools/operating.h"
 
 namespace uavloc::cli {
 namespace {
 
-struct Episode {
-  MapReplica replica;
-  std::vector<std::vector<Cell>> paths;  // per drone, start first (as trainer/evaluate.cc)
-  int step = 0;                          // latest step seen
-  bool done = false, success = false;
-};
-
-class Watcher {
- public:
-  Watcher(int world_id, int env, int drones) : world_id_(world_id), env_(env), drones_(drones) {}
-
-  void OnObservation(const bus::ObservationMsg& m) {
-    if (m.world_id != world_id_ || m.drone_id >= drones_ || size_t(env_) >= m.reading.size())
-      return;
-    if (m.incarnation < incarnation_) return;  // a dead world's last words
-    if (m.incarnation > incarnation_) {        // a (re)started world: start afresh
-      incarnation_ = m.incarnation;
-      episodes_.clear();
-    }
-    tick_ = std::max(tick_, m.tick);
-    Record(m.drone_id, m.reading[size_t(env_)]);
-    for (const bus::EnvReset& r : m.reset)
-      if (r.env == env_) Record(m.drone_id, r.reading);
-  }
-
-  void OnDelta(const bus::MapDeltaMsg& m) {
-    if (m.world_id != world_id_ || m.incarnation != incarnation_) return;
-    for (const bus::EnvMapDelta& e : m.env) {
-      if (e.env != env_) continue;
-      auto it = episodes_.find(e.delta.episode);
-      if (it != episodes_.end()) {
-        it->second.replica.Merge(e.delta);
-      } else if (pending_.size() < 256) {
-        pending_.push_back(e.delta);  // its episode's first observation is still in flight
-      }
-    }
-  }
-
-  // The newest episode (nullptr before the first observation).
-  const Episode* Current(int64_t* id) const {
-    if (episodes_.empty()) return nullptr;
-    *id = episodes_.rbegin()->first;
-    return &episodes_.rbegin()->second;
-  }
-  int rows() const { return rows_; }
-  int cols() const { return cols_; }
-  int64_t tick() const { return tick_; }
-
- private:
-  void Record(int drone, const SensorReading& r) {
-    if (r.map_rows < 1 || r.map_cols < 1) return;
-    auto [it, fresh] = episodes_.try_emplace(r.episode);
-    Episode& ep = it->second;
-    if (fresh) {
-      rows_ = r.map_rows, cols_ = r.map_cols;
-      ep.replica.Reset(rows_, cols_, drones_, /*self=*/0, r.episode);
-      ep.paths.assign(size_t(drones_), {});
-      while (episodes_.size() > 2) episodes_.erase(episodes_.begin());
-      for (size_t i = 0; i < pending_.size();) {
-        if (pending_[i].episode == r.episode) {
-          ep.replica.Merge(pending_[i]);
-          pending_.erase(pending_.begin() + ptrdiff_t(i));
-        } else {
-          ++i;
-        }
-      }
-    }
-    ep.step = std::max(ep.step, r.step);
-    if (r.step == 0 || r.active) ep.paths[size_t(drone)].push_back(r.position);
-    if (r.done) ep.done = true, ep.success = r.success;
-  }
-
-  int world_id_, env_, drones_;
-  int64_t incarnation_ = -1, tick_ = -1;
-  int rows_ = 0, cols_ = 0;
-  std::map<int64_t, Episode> episodes_;
-  std::vector<MapDelta> pending_;
-};
-
-void WriteFrame(const Watcher& w, int world_id, int env, const std::string& out) {
+void WriteFrame(const MapWatch& w, int world_id, int env, const std::string& out) {
   int64_t id = 0;
-  const Episode* ep = w.Current(&id);
+  const WatchedEpisode* ep = w.Current(&id);
   if (ep == nullptr) return;
   Scenario s;  // only what the wire tells: the plan's size and the starts
   s.name = "world " + std::to_string(world_id);
@@ -135,9 +53,9 @@ void WriteFrame(const Watcher& w, int world_id, int env, const std::string& out)
     throw std::runtime_error(out + ": cannot rename " + tmp + " onto it");
 }
 
-void WriteCells(const Watcher& w, const std::string& path) {
+void WriteCells(const MapWatch& w, const std::string& path) {
   int64_t id = 0;
-  const Episode* ep = w.Current(&id);
+  const WatchedEpisode* ep = w.Current(&id);
   std::ofstream o(path);
   if (ep == nullptr) throw std::runtime_error("--cells: no episode of this env was seen");
   o << "episode " << id << " step " << ep->step << " rows " << w.rows() << " cols " << w.cols()
@@ -175,7 +93,7 @@ int RunWatch(int argc, char** argv) {
   auto obs_r = bus->Reader<bus::ObservationMsg>(bus::Topic::kObservation);
   auto delta_r = bus->Reader<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
   MemberTable members(config, *bus);
-  Watcher w(world_id, env, drones);
+  MapWatch w(world_id, env, drones);
   std::vector<bus::ObservationMsg> obs;
   std::vector<bus::MapDeltaMsg> deltas;
   auto drain = [&] {

@@ -15,6 +15,7 @@ int RunConfig(int argc, char** argv);   // tools/cmd_nodes.cc: print resolved co
 int RunGenSuites(int argc, char** argv);  // tools/cmd_gensuites.cc: regenerate world/suites
 int RunStatus(int argc, char** argv);   // tools/cmd_status.cc: who is in a running swarm
 int RunCtl(int argc, char** argv);      // tools/cmd_ctl.cc: pause, resume, checkpoint, eval, stop
+int RunServe(int argc, char** argv);   // tools/cmd_serve.cc: the live web page
 int RunWatch(int argc, char** argv);    // tools/cmd_watch.cc: the shared map from the wire
 
 }  // namespace uavloc::cli

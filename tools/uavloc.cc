@@ -26,6 +26,7 @@ const Command kCommands[] = {
     {"gen-suites", uavloc::cli::RunGenSuites, "regenerate the checked-in map suites"},
     {"status", uavloc::cli::RunStatus, "members of a running swarm (read-only)"},
     {"ctl", uavloc::cli::RunCtl, "pause, resume, checkpoint, eval or stop a running swarm"},
+    {"serve", uavloc::cli::RunServe, "a live web page of a running swarm (map, members, curves)"},
     {"watch", uavloc::cli::RunWatch, "draw a running world's shared map every second"},
 };
 
