@@ -132,7 +132,7 @@ add_subdirectory(bench)
 # --- uavloc serve's page (tools/web/index.html, docs/serve-api.md) ---
 # Compiled into the binary: tools/web/embed.cmake turns the page into the raw
 # string uavloc::cli::kWebPage in ${PROJECT_BINARY_DIR}/tools/web_page.h, again
-# whenever the page changes; tools/cmd_serve.cc includes "tools/web_page.h" (the
+# whenever the page changes; tools/web_server.cc includes "tools/web_page.h" (the
 # binary dir is on uavloc's include path, uavloc_target_defaults).
 set(UAVLOC_WEB_PAGE_H ${PROJECT_BINARY_DIR}/tools/web_page.h)
 add_custom_command(OUTPUT ${UAVLOC_WEB_PAGE_H}
