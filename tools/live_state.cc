@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "common/report/eval_format.h"
 
 namespace uavloc::cli {
 namespace {
@@ -49,6 +48,30 @@ std::string CellString(const MapReplica& r) {
     }
   }
   return s;
+}
+
+std::string Quoted(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c >= 0x20) out += char(c);
+  }
+  return out + "\"";
+}
+
+// One members-table row with numbers as numbers (protobuf's JSON printer
+// writes 64-bit integers as strings, which a page would have to parse).
+std::string MemberJson(const proto::MemberStatus& m) {
+  return "{\"role\":" + Quoted(m.role()) + ",\"id\":" + std::to_string(m.id()) +
+         ",\"world_id\":" + std::to_string(m.world_id()) +
+         ",\"drone_id\":" + std::to_string(m.drone_id()) + ",\"host\":" + Quoted(m.host()) +
+         ",\"pid\":" + std::to_string(m.pid()) + ",\"state\":" + Quoted(m.state()) +
+         ",\"policy_version\":" + std::to_string(m.policy_version()) +
+         ",\"heartbeat_age_ms\":" + std::to_string(m.heartbeat_age_ms()) +
+         ",\"progress\":" + std::to_string(m.progress()) + ",\"rate\":" + Num(m.rate()) +
+         ",\"dropped_invalid\":" + std::to_string(m.dropped_invalid()) +
+         ",\"dropped_other\":" + std::to_string(m.dropped_other()) +
+         ",\"gone\":" + (m.gone() ? "true" : "false") + "}";
 }
 
 std::string WorldJson(const MapWatch& w) {
@@ -169,7 +192,7 @@ std::string LiveState::SnapshotJson() const {
                     std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(up).count()) +
                     ",\"members\":[";
   const std::vector<proto::MemberStatus> rows = members_.Rows();
-  for (size_t i = 0; i < rows.size(); ++i) out += (i ? "," : "") + ProtoJson(rows[i]);
+  for (size_t i = 0; i < rows.size(); ++i) out += (i ? "," : "") + MemberJson(rows[i]);
   out += "],\"worlds\":[";
   for (size_t i = 0; i < watches_.size(); ++i) out += (i ? "," : "") + WorldJson(watches_[i]);
   const Curves& c = curves_;
