@@ -1,5 +1,7 @@
 #include "tools/control.h"
 
+#include <atomic>
+#include <chrono>
 #include <map>
 
 #include "common/node/node_runtime.h"
@@ -14,6 +16,20 @@ const std::map<std::string, ControlCommand> kCommandNames = {
     {"pause", ControlCommand::kPause},           {"resume", ControlCommand::kStart},
     {"checkpoint", ControlCommand::kCheckpoint}, {"eval", ControlCommand::kEval},
     {"stop", ControlCommand::kStop}};
+
+// Microseconds since the epoch, and above every seq this process sent before:
+// unique per command also when one process sends several (uavloc serve). A
+// repeated seq would be taken for the command a member already carried out.
+int64_t NextSeq() {
+  static std::atomic<int64_t> last{0};
+  const int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  int64_t prev = last.load();
+  int64_t next = std::max(now, prev + 1);
+  while (!last.compare_exchange_weak(prev, next)) next = std::max(now, prev + 1);
+  return next;
+}
 
 }  // namespace
 
@@ -68,7 +84,7 @@ proto::ControlReport SendControl(const proto::Config& config, bus::Bus& bus, Mem
                              std::to_string(timeout_s) + " s (is the run up? same config?)");
 
   bus::ControlMsg c;
-  c.seq = node::Incarnation();  // microseconds since the epoch: unique per invocation
+  c.seq = NextSeq();
   c.command = cmd;
   c.suite = suite;
   report.set_seq(c.seq);
