@@ -55,7 +55,12 @@ int RunServe(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  const proto::Config config = args.Resolve(web.control ? "ctl" : "monitor");
+  const proto::Config config = args.Resolve("monitor");
+  if (web.control && config.security().enabled())
+    throw std::invalid_argument(
+        "--control under DDS Security: the monitor identity serve reads with may not write "
+        "Control, and ctl's may not read the map (deploy/security/make_pki.sh); steer a secure "
+        "run with uavloc ctl");
   if (web.control) web.token = RandomToken();
 
   ToolBus bus(config, "uavloc-serve");
