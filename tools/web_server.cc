@@ -111,6 +111,8 @@ void WebServer::Routes() {
   s.set_keep_alive_max_count(100);
   s.set_keep_alive_timeout(5);
   s.set_payload_max_length(kMaxBody);
+  // Each event stream holds a worker thread: leave as many again for the rest.
+  s.new_task_queue = [] { return new httplib::ThreadPool(2 * kMaxStreams); };
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
     Refuse(res, 500, "internal error");
   });
