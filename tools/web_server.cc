@@ -152,6 +152,7 @@ void WebServer::Routes() {
         [this](bool) { streams_.fetch_sub(1); });
   });
   s.Post("/api/control", [this](const httplib::Request& req, httplib::Response& res) {
+    if (req.body.size() > kMaxBody) return Refuse(res, 413, "body over 1 KiB");  // chunked ones
     if (!options_.control)
       return Refuse(res, 403, "control is off (start uavloc serve with --control)");
     if (!SameToken(req.get_header_value("X-Uavloc-Token"), options_.token))
