@@ -155,3 +155,16 @@ if(UAVLOC_WITH_DDS)
   set_tests_properties(integration.operating_launch_inproc PROPERTIES TIMEOUT 120 RESOURCE_LOCK domain230)
 endif()
 # --- end of operator tools ---
+# --- uavloc serve under hostile HTTP (docs/serve-api.md) ---
+# serve_fuzz.sh: http_fuzz.py's 3000 seeded hostile requests at `uavloc serve
+# --control` beside decentralized evaluations (eval.sh's, on its domain 214,
+# one at a time with them): only refusals, no command without the token, no
+# world paused, each eval.json equal to uavloc eval's. Exit 77 without python3.
+if(UAVLOC_WITH_DDS)
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(serve_fuzz_${vendor} 214 serve_fuzz.sh ${vendor})
+    set_tests_properties(integration.serve_fuzz_${vendor} PROPERTIES TIMEOUT 240
+                         RESOURCE_LOCK domain214 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+# --- end of uavloc serve under hostile HTTP ---
