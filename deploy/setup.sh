@@ -17,6 +17,8 @@ PACKAGES=(
   iproute2 nftables  # multi-host tests: network namespaces, datagram loss (tests/integration/netns.sh)
   openssl libssl-dev tcpdump  # DDS Security: make_pki.sh, the bus's file checks, the capture test
   python3-minimal  # test helpers only (the capture checker, JSON checks); nothing in the product
+  libcpp-httplib-dev  # uavloc serve's HTTP server (tools/web_server.cc)
+  chromium chromium-driver python3-selenium  # the browser test of uavloc serve's page (tests/integration/serve.sh)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -155,6 +155,19 @@ if(UAVLOC_WITH_DDS)
   set_tests_properties(integration.operating_launch_inproc PROPERTIES TIMEOUT 120 RESOURCE_LOCK domain230)
 endif()
 # --- end of operator tools ---
+# --- uavloc serve in a browser (docs/serve-api.md) ---
+# serve.sh starts a two-drone training run and `uavloc serve --control`;
+# serve_browser.py drives headless Chromium (selenium) through the page. On the
+# operator tools' domain 230, one at a time with them; exit 77 = skipped where
+# chromium, chromedriver or python3-selenium are missing.
+if(UAVLOC_WITH_DDS)
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(serve_browser_${vendor} 230 serve.sh ${vendor})
+    set_tests_properties(integration.serve_browser_${vendor} PROPERTIES TIMEOUT 180
+                         RESOURCE_LOCK domain230 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+# --- end of uavloc serve in a browser ---
 # --- uavloc serve under hostile HTTP (docs/serve-api.md) ---
 # serve_fuzz.sh: http_fuzz.py's 3000 seeded hostile requests at `uavloc serve
 # --control` beside decentralized evaluations (eval.sh's, on its domain 214,
