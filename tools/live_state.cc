@@ -36,7 +36,8 @@ std::string CellString(const MapReplica& r) {
   for (int i = 0; i < r.rows() * r.cols(); ++i) s[size_t(i)] = char('0' + r.StateAt(i));
   for (int row = 0; row < r.rows(); ++row) {
     for (int col = 0; col < r.cols(); ++col) {
-      if (s[size_t(row * r.cols() + col)] < '2') continue;
+      // The replica's own state, not `s`: a '5' just written must not spread.
+      if (r.StateAt(row * r.cols() + col) < kVisited1) continue;
       for (int dr = -1; dr <= 1; ++dr) {
         for (int dc = -1; dc <= 1; ++dc) {
           const int rr = row + dr, cc = col + dc;
