@@ -41,7 +41,9 @@ int RunCtl(int argc, char** argv) {
 
   ToolBus bus(config, "uavloc-ctl");
   MemberTable table(config, *bus);
-  const proto::ControlReport report = SendControl(config, *bus, table, command, suite, timeout_s);
+  auto writer = bus->Writer<bus::ControlMsg>(bus::Topic::kControl);
+  const proto::ControlReport report =
+      SendControl(config, *bus, table, *writer, command, suite, timeout_s);
   if (json) {
     std::cout << ProtoJson(report) << std::endl;
   } else {

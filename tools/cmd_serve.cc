@@ -65,9 +65,18 @@ int RunServe(int argc, char** argv) {
 
   ToolBus bus(config, "uavloc-serve");
   LiveState state(config, *bus, web.control);
+  // Control's own member reader and writer, made once here: the serve loop
+  // keeps drawing while a command waits for its acknowledgements (on the web
+  // thread that received it; WebServer runs one command at a time).
+  std::unique_ptr<MemberTable> control_table;
+  std::unique_ptr<bus::TopicWriter<bus::ControlMsg>> control_writer;
+  if (web.control) {
+    control_table = std::make_unique<MemberTable>(config, *bus);
+    control_writer = bus->Writer<bus::ControlMsg>(bus::Topic::kControl);
+  }
   WebServer server(web, [&](const std::string& command) {
-    MemberTable table(config, *bus);  // its own reader: the serve loop keeps drawing meanwhile
-    return SendControl(config, *bus, table, command, "", DefaultControlTimeoutS(command));
+    return SendControl(config, *bus, *control_table, *control_writer, command, "",
+                       DefaultControlTimeoutS(command));
   });
   server.Publish(state.SnapshotJson());
   server.Start();

@@ -38,10 +38,10 @@ bool IsControlCommand(const std::string& command) { return kCommandNames.count(c
 int DefaultControlTimeoutS(const std::string& command) { return command == "eval" ? 300 : 30; }
 
 proto::ControlReport SendControl(const proto::Config& config, bus::Bus& bus, MemberTable& table,
+                                 bus::TopicWriter<bus::ControlMsg>& writer,
                                  const std::string& command, const std::string& suite,
                                  int timeout_s) {
   const ControlCommand cmd = kCommandNames.at(command);
-  auto writer = bus.Writer<bus::ControlMsg>(bus::Topic::kControl);
   const auto t0 = node::Clock::now();
   const auto deadline = t0 + std::chrono::seconds(timeout_s);
   proto::ControlReport report;
@@ -88,7 +88,7 @@ proto::ControlReport SendControl(const proto::Config& config, bus::Bus& bus, Mem
   c.command = cmd;
   c.suite = suite;
   report.set_seq(c.seq);
-  if (!writer->Write(c)) return Finish(false, "could not write Control");
+  if (!writer.Write(c)) return Finish(false, "could not write Control");
 
   for (;;) {
     table.Drain();

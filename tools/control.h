@@ -24,10 +24,13 @@ bool IsControlCommand(const std::string& command);
 // Default timeout: 30 s, eval 300 s (it evaluates a whole suite).
 int DefaultControlTimeoutS(const std::string& command);
 
-// Sends `command` (IsControlCommand) with `suite` (eval only) on `bus` and
-// waits up to `timeout_s` for the acknowledgements, hearing members through
-// `table`. The report says ok, or why not (timeout, refusal, nobody heard).
+// Sends `command` (IsControlCommand) with `suite` (eval only) through
+// `writer` (Topic::kControl on `bus`) and waits up to `timeout_s` for the
+// acknowledgements, hearing members through `table`. The report says ok, or
+// why not (timeout, refusal, nobody heard). The caller keeps writer and table
+// for as long as it sends: a long-lived process (serve) makes them once.
 proto::ControlReport SendControl(const proto::Config& config, bus::Bus& bus, MemberTable& table,
+                                 bus::TopicWriter<bus::ControlMsg>& writer,
                                  const std::string& command, const std::string& suite,
                                  int timeout_s);
 

@@ -44,7 +44,16 @@ void MapWatch::Record(int drone, const SensorReading& r) {
     ep.replica.Reset(rows_, cols_, drones_, /*self=*/0, r.episode);
     ep.paths.assign(size_t(drones_), {});
     ep.active.assign(size_t(drones_), 1);
-    while (episodes_.size() > 2) episodes_.erase(episodes_.begin());
+    // Keep the two newest episodes. A late first reading of an episode older
+    // than both is dropped, not kept: erasing the oldest would then free the
+    // very entry `ep` refers to (it did, under pause / resume).
+    while (episodes_.size() > 2) {
+      if (episodes_.begin() == it) {
+        episodes_.erase(it);
+        return;
+      }
+      episodes_.erase(episodes_.begin());
+    }
     for (size_t i = 0; i < pending_.size();) {
       if (pending_[i].episode == r.episode) {
         ep.replica.Merge(pending_[i]);

@@ -6,13 +6,7 @@
 #include <stdexcept>
 
 #include "tools/control.h"
-#if __has_include("tools/web_page.h")
 #include "tools/web_page.h"  // generated from tools/web/index.html (kWebPage)
-#else
-namespace uavloc::cli {
-inline constexpr const char* kWebPage = "<!doctype html><p>uavloc serve: page not built</p>";
-}
-#endif
 
 namespace uavloc::cli {
 namespace {
