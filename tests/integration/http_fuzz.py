@@ -240,18 +240,21 @@ class Fuzz:
             if r.random() < 0.6:
                 return "random bytes", data + b"\r\n\r\n", "refused", False, 0.3
             return "random bytes, half-closed", data, "refused", False, 0
-        if k < 0.16:  # a refused request, mutated
-            data = bytearray(self.refused_request())
-            for _ in range(r.randrange(1, 6)):
-                i = r.randrange(len(data))
-                op = r.random()
-                if op < 0.4:
-                    data[i] = r.getrandbits(8)
-                elif op < 0.7:
-                    del data[i]
-                else:
-                    data.insert(i, r.getrandbits(8))
-            return "mutated refused request", bytes(data), "refused", False, 0.3
+        if k < 0.16:  # a refused request, mutated (once in a blue moon into the right token: again)
+            data = None
+            while data is None or self.carries_token(data):
+                data = bytearray(self.refused_request())
+                for _ in range(r.randrange(1, 6)):
+                    i = r.randrange(len(data))
+                    op = r.random()
+                    if op < 0.4:
+                        data[i] = r.getrandbits(8)
+                    elif op < 0.7:
+                        del data[i]
+                    else:
+                        data.insert(i, r.getrandbits(8))
+                data = bytes(data)
+            return "mutated refused request", data, "refused", False, 0.3
         if k < 0.23:  # truncated: a strict prefix, then EOF
             full = r.choice([self.request("GET", "/api/state"), self.request("GET", "/"),
                              self.refused_request(), self.request("GET", "/api/events")])
