@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <cctype>
 #include <chrono>
 #include <stdexcept>
 
@@ -45,16 +46,28 @@ bool SameToken(const std::string& a, const std::string& b) {
   return diff == 0;
 }
 
-// {"command":"pause"} -> "pause"; "" when the body is not that shape. The
-// body is at most kMaxBody bytes (httplib answers 413 beyond).
+// {"command": "pause"} -> "pause"; "" when the body is not exactly that shape
+// (one object with one string member "command", whitespace allowed). The body
+// is at most kMaxBody bytes (httplib answers 413 beyond).
 std::string CommandOf(const std::string& body) {
-  const size_t key = body.find("\"command\"");
-  if (key == std::string::npos) return "";
-  const size_t colon = body.find(':', key + 9);
-  const size_t open = colon == std::string::npos ? colon : body.find('"', colon + 1);
-  const size_t close = open == std::string::npos ? open : body.find('"', open + 1);
+  size_t i = 0;
+  auto space = [&] {
+    while (i < body.size() && std::isspace(static_cast<unsigned char>(body[i]))) ++i;
+  };
+  auto expect = [&](const std::string& token) {
+    space();
+    if (body.compare(i, token.size(), token) != 0) return false;
+    i += token.size();
+    return true;
+  };
+  if (!expect("{") || !expect("\"command\"") || !expect(":") || !expect("\"")) return "";
+  const size_t close = body.find('"', i);
   if (close == std::string::npos) return "";
-  return body.substr(open + 1, close - open - 1);
+  const std::string command = body.substr(i, close - i);
+  i = close + 1;
+  if (!expect("}")) return "";
+  space();
+  return i == body.size() ? command : "";
 }
 
 }  // namespace
@@ -109,6 +122,14 @@ void WebServer::Routes() {
   s.new_task_queue = [] { return new httplib::ThreadPool(2 * kMaxStreams); };
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
     Refuse(res, 500, "internal error");
+  });
+  // cpp-httplib bounds each header line (8 KiB), not their sum: bound that here.
+  s.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    size_t bytes = req.method.size() + req.target.size();
+    for (const auto& [key, value] : req.headers) bytes += key.size() + value.size() + 4;
+    if (bytes <= kMaxHeaderBytes) return httplib::Server::HandlerResponse::Unhandled;
+    Refuse(res, 431, "request headers over " + std::to_string(kMaxHeaderBytes) + " bytes");
+    return httplib::Server::HandlerResponse::Handled;
   });
 
   s.Get("/", [](const httplib::Request&, httplib::Response& res) {

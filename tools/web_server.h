@@ -37,6 +37,7 @@ class WebServer {
   using ControlFn = std::function<proto::ControlReport(const std::string& command)>;
   static constexpr int kMaxStreams = 8;
   static constexpr size_t kMaxBody = 1024;
+  static constexpr size_t kMaxHeaderBytes = 8192;  // request line + headers
 
   WebServer(WebOptions options, ControlFn control);
   ~WebServer();  // stops and joins
