@@ -26,8 +26,9 @@ bus::ObservationMsg Reading(int drone, int64_t episode, int step, Cell at, bool 
 }
 
 // GIVEN drone 0's readings of episodes 1, 2 and 3 WHEN drone 1's first reading
-// of episode 1 arrives late THEN it is dropped (the two newest episodes stay,
-// episode 3 is current, untouched) instead of filling an entry just freed.
+// of episode 1 arrives late THEN it is dropped: the two newest episodes stay,
+// episode 3 is current, untouched. (The use-after-free this guarded against
+// left the same visible state; only valgrind or ASan would see it.)
 TEST(MapWatch, LateFirstReadingOfAnOldEpisodeIsDropped) {
   MapWatch w(/*world_id=*/0, /*env=*/0, /*drones=*/2);
   for (int64_t e = 1; e <= 3; ++e) w.OnObservation(Reading(0, e, 0, {1, int(e)}));

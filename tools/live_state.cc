@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/report/eval_format.h"
+
 
 namespace uavloc::cli {
 namespace {
@@ -51,22 +53,13 @@ std::string CellString(const MapReplica& r) {
   return s;
 }
 
-std::string Quoted(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c >= 0x20) out += char(c);
-  }
-  return out + "\"";
-}
-
 // One members-table row with numbers as numbers (protobuf's JSON printer
 // writes 64-bit integers as strings, which a page would have to parse).
 std::string MemberJson(const proto::MemberStatus& m) {
-  return "{\"role\":" + Quoted(m.role()) + ",\"id\":" + std::to_string(m.id()) +
+  return "{\"role\":" + JsonQuote(m.role()) + ",\"id\":" + std::to_string(m.id()) +
          ",\"world_id\":" + std::to_string(m.world_id()) +
-         ",\"drone_id\":" + std::to_string(m.drone_id()) + ",\"host\":" + Quoted(m.host()) +
-         ",\"pid\":" + std::to_string(m.pid()) + ",\"state\":" + Quoted(m.state()) +
+         ",\"drone_id\":" + std::to_string(m.drone_id()) + ",\"host\":" + JsonQuote(m.host()) +
+         ",\"pid\":" + std::to_string(m.pid()) + ",\"state\":" + JsonQuote(m.state()) +
          ",\"policy_version\":" + std::to_string(m.policy_version()) +
          ",\"heartbeat_age_ms\":" + std::to_string(m.heartbeat_age_ms()) +
          ",\"progress\":" + std::to_string(m.progress()) + ",\"rate\":" + Num(m.rate()) +
@@ -131,14 +124,14 @@ void LiveState::Drain() {
     for (const auto& m : deltas)
       if (m.world_id >= 0 && size_t(m.world_id) < watches_.size())
         watches_[size_t(m.world_id)].OnDelta(m);
-  while (stats_r_->Take(&stats, 64) > 0)
-    for (const auto& s : stats) OnStats(s);
   members_.Drain();
+  const bool eval = !TrainerHeard();  // once per drain: Rows() builds every member's row
+  while (stats_r_->Take(&stats, 64) > 0)
+    for (const auto& s : stats) OnStats(s, eval);
   MaybeAddPoint();
 }
 
-void LiveState::OnStats(const bus::EpisodeStatsMsg& s) {
-  const bool eval = !TrainerHeard();
+void LiveState::OnStats(const bus::EpisodeStatsMsg& s, bool eval) {
   for (const bus::EpisodeRecord& e : s.episodes) {
     if (s.drone_id >= 0) {  // an agent's return
       ++point_returns_;

@@ -35,7 +35,8 @@ class LiveState {
   struct Curves {
     std::vector<double> t_s, episodes, success, steps, ret, env_steps_per_s;
   };
-  void OnStats(const bus::EpisodeStatsMsg& s);
+  // eval: no trainer heard, so the worlds run a decentralized evaluation.
+  void OnStats(const bus::EpisodeStatsMsg& s, bool eval);
   void MaybeAddPoint();
   double EnvStepsPerSecond() const;
   bool TrainerHeard() const;

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -25,14 +26,21 @@ std::vector<std::string> SplitTabs(const std::string& line) {
   return out;
 }
 
-proto::Config TrainedConfig(const std::string& path) {
+// The config a model file was trained with; nullopt for a file without one.
+std::optional<proto::Config> TrainedConfigOf(const std::string& path) {
   proto::PolicyPb meta;
   LoadPolicyNetwork(path, &meta);
-  if (!meta.has_config())
+  if (!meta.has_config()) return std::nullopt;
+  return meta.config();
+}
+
+proto::Config TrainedConfig(const std::string& path) {
+  std::optional<proto::Config> config = TrainedConfigOf(path);
+  if (!config)
     throw std::invalid_argument(path +
                                 ": carries no training config (PolicyPb.config); give "
                                 "--config with the settings it was trained with");
-  return meta.config();
+  return *config;
 }
 
 }  // namespace
@@ -121,14 +129,13 @@ IndexRow FindBestModel(const std::string& task, int drones) {
 static void CheckTrainedAgainst(const proto::Config& config, const std::string& here,
                                 const std::vector<std::string>& files, bool force) {
   for (const std::string& file : files) {
-    proto::PolicyPb meta;
-    LoadPolicyNetwork(file, &meta);
-    if (!meta.has_config()) {  // nothing to check against: the given config is all there is
+    const std::optional<proto::Config> trained = TrainedConfigOf(file);
+    if (!trained) {  // nothing to check against: the given config is all there is
       std::cerr << "note: " << file << " carries no training config; running it with " << here
                 << " unchecked\n";
       continue;
     }
-    const TrainedEnvDiff d = CompareTrainedEnv(meta.config().env(), config.env());
+    const TrainedEnvDiff d = CompareTrainedEnv(trained->env(), config.env());
     if (!d.drone.empty() && !force)
       throw std::invalid_argument(
           "--policy " + file + " was trained as another drone than " + here + " describes (" +

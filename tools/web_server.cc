@@ -6,27 +6,12 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "common/report/eval_format.h"
 #include "tools/control.h"
 #include "tools/web_page.h"  // generated from tools/web/index.html (kWebPage)
 
 namespace uavloc::cli {
 namespace {
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\', out += char(c);
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += char(c);
-    }
-  }
-  return out + "\"";
-}
 
 void Json(httplib::Response& res, int status, const std::string& body) {
   res.status = status;
@@ -35,7 +20,7 @@ void Json(httplib::Response& res, int status, const std::string& body) {
 }
 
 void Refuse(httplib::Response& res, int status, const std::string& error) {
-  Json(res, status, "{\"ok\":false,\"error\":" + JsonString(error) + "}");
+  Json(res, status, "{\"ok\":false,\"error\":" + JsonQuote(error) + "}");
 }
 
 // Compares in time independent of where the strings first differ.
@@ -180,8 +165,8 @@ void WebServer::Routes() {
     if (!one.owns_lock()) return Refuse(res, 409, "another command is in progress");
     const proto::ControlReport r = control_(command);
     if (!r.ok()) return Refuse(res, 502, command + ": " + r.error());
-    Json(res, 200, "{\"ok\":true,\"command\":" + JsonString(command) + ",\"message\":" +
-                       JsonString(command + ": done in " + std::to_string(r.elapsed_ms()) + " ms") +
+    Json(res, 200, "{\"ok\":true,\"command\":" + JsonQuote(command) + ",\"message\":" +
+                       JsonQuote(command + ": done in " + std::to_string(r.elapsed_ms()) + " ms") +
                        "}");
   });
   // Known paths, other methods.

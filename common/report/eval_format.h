@@ -35,5 +35,8 @@ std::string EvalSummaryJson(const EvalSummary& summary);
 // key order and two processes print the same bytes for the same message
 // (tests/integration/eval.sh compares them). Every JSON uavloc prints.
 std::string ProtoJson(const google::protobuf::Message& m);
+// `s` as a JSON string literal, quotes included (", \ and control characters
+// escaped): for the few JSON texts that are not a message (uavloc serve's).
+std::string JsonQuote(const std::string& s);
 
 }  // namespace uavloc

@@ -23,3 +23,21 @@ expect_in() { grep -Eq -- "$2" "$1" || { tail -n 40 "$1" >&2; fail "$3 (no /$2/ 
 csv_rows() { [ -f "$1" ] && echo $(( $(wc -l < "$1") - 1 )) || echo 0; }
 # Last value of column NAME in a RunLog CSV.
 csv_last() { awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next } { v = $k } END { print v }' "$1"; }
+
+# Starts `uavloc serve ARGS... --control` in the background on a free loopback
+# port and reads its first line: sets serve_pid, serve_port, serve_url
+# (http://127.0.0.1:P/?token=T) and serve_token, or fails. (A race with another
+# process taking the port is caught too: serve then exits naming the port.)
+start_serve() {
+  serve_port="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
+  "$bin" serve "$@" --port "$serve_port" --control > "$tmp/serve.out" 2> "$tmp/serve.err" &
+  serve_pid=$!
+  for _ in $(seq 100); do
+    [ -s "$tmp/serve.out" ] || ! kill -0 "$serve_pid" 2>/dev/null && break
+    sleep 0.1
+  done
+  cat "$tmp/serve.out"
+  serve_url="$(head -n1 "$tmp/serve.out" | sed -nE 's|^uavloc serve: (http://127\.0\.0\.1:[0-9]+/\?token=[0-9a-f]{32}) \(control on: .*\)$|\1|p')"
+  [ -n "$serve_url" ] || { cat "$tmp/serve.err"; fail "no 'uavloc serve: URL?token=...' first line"; }
+  serve_token="${serve_url##*token=}"
+}

@@ -36,18 +36,8 @@ trap cleanup EXIT  # a failing check must not leave a run behind on the shared d
   --vendor "$vendor" --run-dir "$run" --grace 10 > "$tmp/launch.out" 2>&1 &
 launch_pid=$!
 
-# A free TCP port on loopback (a race with another process taking it is
-# caught below: serve then exits naming the port).
-port="$("$py" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
-"$bin" serve "${tool[@]}" --port "$port" --control > "$tmp/serve.out" 2> "$tmp/serve.err" &
-serve_pid=$!
-for _ in $(seq 100); do
-  [ -s "$tmp/serve.out" ] || ! kill -0 "$serve_pid" 2>/dev/null && break
-  sleep 0.1
-done
-cat "$tmp/serve.out"
-url="$(head -n1 "$tmp/serve.out" | sed -nE 's|^uavloc serve: (http://127\.0\.0\.1:[0-9]+/\?token=[0-9a-f]{32}) \(control on: .*\)$|\1|p')"
-[ -n "$url" ] || { cat "$tmp/serve.err"; fail "no 'uavloc serve: URL?token=...' first line"; }
+start_serve "${tool[@]}"
+url="$serve_url"
 "$py" -c 'import json, sys, urllib.request; json.load(urllib.request.urlopen(sys.argv[1], timeout=10))' \
   "${url%%\?*}api/state" || fail "GET /api/state gave no JSON"
 

@@ -41,16 +41,8 @@ cleanup() {
 }
 trap cleanup EXIT  # a failing check must not leave a run behind on the shared domain
 
-port="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
-"$bin" serve "${tool[@]}" --port "$port" --control > "$tmp/serve.out" 2> "$tmp/serve.err" &
-serve_pid=$!
-for _ in $(seq 100); do
-  [ -s "$tmp/serve.out" ] || ! kill -0 "$serve_pid" 2>/dev/null && break
-  sleep 0.1
-done
-cat "$tmp/serve.out"
-token="$(head -n1 "$tmp/serve.out" | sed -nE 's|^uavloc serve: http://127\.0\.0\.1:[0-9]+/\?token=([0-9a-f]{32}) \(control on: .*\)$|\1|p')"
-[ -n "$token" ] || { cat "$tmp/serve.err"; fail "no 'uavloc serve: URL?token=...' first line"; }
+start_serve "${tool[@]}"
+port="$serve_port" token="$serve_token"
 
 # Evaluations back to back until the fuzz is over (one takes a few seconds);
 # a paused world would hold its evaluation past the timeout.
