@@ -53,7 +53,7 @@ std::vector<std::string> PolicyFiles(const std::vector<std::string>& specs) {
 std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvConfig& env,
                                       uint64_t seed, bool deterministic) {
   if (auto p = MakeBaselinePolicy(spec, env, seed)) return p;
-  if (!IsPolicyFile(spec)) {
+  if (!std::filesystem::is_regular_file(spec)) {
     throw std::invalid_argument("--policy '" + spec + "': expected one of " + kBaselineNames +
                                 ", or a checkpoint / policy file (no such file)");
   }
