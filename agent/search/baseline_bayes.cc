@@ -25,6 +25,7 @@ class BayesPolicy final : public Policy {
  public:
   BayesPolicy(const proto::EnvConfig& env, uint64_t seed) : env_(env), rng_(seed) {}
   std::string name() const override { return "bayes"; }
+  std::unique_ptr<Policy> Clone() const override { return std::make_unique<BayesPolicy>(*this); }
 
   void Act(int envs, int drones, std::span<const DroneContext> ctx,
            std::span<int> actions) override {

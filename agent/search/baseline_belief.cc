@@ -141,6 +141,7 @@ class BeliefPolicy final : public Policy {
  public:
   BeliefPolicy(const proto::EnvConfig& env, uint64_t seed) : env_(env), rng_(seed) {}
   std::string name() const override { return "belief"; }
+  std::unique_ptr<Policy> Clone() const override { return std::make_unique<BeliefPolicy>(*this); }
 
   void Act(int envs, int drones, std::span<const DroneContext> ctx,
            std::span<int> actions) override {

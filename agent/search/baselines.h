@@ -9,6 +9,9 @@
 //             candidates per move), then walks to the nearest candidate;
 //   bayes     a grid posterior over the target's cell (ideal signal or the
 //             radio model, several or moving targets); plans like belief;
+//   rollout   one step of lookahead: simulates belief or bayes after each
+//             move on targets drawn from the drone's posterior, takes the
+//             move of least expected cost (multiagent rollout for swarms);
 //   oracle    reads the ground truth and follows a shortest path to the nearest
 //             localizing cell (a lower bound on steps; DESIGN §2 "oracle").
 // All are batched over envs x drones (row e * drones + d) and keep per-env
@@ -197,6 +200,10 @@ std::unique_ptr<Policy> MakeOraclePolicy(const proto::EnvConfig& env, uint64_t s
 // `bayes`: a Bayesian searcher on TargetPosterior (agent/search/target_posterior.h),
 // planned like `belief` (agent/search/baseline_bayes.cc).
 std::unique_ptr<Policy> MakeBayesPolicy(const proto::EnvConfig& env, uint64_t seed);
+// `rollout`: one step of lookahead on belief or bayes (env.rollout;
+// agent/search/baseline_rollout.cc). Throws std::invalid_argument naming the
+// env.rollout field that is out of range.
+std::unique_ptr<Policy> MakeRolloutPolicy(const proto::EnvConfig& env, uint64_t seed);
 
 // ------------------------------------------------------------ template bodies
 

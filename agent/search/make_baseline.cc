@@ -102,6 +102,7 @@ std::unique_ptr<Policy> MakeBaselinePolicy(const std::string& name, const proto:
   if (name == "belief") return MakeBeliefPolicy(env, seed);
   if (name == "oracle") return MakeOraclePolicy(env, seed);
   if (name == "bayes") return MakeBayesPolicy(env, seed);
+  if (name == "rollout") return MakeRolloutPolicy(env, seed);
   return nullptr;
 }
 

@@ -44,9 +44,14 @@ class Policy {
   // actions.size() == ctx.size() == envs * drones. Inactive drones' actions are ignored.
   virtual void Act(int envs, int drones, std::span<const DroneContext> ctx,
                    std::span<int> actions) = 0;
+  // A copy with the same memory (beliefs, generator state), deciding from
+  // here on exactly as this one would: what the `rollout` searcher simulates.
+  // nullptr for a policy that cannot be copied.
+  virtual std::unique_ptr<Policy> Clone() const { return nullptr; }
 };
 
-// "random", "frontier", "belief", "oracle" or "bayes"; nullptr for another name.
+// "random", "frontier", "belief", "oracle", "bayes" or "rollout" (env.rollout
+// its options); nullptr for another name.
 std::unique_ptr<Policy> MakeBaselinePolicy(const std::string& name, const proto::EnvConfig& env,
                                            uint64_t seed);
 
