@@ -1,6 +1,8 @@
 # uavloc — decentralized drone-swarm target localization with recurrent PPO over DDS.
 cmake_minimum_required(VERSION 3.22)
-project(uavloc LANGUAGES CXX)
+# The version is the package's (deploy/package.sh) and `uavloc --version`'s.
+project(uavloc VERSION 1.0.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -26,6 +28,10 @@ find_package(benchmark REQUIRED)
 # say so explicitly: training threads are ours (common/thread_pool.h, learner.threads),
 # and Eigen threads on top of them would fight them for the cores.
 add_compile_definitions(EIGEN_DONT_PARALLELIZE)
+# One Eigen ABI for every translation unit, whatever its instruction set: the NN
+# kernels are built once per x86-64 level and must pass matrices to and from
+# baseline code (cmake/nn_kernels.cmake explains why 64).
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=64 EIGEN_MAX_STATIC_ALIGN_BYTES=64)
 
 # Warnings as errors for project code only (generated code is compiled without).
 # -Wno-restrict: GCC 12 false positive on std::string concatenation at -O3 (GCC bug 105329).
@@ -82,9 +88,8 @@ endmacro()
 uavloc_library(uavloc_common common common/map common/sensing common/report)
 target_link_libraries(uavloc_common PUBLIC uavloc_proto Eigen3::Eigen PNG::PNG Threads::Threads)
 
-# Neural network and PPO maths (Eigen only).
-uavloc_library(uavloc_nn common/nn)
-target_link_libraries(uavloc_nn PUBLIC uavloc_proto Eigen3::Eigen)
+# Neural network and PPO maths (Eigen only): the kernels once per x86-64 level.
+include(cmake/nn_kernels.cmake)
 
 uavloc_library(uavloc_world world)
 target_link_libraries(uavloc_world PUBLIC uavloc_common)
@@ -142,3 +147,6 @@ add_custom_command(OUTPUT ${UAVLOC_WEB_PAGE_H}
   COMMENT "Embedding tools/web/index.html (uavloc serve's page) into tools/web_page.h" VERBATIM)
 target_sources(uavloc PRIVATE ${UAVLOC_WEB_PAGE_H})
 # --- end of uavloc serve's page ---
+
+# --- version, install rules and the Debian package (deploy/package.sh) ---
+include(cmake/package.cmake)

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Installs every Debian package uavloc needs (only what is missing; apt-get
 # update at most once) and builds into build/. Idempotent.
-# The build is tuned for this machine's CPU (-march=native: the binaries run
-# where they are built, and the LSTM update is ~3x faster than with SSE2);
-#   UAVLOC_NATIVE=0 deploy/setup.sh   builds portable binaries instead
-# (plain `cmake -B build` is portable too: option UAVLOC_NATIVE, default OFF).
+# The build is portable and as fast as a -march=native one: the NN kernels
+# are built for x86-64, x86-64-v3 (AVX2 + FMA) and x86-64-v4 (AVX-512) and
+# the loader picks the best this CPU has (cmake/nn_kernels.cmake; `uavloc
+# --version` names it);
+#   UAVLOC_NATIVE=1 deploy/setup.sh   tunes everything for this CPU instead
+# (binaries that may not run elsewhere; option UAVLOC_NATIVE, default OFF).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,6 +21,7 @@ PACKAGES=(
   python3-minimal  # test helpers only (the capture checker, JSON checks); nothing in the product
   libcpp-httplib-dev  # uavloc serve's HTTP server (tools/web_server.cc)
   chromium chromium-driver python3-selenium  # the browser test of uavloc serve's page (tests/integration/serve.sh)
+  dpkg-dev lintian debootstrap  # the Debian package and its install test (deploy/package.sh, tests/install/)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -31,7 +34,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-native=ON; [ "${UAVLOC_NATIVE:-1}" = "0" ] && native=OFF
+native=OFF; [ "${UAVLOC_NATIVE:-0}" = "1" ] && native=ON
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DUAVLOC_NATIVE=$native > build.log 2>&1 || { cat build.log; exit 1; }
 # Two cores: -j2 keeps the machine usable; the DDS-generated sources are the slow part.
 if ! cmake --build build -j"${UAVLOC_JOBS:-2}" >> build.log 2>&1; then

@@ -10,6 +10,7 @@
 #include "agent/learned/learned_policy.h"
 #include "agent/learned/trained_config.h"
 #include "common/config.h"
+#include "common/install_dir.h"
 
 namespace uavloc::cli {
 namespace fs = std::filesystem;
@@ -57,6 +58,11 @@ std::string DataRoot() {
     const fs::path root = (exe.parent_path() / "..").lexically_normal();
     if (fs::is_regular_file(root / kIndexPath, ec)) return root.string();
     tried = root.string() + ", ";
+  }
+  // An installed package (common/install_dir.h).
+  if (const fs::path share = InstalledDataDir(); !share.empty()) {
+    if (fs::is_regular_file(share / kIndexPath, ec)) return share.string();
+    tried += share.string() + ", ";
   }
 #ifdef UAVLOC_SOURCE_DIR
   if (fs::is_regular_file(fs::path(UAVLOC_SOURCE_DIR) / kIndexPath, ec)) return UAVLOC_SOURCE_DIR;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "tools/commands.h"
+#include "tools/version.h"
 
 namespace {
 
@@ -31,7 +32,7 @@ const Command kCommands[] = {
 };
 
 void Usage() {
-  std::cerr << "usage: uavloc <command> [options]   (uavloc <command> --help)\n";
+  std::cerr << "usage: uavloc <command> [options]   (uavloc <command> --help; uavloc --version)\n";
   for (const auto& c : kCommands) std::cerr << "  " << c.name << "\t" << c.help << "\n";
 }
 
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
     Usage();
     return argc < 2 ? 2 : 0;
   }
+  if (!std::strcmp(argv[1], "--version")) return uavloc::cli::PrintVersion();
   for (const auto& c : kCommands) {
     if (std::string(argv[1]) != c.name) continue;
     try {

@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/install_dir.h"
 #include "common/map/map_io.h"
 #include "common/map/shortest_path.h"
 #include "common/map/suite_io.h"
@@ -165,6 +166,12 @@ std::string SuitesDir() {
     const fs::path p = (exe.parent_path() / ".." / "world" / "suites").lexically_normal();
     if (fs::is_directory(p, ec)) return p.string();
     tried = p.string() + ", ";
+  }
+  // An installed package (common/install_dir.h).
+  if (const fs::path share = InstalledDataDir(); !share.empty()) {
+    const fs::path p = share / "world" / "suites";
+    if (fs::is_directory(p, ec)) return p.string();
+    tried += p.string() + ", ";
   }
 #ifdef UAVLOC_SOURCE_DIR
   const fs::path src = fs::path(UAVLOC_SOURCE_DIR) / "world" / "suites";

@@ -5,6 +5,8 @@
 #include <system_error>
 #include <vector>
 
+#include "common/install_dir.h"
+
 namespace uavloc::bus {
 
 std::string FindDdsConfigFile(const std::string& file) {
@@ -16,6 +18,8 @@ std::string FindDdsConfigFile(const std::string& file) {
     dirs.push_back(exe.parent_path() / ".." / "deploy" / "dds");
     dirs.push_back(exe.parent_path() / ".." / ".." / "deploy" / "dds");
   }
+  // An installed package (common/install_dir.h).
+  if (const fs::path share = InstalledDataDir(); !share.empty()) dirs.push_back(share / "deploy" / "dds");
 #ifdef UAVLOC_SOURCE_DIR
   dirs.push_back(fs::path(UAVLOC_SOURCE_DIR) / "deploy" / "dds");
 #endif
