@@ -58,6 +58,12 @@ install(FILES ${pkg}/uavloc.env DESTINATION /etc/uavloc)
 
 # Debian's documentation rules: copyright and a gzipped changelog (gzip -n: no
 # time stamp, so two builds of one commit give the same package).
+# The changelog's date is the commit's (the same package text for one commit).
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} log -1 --format=%aD
+                OUTPUT_VARIABLE UAVLOC_CHANGELOG_DATE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT UAVLOC_CHANGELOG_DATE)
+  string(TIMESTAMP UAVLOC_CHANGELOG_DATE "%a, %d %b %Y %H:%M:%S +0000" UTC)
+endif()
 configure_file(${PROJECT_SOURCE_DIR}/deploy/debian/changelog.in ${pkg}/changelog @ONLY)
 execute_process(COMMAND gzip -n -9 -f -k ${pkg}/changelog)
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/debian/copyright ${pkg}/changelog.gz
@@ -68,14 +74,18 @@ install(FILES ${PROJECT_SOURCE_DIR}/deploy/debian/copyright ${pkg}/changelog.gz
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME uavloc)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
-set(CPACK_PACKAGE_CONTACT "uavloc maintainers <uavloc@localhost>")
+# The repository's maintainers (its commits' address); override for your own builds.
+set(UAVLOC_PACKAGE_MAINTAINER "Uavloc maintainers <maintainers@users.noreply.uavloc.example>"
+    CACHE STRING "Maintainer field of the Debian package")
+set(CPACK_PACKAGE_CONTACT "${UAVLOC_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "drone swarm radio-target search with recurrent PPO over DDS")
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "drone swarm radio-target search with recurrent PPO over DDS
- uavloc runs a swarm of drones that find a radio-emitting target in a
- GNSS-denied building: a world (simulator), one agent per drone and a
- trainer, talking over Fast DDS or Cyclone DDS. This package holds the one
- uavloc command, its NN kernels for each x86-64 level, the shipped models,
- configs, map suites and DDS profiles, and systemd units for each process.")
+# The extended description (cpack indents it under the summary line).
+set(CPACK_PACKAGE_DESCRIPTION "uavloc runs a swarm of drones that find a radio-emitting target in a
+GNSS-denied building: a world (simulator), one agent per drone and a
+trainer, talking over Fast DDS or Cyclone DDS. This package holds the one
+uavloc command, its NN kernels for each instruction-set level, the shipped
+models, configs, map suites and DDS profiles, and systemd units for each
+process.")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

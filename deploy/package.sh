@@ -67,7 +67,7 @@ deb="$(ls "$out"/uavloc_*_"$arch".deb)"
 echo "package: $(dpkg-deb -f "$deb" Package Version Architecture Depends | tr '\n' ' ')"
 if [ $lint = 1 ]; then
   # Errors fail; warnings and notes are printed for the reader.
-  lintian --fail-on error --no-tag-display-limit "$deb" || die "lintian reports errors on $deb"
+  lintian --fail-on error --tag-display-limit 0 "$deb" || die "lintian reports errors on $deb"
   echo "package: lintian: no errors"
 fi
 echo "$deb"

@@ -100,6 +100,10 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(supervise_trainer_restart 232 supervise.sh trainer)
   uavloc_integration(supervise_give_up 232 supervise.sh give-up)
   uavloc_integration(systemd_units 0 systemd_units.sh)
+  # The NN kernels per x86-64 level (cmake/nn_kernels.cmake): level chosen, reported,
+  # bit-identical on one level, within rounding across levels. No DDS.
+  uavloc_integration(kernel_levels 0 kernel_levels.sh)
+  set_tests_properties(integration.kernel_levels PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
   set_tests_properties(integration.supervise_agent_restart integration.supervise_trainer_restart
     integration.supervise_give_up integration.systemd_units PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77)
   set_tests_properties(integration.supervise_trainer_restart integration.supervise_give_up
