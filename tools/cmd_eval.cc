@@ -9,8 +9,11 @@
 // --config a model runs with the env it was trained with. The helpers below
 // (maps and policy from the command line) are shared with tools/cmd_render.cc.
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 
 #include "agent/search/baselines.h"
@@ -81,6 +84,28 @@ std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int dron
   return scenarios;
 }
 
+// Progress on stderr for a long evaluation: after 10 s, every 10 s, the
+// episodes finished, their rate and the time left at that rate.
+EvalProgress ProgressLine(const std::string& what) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  auto next = std::make_shared<double>(10.0);
+  return [what, start, next](int finished, int total) {
+    const double s = std::chrono::duration<double>(Clock::now() - start).count();
+    if (s < *next || finished >= total) return;
+    *next = s + 10.0;
+    char line[160];
+    const double rate = finished / s;
+    if (finished > 0) {
+      std::snprintf(line, sizeof line, "%d / %d episodes, %.0f s, %.2f episodes/s, ETA %.0f s",
+                    finished, total, s, rate, (total - finished) / rate);
+    } else {
+      std::snprintf(line, sizeof line, "%d / %d episodes, %.0f s", finished, total, s);
+    }
+    std::cerr << what << ": " << line << "\n";
+  };
+}
+
 // Renders episode results of `report` (record_paths) as DIR/<scenario>.png.
 void RenderEpisodes(const std::string& dir, const std::vector<Scenario>& scenarios,
                     const EvalReport& report, const proto::EnvConfig& env) {
@@ -101,7 +126,7 @@ int RunEval(int argc, char** argv) {
   std::vector<std::string> policy_specs, maps, sets;
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
-  bool json = false, delta_stats = false, force_config = false;
+  bool json = false, delta_stats = false, force_config = false, timing = false;
   app.add_option("--policy", policy_specs,
                  std::string("baselines (") + kBaselineNames +
                      ") and/or checkpoint / policy files; one table row each; `best`: the "
@@ -118,6 +143,8 @@ int RunEval(int argc, char** argv) {
   app.add_option("--drones", drones, "drones per env (default: config topology.drones_per_world)")
       ->check(CLI::Range(1, kMaxDronesPerWorld));
   app.add_flag("--json", json, "print one JSON object instead of the table");
+  app.add_flag("--timing", timing,
+               "also print the wall time per decision per drone inside the policy");
   app.add_flag("--delta-stats", delta_stats,
                "also print MapDelta bytes per drone and tick and drone-drone crashes");
   app.add_option("--config", config_path, "experiment config (text-format proto)");
@@ -163,8 +190,10 @@ int RunEval(int argc, char** argv) {
   for (const std::string& spec : policy_specs)
     policies.push_back(MakeCliPolicy(spec, config.env(), s, config.eval().deterministic()));
   std::vector<EvalReport> reports;
-  for (auto& policy : policies)
-    reports.push_back(Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty()));
+  for (auto& policy : policies) {
+    reports.push_back(Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty(),
+                               ProgressLine("eval " + policy->name())));
+  }
   if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, reports[0], config.env());
 
   std::string maps_joined;
@@ -175,6 +204,14 @@ int RunEval(int argc, char** argv) {
     std::cout << "maps: " << maps_joined << "\n" << FormatEvalTable(reports);
     for (const EvalReport& report : reports)
       std::cout << "\nper layout (" << report.policy << "):\n" << FormatLayoutTable(report);
+  }
+  if (timing) {
+    // docs/rollout.md: what a decision costs (wall time inside Policy::Act).
+    for (const EvalReport& r : reports) {
+      std::cout << "timing " << r.policy << ": drones " << r.drones << ", ms per decision per drone "
+                << 1e3 * r.decide_seconds / double(std::max<int64_t>(1, r.decisions))
+                << ", decisions " << r.decisions << "\n";
+    }
   }
   if (delta_stats) {
     // docs/swarm-scaling.md: what the exchange weighs and which crashes remain.

@@ -9,12 +9,14 @@
 // plus a Wilson 95% interval, steps / oracle, crashes and redundancy.
 #include "trainer/evaluate.h"
 
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <random>
 #include <stdexcept>
 
 #include "agent/learned/delta_exchange.h"
+#include "agent/search/baselines.h"
 #include "agent/view/drone_view.h"
 #include "common/map/shortest_path.h"
 #include "world/suites.h"
@@ -30,7 +32,8 @@ constexpr uint64_t kEvalSeed = 0x5eed0e7a1ULL;
 }  // namespace
 
 EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int drones,
-                    const proto::EnvConfig& env, bool record_paths) {
+                    const proto::EnvConfig& env, bool record_paths,
+                    const EvalProgress& progress) {
   if (drones < 1) throw std::invalid_argument("Evaluate: drones must be >= 1");
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
@@ -104,7 +107,11 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
                   &scenarios[size_t(e)], {}, unfound[e]};
       }
     }
+    for (const DroneContext& c : ctx) report.decisions += Decides(c);
+    const auto act_start = std::chrono::steady_clock::now();
     policy.Act(envs, drones, ctx, actions);
+    report.decide_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - act_start).count();
     for (int e = 0; e < envs; ++e) {
       World& w = worlds[e];
       if (w.done()) continue;
@@ -135,6 +142,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         res.redundancy = moves[e] > 0 ? double(revisits[e]) / double(moves[e]) : 0.0;
       }
     }
+    if (progress) progress(envs - running, envs);
   }
   SummarizeReport(&report);
   return report;

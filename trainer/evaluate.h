@@ -3,6 +3,7 @@
 // interval, steps / oracle, crashes and redundancy, overall and per layout.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,9 +14,14 @@
 
 namespace uavloc {
 
+// Called after every batch step with the episodes finished so far and the
+// total (for progress lines).
+using EvalProgress = std::function<void(int finished, int total)>;
+
 // All scenarios run as one batch (one env each), without auto-reset.
 EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int drones,
-                    const proto::EnvConfig& env, bool record_paths = false);
+                    const proto::EnvConfig& env, bool record_paths = false,
+                    const EvalProgress& progress = {});
 
 // The scenarios a training run evaluates on: `suite` (a name or path; empty =
 // the config's eval.suite) as `uavloc eval --drones N` loads it for the

@@ -55,6 +55,11 @@ struct EvalReport {
   // DeltaExchange::payload_bytes of all envs, and drone ticks (drones x steps).
   CrashKinds crash_kinds;
   int64_t delta_bytes = 0, drone_ticks = 0;
+  // In-process only (uavloc eval --timing): wall seconds inside Policy::Act
+  // and the drone decisions made there (rows of flying drones), so
+  // decide_seconds / decisions is the time per decision per drone.
+  double decide_seconds = 0;
+  int64_t decisions = 0;
 };
 
 EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);

@@ -1,0 +1,223 @@
+// RolloutSim (agent/search/rollout_sim.h).
+#include "agent/search/rollout_sim.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/sensing/signal.h"
+
+namespace uavloc {
+
+void RolloutSim::Begin(const proto::EnvConfig& env, const Policy& base,
+                       const TargetPosterior& post, std::span<const Cell> drones, int left,
+                       int targets, bool sweep, std::mt19937_64& rng) {
+  env_ = &env;
+  base_ = &base;
+  post_ = &post;
+  sweep_ = sweep;
+  drones_ = int(drones.size());
+  scenario_.starts.assign(drones.begin(), drones.end());
+  proto::EnvConfig sim = env;
+  const proto::RolloutConfig& o = env.rollout();
+  sim.set_max_steps(std::min(sweep ? o.sweep_horizon() : o.horizon(), left));
+  sim.set_targets(targets);
+  if (sweep) {  // nothing is heard, nothing localized: SweepCost listens itself
+    sim.mutable_signal()->set_weak_radius(1e-3f);
+    sim.mutable_signal()->set_noise_std(0);
+    sim.mutable_detection()->set_near_range(-1);
+    sim.mutable_detection()->set_los_range(-1);
+  }
+  world_.emplace(sim);
+  if (sweep) {
+    placements_.assign(1, {});
+    weight_.assign(1, 1.0);
+    exact_ = true;
+  } else {
+    DrawPlacements(targets, rng);
+  }
+  noise_seed_ = rng();
+}
+
+void RolloutSim::DrawPlacements(int targets, std::mt19937_64& rng) {
+  const TargetPosterior& post = *post_;
+  const int n = post.rows() * post.cols(), samples = env_->rollout().samples();
+  // Few cells left (the ideal signal's candidates): each of them once,
+  // weighted by its probability — the exact expectation instead of a sample.
+  if (targets == 1 && post.CountsViolations() && post.TopCount() <= samples) {
+    placements_.clear();
+    weight_.clear();
+    double top = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!post.IsTop(i)) continue;
+      placements_.push_back({{i / post.cols(), i % post.cols()}});
+      weight_.push_back(post.P(i));
+      top += post.P(i);
+    }
+    for (double& w : weight_) w /= top;
+    exact_ = true;
+    return;
+  }
+  cumulative_.resize(size_t(n));
+  double total = 0;
+  for (int i = 0; i < n; ++i) cumulative_[size_t(i)] = total += post.P(i);
+  placements_.assign(size_t(samples), {});
+  weight_.assign(size_t(samples), 1.0 / samples);
+  exact_ = false;
+  for (std::vector<Cell>& place : placements_) {
+    for (int t = 0; t < targets; ++t) {
+      for (int tries = 0; tries < 64; ++tries) {  // distinct cells per placement
+        const double u = std::uniform_real_distribution<double>(0, total)(rng);
+        const int i = std::min(
+            n - 1, int(std::upper_bound(cumulative_.begin(), cumulative_.end(), u) -
+                       cumulative_.begin()));
+        const Cell c{i / post.cols(), i % post.cols()};
+        if (std::find(place.begin(), place.end(), c) != place.end()) continue;
+        place.push_back(c);
+        break;
+      }
+    }
+  }
+}
+
+void RolloutSim::SetBuilding(const MapReplica& replica) {
+  replica_ = &replica;
+  Grid& grid = scenario_.grid;
+  grid = Grid(replica.rows(), replica.cols());
+  for (int i = 0; i < grid.size(); ++i)
+    if (replica.StateAt(i) == kObstacle) grid.SetObstacle(grid.CellAt(i), true);
+  dist_.clear();
+  if (sweep_) return;
+  for (const std::vector<Cell>& place : placements_) {
+    for (Cell target : place) {
+      LocalizingCells(grid, target, env_->detection(), &localizing_);
+      sources_.clear();
+      for (int i : localizing_) sources_.push_back(grid.CellAt(i));
+      BfsDistances(grid, sources_, &bfs_);
+      dist_.push_back(bfs_.dist);
+    }
+  }
+}
+
+void RolloutSim::Costs(std::span<const int> first, std::vector<double>* cost) {
+  cost->resize(placements_.size());
+  for (int k = 0; k < placements(); ++k)
+    (*cost)[size_t(k)] = sweep_ ? SweepCost(first) : Simulate(k, first);
+}
+
+template <class Stop, class AfterStep>
+void RolloutSim::Fly(std::span<const int> first, Stop&& stop, AfterStep&& after_step) {
+  World& world = *world_;
+  world.Reset(scenario_, drones_, 0);
+  sim_actions_.assign(first.begin(), first.end());
+  const std::unique_ptr<Policy> base = base_->Clone();
+  world.Step(sim_actions_);
+  after_step();
+  sim_ctx_.resize(size_t(drones_));
+  while (!world.done() && !stop()) {
+    for (int k = 0; k < drones_; ++k)
+      sim_ctx_[size_t(k)] = {&world.readings()[size_t(k)], replica_, {}, false, nullptr, {}, {}};
+    base->Act(1, drones_, sim_ctx_, sim_actions_);
+    world.Step(sim_actions_);
+    after_step();
+  }
+}
+
+double RolloutSim::Simulate(int sample, std::span<const int> first) {
+  const std::vector<Cell>& place = placements_[size_t(sample)];
+  if (place.empty()) return 0;
+  scenario_.target = place[0];
+  scenario_.extra_targets.assign(place.begin() + 1, place.end());
+  noise_.seed(noise_seed_ + uint64_t(sample));  // the same draws for every move
+  World& world = *world_;
+  world.SetRng(&noise_);
+  Fly(first, [] { return false; }, [] {});
+  const proto::RolloutConfig& o = env_->rollout();
+  const double cost = world.step() + o.crash_penalty() * world.crashes();
+  if (world.success()) return cost;
+  double to_go = 0;
+  const int targets = int(place.size());
+  for (int t = 0; t < targets; ++t) {
+    if (world.found_step()[size_t(t)] >= 0) continue;
+    const std::vector<int>& dist = dist_[size_t(sample) * targets + t];
+    const Cell now = world.target_cells()[size_t(t)];
+    int nearest = -1;
+    for (int k = 0; k < drones_; ++k) {
+      if (!world.active()[size_t(k)]) continue;
+      const Cell p = world.positions()[size_t(k)];
+      // A moving target has left its placement: Chebyshev moves to where it is.
+      const int moves = env_->target_speed() > 0
+                            ? std::max(std::abs(p.row - now.row), std::abs(p.col - now.col))
+                            : dist[size_t(scenario_.grid.Index(p))];
+      if (moves >= 0 && (nearest < 0 || moves < nearest)) nearest = moves;
+    }
+    if (nearest < 0) return cost + env_->max_steps();  // nobody left who can reach it
+    to_go = std::max(to_go, double(nearest));
+  }
+  return cost + o.cost_to_go_scale() * to_go;
+}
+
+double RolloutSim::SweepCost(std::span<const int> first) {
+  const TargetPosterior& post = *post_;
+  const Grid& grid = scenario_.grid;
+  const int n = grid.size();
+  // Nothing to hear (the simulated signal has a radius of 1e-3): the target
+  // sits on a known wall if there is one, else under the first drone.
+  scenario_.target = scenario_.starts[0];
+  for (int i = 0; i < n; ++i)
+    if (grid.raw()[size_t(i)]) scenario_.target = grid.CellAt(i);
+  scenario_.extra_targets.clear();
+  heard_.assign(size_t(n), -1);
+  extra_.assign(size_t(n), 0.f);
+  int unheard = 0;  // candidate cells not heard yet: the simulation stops at 0
+  for (int i = 0; i < n; ++i) unheard += post.P(i) > 0;
+  const proto::DetectionConfig& det = env_->detection();
+  const double weak = env_->signal().weak_radius();
+  const int box = int(std::ceil(std::max<double>(weak, det.los_range())));
+  World& world = *world_;
+  world.SetRng(nullptr);
+  // Every candidate a drone would hear (s > 0: closer than weak_radius) or
+  // localize at this step, the first time.
+  auto listen = [&] {
+    for (int k = 0; k < drones_; ++k) {
+      if (!world.active()[size_t(k)]) continue;
+      const Cell p = world.positions()[size_t(k)];
+      for (int r = std::max(0, p.row - box); r <= std::min(grid.rows() - 1, p.row + box); ++r) {
+        for (int c = std::max(0, p.col - box); c <= std::min(grid.cols() - 1, p.col + box); ++c) {
+          const int i = r * grid.cols() + c;
+          if (heard_[size_t(i)] >= 0 || post.P(i) <= 0) continue;
+          const double d = Distance(p, {r, c});
+          const bool found = d <= det.los_range() && Localizes(grid, p, {r, c}, det);
+          if (!found && d >= weak) continue;
+          heard_[size_t(i)] = world.step();
+          if (!found) {
+            const int chebyshev = std::max(std::abs(r - p.row), std::abs(c - p.col));
+            extra_[size_t(i)] = float(std::max(0, chebyshev - 1));
+          }
+          --unheard;
+        }
+      }
+    }
+  };
+  Fly(first, [&] { return unheard == 0; }, listen);
+  // Cells not heard within the horizon: from where the drones ended.
+  sources_.clear();
+  for (int k = 0; k < drones_; ++k)
+    if (world.active()[size_t(k)]) sources_.push_back(world.positions()[size_t(k)]);
+  BfsDistances(grid, sources_, &bfs_);
+  const proto::RolloutConfig& o = env_->rollout();
+  double cost = 0, mass = 0;
+  for (int i = 0; i < n; ++i) {
+    const double p = post.P(i);
+    if (p <= 0) continue;
+    mass += p;
+    if (heard_[size_t(i)] >= 0) {
+      cost += p * (heard_[size_t(i)] + extra_[size_t(i)]);
+    } else {
+      const int dist = sources_.empty() ? -1 : bfs_.dist[size_t(i)];
+      cost += p * (world.step() + (dist >= 0 ? o.cost_to_go_scale() * dist : env_->max_steps()));
+    }
+  }
+  return (mass > 0 ? cost / mass : 0) + o.crash_penalty() * world.crashes();
+}
+
+}  // namespace uavloc
