@@ -140,8 +140,11 @@ bool ParseUtc(const std::string& s, std::time_t* out) {
 void CheckPermissions(const std::string& path, const std::string& xml, X509* cert) {
   Bio mem(BIO_new(BIO_s_mem()));
   X509_NAME_print_ex(mem.get(), X509_get_subject_name(cert), 0, XN_FLAG_RFC2253);
+  // Length first, in its own statement: as two arguments of one call the order
+  // is unspecified, and aarch64's GCC read `data` before BIO_get_mem_data set it.
   char* data = nullptr;
-  const std::string subject(data, size_t(BIO_get_mem_data(mem.get(), &data)));
+  const long length = BIO_get_mem_data(mem.get(), &data);
+  const std::string subject(data, size_t(length));
   const std::string granted = Element(xml, "subject_name");
   if (WithoutSpaces(granted) != WithoutSpaces(subject))
     Fail(path, "grants subject '" + granted + "', but the certificate's subject is '" + subject +

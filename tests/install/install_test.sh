@@ -47,8 +47,15 @@ phase() { echo "install_test: [$((SECONDS - t0)) s] $*"; }
 fail() { echo "install_test: FAIL: $*" >&2; exit 1; }
 
 phase "debootstrap bookworm (minbase) from $mirror into $root"
-debootstrap --variant=minbase bookworm "$root" "$mirror" > "$root.debootstrap.log" 2>&1 ||
-  { tail -20 "$root.debootstrap.log"; fail "debootstrap"; }
+# Twice at most: a download from the registry fails now and then (seen once here,
+# with no message from debootstrap); the second try starts from an empty root.
+for try in 1 2; do
+  debootstrap --variant=minbase bookworm "$root" "$mirror" > "$root.debootstrap.log" 2>&1 && break
+  tail -5 "$root.debootstrap.log"
+  [ $try = 1 ] || { rm -f "$root.debootstrap.log"; fail "debootstrap (twice)"; }
+  phase "debootstrap failed; once more"
+  rm -rf --one-file-system "${root:?}"/* 
+done
 rm -f "$root.debootstrap.log"
 # The same suites as this machine (updates, security): the package was linked
 # against them.
@@ -91,7 +98,10 @@ in_root uavloc-launch "${dds[@]}" --vendor "$vendor" --checkpoint "$model" --eva
   --limit "$limit" --run-dir /tmp/launch > "$root/tmp/launch.out" 2>&1 ||
   { tail -30 "$root/tmp/launch.out"; fail "uavloc-launch"; }
 tail -5 "$root/tmp/launch.out"
-in_root uavloc eval "${dds[@]}" --policy "$model" --maps test --limit "$limit" --json > "$root/tmp/inproc.json" ||
+# --force-config as integration.decentralized_eval: the shipped config has
+# options (drone-cell masks, shared readings) two_drones.pb was trained without,
+# and the DDS run above used the config as it is.
+in_root uavloc eval "${dds[@]}" --force-config --policy "$model" --maps test --limit "$limit" --json > "$root/tmp/inproc.json" ||
   fail "uavloc eval $model"
 echo "dds:     $(cut -c1-160 "$root/tmp/launch/eval.json")"
 echo "inproc:  $(cut -c1-160 "$root/tmp/inproc.json")"
