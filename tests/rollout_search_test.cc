@@ -1,0 +1,167 @@
+// The `rollout` searcher (agent/search/baseline_rollout.cc, rollout_sim.h): its
+// option errors, that it never reads the ground truth, that threads change
+// nothing, that it flies without crashing with each base searcher, and that
+// it flies as its base where no move saves enough.
+#include <gtest/gtest.h>
+
+#include "agent/search/baselines.h"
+#include "common/map/map_io.h"
+#include "trainer/evaluate.h"
+
+namespace uavloc {
+namespace {
+
+Scenario MakeScenario(const std::string& name, const std::vector<std::string>& rows, Cell target,
+                      std::vector<Cell> starts, std::vector<Cell> extra = {}) {
+  Scenario s;
+  s.name = s.layout = name;
+  s.grid = ParseLayoutRows(rows, name);
+  s.target = target;
+  s.starts = std::move(starts);
+  s.extra_targets = std::move(extra);
+  return s;
+}
+
+std::vector<Scenario> RoomsWithTargets() {
+  const std::vector<std::string> rows = {
+      "#########################", "#.......#.......#.......#", "#.......#.......#.......#",
+      "#.......#...............#", "#...............#.......#", "#.......#.......#.......#",
+      "#####.#######.#####.#####", "#.......#.......#.......#", "#.......#...............#",
+      "#.......#.......#.......#", "#...............#.......#", "#########################"};
+  std::vector<Scenario> out;
+  const Cell targets[] = {{9, 21}, {2, 20}, {8, 4}, {4, 12}};
+  for (int i = 0; i < 4; ++i) {
+    out.push_back(MakeScenario("rooms" + std::to_string(i), rows, targets[i], {{2, 2}, {1, 1}},
+                               {{5, 5}, {10, 10}}));
+  }
+  return out;
+}
+
+// An open room: the simulated building (known walls, unknown = free) is the
+// true one.
+std::vector<Scenario> OpenRoom() {
+  const std::vector<std::string> rows(16, std::string(26, '.'));
+  std::vector<Scenario> out;
+  const Cell targets[] = {{14, 24}, {1, 20}, {12, 3}, {8, 13}, {15, 12}, {3, 9}};
+  for (int i = 0; i < 6; ++i)
+    out.push_back(MakeScenario("open" + std::to_string(i), rows, targets[i], {{0, 0}, {0, 1}}));
+  return out;
+}
+
+// Short lookahead: the tests check behaviour, not how far it looks.
+proto::EnvConfig Env() {
+  proto::EnvConfig env;
+  env.set_max_steps(400);
+  env.mutable_rollout()->set_sweep_horizon(30);
+  env.mutable_rollout()->set_horizon(15);
+  return env;
+}
+
+// Forwards to a policy with every ground-truth field of the context cleared.
+class Blindfold final : public Policy {
+ public:
+  explicit Blindfold(std::unique_ptr<Policy> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+  void Act(int envs, int drones, std::span<const DroneContext> ctx,
+           std::span<int> actions) override {
+    blind_.assign(ctx.begin(), ctx.end());
+    for (DroneContext& c : blind_) c.privileged = nullptr, c.privileged_targets = {};
+    inner_->Act(envs, drones, blind_, actions);
+  }
+
+ private:
+  std::unique_ptr<Policy> inner_;
+  std::vector<DroneContext> blind_;
+};
+
+// GIVEN out-of-range options or a base that cannot be simulated, WHEN the
+// searcher is made, THEN the error names the env.rollout field.
+TEST(RolloutSearch, BadOptionsNameTheField) {
+  proto::EnvConfig env = Env();
+  env.mutable_rollout()->set_samples(0);
+  EXPECT_THROW(
+      {
+        try {
+          MakeBaselinePolicy("rollout", env, 1);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("env.rollout.samples"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
+  env = Env();
+  env.mutable_rollout()->set_base("frontier");
+  try {
+    MakeBaselinePolicy("rollout", env, 1);
+    FAIL() << "frontier accepted as a base";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("env.rollout.base: 'frontier'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("belief or bayes"), std::string::npos);
+  }
+}
+
+// GIVEN the same scenarios, WHEN rollout flies with and without the ground
+// truth in its contexts, THEN every path is the same (it never reads it).
+TEST(RolloutSearch, NeverReadsTheGroundTruth) {
+  const auto maps = RoomsWithTargets();
+  auto seeing = MakeBaselinePolicy("rollout", Env(), 3);
+  Blindfold blind(MakeBaselinePolicy("rollout", Env(), 3));
+  const EvalReport a = Evaluate(*seeing, maps, 2, Env(), true);
+  const EvalReport b = Evaluate(blind, maps, 2, Env(), true);
+  for (size_t i = 0; i < maps.size(); ++i) EXPECT_EQ(a.episodes[i].paths, b.episodes[i].paths);
+}
+
+// GIVEN 1 and 3 worker threads, WHEN both evaluate (sampled placements: the
+// radio under bayes), THEN every path is the same.
+TEST(RolloutSearch, ThreadsChangeNothing) {
+  proto::EnvConfig env = Env();
+  env.mutable_radio()->set_enabled(true);
+  env.mutable_rollout()->set_samples(4);
+  env.mutable_rollout()->set_horizon(15);
+  auto one = MakeBaselinePolicy("rollout", env, 5);
+  env.mutable_rollout()->set_threads(3);
+  auto three = MakeBaselinePolicy("rollout", env, 5);
+  const auto maps = RoomsWithTargets();
+  const EvalReport a = Evaluate(*one, maps, 2, env, true);
+  const EvalReport b = Evaluate(*three, maps, 2, env, true);
+  for (size_t i = 0; i < maps.size(); ++i) EXPECT_EQ(a.episodes[i].paths, b.episodes[i].paths);
+}
+
+// GIVEN rooms with doors, WHEN rollout flies on belief (DESIGN's signal), on
+// bayes with the radio, and on bayes with two targets, 1 and 2 drones, THEN
+// every episode succeeds without a crash.
+TEST(RolloutSearch, SucceedsWithoutCrashesOnEachBase) {
+  for (int mode = 0; mode < 3; ++mode) {
+    proto::EnvConfig env = Env();
+    env.mutable_rollout()->set_samples(4);
+    env.mutable_rollout()->set_horizon(20);
+    if (mode == 1) env.mutable_radio()->set_enabled(true);
+    if (mode == 2) env.set_targets(2);
+    for (int drones : {1, 2}) {
+      auto policy = MakeBaselinePolicy("rollout", env, 11);
+      const EvalReport r = Evaluate(*policy, RoomsWithTargets(), drones, env);
+      EXPECT_EQ(r.overall.success_rate, 1.0) << "mode " << mode << ", " << drones << " drones";
+      EXPECT_EQ(r.overall.crashes_per_episode, 0.0) << "mode " << mode << ", " << drones;
+    }
+  }
+}
+
+// GIVEN a min_gain no move can save, WHEN rollout and its base fly 1 and 2
+// drones, THEN every path is the base's: the simulations leave the base's
+// memory as it was and the base move wins every tie (docs/rollout.md says
+// why a smaller min_gain is not yet better than the base on buildings).
+TEST(RolloutSearch, FliesAsItsBaseWhenNoMoveSavesEnough) {
+  proto::EnvConfig env = Env();
+  env.mutable_rollout()->set_min_gain(1e6f);
+  for (int drones : {1, 2}) {
+    auto rollout = MakeBaselinePolicy("rollout", env, 2);
+    auto belief = MakeBaselinePolicy("belief", env, 2);
+    const EvalReport r = Evaluate(*rollout, OpenRoom(), drones, env, true);
+    const EvalReport b = Evaluate(*belief, OpenRoom(), drones, env, true);
+    for (size_t i = 0; i < r.episodes.size(); ++i)
+      EXPECT_EQ(r.episodes[i].paths, b.episodes[i].paths) << drones << " drones, episode " << i;
+  }
+}
+
+}  // namespace
+}  // namespace uavloc
