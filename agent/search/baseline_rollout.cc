@@ -25,6 +25,7 @@
 // recomputes the lower ids' choices and reaches the same joint move.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -55,10 +56,10 @@ struct Worker {
 
 void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
   auto range = [](const char* field, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      throw std::invalid_argument(std::string("env.rollout.") + field + ": " + std::to_string(v) +
-                                  " out of range " + std::to_string(lo) + ".." +
-                                  std::to_string(hi));
+    if (v >= lo && v <= hi) return;
+    std::ostringstream msg;
+    msg << "env.rollout." << field << ": " << v << " out of range " << lo << ".." << hi;
+    throw std::invalid_argument(msg.str());
   };
   if (base != "belief" && base != "bayes")
     throw std::invalid_argument("env.rollout.base: '" + base +
