@@ -72,6 +72,8 @@ void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
   range("crash_penalty", o.crash_penalty(), 0, 1e6);
   range("switch_z", o.switch_z(), 0, 1e6);
   range("min_gain", o.min_gain(), 0, 1e6);
+  range("unknown_wall_rate", o.unknown_wall_rate(), 0, 0.9);
+  range("wall_samples", o.wall_samples(), 1, 64);
 }
 
 class RolloutPolicy final : public Policy {

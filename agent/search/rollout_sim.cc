@@ -28,10 +28,12 @@ void RolloutSim::Begin(const proto::EnvConfig& env, const Policy& base,
     sim.mutable_detection()->set_los_range(-1);
   }
   world_.emplace(sim);
+  walls_ = sweep && o.unknown_wall_rate() > 0;
   if (sweep) {
-    placements_.assign(1, {});
-    weight_.assign(1, 1.0);
-    exact_ = true;
+    const int samples = walls_ ? o.wall_samples() : 1;
+    placements_.assign(size_t(samples), {});
+    weight_.assign(size_t(samples), 1.0 / samples);
+    exact_ = !walls_;
   } else {
     DrawPlacements(targets, rng);
   }
@@ -81,11 +83,13 @@ void RolloutSim::DrawPlacements(int targets, std::mt19937_64& rng) {
 
 void RolloutSim::SetBuilding(const MapReplica& replica) {
   replica_ = &replica;
-  Grid& grid = scenario_.grid;
+  Grid& grid = free_grid_;
   grid = Grid(replica.rows(), replica.cols());
   for (int i = 0; i < grid.size(); ++i)
     if (replica.StateAt(i) == kObstacle) grid.SetObstacle(grid.CellAt(i), true);
+  scenario_.grid = grid;
   dist_.clear();
+  if (walls_) DrawWalls();
   if (sweep_) return;
   for (const std::vector<Cell>& place : placements_) {
     for (Cell target : place) {
@@ -98,10 +102,34 @@ void RolloutSim::SetBuilding(const MapReplica& replica) {
   }
 }
 
+void RolloutSim::DrawWalls() {
+  const Grid& grid = free_grid_;
+  const int rows = grid.rows(), cols = grid.cols();
+  // Known free: a visited cell and its sensed neighbours (walls among them
+  // are known already), and every drone's cell.
+  std::vector<uint8_t> known(size_t(grid.size()), 0);
+  for (int i = 0; i < grid.size(); ++i) {
+    if (replica_->TotalVisits(grid.CellAt(i)) == 0) continue;
+    const Cell c = grid.CellAt(i);
+    for (int r = std::max(0, c.row - 1); r <= std::min(rows - 1, c.row + 1); ++r)
+      for (int q = std::max(0, c.col - 1); q <= std::min(cols - 1, c.col + 1); ++q)
+        known[size_t(r * cols + q)] = 1;
+  }
+  for (Cell c : scenario_.starts) known[size_t(grid.Index(c))] = 1;
+  const double rate = env_->rollout().unknown_wall_rate();
+  wall_grids_.assign(placements_.size(), grid);
+  for (size_t k = 0; k < wall_grids_.size(); ++k) {
+    std::mt19937_64 rng(noise_seed_ ^ (0x51ED27ULL * (k + 1)));  // the same for every move
+    std::bernoulli_distribution wall(rate);
+    for (int i = 0; i < grid.size(); ++i)
+      if (!known[size_t(i)] && wall(rng)) wall_grids_[k].SetObstacle(grid.CellAt(i), true);
+  }
+}
+
 void RolloutSim::Costs(std::span<const int> first, std::vector<double>* cost) {
   cost->resize(placements_.size());
   for (int k = 0; k < placements(); ++k)
-    (*cost)[size_t(k)] = sweep_ ? SweepCost(first) : Simulate(k, first);
+    (*cost)[size_t(k)] = sweep_ ? SweepCost(k, first) : Simulate(k, first);
 }
 
 template <class Stop, class AfterStep>
@@ -110,14 +138,27 @@ void RolloutSim::Fly(std::span<const int> first, Stop&& stop, AfterStep&& after_
   world.Reset(scenario_, drones_, 0);
   sim_actions_.assign(first.begin(), first.end());
   const std::unique_ptr<Policy> base = base_->Clone();
+  // With drawn walls the base must learn those it senses, as it would in the
+  // building; else nothing it senses is news to the replica.
+  const MapReplica* replica = replica_;
+  auto sense = [&] {
+    if (!walls_) return;
+    for (int k = 0; k < drones_; ++k) {
+      if (world.active()[size_t(k)])
+        sim_replica_.RecordSensing(world.positions()[size_t(k)], world.readings()[size_t(k)].obstacle);
+    }
+  };
+  if (walls_) sim_replica_ = *replica_, replica = &sim_replica_;
   world.Step(sim_actions_);
+  sense();
   after_step();
   sim_ctx_.resize(size_t(drones_));
   while (!world.done() && !stop()) {
     for (int k = 0; k < drones_; ++k)
-      sim_ctx_[size_t(k)] = {&world.readings()[size_t(k)], replica_, {}, false, nullptr, {}, {}};
+      sim_ctx_[size_t(k)] = {&world.readings()[size_t(k)], replica, {}, false, nullptr, {}, {}};
     base->Act(1, drones_, sim_ctx_, sim_actions_);
     world.Step(sim_actions_);
+    sense();
     after_step();
   }
 }
@@ -156,8 +197,9 @@ double RolloutSim::Simulate(int sample, std::span<const int> first) {
   return cost + o.cost_to_go_scale() * to_go;
 }
 
-double RolloutSim::SweepCost(std::span<const int> first) {
+double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   const TargetPosterior& post = *post_;
+  if (walls_) scenario_.grid = wall_grids_[size_t(sample)];
   const Grid& grid = scenario_.grid;
   const int n = grid.size();
   // Nothing to hear (the simulated signal has a radius of 1e-3): the target
@@ -203,7 +245,7 @@ double RolloutSim::SweepCost(std::span<const int> first) {
   sources_.clear();
   for (int k = 0; k < drones_; ++k)
     if (world.active()[size_t(k)]) sources_.push_back(world.positions()[size_t(k)]);
-  BfsDistances(grid, sources_, &bfs_);
+  BfsDistances(free_grid_, sources_, &bfs_);  // drawn walls may wall a cell off
   const proto::RolloutConfig& o = env_->rollout();
   double cost = 0, mass = 0;
   for (int i = 0; i < n; ++i) {

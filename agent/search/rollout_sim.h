@@ -9,7 +9,10 @@
 // localizes the farthest unfound target. While the swarm sweeps on DESIGN's
 // signal the base flies the same path whatever the target until it hears it,
 // so one simulation where nothing is heard gives every candidate cell's cost
-// at once (SweepCost): the exact expectation over the posterior.
+// at once (SweepCost): the exact expectation over the posterior. With
+// env.rollout.unknown_wall_rate the sweep is flown in wall_samples buildings
+// with walls drawn where the replicas know nothing, the base learning the
+// walls it senses in a copy of the replica.
 // One object per worker thread; not thread-safe.
 #pragma once
 
@@ -48,8 +51,11 @@ class RolloutSim {
 
  private:
   void DrawPlacements(int targets, std::mt19937_64& rng);
+  // unknown_wall_rate: one building per sample with walls where the
+  // replica knows nothing (seeded by the decision, the same for every move).
+  void DrawWalls();
   double Simulate(int sample, std::span<const int> first);
-  double SweepCost(std::span<const int> first);
+  double SweepCost(int sample, std::span<const int> first);
   // Steps the base clone until the world is done or stop() says so, calling
   // after_step() after each step.
   template <class Stop, class AfterStep>
@@ -59,11 +65,14 @@ class RolloutSim {
   const Policy* base_ = nullptr;
   const TargetPosterior* post_ = nullptr;
   const MapReplica* replica_ = nullptr;
-  bool sweep_ = false, exact_ = false;
+  bool sweep_ = false, exact_ = false, walls_ = false;
   int drones_ = 0;
   uint64_t noise_seed_ = 0;
   std::optional<World> world_;
-  Scenario scenario_;
+  Scenario scenario_;                // its grid: the building flown in now
+  Grid free_grid_;                   // the replica's walls only (unknown = free)
+  std::vector<Grid> wall_grids_;     // unknown_wall_rate: per sample, with drawn walls
+  MapReplica sim_replica_;           // what the simulated base learns of them
   std::vector<std::vector<Cell>> placements_;  // per placement: the unfound targets
   std::vector<double> weight_;                 // its probability (they sum to 1)
   std::vector<std::vector<int>> dist_;         // placement x target: moves to localize it
