@@ -29,7 +29,9 @@ case "$arch" in
     [ "$host" = amd64 ] || die "cross-building arm64 is set up for an amd64 host only (this is $host)"
     command -v aarch64-linux-gnu-g++ >/dev/null ||
       die "no aarch64-linux-gnu-g++: run deploy/setup_arm64.sh first"
-    cross=(-DCMAKE_TOOLCHAIN_FILE="$PWD/deploy/arm64-toolchain.cmake")
+    # The multi-arch private library folder, as on amd64 (GNUInstallDirs picks
+    # plain lib/ when cross-compiling).
+    cross=(-DCMAKE_TOOLCHAIN_FILE="$PWD/deploy/arm64-toolchain.cmake" -DCMAKE_INSTALL_LIBDIR=lib/aarch64-linux-gnu)
     # dpkg-shlibdeps (run by cpack) must read arm64 binaries and the :arm64 shlibs files.
     export DEB_HOST_ARCH=arm64 ;;
   *) die "--arch '$arch': expected $host or arm64" ;;

@@ -3,7 +3,8 @@
 # cross-built tree of `deploy/package.sh --arch arm64` (build-deb-arm64/),
 #  1. the unit tests (uavloc_tests, every TEST a ctest; ctest runs each through
 #     qemu-aarch64, the toolchain's CMAKE_CROSSCOMPILING_EMULATOR);
-#  2. a decentralized evaluation over loopback DDS: world + 2 agents, one
+#  2. the in-process evaluation of two_drones.pb under qemu against x86-64's JSON;
+#  3. a decentralized evaluation over loopback DDS: world + 2 agents, one
 #     vendor, two_drones.pb on the first K test scenarios, every process the
 #     arm64 binary under qemu-aarch64 — and its JSON compared byte for byte
 #     with the x86-64 build's in-process `uavloc eval` of the same scenarios.
@@ -54,16 +55,27 @@ if [ $unit = 1 ]; then
   grep -E "tests passed|Total Test time" "$tmp/ctest.log"
 fi
 
-phase "decentralized evaluation under qemu: world + 2 agents over $vendor, $limit test scenarios"
 dds=(--config deploy/configs/two_drones.textproto --set topology.domain_id=220
      --set topology.member_timeout_ms=20000 --set topology.round_timeout_ms=60000)
 policy=deploy/models/two_drones.pb
-deploy/launch --uavloc "$tmp/uavloc" "${dds[@]}" --vendor "$vendor" --checkpoint "$policy" \
-  --eval-suite test --limit "$limit" --run-dir "$tmp/eval" > "$tmp/launch.out" 2>&1 ||
-  { tail -30 "$tmp/launch.out"; fail "deploy/launch under qemu"; }
-tail -4 "$tmp/launch.out"
 "$x86/uavloc" eval "${dds[@]}" --force-config --policy "$policy" --maps test --limit "$limit" --json \
-  > "$tmp/x86.json" || fail "x86-64 uavloc eval"
+  > "$tmp/x86.json" 2> /dev/null || fail "x86-64 uavloc eval"
+# The maths without DDS first: the same evaluation in one arm64 process.
+phase "in-process evaluation under qemu: two_drones.pb, 2 drones, $limit test scenarios"
+"$tmp/uavloc" eval "${dds[@]}" --force-config --policy "$policy" --maps test --limit "$limit" --json \
+  > "$tmp/arm_inproc.json" 2> /dev/null || fail "arm64 uavloc eval"
+cmp -s "$tmp/arm_inproc.json" "$tmp/x86.json" || fail "the arm64 in-process evaluation differs from x86-64's"
+phase "the arm64 in-process evaluation JSON equals x86-64's byte for byte"
+
+# Known to fail under Debian 12's qemu-user 7.2 (docs/companion-computer.md,
+# "arm64"): Fast DDS participants never discover each other (qemu refuses
+# IP_MULTICAST_IF, errno 92), Cyclone DDS's dds_create_domain fails. Bounded by
+# ARM64_DDS_TIMEOUT seconds (default 180) so the script ends saying so.
+phase "decentralized evaluation under qemu: world + 2 agents over $vendor, $limit test scenarios"
+timeout "${ARM64_DDS_TIMEOUT:-180}" deploy/launch --uavloc "$tmp/uavloc" "${dds[@]}" --vendor "$vendor" --checkpoint "$policy" \
+  --eval-suite test --limit "$limit" --run-dir "$tmp/eval" > "$tmp/launch.out" 2>&1 ||
+  { tail -6 "$tmp/launch.out"; fail "deploy/launch under qemu (exit or timeout)"; }
+tail -4 "$tmp/launch.out"
 echo "arm64 dds: $(cut -c1-150 "$tmp/eval/eval.json")"
 echo "x86-64:    $(cut -c1-150 "$tmp/x86.json")"
 if cmp -s "$tmp/eval/eval.json" "$tmp/x86.json"; then
