@@ -13,10 +13,12 @@
 // ties, so where the simulations cannot tell moves apart rollout flies as its
 // base does.
 // A move replaces the base move only when it saves min_gain expected steps
-// and, with sampled placements, switch_z standard errors of the paired
-// difference: the simulated building knows no wall the replica does not, and
-// on `val` smaller savings were as often walls not yet seen (docs/rollout.md).
-// The simulations themselves: RolloutSim (agent/search/rollout_sim.h).
+// and, with sampled placements or drawn walls, switch_z standard errors of
+// the paired difference: the simulated building is a guess where the replicas
+// know nothing (unknown_wall_rate), and on `val` smaller savings were often
+// walls not yet seen (docs/rollout.md). On `test` rollout still needs 1.03x
+// its base's steps with one drone: the cost improvement property does not
+// hold for this model yet. The simulations: RolloutSim (agent/search/rollout_sim.h).
 // Swarms: multiagent rollout (Bertsekas 2020, IEEE/CAA JAS 8(2)) — drones
 // improve one at a time in id order, each fixing the moves already chosen for
 // lower ids and the base moves of higher ids, so the work grows linearly with
