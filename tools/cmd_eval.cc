@@ -28,8 +28,6 @@
 
 namespace uavloc::cli {
 
-inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle, bayes, rollout";
-
 // Relative to the working directory when below it (table rows stay short).
 // Shared with tools/cmd_compare.cc.
 std::string ShortPath(const std::string& path) {

@@ -104,7 +104,7 @@ int RunRender(int argc, char** argv) {
       ->required();
   app.add_option("--scenario", scenario, "scenario name or 0-based index (default 0)");
   app.add_option("--policy", policy_spec,
-                 "baseline (random, frontier, belief, oracle, bayes, rollout) or checkpoint / policy file");
+                 std::string("baseline (") + kBaselineNames + ") or checkpoint / policy file");
   app.add_option("--drones", drones, "drones (default: config topology.drones_per_world)")
       ->check(CLI::Range(1, kMaxDronesPerWorld));
   app.add_option("--out", out, "output picture, .png or .svg")->required();

@@ -4,6 +4,9 @@
 
 namespace uavloc::cli {
 
+// The names MakeBaselinePolicy knows (agent/search/policy.h), for help and errors.
+inline constexpr const char* kBaselineNames = "random, frontier, belief, oracle, bayes, rollout";
+
 int RunEval(int argc, char** argv);     // tools/cmd_eval.cc
 int RunCompare(int argc, char** argv);  // tools/cmd_compare.cc: the best models against the searchers
 int RunRender(int argc, char** argv);   // tools/cmd_render.cc

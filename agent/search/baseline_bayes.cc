@@ -34,21 +34,8 @@ class BayesPolicy final : public Policy {
     ForEachDecidingEnv(envs, drones, ctx, actions, [&](int e, auto env_ctx, auto env_actions) {
       TargetPosterior& post = posterior_[e];
       const SensorReading& first = *env_ctx[0].reading;
-      if (env_ctx[0].episode_start) {
-        post.Reset(first.map_rows, first.map_cols, env_);
-        stall_[e].Reset();
-      } else {
-        post.Predict();  // the targets moved before this step's readings
-      }
-      for (const DroneContext& c : env_ctx) {
-        // (a plan_only peer's replica is the planning drone's: synced once)
-        if (Decides(c) && !c.plan_only) post.SyncMap(*c.replica);
-      }
-      for (const DroneContext& c : env_ctx) {
-        if (!Decides(c)) continue;
-        for (const SensorReading& p : c.peer_readings) post.Add(p);
-        if (!c.plan_only) post.Add(*c.reading);
-      }
+      if (env_ctx[0].episode_start) stall_[e].Reset();
+      ObserveEnvStep(env_ctx, env_, &post);
       stall_[e].Update(post.TopCount());
       const bool sweep = !post.HasRing() && !stall_[e].Stalled(first.map_rows, first.map_cols);
       if (sweep) {

@@ -133,25 +133,21 @@ class RolloutPolicy final : public Policy {
 };
 
 void RolloutPolicy::Observe(EnvMemory& m, std::span<const DroneContext> env_ctx) const {
-  const SensorReading& first = *env_ctx[0].reading;
+  ObserveEnvStep(env_ctx, env_, &m.posterior);
   if (env_ctx[0].episode_start) {
-    m.posterior.Reset(first.map_rows, first.map_cols, env_);
     m.found = 0;
-    m.rng.seed(seed_ ^ (env_.rollout().seed() * 0x9E3779B97F4A7C15ULL) ^ uint64_t(first.episode));
-  } else {
-    m.posterior.Predict();
+    m.rng.seed(seed_ ^ (env_.rollout().seed() * 0x9E3779B97F4A7C15ULL) ^
+               uint64_t(env_ctx[0].reading->episode));
+    return;
   }
-  for (const DroneContext& c : env_ctx)
-    if (Decides(c) && !c.plan_only) m.posterior.SyncMap(*c.replica);
   // A find shows as `localized` in the finders' readings (one per step counted).
   bool localized = false;
   for (const DroneContext& c : env_ctx) {
     localized |= c.reading->localized;
     if (!Decides(c)) continue;
-    for (const SensorReading& p : c.peer_readings) m.posterior.Add(p), localized |= p.localized;
-    if (!c.plan_only) m.posterior.Add(*c.reading);
+    for (const SensorReading& p : c.peer_readings) localized |= p.localized;
   }
-  if (localized && !env_ctx[0].episode_start) ++m.found;
+  if (localized) ++m.found;
 }
 
 void RolloutPolicy::Decide(EnvMemory& m, std::span<const DroneContext> env_ctx,

@@ -222,4 +222,23 @@ int TargetPosterior::Level(int index) const {
   return int(std::floor(std::log(max_p_ / p_[index]) / level_nats_ + 0.5));
 }
 
+void ObserveEnvStep(std::span<const DroneContext> env_ctx, const proto::EnvConfig& env,
+                    TargetPosterior* post) {
+  const SensorReading& first = *env_ctx[0].reading;
+  if (env_ctx[0].episode_start) {
+    post->Reset(first.map_rows, first.map_cols, env);
+  } else {
+    post->Predict();  // the targets moved before this step's readings
+  }
+  for (const DroneContext& c : env_ctx) {
+    // (a plan_only peer's replica is the planning drone's: synced once)
+    if (Decides(c) && !c.plan_only) post->SyncMap(*c.replica);
+  }
+  for (const DroneContext& c : env_ctx) {
+    if (!Decides(c)) continue;
+    for (const SensorReading& p : c.peer_readings) post->Add(p);
+    if (!c.plan_only) post->Add(*c.reading);
+  }
+}
+
 }  // namespace uavloc

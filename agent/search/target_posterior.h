@@ -42,6 +42,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "agent/search/baselines.h"
@@ -115,5 +116,12 @@ class TargetPosterior {
   double max_p_ = 0, top_ = 0;
   int top_count_ = 0;
 };
+
+// One env step of the swarm's evidence, as `bayes` and `rollout` take it:
+// Reset at the episode's start (else Predict), the replicas' walls of the
+// drones deciding for themselves, then every deciding drone's peer readings
+// and own reading (a plan_only peer's reading is no evidence).
+void ObserveEnvStep(std::span<const DroneContext> env_ctx, const proto::EnvConfig& env,
+                    TargetPosterior* post);
 
 }  // namespace uavloc
