@@ -157,7 +157,7 @@ TEST(Suites, UnknownNamesAndDirsErrorClearly) {
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'no-such-suite'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("test-large, test-radio, test-multi, test-moving, val, val-wide, val-large, paper-train"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("test-large, test-radio, test-multi, test-moving, val, val-wide, val-large, val-radio, val-multi, val-moving, paper-train"), std::string::npos);
   }
   const fs::path empty = TempDir("empty");
   EXPECT_THROW(LoadSuite(empty.string()), std::invalid_argument);

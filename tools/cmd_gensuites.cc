@@ -37,7 +37,8 @@ int RunGenSuites(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::cout << "usage: uavloc gen-suites [--out DIR] [--check]\n"
                    "  writes DIR/test.textproto, test_large, test_radio, test_multi,\n"
-                   "  test_moving, val, val_wide and val_large .textproto (default DIR: the suites directory, see\n"
+                   "  test_moving, val, val_wide, val_large, val_radio, val_multi and val_moving .textproto\n"
+                   "  (default DIR: the suites directory, see\n"
                    "  world/suites.h SuitesDir); --check compares only\n";
       return 0;
     } else {

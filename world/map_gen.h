@@ -47,6 +47,9 @@ inline constexpr uint64_t kTestMovingStream = 0x746d6f7665000008ULL; // "tmove"
 inline constexpr uint64_t kValStream = 0x76616c0000000009ULL;         // "val"
 inline constexpr uint64_t kValWideStream = 0x76616c776964650aULL;     // "valwide"
 inline constexpr uint64_t kValLargeStream = 0x76616c6c6172670bULL;    // "vallarg"
+inline constexpr uint64_t kValRadioStream = 0x7672616469000010ULL;    // "vradi"
+inline constexpr uint64_t kValMultiStream = 0x766d756c74000011ULL;    // "vmult"
+inline constexpr uint64_t kValMovingStream = 0x766d6f7665000012ULL;   // "vmove"
 // Placements on a suite's layouts and on loaded bare maps (world/suites.cc).
 inline constexpr uint64_t kMapPlacementStream = 0x706c616365000004ULL;  // "place"
 uint64_t StreamSeed(uint64_t stream, uint64_t base, uint64_t index);

@@ -45,8 +45,18 @@ const std::vector<const SuiteSpec*>& GeneratedSuiteSpecs() {
   static const SuiteSpec val_large{"val_large", "val_large.textproto", kValLargeStream, 1, 30, 4,
                                    64, 96, 64, 96, 1,
                                    "choosing policies for large maps; report on test-large, not here"};
-  static const std::vector<const SuiteSpec*> all = {&TestSuiteSpec(), &TestLargeSuiteSpec(), &radio,
-                                                    &multi, &moving, &val, &val_wide, &val_large};
+  // The validation suites of the three options: like their test suites on
+  // their own layouts, for choosing what ships for tasks radio, multi, moving.
+  static const SuiteSpec val_radio{"val_radio", "val_radio.textproto", kValRadioStream, 1, 10, 10,
+                                   22, 40, 32, 40, 1, "choosing for env.radio; report on test-radio"};
+  static const SuiteSpec val_multi{"val_multi", "val_multi.textproto", kValMultiStream, 1, 10, 10,
+                                   22, 40, 32, 40, 3, "choosing for env.targets; report on test-multi"};
+  static const SuiteSpec val_moving{"val_moving", "val_moving.textproto", kValMovingStream, 1, 10,
+                                    10, 22, 40, 32, 40, 1,
+                                    "choosing for env.target_speed; report on test-moving"};
+  static const std::vector<const SuiteSpec*> all = {
+      &TestSuiteSpec(), &TestLargeSuiteSpec(), &radio,     &multi,     &moving,    &val,
+      &val_wide,        &val_large,            &val_radio, &val_multi, &val_moving};
   return all;
 }
 

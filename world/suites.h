@@ -13,6 +13,9 @@
 //                policies (a 10-layout suite's mean moves by a step with the layouts).
 //   val-large    world/suites/val_large.textproto: 30 layouts x 4 placements of
 //                test-large's sizes, the same choice on large maps.
+//   val-radio, val-multi, val-moving: like test-radio, test-multi (3 targets
+//                each), test-moving on their own layouts: the choice for
+//                those options without seeing their test suites.
 //   paper-train  world/suites/paper_train/*.csv: the authors' 72 maps (name =
 //                file stem, layout = map_io's size group "<rows>x<cols>").
 //
