@@ -35,6 +35,7 @@
 #include "agent/search/goal_search.h"
 #include "agent/search/rollout_sim.h"
 #include "agent/search/target_posterior.h"
+#include "world/map_gen.h"
 
 namespace uavloc {
 namespace {
@@ -45,6 +46,7 @@ struct EnvMemory {
   std::unique_ptr<Policy> base;
   TargetPosterior posterior;
   std::mt19937_64 rng;
+  uint64_t episode_seed = 0;  // seeds the drawn buildings unless redrawn each step
   int found = 0;
 };
 
@@ -76,6 +78,9 @@ void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
   range("min_gain", o.min_gain(), 0, 1e6);
   range("unknown_wall_rate", o.unknown_wall_rate(), 0, 0.9);
   range("wall_samples", o.wall_samples(), 1, 64);
+  if (o.wall_prior() != "cells" && o.wall_prior() != "floor_plan")
+    throw std::invalid_argument("env.rollout.wall_prior: '" + o.wall_prior() +
+                                "' unknown; expected cells or floor_plan");
 }
 
 class RolloutPolicy final : public Policy {
@@ -136,8 +141,9 @@ void RolloutPolicy::Observe(EnvMemory& m, std::span<const DroneContext> env_ctx)
   ObserveEnvStep(env_ctx, env_, &m.posterior);
   if (env_ctx[0].episode_start) {
     m.found = 0;
-    m.rng.seed(seed_ ^ (env_.rollout().seed() * 0x9E3779B97F4A7C15ULL) ^
-               uint64_t(env_ctx[0].reading->episode));
+    m.episode_seed = seed_ ^ (env_.rollout().seed() * 0x9E3779B97F4A7C15ULL) ^
+                     uint64_t(env_ctx[0].reading->episode);
+    m.rng.seed(m.episode_seed);
     return;
   }
   // A find shows as `localized` in the finders' readings (one per step counted).
@@ -173,7 +179,11 @@ void RolloutPolicy::Decide(EnvMemory& m, std::span<const DroneContext> env_ctx,
   const bool sweep = !env_.radio().enabled() && env_.targets() == 1 &&
                      env_.target_speed() == 0 && !m.posterior.HasRing();
   const int targets = std::max(1, env_.targets() - m.found);
-  w.sim.Begin(env_, *m.base, m.posterior, w.cells, left, targets, sweep, m.rng);
+  // The drawn buildings: new ones at every decision (env.rollout.redraw_walls),
+  // or one set per episode.
+  const std::optional<uint64_t> buildings =
+      env_.rollout().redraw_walls() ? std::nullopt : std::optional(SplitMix64(m.episode_seed));
+  w.sim.Begin(env_, *m.base, m.posterior, w.cells, left, targets, sweep, m.rng, buildings);
   for (int d = 0; d <= last_own; ++d) {
     if (Decides(env_ctx[d])) env_actions[d] = BestMove(env_ctx, env_actions, d, w);
   }

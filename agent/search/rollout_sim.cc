@@ -5,12 +5,14 @@
 #include <cmath>
 
 #include "common/sensing/signal.h"
+#include "world/map_gen.h"
 
 namespace uavloc {
 
 void RolloutSim::Begin(const proto::EnvConfig& env, const Policy& base,
                        const TargetPosterior& post, std::span<const Cell> drones, int left,
-                       int targets, bool sweep, std::mt19937_64& rng) {
+                       int targets, bool sweep, std::mt19937_64& rng,
+                       std::optional<uint64_t> building_seed) {
   env_ = &env;
   base_ = &base;
   post_ = &post;
@@ -38,6 +40,7 @@ void RolloutSim::Begin(const proto::EnvConfig& env, const Policy& base,
     DrawPlacements(targets, rng);
   }
   noise_seed_ = rng();
+  building_seed_ = building_seed.value_or(noise_seed_);
 }
 
 void RolloutSim::DrawPlacements(int targets, std::mt19937_64& rng) {
@@ -117,9 +120,17 @@ void RolloutSim::DrawWalls() {
   }
   for (Cell c : scenario_.starts) known[size_t(grid.Index(c))] = 1;
   const double rate = env_->rollout().unknown_wall_rate();
+  const bool plan = env_->rollout().wall_prior() == "floor_plan";
   wall_grids_.assign(placements_.size(), grid);
   for (size_t k = 0; k < wall_grids_.size(); ++k) {
-    std::mt19937_64 rng(noise_seed_ ^ (0x51ED27ULL * (k + 1)));  // the same for every move
+    const uint64_t seed = building_seed_ ^ (0x51ED27ULL * (k + 1));  // the same for every move
+    if (plan) {
+      const Grid drawn = GenerateFloorPlan(rows, cols, seed);
+      for (int i = 0; i < grid.size(); ++i)
+        if (!known[size_t(i)] && drawn.raw()[size_t(i)]) wall_grids_[k].SetObstacle(grid.CellAt(i), true);
+      continue;
+    }
+    std::mt19937_64 rng(seed);
     std::bernoulli_distribution wall(rate);
     for (int i = 0; i < grid.size(); ++i)
       if (!known[size_t(i)] && wall(rng)) wall_grids_[k].SetObstacle(grid.CellAt(i), true);
@@ -210,8 +221,11 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   scenario_.extra_targets.clear();
   heard_.assign(size_t(n), -1);
   extra_.assign(size_t(n), 0.f);
+  // Candidates on drawn walls stay in: dropping them (a target is never in a
+  // wall) needed 64.5 steps on `val` against 60.1 (docs/rollout.md).
+  auto candidate = [&](int i) { return post.P(i) > 0; };
   int unheard = 0;  // candidate cells not heard yet: the simulation stops at 0
-  for (int i = 0; i < n; ++i) unheard += post.P(i) > 0;
+  for (int i = 0; i < n; ++i) unheard += candidate(i);
   const proto::DetectionConfig& det = env_->detection();
   const double weak = env_->signal().weak_radius();
   const int box = int(std::ceil(std::max<double>(weak, det.los_range())));
@@ -226,7 +240,7 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
       for (int r = std::max(0, p.row - box); r <= std::min(grid.rows() - 1, p.row + box); ++r) {
         for (int c = std::max(0, p.col - box); c <= std::min(grid.cols() - 1, p.col + box); ++c) {
           const int i = r * grid.cols() + c;
-          if (heard_[size_t(i)] >= 0 || post.P(i) <= 0) continue;
+          if (heard_[size_t(i)] >= 0 || !candidate(i)) continue;
           const double d = Distance(p, {r, c});
           const bool found = d <= det.los_range() && Localizes(grid, p, {r, c}, det);
           if (!found && d >= weak) continue;
@@ -249,8 +263,8 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   const proto::RolloutConfig& o = env_->rollout();
   double cost = 0, mass = 0;
   for (int i = 0; i < n; ++i) {
+    if (!candidate(i)) continue;
     const double p = post.P(i);
-    if (p <= 0) continue;
     mass += p;
     if (heard_[size_t(i)] >= 0) {
       cost += p * (heard_[size_t(i)] + extra_[size_t(i)]);

@@ -35,9 +35,11 @@ class RolloutSim {
   // deciding drones in id order), the steps left before env.max_steps, the
   // targets not found yet and whether to use SweepCost. Draws the placements
   // and the noise seed from `rng`.
+  // `building_seed` seeds the drawn walls (env.rollout.unknown_wall_rate);
+  // none: a draw from `rng`, new at every decision.
   void Begin(const proto::EnvConfig& env, const Policy& base, const TargetPosterior& post,
              std::span<const Cell> drones, int left, int targets, bool sweep,
-             std::mt19937_64& rng);
+             std::mt19937_64& rng, std::optional<uint64_t> building_seed);
   // The building of the drone deciding next (its replica, unknown = free),
   // with every placement's distance field for the cost-to-go.
   void SetBuilding(const MapReplica& replica);
@@ -68,6 +70,7 @@ class RolloutSim {
   bool sweep_ = false, exact_ = false, walls_ = false;
   int drones_ = 0;
   uint64_t noise_seed_ = 0;
+  uint64_t building_seed_ = 0;
   std::optional<World> world_;
   Scenario scenario_;                // its grid: the building flown in now
   Grid free_grid_;                   // the replica's walls only (unknown = free)
