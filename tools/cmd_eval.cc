@@ -220,6 +220,12 @@ int RunEval(int argc, char** argv) {
                 << ", MapDelta payload bytes per drone per tick " << double(r.delta_bytes) / ticks
                 << ", drone-drone crashes per episode " << double(r.crash_kinds.drone()) / eps
                 << ", drone ticks " << r.drone_ticks << "\n";
+      // docs/links.md: who heard whom, and how old each drone's news of its peers was.
+      const double pairs = double(std::max<int64_t>(1, r.link_pairs));
+      std::cout << "link-stats " << r.policy << ": links down " << 100.0 * double(r.links_down) / pairs
+                << " % (out of reach " << 100.0 * double(r.links_unreachable) / pairs
+                << " %), age of the newest information per peer " << r.info_age_sum / pairs
+                << " steps, pairs " << r.link_pairs << "\n";
       const CrashKinds& k = r.crash_kinds;
       std::cout << "crash-kinds " << r.policy << " (per episode): obstacle "
                 << double(k.obstacle) / eps << ", entered a cell a lower id entered this step "

@@ -19,6 +19,7 @@
 #include "agent/search/baselines.h"
 #include "agent/view/drone_view.h"
 #include "common/map/shortest_path.h"
+#include "common/sensing/links.h"
 #include "world/suites.h"
 #include "world/world.h"
 
@@ -28,6 +29,25 @@ namespace {
 // Evaluation is deterministic: env e draws signal noise and delta drops from
 // a generator seeded kEvalSeed + e (the policy is seeded by its creator).
 constexpr uint64_t kEvalSeed = 0x5eed0e7a1ULL;
+
+// EvalReport's link statistics of one env after the exchange of a step.
+void CountLinks(const LinkModel& links, const World& w, std::span<const DroneView> views,
+                EvalReport* report) {
+  const int n = w.drones();
+  for (int r = 0; r < n; ++r) {
+    const SensorReading& at = w.readings()[size_t(r)];
+    if (!w.active()[size_t(r)]) continue;
+    for (int s = 0; s < n; ++s) {
+      if (s == r || !w.active()[size_t(s)]) continue;
+      ++report->link_pairs;
+      report->info_age_sum += double(at.step - views[size_t(r)].replica().PositionStep(s));
+      if (!links.enabled()) continue;
+      report->links_down += !views[size_t(r)].Hears(s);
+      report->links_unreachable +=
+          links.HearProbability(w.scenario().grid, w.positions()[size_t(s)], at.position) <= 0;
+    }
+  }
+}
 
 }  // namespace
 
@@ -46,6 +66,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
   const int obs_dim = ObsDim(inputs);
 
   std::vector<World> worlds(envs, World(env));
+  const LinkModel links(env);
   std::vector<DroneView> views(size_t(rows), DroneView(env, inputs));
   std::vector<std::mt19937_64> rngs;
   std::vector<DeltaExchange> exchange;
@@ -89,6 +110,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
       if (record_paths) res.paths[d].push_back(r.position);
     }
     exchange[e].Exchange(0, std::span(views).subspan(size_t(e) * drones, drones), rngs[e]);
+    CountLinks(links, worlds[e], std::span(views).subspan(size_t(e) * drones, drones), &report);
     observe(e);
   }
 
@@ -129,6 +151,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         if (record_paths) res.paths[d].push_back(r.position);
       }
       exchange[e].Exchange(w.step(), std::span(views).subspan(size_t(e) * drones, drones), rngs[e]);
+      CountLinks(links, w, std::span(views).subspan(size_t(e) * drones, drones), &report);
       observe(e);
       if (w.done()) {
         --running;

@@ -12,13 +12,6 @@
 
 namespace uavloc {
 
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 int UniformInt(std::mt19937_64& rng, int lo, int hi) {
   const uint64_t n = uint64_t(int64_t(hi) - lo) + 1;
   // Reject the lowest 2^64 mod n values so that x % n is exactly uniform.

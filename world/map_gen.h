@@ -20,14 +20,14 @@
 #include <random>
 
 #include "common/grid.h"
+#include "common/hash.h"
 #include "common/proto/config.pb.h"
 #include "common/map/shortest_path.h"
 
 namespace uavloc {
 
 // ---------------------------------------------------------------- seeding
-// SplitMix64 finaliser (Steele et al. 2014): a bijection on 64-bit values.
-uint64_t SplitMix64(uint64_t x);
+// SplitMix64 (common/hash.h) seeds every generated layout.
 // Uniform integer in [lo, hi] (lo <= hi), platform independent.
 int UniformInt(std::mt19937_64& rng, int lo, int hi);
 // Uniform double in [0, 1) from the top 53 bits.

@@ -11,7 +11,7 @@
 
 namespace uavloc {
 
-World::World(const proto::EnvConfig& env) : env_(env), radio_(env.radio()) {}
+World::World(const proto::EnvConfig& env) : env_(env), radio_(env.radio()), links_(env) {}
 
 void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
   // Checked on every reset, so the message is built only on failure.
@@ -48,6 +48,8 @@ void World::Reset(const Scenario& scenario, int drones, int64_t episode) {
   // neither is needed (nor paid for on every reset) with DESIGN's fixed target.
   const bool moving = env_.target_speed() > 0.f;
   if (env_.radio().enabled() || moving) shadow_seed_ = ShadowSeed(scenario);
+  if (links_.enabled()) link_seed_ = LinkModel::Seed(scenario);
+  heard_.assign(size_t(drones), 0u);
   targets_.assign(1, scenario.target);
   targets_.insert(targets_.end(), scenario.extra_targets.begin(),
                   scenario.extra_targets.begin() + (k - 1));
@@ -177,6 +179,8 @@ float World::MeanSignalAt(Cell at) const {
 
 void World::Sense() {
   const Grid& g = scenario_->grid;
+  // env.links: the receivers' masks of this step's MapDeltas (0 when off).
+  if (links_.enabled()) links_.Decide(g, pos_, active_, link_seed_, episode_, step_, heard_);
   const proto::SignalConfig& sig = env_.signal();
   const float radius = env_.reward().proximity_radius();
   const float radius2 = radius * radius;
@@ -190,6 +194,7 @@ void World::Sense() {
     r.episode = episode_;
     r.map_rows = g.rows();
     r.map_cols = g.cols();
+    r.heard = heard_[size_t(d)];
     for (int a = 0; a < kNumActions; ++a) r.obstacle[size_t(a)] = g.IsObstacle(Moved(p, a));
 
     float s = SignalAt(p, r.active ? rng_ : nullptr);

@@ -15,6 +15,7 @@
 #include "common/report/crash_kinds.h"
 #include "common/grid.h"
 #include "common/proto/config.pb.h"
+#include "common/sensing/links.h"
 #include "common/sensing/radio.h"
 #include "common/sensing/sensor.h"
 
@@ -97,6 +98,9 @@ class World {
   std::mt19937_64* rng_ = nullptr;
   RadioModel radio_;          // env.radio (used when enabled)
   uint64_t shadow_seed_ = 0;  // ShadowSeed of the scenario
+  LinkModel links_;           // env.links (used when enabled)
+  uint64_t link_seed_ = 0;    // LinkModel::Seed of the scenario
+  std::vector<uint32_t> heard_;  // [receiver]: SensorReading::heard of this step
   std::vector<Cell> targets_;         // current cells, target then extra_targets
   std::vector<int> found_step_;       // -1 = not found yet
   int found_count_ = 0;

@@ -156,7 +156,7 @@ TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs, bool allow_gap)
   for (int e = 0; e < envs_; ++e) {
     const SensorReading& f = last_[size_t(e)];
     if (started_[e] && (!done_[e] || f.truncated)) {
-      TakeOwnDelta(e, f.step % full_every_ == 0);
+      TakeOwnDelta(e, f.step % full_every_ == 0, f.step / full_every_);
     } else if (!two_phase_ && starting_[e]) {
       StartEnv(e, first_[size_t(e)]);
     }
@@ -182,11 +182,11 @@ void DroneAgent::RecycleOutgoing() {
   out_.env.clear();
 }
 
-void DroneAgent::TakeOwnDelta(int e, bool full) {
+void DroneAgent::TakeOwnDelta(int e, bool full, int sync_round) {
   if (!share_) return;  // as DeltaExchange: nothing is taken when nothing is shared
   MapDelta& pooled = delta_pool_[size_t(e)];
-  views_[e].replica().TakeDelta(&pooled, full);
-  if (pooled.cell.empty() && pooled.obstacle.empty()) return;
+  views_[e].replica().TakeDelta(&pooled, full, sync_round);
+  if (DeltaEmpty(pooled)) return;
   bus::EnvMapDelta& d = out_.env.emplace_back();  // capacity envs: no reallocation
   d.env = e;
   std::swap(d.delta, pooled);
@@ -194,7 +194,7 @@ void DroneAgent::TakeOwnDelta(int e, bool full) {
 
 void DroneAgent::StartEnv(int e, const SensorReading& first) {
   views_[e].OnReset(first, drones_, drone_);
-  TakeOwnDelta(e, /*full=*/true);
+  TakeOwnDelta(e, /*full=*/true, /*sync_round=*/0);
 }
 
 void DroneAgent::FinishStart(int e, const SensorReading& first) {
@@ -256,14 +256,31 @@ bool DroneAgent::PeersReady(std::span<const uint8_t> wait_for) const {
   return true;
 }
 
+// Due deltas merge in (tick, phase, sender) order, as DeltaExchange merges
+// them: the replica's contents do not depend on the order (CRDT), but what it
+// logs of peers' readings and queues for relaying (env.links.relay) does.
+// With env.links, an env's delta merges only when its link to us was up at
+// that step (DroneView::Hears: the reading of this tick, or of the new
+// episode's start for a start delta).
 void DroneAgent::MergeDue() {
+  due_.clear();
   for (Pending& s : pending_) {
     if (!s.used) continue;
     const int64_t due = s.tick + delay_;
     if (due > tick_ || (due == tick_ && s.phase > phase_)) continue;
-    for (const bus::EnvMapDelta& d : s.msg.env)
-      if (d.env < envs_) views_[d.env].replica().Merge(d.delta);  // other episodes: refused
-    s.used = false;
+    due_.push_back(&s);
+  }
+  std::sort(due_.begin(), due_.end(), [](const Pending* a, const Pending* b) {
+    if (a->tick != b->tick) return a->tick < b->tick;
+    if (a->phase != b->phase) return a->phase < b->phase;
+    return a->msg.drone_id < b->msg.drone_id;
+  });
+  for (Pending* s : due_) {
+    for (const bus::EnvMapDelta& d : s->msg.env) {
+      if (d.env >= envs_ || !views_[d.env].Hears(s->msg.drone_id)) continue;
+      views_[d.env].replica().Merge(d.delta);  // other episodes: refused
+    }
+    s->used = false;
   }
 }
 

@@ -27,6 +27,9 @@
 // buffered and merged only when this agent reaches their (tick, phase): a
 // fast peer's delta must not change the replica before this agent's reward of
 // that step is computed (DroneView order: OnStep, merge, Observe).
+// With env.links a delta merges only when the world's reading says its link
+// was up (SensorReading::heard, DroneView::Hears), as in process, so limited
+// links stay bit for bit the in-process result.
 // env.map_delta_drop is applied on receipt with the agent's own generator and
 // env.map_delta_delay delays the merge by that many ticks (the in-process
 // DeltaExchange draws differ, so degraded sharing is statistically, not
@@ -177,7 +180,7 @@ class DroneAgent {
     bus::MapDeltaMsg msg;
   };
   void RecycleOutgoing();
-  void TakeOwnDelta(int env, bool full);
+  void TakeOwnDelta(int env, bool full, int sync_round);
   void StartEnv(int env, const SensorReading& first);  // OnReset + own delta
   void FinishStart(int env, const SensorReading& first);
   void RecordFinished(int env, const SensorReading& last);
@@ -218,6 +221,7 @@ class DroneAgent {
   std::vector<int64_t> peer_tick_;
   std::vector<int> peer_phase_;
   std::vector<Pending> pending_;
+  std::vector<Pending*> due_;  // MergeDue's scratch
   int64_t dropped_deltas_ = 0;
   // Statistics of the rollout being collected (GradientMsg.stats).
   int rollout_episodes_ = 0;

@@ -70,6 +70,8 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
         "belief inputs would hold the joint plan as well; expected env.input_searcher_joint: "
         "false");
   replica_.ShareReadings(env.share_readings(), env.share_readings() && inputs_.belief);
+  links_ = env.links().enabled();
+  replica_.SetRelay(links_ && env.links().relay(), env.links().relay_bytes());
   if (inputs_.belief) {
     searcher_.env = env;
     searcher_.policy = MakeSearcher(env);
@@ -85,6 +87,7 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
 
 void DroneView::OnReset(const SensorReading& first, int drones, int self) {
   replica_.Reset(first.map_rows, first.map_cols, drones, self, first.episode);
+  heard_ = first.heard;
   searcher_.peers_taken = 0;
   searcher_.episode_start = true;
   if (inputs_.coverage) {
@@ -102,6 +105,7 @@ float DroneView::OnStep(const SensorReading& r) {
   // The peer readings the searcher took at the last decision are spent.
   replica_.DropPeerReadings(searcher_.peers_taken);
   searcher_.peers_taken = 0;
+  heard_ = r.heard;
   if (r.crashed) return reward_.crash();
   if (!r.active) return 0.f;  // out since an earlier step: no reward, nothing sensed
   float reward = 0.f;

@@ -113,6 +113,13 @@ class DroneView {
   int obs_dim() const { return ObsDim(inputs_); }
   bool coverage_inputs() const { return inputs_.coverage; }
   bool belief_inputs() const { return inputs_.belief; }
+  // Whether this drone hears `peer`'s MapDelta of the step of its last
+  // reading (OnReset / OnStep): always with env.links off, else that
+  // reading's SensorReading::heard bit — the one rule of the in-process
+  // exchange and the DDS agent alike.
+  bool Hears(int peer) const {
+    return !links_ || (peer >= 0 && peer < 32 && ((heard_ >> peer) & 1u));
+  }
   MapReplica& replica() { return replica_; }
   const MapReplica& replica() const { return replica_; }
 
@@ -126,6 +133,8 @@ class DroneView {
 
   proto::RewardConfig reward_;
   InputGroups inputs_;
+  bool links_ = false;   // env.links.enabled
+  uint32_t heard_ = 0;   // SensorReading::heard of the last reading
   std::vector<Cell> cover_disk_;  // offsets within signal.weak_radius
   MapReplica replica_;
   // Coverage cache (mutable: Observe is logically const; it only catches up

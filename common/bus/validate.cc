@@ -94,6 +94,31 @@ bool CheckCells(const std::vector<int32_t>& cells, const char* field, std::strin
   return true;
 }
 
+// env.links.relay's segments: origins other than the sender, counts that fit
+// the sequences, registers as the sender's own.
+bool CheckRelay(const MapDelta& d, std::string* why) {
+  if (d.relay.size() > size_t(kMaxDrones)) return Bad(why, "relay", d.relay.size(), "<= 255 entries");
+  int64_t cells = 0, obstacles = 0;
+  for (size_t i = 0; i < d.relay.size(); ++i) {
+    const RelaySegment& r = d.relay[i];
+    if (r.origin < 0 || r.origin >= kMaxDrones || r.origin == d.drone)
+      return BadAt(why, "relay.origin", i, r.origin, "[0, 255) and not the sender");
+    if (r.cells < 0) return BadAt(why, "relay.cells", i, r.cells, ">= 0");
+    if (r.obstacles < 0) return BadAt(why, "relay.obstacles", i, r.obstacles, ">= 0");
+    if (r.position < -1 || r.position >= kMaxCells)
+      return BadAt(why, "relay.position", i, r.position, "[-1, 2^20)");
+    if (r.step < -1 || (r.step == -1 && r.position != -1))
+      return BadAt(why, "relay.step", i, r.step, ">= -1, and >= 0 with a position");
+    cells += r.cells;
+    obstacles += r.obstacles;
+  }
+  if (cells > int64_t(d.cell.size()))
+    return Bad(why, "relay.cells", cells, "a sum of at most the cell entries");
+  if (obstacles > int64_t(d.obstacle.size()))
+    return Bad(why, "relay.obstacles", obstacles, "a sum of at most the obstacle entries");
+  return true;
+}
+
 bool CheckParams(const std::vector<float>& v, const char* field, std::string* why) {
   if (v.empty() || int64_t(v.size()) > kMaxParams)
     return Bad(why, field, v.size(), "[1, 16M] floats");
@@ -134,8 +159,13 @@ bool Validate(const ObservationMsg& m, std::string* why) {
   const size_t envs = m.reading.size();
   if (envs < 1 || envs > size_t(kMaxEnvs)) return Bad(why, "reading", envs, "[1, 4096] entries");
   size_t done = 0;
+  // env.links: a drone never hears itself (its own bit; masks have 32 bits).
+  const uint32_t own_bit = m.drone_id < 32 ? 1u << m.drone_id : 0u;
   for (size_t e = 0; e < envs; ++e) {
-    if (!Validate(m.reading[e], why)) return In(why, "reading", e);
+    const bool ok = Validate(m.reading[e], why) &&
+                    ((m.reading[e].heard & own_bit) == 0 ||
+                     Bad(why, "heard", m.reading[e].heard, "without this drone's own bit"));
+    if (!ok) return In(why, "reading", e);
     done += m.reading[e].done ? 1 : 0;
   }
   if (m.reset.size() != done) return Bad(why, "reset", m.reset.size(), "one entry per done env");
@@ -147,7 +177,10 @@ bool Validate(const ObservationMsg& m, std::string* why) {
       return In(why, "reset", i);
     }
     if (!m.reading[r.env].done) return Bad(why, "reset.env", r.env, "an env whose reading is done");
-    if (!Validate(r.reading, why)) {
+    const bool ok = Validate(r.reading, why) &&
+                    ((r.reading.heard & own_bit) == 0 ||
+                     Bad(why, "heard", r.reading.heard, "without this drone's own bit"));
+    if (!ok) {
       if (why != nullptr) *why = "reading." + *why;
       return In(why, "reset", i);
     }
@@ -195,7 +228,8 @@ bool Validate(const MapDeltaMsg& m, std::string* why) {
     else if (!CheckSignalSums(d.delta, why))
       ok = false;
     else
-      ok = CheckCells(d.delta.cell, "cell", why) && CheckCells(d.delta.obstacle, "obstacle", why);
+      ok = CheckCells(d.delta.cell, "cell", why) &&
+           CheckCells(d.delta.obstacle, "obstacle", why) && CheckRelay(d.delta, why);
     if (!ok) return In(why, "env", i);
     prev = d.env;
   }

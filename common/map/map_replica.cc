@@ -45,6 +45,11 @@ void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode
   first_visits_.reserve(cells);
   position_.assign(size_t(drones), -1);
   position_step_.assign(size_t(drones), -1);
+  relay_flag_.assign(relay_on_ ? cells * size_t(drones) : 0, 0);
+  relay_dirty_.resize(size_t(drones));
+  for (auto& q : relay_dirty_) q.clear();
+  relay_position_.assign(size_t(drones), 0);
+  relay_next_ = 0;
 }
 
 void MapReplica::RecordVisit(Cell c) {
@@ -104,7 +109,7 @@ bool MapReplica::PositionAt(int drone, int32_t step, Cell* c) const {
   return true;
 }
 
-bool MapReplica::Merge(const MapDelta& delta) {
+bool MapReplica::Valid(const MapDelta& delta) const {
   const int64_t cells = int64_t(total_.size());
   if (delta.episode != episode_ || delta.drone < 0 || delta.drone >= drones_ ||
       delta.cell.size() != delta.visits.size() ||
@@ -112,29 +117,67 @@ bool MapReplica::Merge(const MapDelta& delta) {
     return false;
   }
   auto bad = [cells](int32_t i) { return i < 0 || int64_t(i) >= cells; };
+  auto bad_register = [&](int32_t position, int32_t step) {
+    return (position != -1 && bad(position)) || step < -1;
+  };
   if (std::any_of(delta.cell.begin(), delta.cell.end(), bad) ||
       std::any_of(delta.obstacle.begin(), delta.obstacle.end(), bad) ||
-      (delta.position != -1 && bad(delta.position)) || delta.step < -1) {
+      bad_register(delta.position, delta.step)) {
     return false;
   }
+  int64_t relayed_cells = 0, relayed_obstacles = 0;
+  for (const RelaySegment& r : delta.relay) {
+    if (r.origin < 0 || r.origin >= drones_ || r.origin == delta.drone || r.cells < 0 ||
+        r.obstacles < 0 || bad_register(r.position, r.step))
+      return false;
+    relayed_cells += r.cells;
+    relayed_obstacles += r.obstacles;
+  }
+  return relayed_cells <= int64_t(delta.cell.size()) &&
+         relayed_obstacles <= int64_t(delta.obstacle.size());
+}
+
+bool MapReplica::Merge(const MapDelta& delta) {
+  if (!Valid(delta)) return false;
+  // The sender's own entries first, then each relayed origin's (map_replica.h).
+  size_t cell_at = delta.cell.size(), obstacle_at = delta.obstacle.size();
+  for (const RelaySegment& r : delta.relay) cell_at -= size_t(r.cells), obstacle_at -= size_t(r.obstacles);
+  MergeBlock(delta, delta.drone, 0, cell_at, 0, obstacle_at, delta.position, delta.step);
+  for (const RelaySegment& r : delta.relay) {
+    MergeBlock(delta, r.origin, cell_at, cell_at + size_t(r.cells), obstacle_at,
+               obstacle_at + size_t(r.obstacles), r.position, r.step);
+    cell_at += size_t(r.cells);
+    obstacle_at += size_t(r.obstacles);
+  }
+  return true;
+}
+
+void MapReplica::MergeBlock(const MapDelta& delta, int origin, size_t cell_begin, size_t cell_end,
+                            size_t obstacle_begin, size_t obstacle_end, int32_t position,
+                            int32_t step) {
+  const size_t cells = total_.size();
+  const bool own = origin == self_;
   // The register's join: the later step wins; one step has one cell, the
   // larger index only breaks a tie a well-behaved sender never makes.
-  int32_t& pos = position_[size_t(delta.drone)];
-  int32_t& pos_step = position_step_[size_t(delta.drone)];
-  if (delta.position >= 0 && delta.step >= 0 &&
-      (delta.step > pos_step || (delta.step == pos_step && delta.position > pos))) {
-    pos = delta.position;
-    pos_step = delta.step;
+  int32_t& pos = position_[size_t(origin)];
+  int32_t& pos_step = position_step_[size_t(origin)];
+  if (position >= 0 && step >= 0 && (step > pos_step || (step == pos_step && position > pos))) {
+    pos = position;
+    pos_step = step;
+    if (relay_on_ && !own) relay_position_[size_t(origin)] = 1;
   }
-  const size_t base = size_t(delta.drone) * size_t(cells);
-  const bool own = delta.drone == self_;
+  const size_t base = size_t(origin) * cells;
+  // A raise of our own vectors (our echo, e.g. after a restart) is sent again;
+  // one of another drone's is forwarded (with relay on).
   auto touch = [&](int32_t idx) {
     if (own && !dirty_flag_[size_t(idx)]) {
       dirty_flag_[size_t(idx)] = 1;
       dirty_.push_back(idx);
+    } else if (!own && relay_on_) {
+      Queue(origin, idx);
     }
   };
-  for (size_t i = 0; i < delta.cell.size(); ++i) {
+  for (size_t i = cell_begin; i < cell_end; ++i) {
     const int32_t idx = delta.cell[i];
     uint16_t& v = visits_[base + size_t(idx)];
     if (delta.visits[i] <= v) continue;
@@ -145,23 +188,23 @@ bool MapReplica::Merge(const MapDelta& delta) {
     if (!delta.signal_sum.empty() && !signal_sum_.empty()) {
       signal_sum_[base + size_t(idx)] = delta.signal_sum[i];
       if (log_peers_ && !own)
-        peer_readings_.push_back({delta.drone, idx, int32_t(delta.visits[i] - v),
+        peer_readings_.push_back({origin, idx, int32_t(delta.visits[i] - v),
                                   delta.signal_sum[i] / float(delta.visits[i])});
     }
     v = delta.visits[i];
     touch(idx);
   }
-  for (const int32_t idx : delta.obstacle) {
+  for (size_t i = obstacle_begin; i < obstacle_end; ++i) {
+    const int32_t idx = delta.obstacle[i];
     uint8_t& o = obstacle_[base + size_t(idx)];
     if (o) continue;
     o = 1;
     any_obstacle_[size_t(idx)] = 1;
     touch(idx);
   }
-  return true;
 }
 
-void MapReplica::TakeDelta(MapDelta* out, bool full) {
+void MapReplica::TakeDelta(MapDelta* out, bool full, int sync_round) {
   out->drone = self_;
   out->episode = episode_;
   out->cell.clear();
@@ -188,6 +231,8 @@ void MapReplica::TakeDelta(MapDelta* out, bool full) {
   }
   for (const int32_t idx : dirty_) dirty_flag_[size_t(idx)] = 0;
   dirty_.clear();
+  out->relay.clear();
+  if (relay_on_) TakeRelayed(out, full, sync_round);
 }
 
 CellState MapReplica::StateAt(int index) const {

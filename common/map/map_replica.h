@@ -33,9 +33,22 @@ enum CellState : uint8_t {
   kVisited3 = 4
 };
 
-// Absolute state of some cells of one drone's vectors (not increments).
+// Another drone's cells that the sender of a MapDelta forwards (env.links.relay,
+// issue 28): the delta's cell / visits / signal_sum entries after the sender's
+// own are the segments' `cells`, in segment order, and likewise its obstacle
+// entries after the sender's own the segments' `obstacles`.
+struct RelaySegment {
+  int32_t origin = 0;     // whose vectors these are (never the sender)
+  int32_t cells = 0;      // entries of cell / visits (/ signal_sum)
+  int32_t obstacles = 0;  // entries of obstacle
+  int32_t position = -1;  // origin's position register as the sender knows it
+  int32_t step = -1;
+};
+
+// Absolute state of some cells of one drone's vectors (not increments), and
+// of others' that it forwards (relay).
 struct MapDelta {
-  int32_t drone = 0;
+  int32_t drone = 0;              // the sender; its own cells come first
   int64_t episode = 0;            // replicas drop deltas of another episode
   std::vector<int32_t> cell;      // cell indices (row * cols + col)
   std::vector<uint16_t> visits;   // V[drone][cell[i]], absolute
@@ -48,7 +61,13 @@ struct MapDelta {
   // S[drone][cell[i]], the sum of its readings there; empty when the sender
   // does not share readings, else as long as `cell`.
   std::vector<float> signal_sum;
+  std::vector<RelaySegment> relay;  // empty: every entry is the sender's
 };
+
+// Nothing to send (the DDS agent sends no entry for it; it weighs 0 B).
+inline bool DeltaEmpty(const MapDelta& d) {
+  return d.cell.empty() && d.obstacle.empty() && d.relay.empty();
+}
 
 // Readings a peer took, learned from a merged delta: `count` new readings of
 // mean `mean` at `cell` (count = the rise of the peer's visit count).
@@ -87,26 +106,41 @@ class MapReplica {
                          peer_readings_.begin() + std::ptrdiff_t(std::min(n, peer_readings_.size())));
   }
   float SignalSum(int drone, Cell c) const;  // S[drone][c]; 0 off the map
+  // env.links.relay: TakeDelta also forwards what Merge learned of other
+  // drones, newest first and origins in turn, at most `budget_bytes` of
+  // MapDelta payload per call (EnvDeltaBytes' sizes: a segment 20 B, a cell
+  // 6 B or 10 B with readings, an obstacle 4 B); a full delta also carries one
+  // other drone's whole state, in turn (anti-entropy across hops). Kept across
+  // Reset.
+  void SetRelay(bool on, int budget_bytes) { relay_on_ = on, relay_budget_ = budget_bytes; }
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
   // Records the owner's cell after episode step `step` (sent in every delta).
   void RecordPosition(Cell c, int32_t step);
   // Where `drone` was after episode step `step`, if a delta (or the owner)
   // said so for exactly that step; false when not known.
   bool PositionAt(int drone, int32_t step, Cell* c) const;
+  // The step of `drone`'s newest position this replica knows; -1 if none
+  // (the age of its newest information about that drone, docs/links.md).
+  int32_t PositionStep(int drone) const {
+    return drone < 0 || drone >= drones_ ? -1 : position_step_[size_t(drone)];
+  }
 
   // Merges a delta (any drone, including our own echo) by per-(drone, cell)
-  // maximum, and its position by the later step (the larger cell on a tie).
-  // Returns false and changes nothing if it is malformed (drone, a cell index
-  // or the position out of range, cell/visits sizes differ) or of another
-  // episode.
-  // O(delta size); never allocates.
+  // maximum, and its position by the later step (the larger cell on a tie);
+  // each relay segment likewise into its origin's vectors. Returns false and
+  // changes nothing if it is malformed (drone, an origin, a cell index or a
+  // position out of range, cell/visits sizes differ, segments longer than
+  // the entries) or of another episode.
+  // O(delta size); allocates only to grow the relay queues (SetRelay).
   bool Merge(const MapDelta& delta);
 
   // The owner's cells changed since the last call (absolute values), or its
-  // whole state when `full`. Clears the change set. `out`'s vectors are
+  // whole state when `full`; with SetRelay, then the forwarded segments
+  // (`sync_round` picks the drone whose whole state a full delta forwards:
+  // the round-th other drone after the owner). Clears the change sets. `out`'s vectors are
   // overwritten and keep their capacity (reuse one MapDelta to avoid allocating).
   // Cells whose only change is a sensed obstacle appear in `obstacle` only.
-  void TakeDelta(MapDelta* out, bool full);
+  void TakeDelta(MapDelta* out, bool full, int sync_round = 0);
 
   // Cell indices in the order some drone first visited them (own visits and
   // merged deltas alike), since Reset: lets a reader catch up on newly
@@ -142,6 +176,19 @@ class MapReplica {
   std::vector<uint8_t> dirty_flag_;
   std::vector<int32_t> first_visits_;  // see first_visits()
   std::vector<int32_t> position_, position_step_;  // [drone]: the position register
+  // env.links.relay: what Merge raised of other drones since it was last sent.
+  bool relay_on_ = false;
+  int relay_budget_ = 0;
+  int relay_next_ = 0;                          // the origin served first next time
+  std::vector<uint8_t> relay_flag_;             // [drone * cells + cell]: queued
+  std::vector<std::vector<int32_t>> relay_dirty_;  // [drone]: queued cells, oldest first
+  std::vector<uint8_t> relay_position_;         // [drone]: register raised, not yet sent
+
+  bool Valid(const MapDelta& delta) const;
+  void MergeBlock(const MapDelta& delta, int origin, size_t cell_begin, size_t cell_end,
+                  size_t obstacle_begin, size_t obstacle_end, int32_t position, int32_t step);
+  void Queue(int origin, int32_t idx);
+  void TakeRelayed(MapDelta* out, bool full, int sync_round);
 };
 
 }  // namespace uavloc

@@ -55,6 +55,15 @@ struct EvalReport {
   // DeltaExchange::payload_bytes of all envs, and drone ticks (drones x steps).
   CrashKinds crash_kinds;
   int64_t delta_bytes = 0, drone_ticks = 0;
+  // In-process only, for docs/links.md: over every step (the reset's too) and
+  // ordered pair (sender, receiver) of active drones, how many pairs there
+  // were, whose delta did not reach the receiver (env.links; 0 with links
+  // off) and which could not at all (out of range or below the sensitivity);
+  // and the summed age in steps of the receiver's newest information about
+  // the sender (its position register: step - PositionStep, step + 1 when it
+  // has none).
+  int64_t link_pairs = 0, links_down = 0, links_unreachable = 0;
+  double info_age_sum = 0;
   // In-process only (uavloc eval --timing): wall seconds inside Policy::Act
   // and the drone decisions made there (rows of flying drones), so
   // decide_seconds / decisions is the time per decision per drone.

@@ -5,19 +5,10 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "common/hash.h"
+
 namespace uavloc {
-namespace {
 
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-double Unit(uint64_t x) { return (double(x >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
-
-}  // namespace
 
 int WallsBetween(const Grid& g, Cell a, Cell b) {
   const int dr = std::abs(b.row - a.row), dc = std::abs(b.col - a.col);
@@ -48,7 +39,7 @@ double Shadowing(uint64_t seed, int index, double std_db) {
   if (std_db <= 0) return 0.0;
   const uint64_t k = SplitMix64(seed ^ (uint64_t(uint32_t(index)) * 0xD6E8FEB86659FD93ULL));
   // Box-Muller on two independent uniforms of the cell's own stream.
-  const double u1 = Unit(k), u2 = Unit(SplitMix64(k));
+  const double u1 = UnitOf(k), u2 = UnitOf(SplitMix64(k));
   return std_db * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 

@@ -32,6 +32,10 @@ struct SensorReading {
   int64_t episode = 0;     // episode id within its env, increments on reset
   int32_t map_rows = 0;    // size of the building plan (known a priori; sizes the replica)
   int32_t map_cols = 0;
+  // env.links: bit p = this drone hears drone p's MapDelta of this step (the
+  // world emulates the radios; common/sensing/links.h). 0 with env.links off,
+  // when every delta reaches every peer. Never this drone's own bit.
+  uint32_t heard = 0;
 };
 
 }  // namespace uavloc

@@ -46,6 +46,7 @@ inline void ToWire(const SensorReading& r, uavloc_wire_SensorReading* o) {
   o->map_rows = r.map_rows;
   o->map_cols = r.map_cols;
   for (int i = 0; i < kNumActions; ++i) o->drone[i] = r.drone[size_t(i)];
+  o->heard = r.heard;
 }
 
 inline void FromWire(const uavloc_wire_SensorReading& i, SensorReading* r) {
@@ -64,6 +65,7 @@ inline void FromWire(const uavloc_wire_SensorReading& i, SensorReading* r) {
   r->map_rows = i.map_rows;
   r->map_cols = i.map_cols;
   for (int k = 0; k < kNumActions; ++k) r->drone[size_t(k)] = i.drone[k];
+  r->heard = i.heard;
 }
 
 struct NoScratch {};
@@ -136,6 +138,7 @@ struct Traits<MapDeltaMsg> {
   static const dds_topic_descriptor_t* Desc() { return &uavloc_wire_MapDelta_desc; }
   struct Scratch {
     std::vector<uavloc_wire_EnvMapDelta> env;
+    std::vector<std::vector<uavloc_wire_RelaySegment>> relay;  // [entry]
   };
   static void ToWire(const MapDeltaMsg& m, Scratch* s, Wire* o) {
     o->world_id = m.world_id;
@@ -143,8 +146,14 @@ struct Traits<MapDeltaMsg> {
     o->tick = m.tick;
     o->incarnation = m.incarnation;
     s->env.resize(m.env.size());
+    if (s->relay.size() < m.env.size()) s->relay.resize(m.env.size());
     for (size_t k = 0; k < m.env.size(); ++k) {
       const MapDelta& d = m.env[k].delta;
+      s->relay[k].resize(d.relay.size());
+      for (size_t r = 0; r < d.relay.size(); ++r)
+        s->relay[k][r] = {d.relay[r].origin, d.relay[r].cells, d.relay[r].obstacles,
+                          d.relay[r].position, d.relay[r].step};
+      Borrow(&s->env[k].relay, s->relay[k].data(), s->relay[k].size());
       s->env[k].env = m.env[k].env;
       s->env[k].episode = d.episode;
       Borrow(&s->env[k].cell, d.cell.data(), d.cell.size());
@@ -173,6 +182,11 @@ struct Traits<MapDeltaMsg> {
       m->env[k].delta.position = d.position;
       m->env[k].delta.step = d.step;
       CopySeq(d.signal_sum, &m->env[k].delta.signal_sum);
+      m->env[k].delta.relay.resize(d.relay._length);
+      for (size_t r = 0; r < d.relay._length; ++r) {
+        const uavloc_wire_RelaySegment& g = d.relay._buffer[r];
+        m->env[k].delta.relay[r] = {g.origin, g.cells, g.obstacles, g.position, g.step};
+      }
     }
   }
 };

@@ -30,6 +30,7 @@ inline void ToWire(const SensorReading& r, w::SensorReading* o) {
   o->map_rows(r.map_rows);
   o->map_cols(r.map_cols);
   for (int i = 0; i < kNumActions; ++i) o->drone()[size_t(i)] = r.drone[size_t(i)];
+  o->heard(r.heard);
 }
 
 inline void FromWire(const w::SensorReading& i, SensorReading* r) {
@@ -48,6 +49,7 @@ inline void FromWire(const w::SensorReading& i, SensorReading* r) {
   r->map_rows = i.map_rows();
   r->map_cols = i.map_cols();
   for (int k = 0; k < kNumActions; ++k) r->drone[size_t(k)] = i.drone()[size_t(k)];
+  r->heard = i.heard();
 }
 
 template <class T>
@@ -125,6 +127,16 @@ struct Traits<MapDeltaMsg> {
       d.position(m.env[k].delta.position);
       d.step(m.env[k].delta.step);
       d.signal_sum() = m.env[k].delta.signal_sum;
+      d.relay().resize(m.env[k].delta.relay.size());
+      for (size_t r = 0; r < d.relay().size(); ++r) {
+        const RelaySegment& from = m.env[k].delta.relay[r];
+        w::RelaySegment& to = d.relay()[r];
+        to.origin(from.origin);
+        to.cells(from.cells);
+        to.obstacles(from.obstacles);
+        to.position(from.position);
+        to.step(from.step);
+      }
     }
   }
   static void FromWire(const Wire& i, MapDeltaMsg* m) {
@@ -144,6 +156,12 @@ struct Traits<MapDeltaMsg> {
       m->env[k].delta.position = d.position();
       m->env[k].delta.step = d.step();
       m->env[k].delta.signal_sum = d.signal_sum();
+      m->env[k].delta.relay.resize(d.relay().size());
+      for (size_t r = 0; r < d.relay().size(); ++r) {
+        const w::RelaySegment& from = d.relay()[r];
+        m->env[k].delta.relay[r] = {from.origin(), from.cells(), from.obstacles(),
+                                    from.position(), from.step()};
+      }
     }
   }
 };
