@@ -52,6 +52,7 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
     ASSERT_EQ(obs[size_t(t)].reading.size(), 64u);
     EXPECT_EQ(obs[size_t(t)].reading[63].signal, want.reading[63].signal);
     EXPECT_EQ(obs[size_t(t)].reading[63].position, want.reading[63].position);
+    EXPECT_EQ(obs[size_t(t)].reading[63].heard, want.reading[63].heard);  // env.links
     EXPECT_TRUE(obs[size_t(t)].reading[1].success);
     ASSERT_EQ(obs[size_t(t)].reset.size(), 1u);
     EXPECT_EQ(obs[size_t(t)].reset[0].reading.episode, 8);
@@ -67,6 +68,13 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
   EXPECT_EQ(map[0].env[1].delta.step, want.env[1].delta.step);
   EXPECT_EQ(map[0].env[1].delta.signal_sum, want.env[1].delta.signal_sum);
   EXPECT_TRUE(map[0].env[0].delta.signal_sum.empty());
+  ASSERT_EQ(map[0].env[1].delta.relay.size(), 1u);  // env.links.relay
+  EXPECT_EQ(map[0].env[1].delta.relay[0].origin, want.env[1].delta.relay[0].origin);
+  EXPECT_EQ(map[0].env[1].delta.relay[0].cells, 1);
+  EXPECT_EQ(map[0].env[1].delta.relay[0].obstacles, 1);
+  EXPECT_EQ(map[0].env[1].delta.relay[0].position, 6);
+  EXPECT_EQ(map[0].env[1].delta.relay[0].step, 10);
+  EXPECT_TRUE(map[0].env[0].delta.relay.empty());
 }
 
 // A late joiner of one vendor receives the 1.2 MB policy a trainer of the other

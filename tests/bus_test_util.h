@@ -40,8 +40,12 @@ inline ObservationMsg Observation(int world, int drone, int64_t tick, int envs) 
   m.world_id = world;
   m.drone_id = drone;
   m.tick = tick;
-  for (int e = 0; e < envs; ++e)
+  // env.links: drones 0, 1 and 3 heard, never this drone itself.
+  const uint32_t heard = 0b1011u & ~(drone < 32 ? 1u << drone : 0u);
+  for (int e = 0; e < envs; ++e) {
     m.reading.push_back(Reading(e, 7, float(drone) * 0.1f + float(e % 10) * 0.01f));
+    m.reading.back().heard = heard;
+  }
   if (envs > 1) {  // env 1 just ended: done, with the first reading of the next episode
     m.reading[1].done = m.reading[1].success = true;
     EnvReset r{1, Reading(1, 8, 0.5f)};
@@ -86,6 +90,8 @@ inline MapDeltaMsg MapDeltas(int world, int drone, int64_t tick) {
     d.delta.position = 7;
     d.delta.step = 11 + e;
     if (e == 3) d.delta.signal_sum = {0.5f, 1.5f, 2.25f};  // env.share_readings; env 0 without
+    // env.links.relay: env 3's last cell and obstacle are another drone's, forwarded.
+    if (e == 3) d.delta.relay = {RelaySegment{drone == 0 ? 1 : 0, 1, 1, 6, 10}};
     m.env.push_back(d);
   }
   return m;

@@ -62,6 +62,9 @@ TEST(BusValidate, ObservationRejectsEveryInconsistency) {
           {"reset old episode", [](auto* m) { m->reset[0].reading.episode = 7; }, "reset[0]"},
           {"reset reading bad", [](auto* m) { m->reset[0].reading.signal = kNan; },
            "reset[0].reading.signal"},
+          {"hears itself", [](auto* m) { m->reading[1].heard |= 1u << 2; }, "reading[1].heard"},
+          {"reset hears itself", [](auto* m) { m->reset[0].reading.heard = 1u << 2; },
+           "reset[0].reading.heard"},
       });
 }
 
@@ -105,6 +108,16 @@ TEST(BusValidate, ActionAndMapDelta) {
            "env[1].position"},
           {"position without a step", [](auto* m) { m->env[0].delta.step = -1; },
            "env[0].step"},
+          {"relay from the sender", [](auto* m) { m->env[1].delta.relay[0].origin = 1; },
+           "env[1].relay[0].origin"},
+          {"relay origin out of range", [](auto* m) { m->env[1].delta.relay[0].origin = 255; },
+           "relay[0].origin"},
+          {"relay longer than the cells", [](auto* m) { m->env[1].delta.relay[0].cells = 4; },
+           "env[1].relay.cells"},
+          {"relay negative obstacles", [](auto* m) { m->env[1].delta.relay[0].obstacles = -1; },
+           "relay[0].obstacles"},
+          {"relay position without a step", [](auto* m) { m->env[1].delta.relay[0].step = -1; },
+           "relay[0].step"},
       });
 }
 

@@ -101,14 +101,17 @@ bool CheckRelay(const MapDelta& d, std::string* why) {
   int64_t cells = 0, obstacles = 0;
   for (size_t i = 0; i < d.relay.size(); ++i) {
     const RelaySegment& r = d.relay[i];
+    const std::string at = "relay[" + std::to_string(i) + "].";
+    auto bad = [&](const char* field, int32_t v, const char* allowed) {
+      return Bad(why, (at + field).c_str(), v, allowed);
+    };
     if (r.origin < 0 || r.origin >= kMaxDrones || r.origin == d.drone)
-      return BadAt(why, "relay.origin", i, r.origin, "[0, 255) and not the sender");
-    if (r.cells < 0) return BadAt(why, "relay.cells", i, r.cells, ">= 0");
-    if (r.obstacles < 0) return BadAt(why, "relay.obstacles", i, r.obstacles, ">= 0");
-    if (r.position < -1 || r.position >= kMaxCells)
-      return BadAt(why, "relay.position", i, r.position, "[-1, 2^20)");
+      return bad("origin", r.origin, "[0, 255) and not the sender");
+    if (r.cells < 0) return bad("cells", r.cells, ">= 0");
+    if (r.obstacles < 0) return bad("obstacles", r.obstacles, ">= 0");
+    if (r.position < -1 || r.position >= kMaxCells) return bad("position", r.position, "[-1, 2^20)");
     if (r.step < -1 || (r.step == -1 && r.position != -1))
-      return BadAt(why, "relay.step", i, r.step, ">= -1, and >= 0 with a position");
+      return bad("step", r.step, ">= -1, and >= 0 with a position");
     cells += r.cells;
     obstacles += r.obstacles;
   }
