@@ -34,9 +34,13 @@ if(UAVLOC_WITH_DDS)
   uavloc_integration(decentralized_eval_both 214 eval.sh fastdds both)
   # Two moving targets (env.targets, env.target_speed) on test-multi.
   uavloc_integration(decentralized_eval_targets 214 eval.sh cyclonedds targets)
+  # Links limited by range (env.links, issue 28), four drones relaying, on both vendors.
+  uavloc_integration(decentralized_eval_links 214 eval.sh fastdds links)
+  uavloc_integration(decentralized_eval_links_cyclonedds 214 eval.sh cyclonedds links)
   set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
                        integration.decentralized_eval_targets integration.decentralized_eval_joint
-                       integration.decentralized_eval_both
+                       integration.decentralized_eval_both integration.decentralized_eval_links
+                       integration.decentralized_eval_links_cyclonedds
                        PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)

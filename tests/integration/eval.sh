@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Decentralized evaluation: a world and two agents run a checkpoint over DDS,
 # no trainer; the report must equal `uavloc eval` on the same scenarios.
-#   eval.sh VENDOR [shared|joint|both|targets]   (shared: env.share_readings and
+#   eval.sh VENDOR [shared|joint|both|targets|links]   (shared: env.share_readings and
 #   env.mask_drone_cells on; joint: also env.input_searcher_joint, mask_peer_moves
 #   and mask_seal_corridors, as deploy/configs/swarm_joint_8.textproto; both:
-#   swarm_both.pb, its 45 inputs the solo and the joint plan side by side)
+#   swarm_both.pb, its 45 inputs the solo and the joint plan side by side; links:
+#   four drones, env.links with a 10-cell range, relaying)
 source "$(dirname "$0")/common.sh"
 # A generous member timeout: under a loaded ctest -j2 a slow agent must not be
 # taken for a dead one (its drone would crash and the report would differ).
@@ -17,6 +18,12 @@ masks=(--set env.mask_peer_moves=true --set env.mask_seal_corridors=true)
 [ "${2:-}" = joint ] && two+=("${shared[@]}" "${masks[@]}" --set env.input_searcher_joint=true)
 [ "${2:-}" = both ] && two+=("${shared[@]}" --set env.mask_peer_moves=true --set env.joint_belief_inputs=true)
 suite=test
+# env.links (issue 28): four drones that hear each other within 10 cells only,
+# relaying; each agent merges a delta only when the world's reading says its
+# link was up, as in process.
+links=(--set topology.drones_per_world=4 "${shared[@]}" --set env.links.enabled=true
+       --set env.links.range_cells=10)
+[ "${2:-}" = links ] && two+=("${links[@]}")
 # Beyond the paper: two targets that walk, on their suite (the world alone knows them).
 [ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
 # GIVEN a checkpoint: the shipped two-drone policy (real, long episodes), or
@@ -54,6 +61,14 @@ if [ "${2:-}" = joint ]; then  # the joint plans took effect: the episodes diffe
     "${masks[@]}" --force-config --policy "$policy" --maps test --limit $limit --json > "$tmp/solo.json" ||
     fail "uavloc eval, solo plans"
   ! cmp -s "$tmp/solo.json" "$tmp/inproc.json" || fail "input_searcher_joint changed nothing"
+fi
+if [ "${2:-}" = links ]; then  # the links took effect: the episodes differ with every link up
+  "$bin" eval "${two[@]}" --set env.links.enabled=false --force-config --policy "$policy" \
+    --maps test --limit $limit --json > "$tmp/full.json" || fail "uavloc eval, full links"
+  ! cmp -s "$tmp/full.json" "$tmp/inproc.json" || fail "env.links changed nothing"
+  "$bin" eval "${two[@]}" --set env.links.relay=false --force-config --policy "$policy" \
+    --maps test --limit $limit --json > "$tmp/direct.json" || fail "uavloc eval, no relaying"
+  ! cmp -s "$tmp/direct.json" "$tmp/inproc.json" || fail "env.links.relay changed nothing"
 fi
 if [ "${2:-}" = targets ]; then
   expect_in "$tmp/inproc.json" '"targets":2' "the report counts two targets"
