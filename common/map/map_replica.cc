@@ -45,10 +45,11 @@ void MapReplica::Reset(int rows, int cols, int drones, int self, int64_t episode
   first_visits_.reserve(cells);
   position_.assign(size_t(drones), -1);
   position_step_.assign(size_t(drones), -1);
-  relay_flag_.assign(relay_on_ ? cells * size_t(drones) : 0, 0);
+  // With two drones the only peer is the only other origin: nothing to relay.
+  relaying_ = relay_on_ && drones >= 3;
+  relay_flag_.assign(relaying_ ? cells * size_t(drones) : 0, 0);
   relay_dirty_.resize(size_t(drones));
   for (auto& q : relay_dirty_) q.clear();
-  relay_position_.assign(size_t(drones), 0);
   relay_next_ = 0;
 }
 
@@ -164,7 +165,6 @@ void MapReplica::MergeBlock(const MapDelta& delta, int origin, size_t cell_begin
   if (position >= 0 && step >= 0 && (step > pos_step || (step == pos_step && position > pos))) {
     pos = position;
     pos_step = step;
-    if (relay_on_ && !own) relay_position_[size_t(origin)] = 1;
   }
   const size_t base = size_t(origin) * cells;
   // A raise of our own vectors (our echo, e.g. after a restart) is sent again;
@@ -173,7 +173,7 @@ void MapReplica::MergeBlock(const MapDelta& delta, int origin, size_t cell_begin
     if (own && !dirty_flag_[size_t(idx)]) {
       dirty_flag_[size_t(idx)] = 1;
       dirty_.push_back(idx);
-    } else if (!own && relay_on_) {
+    } else if (!own && relaying_) {
       Queue(origin, idx);
     }
   };
@@ -232,7 +232,7 @@ void MapReplica::TakeDelta(MapDelta* out, bool full, int sync_round) {
   for (const int32_t idx : dirty_) dirty_flag_[size_t(idx)] = 0;
   dirty_.clear();
   out->relay.clear();
-  if (relay_on_) TakeRelayed(out, full, sync_round);
+  if (relaying_) TakeRelayed(out, full, sync_round);
 }
 
 CellState MapReplica::StateAt(int index) const {

@@ -110,8 +110,9 @@ class MapReplica {
   // drones, newest first and origins in turn, at most `budget_bytes` of
   // MapDelta payload per call (EnvDeltaBytes' sizes: a segment 20 B, a cell
   // 6 B or 10 B with readings, an obstacle 4 B); a full delta also carries one
-  // other drone's whole state, in turn (anti-entropy across hops). Kept across
-  // Reset.
+  // other drone's whole state, in turn (anti-entropy across hops). With two
+  // drones there is nothing to relay. Takes effect at the next Reset, and
+  // stays across Resets.
   void SetRelay(bool on, int budget_bytes) { relay_on_ = on, relay_budget_ = budget_bytes; }
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
   // Records the owner's cell after episode step `step` (sent in every delta).
@@ -177,12 +178,11 @@ class MapReplica {
   std::vector<int32_t> first_visits_;  // see first_visits()
   std::vector<int32_t> position_, position_step_;  // [drone]: the position register
   // env.links.relay: what Merge raised of other drones since it was last sent.
-  bool relay_on_ = false;
+  bool relay_on_ = false, relaying_ = false;  // relaying_: on, and 3 or more drones
   int relay_budget_ = 0;
   int relay_next_ = 0;                          // the origin served first next time
   std::vector<uint8_t> relay_flag_;             // [drone * cells + cell]: queued
   std::vector<std::vector<int32_t>> relay_dirty_;  // [drone]: queued cells, oldest first
-  std::vector<uint8_t> relay_position_;         // [drone]: register raised, not yet sent
 
   bool Valid(const MapDelta& delta) const;
   void MergeBlock(const MapDelta& delta, int origin, size_t cell_begin, size_t cell_end,

@@ -30,7 +30,6 @@ void MapReplica::Queue(int origin, int32_t idx) {
 }
 
 void MapReplica::TakeRelayed(MapDelta* out, bool full, int sync_round) {
-  if (drones_ < 2) return;
   const size_t cells = total_.size();
   const bool sums = share_ && !signal_sum_.empty();
   const int cell_bytes = sums ? 10 : 6;
@@ -52,7 +51,6 @@ void MapReplica::TakeRelayed(MapDelta* out, bool full, int sync_round) {
     seg.origin = origin;
     seg.position = position_[size_t(origin)];
     seg.step = position_step_[size_t(origin)];
-    relay_position_[size_t(origin)] = 0;
     return seg;
   };
   auto forget = [&](int origin) {
@@ -73,9 +71,9 @@ void MapReplica::TakeRelayed(MapDelta* out, bool full, int sync_round) {
   for (int k = 0; k < drones_ && budget >= kSegmentBytes; ++k) {
     const int origin = (relay_next_ + k) % drones_;
     std::vector<int32_t>& queue = relay_dirty_[size_t(origin)];
-    if (origin == self_ || origin == whole || (queue.empty() && !relay_position_[size_t(origin)]))
-      continue;
-    const bool news = relay_position_[size_t(origin)] != 0;
+    // A position alone is not worth a segment: a relayed one is always a step
+    // late, and the masks and joint plans read positions of this very step.
+    if (origin == self_ || origin == whole || queue.empty()) continue;
     budget -= kSegmentBytes;
     RelaySegment& seg = open(origin);
     while (!queue.empty()) {
@@ -88,7 +86,7 @@ void MapReplica::TakeRelayed(MapDelta* out, bool full, int sync_round) {
       relay_flag_[i] = 0;
       queue.pop_back();
     }
-    if (seg.cells == 0 && seg.obstacles == 0 && !news) {  // nothing fitted: not worth 20 B
+    if (seg.cells == 0 && seg.obstacles == 0) {  // nothing fitted: not worth 20 B
       out->relay.pop_back();
       budget += kSegmentBytes;
     }
