@@ -67,7 +67,6 @@ const std::vector<Rule>& Rules() {
       {"env.links.fade_margin_db", [](const C& c) { return c.env().links().fade_margin_db() > 0 && c.env().links().fade_margin_db() <= 60; }, "(0, 60]"},
       {"env.links.edge_loss", [](const C& c) { return c.env().links().edge_loss() >= 0 && c.env().links().edge_loss() <= 1; }, "0..1"},
       {"env.links.relay_bytes", [](const C& c) { return c.env().links().relay_bytes() >= 0 && c.env().links().relay_bytes() <= 65536; }, "0..65536"},
-      {"env.links.enabled", [](const C& c) { return !c.env().links().enabled() || c.env().map_delta_delay() == 0; }, "false while env.map_delta_delay > 0 (links are decided at the step a delta is sent)"},
       {"env.detection.near_range", [](const C& c) { return c.env().detection().near_range() >= 0; }, ">= 0"},
       {"env.detection.los_range", [](const C& c) { return c.env().detection().los_range() >= 0; }, ">= 0"},
       {"env.targets", [](const C& c) { return c.env().targets() >= 1 && c.env().targets() <= kMaxTargets; }, "1..8"},
@@ -245,6 +244,11 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
                                 n.needs + ": true (allowed: " + n.field +
                                 " false, or both true)");
   }
+  // A link is decided at the step its delta is sent (common/sensing/links.h).
+  if (c.env().links().enabled() && c.env().map_delta_delay() > 0)
+    throw std::invalid_argument(Locate(source, text, "env.links.enabled") +
+                                ": field env.links.enabled needs env.map_delta_delay: 0 "
+                                "(allowed: links.enabled false, or map_delta_delay 0)");
   if (c.env().joint_belief_inputs() && c.env().input_searcher_joint())
     throw std::invalid_argument(Locate(source, text, "env.joint_belief_inputs") +
                                 ": field env.joint_belief_inputs excludes "

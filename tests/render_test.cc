@@ -172,6 +172,36 @@ TEST(Render, SvgHasGridPathsAndLegend) {
   EXPECT_THROW(RenderEpisodeSvg(empty), std::invalid_argument);
 }
 
+TEST(Render, LinksUpAreDrawnBetweenTheDronesLastCells) {
+  // GIVEN three drones where 1 heard 0 and nobody heard 2 (env.links masks)
+  EXPECT_EQ(LinkPairs({0b000u, 0b001u, 0b000u}), (std::vector<std::pair<int, int>>{{0, 1}}));
+  EXPECT_EQ(LinkPairs({0b110u, 0b001u, 0b001u}),
+            (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}}));
+  const Scenario s = Room();
+  EpisodeDrawing d;
+  d.scenario = &s;
+  d.paths = {{{2, 1}, {2, 2}}, {{4, 0}, {4, 6}}};
+  const Rgb before = RenderEpisodeImage(d).At(0, 0);
+  // WHEN the drawing names the link 0-1
+  d.links = {{0, 1}};
+  // THEN the SVG has one dashed line and the raster differs from the one without
+  const std::string svg = RenderEpisodeSvg(d);
+  EXPECT_NE(svg.find("<line"), std::string::npos);
+  EXPECT_NE(svg.find("stroke-dasharray=\"4 2\""), std::string::npos);
+  const Image with = RenderEpisodeImage(d);
+  d.links.clear();
+  const Image without = RenderEpisodeImage(d);
+  bool differs = false;
+  for (int y = 0; y < with.height() && !differs; ++y)
+    for (int x = 0; x < with.width() && !differs; ++x)
+      differs = !SameRgb(with.At(x, y), without.At(x, y));
+  EXPECT_TRUE(differs);
+  EXPECT_TRUE(SameRgb(before, without.At(0, 0)));
+  // AND a link naming a drone without a path is refused
+  d.links = {{0, 5}};
+  EXPECT_THROW(RenderEpisodeSvg(d), std::invalid_argument);
+}
+
 // GIVEN two series WHEN charted THEN the SVG names both with one polyline each;
 // mismatched lengths and all-NaN input throw.
 TEST(Render, LineChartSvg) {

@@ -1,6 +1,6 @@
 // `uavloc render`: runs one episode of a policy on one scenario and draws it
 // (common/report/render.h: replica states like the paper's Figure 1, paths, starts,
-// target and signal radii) as PNG or SVG.
+// target and signal radii; with env.links the links up at the last step) as PNG or SVG.
 //   uavloc render --maps M... --scenario NAME|INDEX --policy P [--drones N]
 //                 --out FILE.png|FILE.svg [--config F] [--set k=v]...
 //                 [--placements K] [--seed S] [--cells FILE [--cells-step S]]
@@ -149,6 +149,7 @@ int RunRender(int argc, char** argv) {
   EpisodeDrawing d;
   d.scenario = &one.front();
   d.paths = r.paths;
+  d.links = LinkPairs(r.final_heard);  // env.links; none when off (heard is 0)
   World start(config.env());  // the targets (env.targets) and the field at the start
   start.Reset(one.front(), drones, 0);
   d.targets = start.target_cells();

@@ -36,6 +36,8 @@ void WriteFrame(const MapWatch& w, int world_id, int env, const std::string& out
   EpisodeDrawing d;
   d.scenario = &s;
   d.paths = ep->paths;
+  for (const auto& [a, b] : LinkPairs(ep->heard))  // env.links: the links up, drones seen
+    if (!d.paths[size_t(a)].empty() && !d.paths[size_t(b)].empty()) d.links.emplace_back(a, b);
   d.states.resize(size_t(w.rows()) * w.cols());
   for (size_t i = 0; i < d.states.size(); ++i) d.states[i] = ep->replica.StateAt(int(i));
   d.radii = {};

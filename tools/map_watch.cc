@@ -44,6 +44,7 @@ void MapWatch::Record(int drone, const SensorReading& r) {
     ep.replica.Reset(rows_, cols_, drones_, /*self=*/0, r.episode);
     ep.paths.assign(size_t(drones_), {});
     ep.active.assign(size_t(drones_), 1);
+    ep.heard.assign(size_t(drones_), 0);
     // Keep the two newest episodes. A late first reading of an episode older
     // than both is dropped, not kept: erasing the oldest would then free the
     // very entry `ep` refers to (it did, under pause / resume).
@@ -66,6 +67,7 @@ void MapWatch::Record(int drone, const SensorReading& r) {
   ep.step = std::max(ep.step, r.step);
   if (r.step == 0 || r.active) ep.paths[size_t(drone)].push_back(r.position);
   ep.active[size_t(drone)] = r.active;
+  ep.heard[size_t(drone)] = r.heard;
   if (r.success && r.localized) ep.found_by = drone;
   if (r.done) ep.done = true, ep.success = r.success;
 }

@@ -19,6 +19,7 @@ struct WatchedEpisode {
   MapReplica replica;
   std::vector<std::vector<Cell>> paths;  // per drone, start first (as trainer/evaluate.cc)
   std::vector<uint8_t> active;           // per drone, as of its latest reading
+  std::vector<uint32_t> heard;           // per drone, its latest SensorReading::heard (env.links)
   int step = 0;                          // latest step seen
   bool done = false, success = false;
   int found_by = -1;  // the drone whose reading said `localized` when the swarm succeeded

@@ -158,6 +158,8 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         res.success = w.success();
         res.steps = w.step();
         res.crashes = w.crashes();
+        if (record_paths)
+          for (const SensorReading& r : w.readings()) res.final_heard.push_back(r.heard);
         SetFinds(w.found_step(), &res);
         report.crash_kinds += w.crash_kinds();
         report.delta_bytes += exchange[e].payload_bytes();

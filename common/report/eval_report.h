@@ -25,6 +25,8 @@ struct EpisodeResult {
   int crashes = 0;
   double redundancy = 0;  // revisits (moves into an already visited cell) per drone-step
   std::vector<std::vector<Cell>> paths;  // per drone, when requested
+  // With paths: each drone's SensorReading::heard at the last step (env.links).
+  std::vector<uint32_t> final_heard;
   int targets = 1;               // env.targets
   std::vector<int> found_steps;  // the step of each find, ascending (success: all targets)
 };

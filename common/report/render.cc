@@ -58,6 +58,15 @@ Rgb StateColour(uint8_t state) {
 
 Rgb HiddenWallColour() { return kHiddenWall; }
 
+std::vector<std::pair<int, int>> LinkPairs(const std::vector<uint32_t>& heard) {
+  std::vector<std::pair<int, int>> pairs;
+  const int n = int(std::min<size_t>(heard.size(), 32));
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      if ((heard[size_t(b)] >> a & 1u) || (heard[size_t(a)] >> b & 1u)) pairs.emplace_back(a, b);
+  return pairs;
+}
+
 Rgb DroneColour(int drone) {
   static constexpr Rgb kColours[] = {{30, 90, 220}, {150, 40, 200}, {0, 150, 160},
                                      {200, 100, 0}, {90, 60, 30},   {60, 60, 60}};
@@ -80,6 +89,7 @@ namespace {
 
 // Signal radii colours, strong to weak.
 constexpr Rgb kTargetRed{215, 20, 30};
+constexpr Rgb kLinkBlue{40, 90, 200};  // env.links: a link that is up
 Rgb RadiusColour(size_t i) {
   static constexpr Rgb kColours[] = {{215, 20, 30}, {235, 90, 20}, {240, 150, 30}};
   return kColours[std::min(i, std::size(kColours) - 1)];
@@ -127,6 +137,12 @@ void CheckDrawing(const EpisodeDrawing& d) {
     throw std::invalid_argument("RenderEpisode: states has " + std::to_string(d.states.size()) +
                                 " cells, the grid " + std::to_string(d.scenario->grid.size()));
   }
+  for (const auto& [a, b] : d.links) {
+    if (a < 0 || b < 0 || size_t(a) >= d.paths.size() || size_t(b) >= d.paths.size() ||
+        d.paths[size_t(a)].empty() || d.paths[size_t(b)].empty())
+      throw std::invalid_argument("RenderEpisode: link " + std::to_string(a) + "-" +
+                                  std::to_string(b) + " names a drone without a path");
+  }
   if (!d.field.empty() && int(d.field.size()) != d.scenario->grid.size()) {
     throw std::invalid_argument("RenderEpisode: field has " + std::to_string(d.field.size()) +
                                 " cells, the grid " + std::to_string(d.scenario->grid.size()));
@@ -169,6 +185,10 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
       img.Line(cx(p[i - 1]), cy(p[i - 1]), cx(p[i]), cy(p[i]), std::max(1.5, px / 5.0),
                DroneColour(int(k)));
     }
+  }
+  for (const auto& [a, b] : d.links) {  // env.links: who heard whom at the last step
+    const Cell ca = d.paths[size_t(a)].back(), cb = d.paths[size_t(b)].back();
+    img.Line(cx(ca), cy(ca), cx(cb), cy(cb), std::max(1.0, px / 10.0), kLinkBlue);
   }
   for (const auto& [k, s] : Starts(d)) {
     img.Disc(cx(s), cy(s), px * 0.38, {255, 255, 255});
@@ -236,6 +256,11 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
       << Num(std::max(1.5, px / 5.0)) << "\" stroke-linejoin=\"round\" points=\"";
     for (Cell c : d.paths[k]) o << cx(c) << ',' << cy(c) << ' ';
     o << "\"/>\n";
+  }
+  for (const auto& [a, b] : d.links) {  // env.links: who heard whom at the last step
+    const Cell ca = d.paths[size_t(a)].back(), cb = d.paths[size_t(b)].back();
+    o << "<line x1=\"" << cx(ca) << "\" y1=\"" << cy(ca) << "\" x2=\"" << cx(cb) << "\" y2=\""
+      << cy(cb) << "\" stroke=\"" << Hex(kLinkBlue) << "\" stroke-width=\"1\" stroke-dasharray=\"4 2\"/>\n";
   }
   for (const auto& [k, s] : Starts(d)) {
     o << "<circle cx=\"" << cx(s) << "\" cy=\"" << cy(s) << "\" r=\"" << Num(px * 0.3)

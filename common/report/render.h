@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/grid.h"
@@ -73,7 +74,14 @@ struct EpisodeDrawing {
   // by it (none heard light grey, weak blue to strong red) instead of their
   // replica state. Empty = the replica states.
   std::vector<float> field;
+  // env.links: pairs of drones (indices into paths) whose link was up at the
+  // last step, drawn as thin dashed lines between the paths' last cells.
+  std::vector<std::pair<int, int>> links;
 };
+
+// EpisodeDrawing::links from receivers' SensorReading::heard masks: the
+// pairs (a < b) where either drone heard the other.
+std::vector<std::pair<int, int>> LinkPairs(const std::vector<uint32_t>& heard);
 
 // The merged replica a fully shared swarm ends with: visit counts of the path
 // cells (starts count once) and the obstacles among their 8 neighbours.
