@@ -11,6 +11,7 @@
 
 #include "common/map/map_io.h"
 #include "common/map/map_replica.h"
+#include "common/bus/validate_internal.h"
 
 namespace uavloc::bus {
 
@@ -19,46 +20,7 @@ static_assert(kMaxDrones == MapReplica::kMaxDrones, "keep in step with map_repli
 
 namespace {
 
-// Writes "<field> = <value> (allowed <allowed>)" to *why (if wanted); false.
-template <class V>
-bool Bad(std::string* why, const char* field, const V& value, const char* allowed) {
-  if (why != nullptr) {
-    std::ostringstream os;
-    if constexpr (std::is_integral_v<V>) {
-      os << field << " = " << +value << " (allowed " << allowed << ")";
-    } else {
-      os << field << " = " << value << " (allowed " << allowed << ")";
-    }
-    *why = os.str();
-  }
-  return false;
-}
-
-// Prefixes the reason of a failed element check with "seq[i]." (only on failure).
-bool In(std::string* why, const char* seq, size_t i) {
-  if (why != nullptr) *why = std::string(seq) + "[" + std::to_string(i) + "]." + *why;
-  return false;
-}
-
-// "<seq>[i] = <value> (allowed <allowed>)".
-template <class V>
-bool BadAt(std::string* why, const char* seq, size_t i, const V& value, const char* allowed) {
-  if (why == nullptr) return false;
-  const std::string field = std::string(seq) + "[" + std::to_string(i) + "]";
-  return Bad(why, field.c_str(), value, allowed);
-}
-
-bool Finite(float x) { return std::fabs(x) <= FLT_MAX; }  // false for NaN and inf
-
-// Each sum is of visits[k] readings in [0, 1] (float rounding: a little slack).
-bool CheckSignalSums(const MapDelta& d, std::string* why) {
-  for (size_t k = 0; k < d.signal_sum.size(); ++k) {
-    const float s = d.signal_sum[k];
-    if (!Finite(s) || s < 0.f || s > float(d.visits[k]) * 1.0001f + 1e-3f)
-      return BadAt(why, "signal_sum", k, s, "finite, in [0, visits]");
-  }
-  return true;
-}
+using namespace validate_internal;
 
 // Index of the first non-finite value, or -1. The fast path is one branch-free
 // pass: inf and NaN are the bit patterns whose |bits| are at or above
@@ -73,55 +35,6 @@ int64_t FirstNonFinite(const std::vector<float>& v) {
     if (!Finite(v[i])) return int64_t(i);
   return -1;
 }
-
-bool CheckIds(int32_t world_id, int32_t drone_id, int64_t tick, std::string* why) {
-  if (world_id < 0 || world_id >= kMaxWorlds) return Bad(why, "world_id", world_id, "[0, 1024)");
-  if (drone_id < 0 || drone_id >= kMaxDrones) return Bad(why, "drone_id", drone_id, "[0, 255)");
-  if (tick < 0) return Bad(why, "tick", tick, ">= 0");
-  return true;
-}
-
-bool CheckFlags(const uint8_t* f, int n, const char* field, std::string* why) {
-  for (int i = 0; i < n; ++i)
-    if (f[i] > 1) return Bad(why, field, f[i], "0 or 1");
-  return true;
-}
-
-bool CheckCells(const std::vector<int32_t>& cells, const char* field, std::string* why) {
-  if (cells.size() > size_t(kMaxCells)) return Bad(why, field, cells.size(), "<= 2^20 entries");
-  for (int32_t c : cells)
-    if (c < 0 || c >= kMaxCells) return Bad(why, field, c, "[0, 2^20)");
-  return true;
-}
-
-// env.links.relay's segments: origins other than the sender, counts that fit
-// the sequences, registers as the sender's own.
-bool CheckRelay(const MapDelta& d, std::string* why) {
-  if (d.relay.size() > size_t(kMaxDrones)) return Bad(why, "relay", d.relay.size(), "<= 255 entries");
-  int64_t cells = 0, obstacles = 0;
-  for (size_t i = 0; i < d.relay.size(); ++i) {
-    const RelaySegment& r = d.relay[i];
-    const std::string at = "relay[" + std::to_string(i) + "].";
-    auto bad = [&](const char* field, int32_t v, const char* allowed) {
-      return Bad(why, (at + field).c_str(), v, allowed);
-    };
-    if (r.origin < 0 || r.origin >= kMaxDrones || r.origin == d.drone)
-      return bad("origin", r.origin, "[0, 255) and not the sender");
-    if (r.cells < 0) return bad("cells", r.cells, ">= 0");
-    if (r.obstacles < 0) return bad("obstacles", r.obstacles, ">= 0");
-    if (r.position < -1 || r.position >= kMaxCells) return bad("position", r.position, "[-1, 2^20)");
-    if (r.step < -1 || (r.step == -1 && r.position != -1))
-      return bad("step", r.step, ">= -1, and >= 0 with a position");
-    cells += r.cells;
-    obstacles += r.obstacles;
-  }
-  if (cells > int64_t(d.cell.size()))
-    return Bad(why, "relay.cells", cells, "a sum of at most the cell entries");
-  if (obstacles > int64_t(d.obstacle.size()))
-    return Bad(why, "relay.obstacles", obstacles, "a sum of at most the obstacle entries");
-  return true;
-}
-
 bool CheckParams(const std::vector<float>& v, const char* field, std::string* why) {
   if (v.empty() || int64_t(v.size()) > kMaxParams)
     return Bad(why, field, v.size(), "[1, 16M] floats");
@@ -129,7 +42,6 @@ bool CheckParams(const std::vector<float>& v, const char* field, std::string* wh
   if (i >= 0) return BadAt(why, field, size_t(i), v[size_t(i)], "finite");
   return true;
 }
-
 }  // namespace
 
 bool Validate(const SensorReading& r, std::string* why) {
@@ -205,40 +117,6 @@ bool Validate(const ActionMsg& m, std::string* why) {
     if (m.actions[e] >= kNumActions) return BadAt(why, "actions", e, m.actions[e], "[0, 8)");
   return true;
 }
-
-bool Validate(const MapDeltaMsg& m, std::string* why) {
-  if (!CheckIds(m.world_id, m.drone_id, m.tick, why)) return false;
-  if (m.incarnation < 0) return Bad(why, "incarnation", m.incarnation, ">= 0");
-  if (m.env.size() > size_t(kMaxEnvs)) return Bad(why, "env", m.env.size(), "<= 4096 entries");
-  int32_t prev = -1;
-  for (size_t i = 0; i < m.env.size(); ++i) {
-    const EnvMapDelta& d = m.env[i];
-    bool ok = true;
-    if (d.env <= prev || d.env >= kMaxEnvs)
-      ok = Bad(why, "env", d.env, "ascending in [0, 4096)");
-    else if (d.delta.drone != m.drone_id)
-      ok = Bad(why, "drone", d.delta.drone, "== drone_id");
-    else if (d.delta.episode < 0)
-      ok = Bad(why, "episode", d.delta.episode, ">= 0");
-    else if (d.delta.visits.size() != d.delta.cell.size())
-      ok = Bad(why, "visits", d.delta.visits.size(), "as many entries as cell");
-    else if (d.delta.position < -1 || d.delta.position >= kMaxCells)
-      ok = Bad(why, "position", d.delta.position, "[-1, 2^20)");
-    else if (d.delta.step < -1 || (d.delta.step == -1 && d.delta.position != -1))
-      ok = Bad(why, "step", d.delta.step, ">= -1, and >= 0 with a position");
-    else if (!d.delta.signal_sum.empty() && d.delta.signal_sum.size() != d.delta.cell.size())
-      ok = Bad(why, "signal_sum", d.delta.signal_sum.size(), "0 or as many entries as cell");
-    else if (!CheckSignalSums(d.delta, why))
-      ok = false;
-    else
-      ok = CheckCells(d.delta.cell, "cell", why) &&
-           CheckCells(d.delta.obstacle, "obstacle", why) && CheckRelay(d.delta, why);
-    if (!ok) return In(why, "env", i);
-    prev = d.env;
-  }
-  return true;
-}
-
 bool Validate(const GradientMsg& m, std::string* why) {
   if (m.agent_id < 0 || m.agent_id >= kMaxAgents)
     return Bad(why, "agent_id", m.agent_id, "[0, 1024 * 255)");
