@@ -197,7 +197,8 @@ TEST(CliModelShelf, MalformedIndexNamesFileAndLine) {
 TEST(CliModelShelf, EveryIndexRowExistsAndRuns) {
   SKIP_WITHOUT_BINARY();
   const std::map<std::string, std::string> suite = {
-      {"paper", "test"}, {"radio", "test-radio"}, {"multi", "test-multi"}, {"moving", "test-moving"}};
+      {"paper", "test"}, {"radio", "test-radio"}, {"multi", "test-multi"}, {"moving", "test-moving"},
+      {"links", "test"}};
   const std::vector<IndexRow> rows = RealIndex();
   ASSERT_FALSE(rows.empty());
   for (const IndexRow& row : rows) {
