@@ -89,7 +89,7 @@ namespace {
 
 // Signal radii colours, strong to weak.
 constexpr Rgb kTargetRed{215, 20, 30};
-constexpr Rgb kLinkBlue{40, 90, 200};  // env.links: a link that is up
+constexpr Rgb kLinkDark{20, 20, 20};  // env.links: a link that is up (SVG)
 Rgb RadiusColour(size_t i) {
   static constexpr Rgb kColours[] = {{215, 20, 30}, {235, 90, 20}, {240, 150, 30}};
   return kColours[std::min(i, std::size(kColours) - 1)];
@@ -188,7 +188,10 @@ Image RenderEpisodeImage(const EpisodeDrawing& d) {
   }
   for (const auto& [a, b] : d.links) {  // env.links: who heard whom at the last step
     const Cell ca = d.paths[size_t(a)].back(), cb = d.paths[size_t(b)].back();
-    img.Line(cx(ca), cy(ca), cx(cb), cy(cb), std::max(1.0, px / 10.0), kLinkBlue);
+    // A white line in a dark casing: unlike any path's colour.
+    const double w = std::max(1.0, px / 8.0);
+    img.Line(cx(ca), cy(ca), cx(cb), cy(cb), w + 2.0, kLinkDark);
+    img.Line(cx(ca), cy(ca), cx(cb), cy(cb), w, {255, 255, 255});
   }
   for (const auto& [k, s] : Starts(d)) {
     img.Disc(cx(s), cy(s), px * 0.38, {255, 255, 255});
@@ -260,7 +263,7 @@ std::string RenderEpisodeSvg(const EpisodeDrawing& d) {
   for (const auto& [a, b] : d.links) {  // env.links: who heard whom at the last step
     const Cell ca = d.paths[size_t(a)].back(), cb = d.paths[size_t(b)].back();
     o << "<line x1=\"" << cx(ca) << "\" y1=\"" << cy(ca) << "\" x2=\"" << cx(cb) << "\" y2=\""
-      << cy(cb) << "\" stroke=\"" << Hex(kLinkBlue) << "\" stroke-width=\"1\" stroke-dasharray=\"4 2\"/>\n";
+      << cy(cb) << "\" stroke=\"" << Hex(kLinkDark) << "\" stroke-width=\"1\" stroke-dasharray=\"4 2\"/>\n";
   }
   for (const auto& [k, s] : Starts(d)) {
     o << "<circle cx=\"" << cx(s) << "\" cy=\"" << cy(s) << "\" r=\"" << Num(px * 0.3)
