@@ -61,6 +61,12 @@ const std::vector<Rule>& Rules() {
       {"env.radio.sensitivity_dbm", [](const C& c) { return c.env().radio().sensitivity_dbm() < c.env().radio().tx_power_dbm() - c.env().radio().path_loss_1m_db(); }, "below env.radio.tx_power_dbm - env.radio.path_loss_1m_db (the 1 m level)"},
       {"env.radio.meters_per_cell", [](const C& c) { return c.env().radio().meters_per_cell() > 0 && c.env().radio().meters_per_cell() <= 100; }, "(0, 100]"},
       {"env.radio.quantum_db", [](const C& c) { return c.env().radio().quantum_db() >= 0 && c.env().radio().quantum_db() <= 10; }, "0..10"},
+      {"env.links.range_cells", [](const C& c) { return c.env().links().range_cells() > 0 && c.env().links().range_cells() <= 1000; }, "(0, 1000]"},
+      {"env.links.tx_power_dbm", [](const C& c) { return c.env().links().tx_power_dbm() >= -40 && c.env().links().tx_power_dbm() <= 30; }, "-40..30"},
+      {"env.links.sensitivity_dbm", [](const C& c) { return c.env().links().sensitivity_dbm() < c.env().links().tx_power_dbm() - c.env().radio().path_loss_1m_db(); }, "below env.links.tx_power_dbm - env.radio.path_loss_1m_db (the 1 m level)"},
+      {"env.links.fade_margin_db", [](const C& c) { return c.env().links().fade_margin_db() > 0 && c.env().links().fade_margin_db() <= 60; }, "(0, 60]"},
+      {"env.links.edge_loss", [](const C& c) { return c.env().links().edge_loss() >= 0 && c.env().links().edge_loss() <= 1; }, "0..1"},
+      {"env.links.relay_bytes", [](const C& c) { return c.env().links().relay_bytes() >= 0 && c.env().links().relay_bytes() <= 65536; }, "0..65536"},
       {"env.detection.near_range", [](const C& c) { return c.env().detection().near_range() >= 0; }, ">= 0"},
       {"env.detection.los_range", [](const C& c) { return c.env().detection().los_range() >= 0; }, ">= 0"},
       {"env.targets", [](const C& c) { return c.env().targets() >= 1 && c.env().targets() <= kMaxTargets; }, "1..8"},
@@ -238,6 +244,11 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
                                 n.needs + ": true (allowed: " + n.field +
                                 " false, or both true)");
   }
+  // A link is decided at the step its delta is sent (common/sensing/links.h).
+  if (c.env().links().enabled() && c.env().map_delta_delay() > 0)
+    throw std::invalid_argument(Locate(source, text, "env.links.enabled") +
+                                ": field env.links.enabled needs env.map_delta_delay: 0 "
+                                "(allowed: links.enabled false, or map_delta_delay 0)");
   if (c.env().joint_belief_inputs() && c.env().input_searcher_joint())
     throw std::invalid_argument(Locate(source, text, "env.joint_belief_inputs") +
                                 ": field env.joint_belief_inputs excludes "
