@@ -43,31 +43,32 @@ RunLog::RunLog(const proto::Config& config, const std::string& resume_dir) : con
     dir_ = (fs::path(config.logging().run_dir()) / name).string();
     fs::create_directories(dir_);
   }
-  std::ofstream(dir_ + "/config.textproto") << ResolvedConfigText(config);
-  const auto mode = resume_dir.empty() ? std::ios::trunc : std::ios::app;
-  metrics_header_ = !resume_dir.empty() && fs::exists(dir_ + "/metrics.csv");
-  eval_header_ = !resume_dir.empty() && fs::exists(dir_ + "/eval.csv");
-  metrics_.open(dir_ + "/metrics.csv", std::ios::out | mode);
-  eval_.open(dir_ + "/eval.csv", std::ios::out | mode);
-  if (!metrics_ || !eval_) throw std::runtime_error(dir_ + ": cannot write metrics files");
+  // Atomically: a resume on a full disk must not leave an empty config behind.
+  WriteFileAtomic(dir_ + "/config.textproto", ResolvedConfigText(config));
+  const bool fresh = resume_dir.empty();
+  metrics_ = std::make_unique<AppendFile>(dir_ + "/metrics.csv", fresh);
+  eval_ = std::make_unique<AppendFile>(dir_ + "/eval.csv", fresh);
+  metrics_header_ = metrics_->size() > 0;
+  eval_header_ = eval_->size() > 0;
   if (config.logging().tensorboard()) events_ = std::make_unique<EventFileWriter>(dir_);
   start_ = last_print_ = std::chrono::steady_clock::now();
 }
 
-void RunLog::Append(std::ofstream& out, bool* has_header,
+void RunLog::Append(AppendFile& out, bool* has_header,
                     const std::vector<std::pair<std::string, double>>& row) {
+  std::ostringstream o;
   if (!*has_header) {
-    for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i].first;
-    out << "\n";
-    *has_header = true;
+    for (size_t i = 0; i < row.size(); ++i) o << (i ? "," : "") << row[i].first;
+    o << "\n";
   }
-  for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i].second;
-  out << "\n";
-  out.flush();
+  for (size_t i = 0; i < row.size(); ++i) o << (i ? "," : "") << row[i].second;
+  o << "\n";
+  out.Append(o.str());
+  *has_header = true;
 }
 
 void RunLog::Metrics(const std::vector<std::pair<std::string, double>>& row) {
-  Append(metrics_, &metrics_header_, row);
+  Append(*metrics_, &metrics_header_, row);
   Scalars(row, "");
 }
 
@@ -86,7 +87,7 @@ void RunLog::Scalars(const std::vector<std::pair<std::string, double>>& row,
   events_->Scalars(step, values);
 }
 void RunLog::Eval(const std::vector<std::pair<std::string, double>>& row) {
-  Append(eval_, &eval_header_, row);
+  Append(*eval_, &eval_header_, row);
   Scalars(row, "eval/");
 }
 

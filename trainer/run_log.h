@@ -15,6 +15,7 @@
 
 #include "common/nn/ppo_loss.h"
 #include "common/proto/config.pb.h"
+#include "common/proto_io.h"
 #include "common/report/tb_events.h"
 #include "trainer/evaluate.h"
 
@@ -70,13 +71,14 @@ class RunLog {
                 bool force = false);
 
  private:
-  void Append(std::ofstream& out, bool* has_header,
+  // One row (and the header first, if not yet written) as one record.
+  void Append(AppendFile& out, bool* has_header,
               const std::vector<std::pair<std::string, double>>& row);
   proto::Config config_;
   std::string dir_;
   // Scalars at x = the row's env_steps; eval.csv's columns as eval/<name>.
   void Scalars(const std::vector<std::pair<std::string, double>>& row, const std::string& prefix);
-  std::ofstream metrics_, eval_;
+  std::unique_ptr<AppendFile> metrics_, eval_;
   std::unique_ptr<EventFileWriter> events_;  // null unless logging.tensorboard
   bool metrics_header_ = false, eval_header_ = false;
   std::chrono::steady_clock::time_point start_, last_print_;

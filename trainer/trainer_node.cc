@@ -216,9 +216,7 @@ int TrainerNode::Run() {
 
 int RunTrainerNode(const NodeOptions& options, StopSignal* stop) {
   TrainerNode node(options, stop);
-  const int code = node.Run();
-  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
-  return code;
+  return RunNodeWork("trainer", stop, [&] { return node.Run(); });
 }
 
 }  // namespace uavloc::node

@@ -173,9 +173,7 @@ int WorldNode::Run() {
 
 int RunWorldNode(const NodeOptions& options, StopSignal* stop) {
   WorldNode node(options, stop);
-  const int code = node.Run();
-  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
-  return code;
+  return RunNodeWork("world", stop, [&] { return node.Run(); });
 }
 
 }  // namespace uavloc::node

@@ -1,10 +1,10 @@
 // The world process's decentralized evaluation: the scenarios of a suite,
 // each env's first episode recorded, the report as `uavloc eval` prints it
 // (class in world_node_internal.h).
-#include <fstream>
 #include <iostream>
 #include <stdexcept>
 
+#include "common/proto_io.h"
 #include "common/report/eval_format.h"
 #include "world/suites.h"
 #include "world/world_node_internal.h"
@@ -71,9 +71,7 @@ void WorldNode::Report() {
               << FormatLayoutTable(report) << std::flush;
   }
   if (!opt_.eval_out.empty()) {
-    std::ofstream out(opt_.eval_out);
-    out << json << "\n";
-    if (!out) throw std::runtime_error(opt_.eval_out + ": cannot write the eval report");
+    WriteFileAtomic(opt_.eval_out, json + "\n");  // a full disk keeps the previous report
   }
 }
 

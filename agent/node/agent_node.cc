@@ -245,7 +245,8 @@ int AgentNode::Run() {
 int RunAgentNode(const NodeOptions& options, StopSignal* stop) {
   for (int attempt = 1;; ++attempt) {
     auto node = std::make_unique<AgentNode>(options, stop);
-    const int code = node->Run();
+    // Finished() only once the node is really done (not before a start-over).
+    const int code = RunNodeWork("agent", nullptr, [&] { return node->Run(); });
     if (node->rejoin()) {
       Log("not matched with its world, peers and trainer within 20 s on a secure Fast DDS "
           "domain (Fast DDS 2.9 can lose an authentication handshake or a secure endpoint's "

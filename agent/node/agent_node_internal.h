@@ -45,15 +45,18 @@ class AgentNode {
     if (!train_) LoadCheckpoint();
     bus_ = bus::MakeBus(cfg_.topology().vendor(), cfg_.topology().domain_id(), name_);
     stop_->Attach(bus_.get());
-    action_w_ = bus_->Writer<bus::ActionMsg>(bus::Topic::kAction);
-    delta_w_ = bus_->Writer<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
+    // Our drone's own partition: its certificate may publish nowhere else
+    // (docs/security.md, "Per-drone permissions").
+    const std::string own = bus::DronePartition(world_id_, drone_);
+    action_w_ = bus_->Writer<bus::ActionMsg>(bus::Topic::kAction, own);
+    delta_w_ = bus_->Writer<bus::MapDeltaMsg>(bus::Topic::kMapDelta, own);
     stats_w_ = bus_->Writer<bus::EpisodeStatsMsg>(bus::Topic::kEpisodeStats);
     obs_r_ = bus_->Reader<bus::ObservationMsg>(bus::Topic::kObservation);
     delta_r_ = bus_->Reader<bus::MapDeltaMsg>(bus::Topic::kMapDelta);
     member_r_ = bus_->Reader<bus::MemberMsg>(bus::Topic::kMember);
     control_ = std::make_unique<ControlWatch>(*bus_);
     if (train_) {
-      grad_w_ = bus_->Writer<bus::GradientMsg>(bus::Topic::kGradient);
+      grad_w_ = bus_->Writer<bus::GradientMsg>(bus::Topic::kGradient, own);
       weights_r_ = bus_->Reader<bus::PolicyWeightsMsg>(bus::Topic::kWeights);
       // Action sampling and shuffles: PpoTrainer's rng_ for agent 0 of world 0.
       const uint64_t seed = cfg_.seed() + uint64_t(agent_id_) * 0x9E3779B97F4A7C15ULL;

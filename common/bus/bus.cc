@@ -104,6 +104,8 @@ bool Endpoint::WaitForMatched(int n, Millis timeout) {
   return notifier_->Wait([&] { return Matched() >= n; }, timeout);
 }
 
+bool ReaderBase::PartitionRequired() { return ProcessSecurity().has_value(); }
+
 bool ReaderBase::WaitAny(Millis timeout) {
   return notifier_->Wait([&] { return HasData(); }, timeout);
 }

@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "common/bus/messages.h"
+#include "common/bus/partition.h"
 #include "common/bus/topics.h"
 #include "common/bus/validate.h"
 #include "common/proto/config.pb.h"
@@ -145,6 +146,22 @@ class ReaderBase : public Endpoint {
     RecordInvalid(KindOf<T>::kValue, where, why);
     return false;
   }
+  // The same, and for a per-drone topic (partition.h) also false (counted,
+  // logged once per kind) if the key is not the partition of the writer it
+  // came from; `writer_partitions` null = unknown writer, not checked.
+  template <class T>
+  bool AcceptFrom(const T& msg, const char* where,
+                  const std::vector<std::string>* writer_partitions) {
+    if (!Accept(msg, where)) return false;
+    std::string why;
+    if (writer_partitions == nullptr ||
+        KeyMatchesPartition(msg, *writer_partitions, PartitionRequired(), &why))
+      return true;
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    RecordInvalid(KindOf<T>::kValue, where, why);
+    return false;
+  }
+  static bool PartitionRequired();  // a secure process (security.h)
   std::atomic<int64_t> dropped_{0};
 };
 
@@ -177,11 +194,14 @@ class Bus {
   Bus& operator=(const Bus&) = delete;
 
   // Throws std::invalid_argument if T is not the message type of `topic`.
+  // `partition`: the DDS partition to publish in ("" = the default one); the
+  // agents publish per-drone topics in DronePartition(w, d) (partition.h).
+  // Readers of per-drone topics hear every partition. INPROC ignores partitions.
   template <class T>
-  std::unique_ptr<TopicWriter<T>> Writer(Topic topic) {
+  std::unique_ptr<TopicWriter<T>> Writer(Topic topic, const std::string& partition = "") {
     CheckKind(topic, KindOf<T>::kValue);
     return std::unique_ptr<TopicWriter<T>>(
-        static_cast<TopicWriter<T>*>(NewWriter(Spec(topic)).release()));
+        static_cast<TopicWriter<T>*>(NewWriter(Spec(topic), partition).release()));
   }
   template <class T>
   std::unique_ptr<TopicReader<T>> Reader(Topic topic) {
@@ -205,7 +225,8 @@ class Bus {
  protected:
   Bus(proto::Vendor vendor, int domain_id, std::string name);
   // Backends return a TopicWriter<T> / TopicReader<T> for T of spec.kind.
-  virtual std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec) = 0;
+  virtual std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec,
+                                              const std::string& partition) = 0;
   virtual std::unique_ptr<Endpoint> NewReader(const TopicSpec& spec) = 0;
   const std::shared_ptr<Notifier>& notifier() const { return notifier_; }
 

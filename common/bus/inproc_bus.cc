@@ -162,7 +162,7 @@ class InprocBus final : public Bus {
       : Bus(proto::INPROC, domain_id, name), domain_(GetDomain(domain_id)) {}
 
  protected:
-  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec) override {
+  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec, const std::string&) override {
     return VisitKind(spec.kind, [&]<class T>(Tag<T>) -> std::unique_ptr<Endpoint> {
       return std::make_unique<InprocWriter<T>>(spec, notifier(), domain_);
     });

@@ -241,6 +241,18 @@ int64_t MsSinceStart() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - StartTime()).count();
 }
 
+int RunNodeWork(const char* command, StopSignal* stop, const std::function<int()>& work) {
+  int code = 1;
+  try {
+    code = work();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uavloc %s: error: %s\n", command, e.what());
+    std::fflush(stderr);
+  }
+  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
+  return code;
+}
+
 void Log(const std::string& message) {
   const double t = std::chrono::duration<double>(Clock::now() - StartTime()).count();
   // No process name: deploy/launch prefixes every line with it.

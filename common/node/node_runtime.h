@@ -69,6 +69,14 @@ class StopSignal {
   std::function<void(int)> on_finished_;
 };
 
+// Runs a node's work once it is set up, then calls stop->Finished(code). An
+// exception out of the work (a checkpoint on a full disk: "run/checkpoint.pb.tmp:
+// write failed: No space left on device") becomes the process's one error line,
+// "uavloc COMMAND: error: WHAT" like a setup error's (tools/uavloc.cc), and exit
+// code 1 — and, like a normal end, a bounded DDS teardown: the process neither
+// hangs nor dies by a signal.
+int RunNodeWork(const char* command, StopSignal* stop, const std::function<int()>& work);
+
 // Bounds a finished process's teardown: once armed, if the process is still
 // alive `limit` later it says so and leaves with the node's exit code
 // (_exit: no destructors). Fast DDS 2.9 once took more than 10 s deleting an

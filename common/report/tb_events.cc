@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <ctime>
 #include <stdexcept>
 
@@ -57,8 +58,7 @@ EventFileWriter::EventFileWriter(const std::string& dir) {
   if (gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "localhost");
   path_ = dir + "/events.out.tfevents." + std::to_string(std::time(nullptr)) + "." + host + "." +
           std::to_string(getpid());
-  out_.open(path_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error(path_ + ": cannot write the TensorBoard event file");
+  out_ = std::make_unique<AppendFile>(path_, /*truncate=*/true);
   tensorboard::Event version;
   version.set_wall_time(WallTime());
   version.set_file_version("brain.Event:2");
@@ -86,9 +86,7 @@ void EventFileWriter::Write(const tensorboard::Event& e) {
   PutLe(&record, MaskedCrc32c(header.data(), header.size()), 4);
   record += data;
   PutLe(&record, MaskedCrc32c(data.data(), data.size()), 4);
-  out_.write(record.data(), std::streamsize(record.size()));
-  out_.flush();
-  if (!out_) throw std::runtime_error(path_ + ": write failed");
+  out_->Append(record);
 }
 
 std::vector<tensorboard::Event> ReadEventFile(const std::string& path) {

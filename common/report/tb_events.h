@@ -7,16 +7,18 @@
 // <dir>/events.out.tfevents.<unix seconds>.<host>.<pid>, its first event the
 // version "brain.Event:2"; TensorBoard (`tensorboard --logdir runs`) reads
 // every such file in a run directory, so a resumed trainer simply starts a new one.
-// Not thread-safe. Errors (unwritable file) throw std::runtime_error naming it.
+// Not thread-safe. Errors (unwritable file, full disk) throw std::runtime_error
+// naming it; the file then still ends at a whole record (AppendFile).
 #pragma once
 
 #include <cstdint>
-#include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/proto/tensorboard.pb.h"
+#include "common/proto_io.h"
 
 namespace uavloc {
 
@@ -39,7 +41,7 @@ class EventFileWriter {
  private:
   void Write(const tensorboard::Event& e);
   std::string path_;
-  std::ofstream out_;
+  std::unique_ptr<AppendFile> out_;
 };
 
 // Reads an event file back, checking both CRCs of every record. Throws

@@ -130,29 +130,48 @@ T_MEMBER=uavloc/member T_CTL=uavloc/control
 # its agents, so worlds may publish Control too.
 # Operator tools (DESIGN §7): `monitor` (uavloc status / watch) only reads;
 # `ctl` (uavloc ctl) publishes Control and reads the acknowledgements in Member.
+# Per-drone topics (common/bus/partition.h): agentW.D publishes its Action,
+# MapDelta and Gradient in partition wW.dD alone (TOPIC@PARTITION below), so a
+# captured drone cannot speak for another; their readers subscribe to every
+# partition ("*", which also covers the default one the tools' writers use).
 publish_of() {
   case "$1" in
     monitor) echo "" ;;
     ctl) echo "$T_CTL" ;;
     trainer) echo "$T_W $T_CTL $T_MEMBER" ;;
     world*) echo "$T_OBS $T_STATS $T_MEMBER $T_CTL" ;;
-    agent*) echo "$T_ACT $T_DELTA $T_GRAD $T_STATS $T_MEMBER" ;;
+    agent*)
+      local own="w${1#agent}"; own="${own/./.d}"
+      echo "$T_ACT@$own $T_DELTA@$own $T_GRAD@$own $T_STATS $T_MEMBER" ;;
   esac
 }
 subscribe_of() {
   case "$1" in
-    monitor) echo "$T_OBS $T_DELTA $T_STATS $T_MEMBER $T_CTL" ;;
+    monitor) echo "$T_OBS $T_DELTA@* $T_STATS $T_MEMBER $T_CTL" ;;
     ctl) echo "$T_MEMBER $T_CTL" ;;
-    trainer) echo "$T_GRAD $T_STATS $T_MEMBER $T_CTL" ;;
-    world*) echo "$T_ACT $T_MEMBER $T_CTL" ;;
-    agent*) echo "$T_OBS $T_DELTA $T_W $T_MEMBER $T_CTL" ;;
+    trainer) echo "$T_GRAD@* $T_STATS $T_MEMBER $T_CTL" ;;
+    world*) echo "$T_ACT@* $T_MEMBER $T_CTL" ;;
+    agent*) echo "$T_OBS $T_DELTA@* $T_W $T_MEMBER $T_CTL" ;;
   esac
 }
-topics_xml() { local t; for t in "$@"; do printf '          <topic>%s</topic>\n' "$t"; done; }
-rules() {  # rules publish|subscribe TOPIC...: the element, or nothing when no topic (monitor)
-  local kind="$1"; shift
+# rules publish|subscribe TOKEN...: one element per partition (TOPIC@PARTITION;
+# a bare TOPIC is the default partition), nothing when no token (monitor).
+rules() {
+  local kind="$1" part t; shift
   [ $# -gt 0 ] || return 0
-  printf '        <%s><topics>\n%s\n        </topics></%s>\n' "$kind" "$(topics_xml "$@")" "$kind"
+  for part in $(printf '%s\n' "$@" | sed -n 's/.*@//p' | sort -u) ""; do
+    local topics=()
+    for t in "$@"; do
+      if [ -z "$part" ] && [[ "$t" != *@* ]]; then topics+=("$t")
+      elif [ -n "$part" ] && [ "${t#*@}" = "$part" ] && [[ "$t" == *@* ]]; then topics+=("${t%@*}"); fi
+    done
+    [ "${#topics[@]}" -gt 0 ] || continue
+    printf '        <%s>\n          <topics>\n' "$kind"
+    printf '            <topic>%s</topic>\n' "${topics[@]}"
+    printf '          </topics>\n'
+    [ -z "$part" ] || printf '          <partitions><partition>%s</partition></partitions>\n' "$part"
+    printf '        </%s>\n' "$kind"
+  done
 }
 not_before="$(date -u +%Y-%m-%dT%H:%M:%S)"
 not_after="$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)"
@@ -180,10 +199,8 @@ identity() {  # identity NAME: key, certificate and signed permissions of one pr
       <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
-$(rules publish $(publish_of "$n"))
-        <subscribe><topics>
-$(topics_xml $(subscribe_of "$n"))
-        </topics></subscribe>
+$(set -f; rules publish $(publish_of "$n"))
+$(set -f; rules subscribe $(subscribe_of "$n"))
       </allow_rule>
       <default>DENY</default>
     </grant>

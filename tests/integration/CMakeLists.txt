@@ -70,6 +70,29 @@ if(UAVLOC_WITH_DDS)
     set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 480 RESOURCE_LOCK domain219)
   endforeach()
 
+  # Soak, the short form (tests/integration/soak.sh; docs/faults.md "Soak"):
+  # the same 2 x 2 chaos on a budget of ~1 min (40,000 env steps) with a kill
+  # every ~20 s, sampled every 5 s; the 30-minute form is run by hand. Shares
+  # the chaos tests' domain.
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 40000 --kill 20
+                       --sample 5 --warmup 20 --settle 10)
+    set_tests_properties(integration.soak_${vendor} PROPERTIES TIMEOUT 300 RESOURCE_LOCK domain219)
+  endforeach()
+  # A full disk (tests/integration/disk_full.sh, docs/faults.md): a 48 MB tmpfs of
+  # the test's own (root; else skipped, exit 77). Shares agent_killed's domain.
+  uavloc_integration(disk_full_train 216 disk_full.sh train)
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(disk_full_${vendor} 216 disk_full.sh dds ${vendor})
+  endforeach()
+  uavloc_integration(disk_full_eval 216 disk_full.sh eval cyclonedds)
+  set_tests_properties(integration.disk_full_train integration.disk_full_fastdds
+                       integration.disk_full_cyclonedds integration.disk_full_eval
+                       PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  set_tests_properties(integration.disk_full_train integration.disk_full_fastdds
+                       integration.disk_full_cyclonedds integration.disk_full_eval
+                       integration.agent_killed PROPERTIES RESOURCE_LOCK domain216)
+
   # --- multi-host (netns) tests ---
   # Each "host" is a network namespace on a Linux bridge (netns.sh): needs root,
   # iproute2 and nftables; where namespaces cannot be made the script says why

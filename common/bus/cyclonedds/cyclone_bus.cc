@@ -4,7 +4,8 @@
 // CYCLONEDDS_URI is set (reference-counted per domain id: deleting a Cyclone
 // domain deletes every participant in it). Listeners only bump the bus
 // Notifier; HasData() asks a read condition. Vendor return codes become
-// BusError in FromVendor() only; conversions live in cyclone_convert.h only.
+// BusError in FromVendor() only (cyclone_setup.cc); conversions live in
+// cyclone_convert.h only. Per-drone topics use partitions (partition.h).
 #include <array>
 #include <cstdio>
 #include <map>
@@ -14,6 +15,7 @@
 #include <utility>
 
 #include "common/bus/backends.h"
+#include "common/bus/cyclonedds/cyclone_common.h"
 #include "common/bus/cyclonedds/cyclone_convert.h"
 #include "common/bus/dds_config.h"
 #include "common/bus/notifier.h"
@@ -22,108 +24,6 @@
 namespace uavloc::bus {
 namespace cyclone_backend {
 namespace {
-
-// The one mapping of Cyclone return codes to project errors (entity handles,
-// which are positive, count as success).
-BusError FromVendor(dds_return_t rc) {
-  if (rc >= 0) return BusError::kOk;
-  switch (rc) {
-    case DDS_RETCODE_UNSUPPORTED:
-      return BusError::kUnsupported;
-    case DDS_RETCODE_BAD_PARAMETER:
-      return BusError::kBadParameter;
-    case DDS_RETCODE_PRECONDITION_NOT_MET:
-      return BusError::kPreconditionNotMet;
-    case DDS_RETCODE_OUT_OF_RESOURCES:
-      return BusError::kOutOfResources;
-    case DDS_RETCODE_NOT_ENABLED:
-      return BusError::kNotEnabled;
-    case DDS_RETCODE_IMMUTABLE_POLICY:
-      return BusError::kImmutablePolicy;
-    case DDS_RETCODE_INCONSISTENT_POLICY:
-      return BusError::kInconsistentPolicy;
-    case DDS_RETCODE_ALREADY_DELETED:
-      return BusError::kAlreadyDeleted;
-    case DDS_RETCODE_TIMEOUT:
-      return BusError::kTimeout;
-    case DDS_RETCODE_NO_DATA:
-      return BusError::kNoData;
-    case DDS_RETCODE_ILLEGAL_OPERATION:
-      return BusError::kIllegalOperation;
-    default:
-      return BusError::kError;
-  }
-}
-
-dds_entity_t Check(dds_entity_t rc, const std::string& what) {
-  if (FromVendor(rc) == BusError::kOk) return rc;
-  // DDS_RETCODE_NOT_ALLOWED_BY_SECURITY: access control refused this endpoint.
-  const auto& sec = ProcessSecurity();
-  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY && sec)
-    throw std::runtime_error("Cyclone DDS: " + what + " not allowed by security (not granted by " +
-                             sec->permissions + ")");
-  throw std::runtime_error("Cyclone DDS: " + what + " failed: " + BusErrorName(FromVendor(rc)));
-}
-
-// Explicitly created domains (with our XML), shared by all buses of an id.
-class Domains {
- public:
-  // True if the caller holds a reference it must Release().
-  static bool Acquire(int id) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (EnvSet("CYCLONEDDS_URI")) return false;  // Cyclone reads it when it creates the domain
-    auto it = domains_.find(id);
-    if (it != domains_.end()) {
-      ++it->second.refs;
-      return true;
-    }
-    const std::string path = FindDdsConfigFile("cyclonedds.xml");
-    if (path.empty()) {
-      std::fprintf(stderr, "uavloc bus: deploy/dds/cyclonedds.xml not found; Cyclone defaults\n");
-      return false;
-    }
-    const dds_entity_t d = dds_create_domain(dds_domainid_t(id), ("file://" + path).c_str());
-    if (FromVendor(d) == BusError::kPreconditionNotMet) return false;  // exists already (not ours)
-    Check(d, "dds_create_domain(" + std::to_string(id) + ", " + path + ")");
-    domains_[id] = {d, 1};
-    return true;
-  }
-  static void Release(int id) {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto it = domains_.find(id);
-    if (it == domains_.end() || --it->second.refs > 0) return;
-    dds_delete(it->second.handle);
-    domains_.erase(it);
-  }
-
- private:
-  struct Entry {
-    dds_entity_t handle;
-    int refs;
-  };
-  static inline std::mutex mu_;
-  static inline std::map<int, Entry> domains_;
-};
-
-using QosPtr = std::unique_ptr<dds_qos_t, decltype(&dds_delete_qos)>;
-
-QosPtr MakeQos(const QosProfile& p) {
-  QosPtr q(dds_create_qos(), &dds_delete_qos);
-  dds_qset_reliability(q.get(),
-                       p.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
-                                                               : DDS_RELIABILITY_BEST_EFFORT,
-                       DDS_SECS(1));
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, p.depth);
-  if (p.durability == Durability::kTransientLocal) {
-    dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
-    // Without this a late joiner gets only the last sample (DDS_NOTES).
-    dds_qset_durability_service(q.get(), 0, DDS_HISTORY_KEEP_LAST, p.depth, DDS_LENGTH_UNLIMITED,
-                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
-  } else {
-    dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
-  }
-  return q;
-}
 
 // What a listener callback sees (arg). Owned by Core so that it outlives any
 // callback still running while its endpoint is deleted.
@@ -154,7 +54,7 @@ struct Core {
 
   ~Core() {
     if (participant > 0) dds_delete(participant);  // and everything in it; joins its threads
-    if (domain_ref) Domains::Release(domain_id);
+    if (domain_ref) ReleaseDomain(domain_id);
   }
   dds_entity_t TopicFor(const TopicSpec& spec, const dds_topic_descriptor_t* desc) {
     std::lock_guard<std::mutex> lock(mu);
@@ -177,15 +77,17 @@ template <class T>
 class CycloneWriter final : public TopicWriter<T> {
  public:
   CycloneWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier,
-                std::shared_ptr<Core> core)
+                std::shared_ptr<Core> core, const std::string& partition)
       : TopicWriter<T>(spec, notifier), core_(std::move(core)), state_(core_->NewState(notifier)) {
     const dds_entity_t topic = core_->TopicFor(spec, Traits<T>::Desc());
     QosPtr qos = MakeQos(spec.qos);
+    if (!partition.empty()) dds_qset_partition1(qos.get(), partition.c_str());
     dds_listener_t* l = dds_create_listener(state_);
     dds_lset_publication_matched(l, &OnPubMatched);
     writer_ = dds_create_writer(core_->participant, topic, qos.get(), l);
     dds_delete_listener(l);
-    Check(writer_, std::string("dds_create_writer on ") + spec.name);
+    Check(writer_, std::string("dds_create_writer on ") + spec.name +
+                       (partition.empty() ? "" : " in partition '" + partition + "'"));
   }
   ~CycloneWriter() override { dds_delete(writer_); }
 
@@ -222,6 +124,11 @@ class CycloneReader final : public TopicReader<T> {
         where_(std::string("cyclonedds reader ") + spec.name) {
     const dds_entity_t topic = core_->TopicFor(spec, Traits<T>::Desc());
     QosPtr qos = MakeQos(spec.qos);
+    if (PerDrone(spec.topic)) {
+      std::vector<const char*> names;
+      for (const std::string& p : PerDroneReaderPartitions()) names.push_back(p.c_str());
+      dds_qset_partition(qos.get(), uint32_t(names.size()), names.data());
+    }
     dds_listener_t* l = dds_create_listener(state_);
     dds_lset_data_available(l, &OnData);
     dds_lset_subscription_matched(l, &OnSubMatched);
@@ -250,7 +157,10 @@ class CycloneReader final : public TopicReader<T> {
         if (int(out->size()) <= n) out->resize(size_t(n) + 1);
         Traits<T>::FromWire(*static_cast<const typename Traits<T>::Wire*>(loans_[size_t(k)]),
                             &(*out)[size_t(n)]);
-        if (this->Accept((*out)[size_t(n)], where_.c_str())) ++n;
+        const std::vector<std::string>* partitions =
+            PerDrone(this->spec_.topic) ? PartitionsOf(infos_[size_t(k)].publication_handle)
+                                        : nullptr;
+        if (this->AcceptFrom((*out)[size_t(n)], where_.c_str(), partitions)) ++n;
       }
       dds_return_loan(reader_, loans_.data(), got);
       if (got < want) break;
@@ -260,9 +170,33 @@ class CycloneReader final : public TopicReader<T> {
   }
 
  private:
+  // The partitions of the matched writer `h`, looked up once per writer
+  // (KeyMatchesPartition, partition.h); null if Cyclone no longer knows it.
+  const std::vector<std::string>* PartitionsOf(dds_instance_handle_t h) {
+    auto it = partitions_.find(h);
+    if (it != partitions_.end()) return &it->second;
+    dds_builtintopic_endpoint_t* pub = dds_get_matched_publication_data(reader_, h);
+    if (pub == nullptr) return nullptr;
+    std::vector<std::string> names;
+    uint32_t n = 0;
+    char** ps = nullptr;
+    if (pub->qos != nullptr && dds_qget_partition(pub->qos, &n, &ps)) {
+      for (uint32_t i = 0; i < n; ++i) {
+        names.emplace_back(ps[i]);
+        dds_free(ps[i]);
+      }
+      dds_free(ps);
+    }
+    dds_builtintopic_free_endpoint(pub);
+    // Cyclone reports "no partition" as the one default partition "".
+    if (names.size() == 1 && names[0].empty()) names.clear();
+    return &(partitions_[h] = std::move(names));
+  }
+
   std::shared_ptr<Core> core_;
   ListenerState* state_;
   std::string where_;
+  std::map<dds_instance_handle_t, std::vector<std::string>> partitions_;  // guarded by mu_
   dds_entity_t reader_ = 0;
   dds_entity_t any_ = 0;  // read condition: any sample present
   std::mutex mu_;         // guards the loan arrays
@@ -270,36 +204,12 @@ class CycloneReader final : public TopicReader<T> {
   std::array<dds_sample_info_t, 64> infos_{};
 };
 
-// DDS Security with Cyclone's builtin plugins (libdds_security_{auth,ac,crypto},
-// found on the library path) from the checked files (security.h). Properties on
-// the participant QoS take precedence over any <Security> in the XML.
-void AddSecurityProperties(const SecurityFiles& sec, dds_qos_t* qos) {
-  const std::pair<const char*, std::string> props[] = {
-      {"dds.sec.auth.library.path", "dds_security_auth"},
-      {"dds.sec.auth.library.init", "init_authentication"},
-      {"dds.sec.auth.library.finalize", "finalize_authentication"},
-      {"dds.sec.access.library.path", "dds_security_ac"},
-      {"dds.sec.access.library.init", "init_access_control"},
-      {"dds.sec.access.library.finalize", "finalize_access_control"},
-      {"dds.sec.crypto.library.path", "dds_security_crypto"},
-      {"dds.sec.crypto.library.init", "init_crypto"},
-      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
-      {"dds.sec.auth.identity_ca", "file:" + sec.identity_ca},
-      {"dds.sec.auth.identity_certificate", "file:" + sec.certificate},
-      {"dds.sec.auth.private_key", "file:" + sec.private_key},
-      {"dds.sec.access.permissions_ca", "file:" + sec.permissions_ca},
-      {"dds.sec.access.governance", "file:" + sec.governance},
-      {"dds.sec.access.permissions", "file:" + sec.permissions},
-  };
-  for (const auto& [k, v] : props) dds_qset_prop(qos, k, v.c_str());
-}
-
 class CycloneBus final : public Bus {
  public:
   CycloneBus(int domain_id, const std::string& name)
       : Bus(proto::CYCLONEDDS, domain_id, name), core_(std::make_shared<Core>()) {
     core_->domain_id = domain_id;
-    core_->domain_ref = Domains::Acquire(domain_id);
+    core_->domain_ref = AcquireDomain(domain_id);
     QosPtr qos(dds_create_qos(), &dds_delete_qos);
     dds_qset_entity_name(qos.get(), name.c_str());
     const std::optional<SecurityFiles>& sec = ProcessSecurity();
@@ -314,9 +224,9 @@ class CycloneBus final : public Bus {
   }
 
  protected:
-  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec) override {
+  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec, const std::string& partition) override {
     return VisitKind(spec.kind, [&]<class T>(Tag<T>) -> std::unique_ptr<Endpoint> {
-      return std::make_unique<CycloneWriter<T>>(spec, notifier(), core_);
+      return std::make_unique<CycloneWriter<T>>(spec, notifier(), core_, partition);
     });
   }
   std::unique_ptr<Endpoint> NewReader(const TopicSpec& spec) override {

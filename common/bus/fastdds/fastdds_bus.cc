@@ -1,15 +1,18 @@
 // Fast DDS 2.9 backend of the bus (bus.h). One DomainParticipant per Bus with
-// one Publisher and one Subscriber; one Topic per topics.h entry, created on
+// a default Publisher and Subscriber (more for partitions, partition.h); one
+// Topic per topics.h entry, created on
 // first use. QoS comes from topics.h on top of the XML defaults
 // (deploy/dds/fastdds_profile.xml, loaded before any default QoS is read).
 // Listeners only bump the bus Notifier; all reads happen in the caller's thread.
-// Vendor return codes become BusError in FromVendor() only; conversions live in
+// Vendor return codes become BusError in FromVendor() only (fastdds_setup.cc);
+// writer partitions come from discovery (fastdds_discovery.h); conversions live in
 // fastdds_convert.h only.
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -19,6 +22,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
@@ -26,64 +30,12 @@
 #include "common/bus/dds_config.h"
 #include "common/bus/fastdds/fastdds_common.h"
 #include "common/bus/fastdds/fastdds_convert.h"
+#include "common/bus/fastdds/fastdds_discovery.h"
 #include "common/bus/notifier.h"
 #include "common/bus/security.h"
 
 namespace uavloc::bus {
 namespace fastdds_backend {
-
-// The one mapping of Fast DDS return codes to project errors.
-BusError FromVendor(const ReturnCode_t& rc) {
-  switch (rc()) {
-    case ReturnCode_t::RETCODE_OK:
-      return BusError::kOk;
-    case ReturnCode_t::RETCODE_UNSUPPORTED:
-      return BusError::kUnsupported;
-    case ReturnCode_t::RETCODE_BAD_PARAMETER:
-      return BusError::kBadParameter;
-    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET:
-      return BusError::kPreconditionNotMet;
-    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES:
-      return BusError::kOutOfResources;
-    case ReturnCode_t::RETCODE_NOT_ENABLED:
-      return BusError::kNotEnabled;
-    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY:
-      return BusError::kImmutablePolicy;
-    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY:
-      return BusError::kInconsistentPolicy;
-    case ReturnCode_t::RETCODE_ALREADY_DELETED:
-      return BusError::kAlreadyDeleted;
-    case ReturnCode_t::RETCODE_TIMEOUT:
-      return BusError::kTimeout;
-    case ReturnCode_t::RETCODE_NO_DATA:
-      return BusError::kNoData;
-    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION:
-      return BusError::kIllegalOperation;
-    default:
-      return BusError::kError;
-  }
-}
-
-// Loads the XML profiles once per process, before any default QoS is read
-// (DDS_NOTES: otherwise the XML is silently ignored).
-void LoadProfilesOnce() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    dds::DomainParticipantFactory* f = dds::DomainParticipantFactory::get_instance();
-    if (!EnvSet("FASTRTPS_DEFAULT_PROFILES_FILE")) {
-      const std::string path = FindDdsConfigFile("fastdds_profile.xml");
-      if (path.empty()) {
-        std::fprintf(stderr,
-                     "uavloc bus: deploy/dds/fastdds_profile.xml not found; Fast DDS "
-                     "defaults (small socket buffers and SHM segment) are slow for 1 MB samples\n");
-      } else if (FromVendor(f->load_XML_profiles_file(path)) != BusError::kOk) {
-        std::fprintf(stderr, "uavloc bus: Fast DDS could not load %s; using its defaults\n",
-                     path.c_str());
-      }
-    }
-    f->load_profiles();  // reads FASTRTPS_DEFAULT_PROFILES_FILE when set
-  });
-}
 
 namespace {
 
@@ -145,8 +97,13 @@ struct Core {
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
+  DiscoveryListener discovery;  // outlives the participant (deleted in ~Core's body)
   std::mutex mu;  // guards everything below and entity creation / deletion
   std::array<dds::Topic*, kNumTopics> topics{};
+  // Partitions are a Publisher / Subscriber QoS in Fast DDS: one publisher per
+  // partition a writer asked for, one subscriber for the per-drone readers.
+  std::map<std::string, dds::Publisher*> partition_publishers;
+  dds::Subscriber* per_drone_subscriber = nullptr;
   std::vector<std::unique_ptr<WriterListener>> writer_listeners;
   std::vector<std::unique_ptr<ReaderListener>> reader_listeners;
 
@@ -157,6 +114,25 @@ struct Core {
   }
 
   // Called with mu held.
+  dds::Publisher* PublisherFor(const std::string& partition) {
+    if (partition.empty()) return publisher;
+    dds::Publisher*& p = partition_publishers[partition];
+    if (p != nullptr) return p;
+    dds::PublisherQos qos = participant->get_default_publisher_qos();
+    qos.partition().push_back(partition.c_str());
+    p = participant->create_publisher(qos);
+    if (p == nullptr) Fail("create_publisher(partition '" + partition + "') failed" + Denied());
+    return p;
+  }
+  dds::Subscriber* SubscriberFor(const TopicSpec& spec) {
+    if (!PerDrone(spec.topic)) return subscriber;
+    if (per_drone_subscriber != nullptr) return per_drone_subscriber;
+    dds::SubscriberQos qos = participant->get_default_subscriber_qos();
+    for (const std::string& name : PerDroneReaderPartitions()) qos.partition().push_back(name.c_str());
+    per_drone_subscriber = participant->create_subscriber(qos);
+    if (per_drone_subscriber == nullptr) Fail("create_subscriber(every partition) failed" + Denied());
+    return per_drone_subscriber;
+  }
   template <class T>
   dds::Topic* TopicFor(const TopicSpec& spec) {
     dds::Topic*& topic = topics[static_cast<int>(spec.topic)];
@@ -173,22 +149,26 @@ struct Core {
 template <class T>
 class FastWriter final : public TopicWriter<T> {
  public:
-  FastWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core)
+  FastWriter(const TopicSpec& spec, std::shared_ptr<Notifier> notifier, std::shared_ptr<Core> core,
+             const std::string& partition)
       : TopicWriter<T>(spec, notifier), core_(std::move(core)) {
     std::lock_guard<std::mutex> lock(core_->mu);
     dds::Topic* topic = core_->TopicFor<T>(spec);
-    dds::DataWriterQos qos = core_->publisher->get_default_datawriter_qos();
+    publisher_ = core_->PublisherFor(partition);
+    dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
     ApplyQos(spec, &qos);
     qos.reliability().max_blocking_time = {1, 0};  // a stuck reliable write fails after 1 s
     core_->writer_listeners.push_back(std::make_unique<WriterListener>(notifier));
     listener_ = core_->writer_listeners.back().get();
-    writer_ = core_->publisher->create_datawriter(topic, qos, listener_,
-                                                  dds::StatusMask::publication_matched());
-    if (writer_ == nullptr) Fail(std::string("create_datawriter on ") + spec.name + " failed" + Denied());
+    writer_ = publisher_->create_datawriter(topic, qos, listener_,
+                                            dds::StatusMask::publication_matched());
+    if (writer_ == nullptr)
+      Fail(std::string("create_datawriter on ") + spec.name +
+           (partition.empty() ? "" : " in partition '" + partition + "'") + " failed" + Denied());
   }
   ~FastWriter() override {
     std::lock_guard<std::mutex> lock(core_->mu);
-    core_->publisher->delete_datawriter(writer_);
+    publisher_->delete_datawriter(writer_);
   }
 
   bool WriteUnchecked(const T& msg) override {
@@ -206,6 +186,7 @@ class FastWriter final : public TopicWriter<T> {
 
  private:
   std::shared_ptr<Core> core_;
+  dds::Publisher* publisher_ = nullptr;  // owned by the participant
   WriterListener* listener_ = nullptr;
   dds::DataWriter* writer_ = nullptr;
   std::mutex mu_;                  // guards wire_
@@ -221,18 +202,19 @@ class FastReader final : public TopicReader<T> {
         where_(std::string("fastdds reader ") + spec.name) {
     std::lock_guard<std::mutex> lock(core_->mu);
     dds::Topic* topic = core_->TopicFor<T>(spec);
-    dds::DataReaderQos qos = core_->subscriber->get_default_datareader_qos();
+    subscriber_ = core_->SubscriberFor(spec);
+    dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
     ApplyQos(spec, &qos);
     core_->reader_listeners.push_back(std::make_unique<ReaderListener>(notifier));
     listener_ = core_->reader_listeners.back().get();
-    reader_ = core_->subscriber->create_datareader(topic, qos, listener_,
+    reader_ = subscriber_->create_datareader(topic, qos, listener_,
                                                    dds::StatusMask::data_available()
                                                        << dds::StatusMask::subscription_matched());
     if (reader_ == nullptr) Fail(std::string("create_datareader on ") + spec.name + " failed" + Denied());
   }
   ~FastReader() override {
     std::lock_guard<std::mutex> lock(core_->mu);
-    core_->subscriber->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
   }
 
   // Not get_unread_count(): Fast DDS 2.9.1 asserts inside it (DataReaderHistory.cpp:566,
@@ -254,7 +236,9 @@ class FastReader final : public TopicReader<T> {
       if (!info.valid_data) continue;  // dispose / unregister notices carry no sample
       if (int(out->size()) <= n) out->resize(size_t(n) + 1);
       Traits<T>::FromWire(wire_, &(*out)[size_t(n)]);
-      if (this->Accept((*out)[size_t(n)], where_.c_str())) ++n;
+      const bool known = PerDrone(this->spec_.topic) &&
+                         core_->discovery.PartitionsOf(info.publication_handle, &partitions_);
+      if (this->AcceptFrom((*out)[size_t(n)], where_.c_str(), known ? &partitions_ : nullptr)) ++n;
     }
     out->resize(size_t(n));
     return n;
@@ -263,28 +247,13 @@ class FastReader final : public TopicReader<T> {
  private:
   std::shared_ptr<Core> core_;
   std::string where_;
+  dds::Subscriber* subscriber_ = nullptr;  // owned by the participant
   ReaderListener* listener_ = nullptr;
   dds::DataReader* reader_ = nullptr;
-  std::mutex mu_;                  // guards wire_
+  std::mutex mu_;                  // guards wire_ and partitions_
+  std::vector<std::string> partitions_;  // of the writer of the sample at hand
   typename Traits<T>::Wire wire_;  // reused: no allocation once warmed up
 };
-
-// DDS Security with the builtin plugins (authentication PKI-DH, access control
-// Access-Permissions, crypto AES-GCM-GMAC) from the checked files (security.h).
-void AddSecurityProperties(const SecurityFiles& sec, dds::DomainParticipantQos* qos) {
-  auto& p = qos->properties().properties();
-  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
-  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
-  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-  p.emplace_back(auth + "identity_ca", "file://" + sec.identity_ca);
-  p.emplace_back(auth + "identity_certificate", "file://" + sec.certificate);
-  p.emplace_back(auth + "private_key", "file://" + sec.private_key);
-  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-  p.emplace_back(access + "permissions_ca", "file://" + sec.permissions_ca);
-  p.emplace_back(access + "governance", "file://" + sec.governance);
-  p.emplace_back(access + "permissions", "file://" + sec.permissions);
-  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-}
 
 class FastBus final : public Bus {
  public:
@@ -296,7 +265,8 @@ class FastBus final : public Bus {
     qos.name(name);
     const std::optional<SecurityFiles>& sec = ProcessSecurity();
     if (sec) AddSecurityProperties(*sec, &qos);
-    core_->participant = f->create_participant(domain_id, qos);
+    core_->participant =
+        f->create_participant(domain_id, qos, &core_->discovery, dds::StatusMask::none());
     if (core_->participant == nullptr && sec)  // never an insecure participant instead
       Fail("create_participant(domain " + std::to_string(domain_id) + ", '" + name +
            "') refused the security files of '" + sec->identity + "' in " + sec->dir +
@@ -310,9 +280,9 @@ class FastBus final : public Bus {
   }
 
  protected:
-  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec) override {
+  std::unique_ptr<Endpoint> NewWriter(const TopicSpec& spec, const std::string& partition) override {
     return VisitKind(spec.kind, [&]<class T>(Tag<T>) -> std::unique_ptr<Endpoint> {
-      return std::make_unique<FastWriter<T>>(spec, notifier(), core_);
+      return std::make_unique<FastWriter<T>>(spec, notifier(), core_, partition);
     });
   }
   std::unique_ptr<Endpoint> NewReader(const TopicSpec& spec) override {

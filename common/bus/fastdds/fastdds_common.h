@@ -1,14 +1,16 @@
 // Internals shared by the Fast DDS backend's files (fastdds_bus.cc, the bus;
-// fastdds_raw.cc, the raw test writer). Vendor headers: include only from
-// common/bus/fastdds/.
+// fastdds_raw.cc, the raw test writer; fastdds_setup.cc, process-wide setup).
+// Vendor headers: include only from common/bus/fastdds/.
 #pragma once
 
 #include <fastrtps/types/TypesBase.h>
 
 #include <algorithm>
 #include <fastdds/dds/core/policy/QosPolicies.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include "common/bus/bus.h"
+#include "common/bus/security.h"
 
 namespace uavloc::bus::fastdds_backend {
 
@@ -21,6 +23,9 @@ BusError FromVendor(const ReturnCode_t& rc);
 // Loads deploy/dds/fastdds_profile.xml (or the user's file) once per process,
 // before any default QoS is read (fastdds_bus.cc).
 void LoadProfilesOnce();
+
+// DDS Security with the builtin plugins from the checked files (fastdds_setup.cc).
+void AddSecurityProperties(const SecurityFiles& sec, dds::DomainParticipantQos* qos);
 
 // topics.h QoS onto a DataWriterQos / DataReaderQos.
 template <class Q>

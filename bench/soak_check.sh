@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Reads a soak TSV (tests/integration/soak.sh: t_s, process, pid, age_s,
+# rss_kb, fds, threads; the run directory as process "run_dir" with its size
+# in rss_kb) and checks that nothing grew after the warm-up: for every process
+# name and metric, the median over the last quarter of the run after warm-up
+# ("end") is at most 10 % above the median over the first quarter ("start").
+# A process's samples count once it has run --settle seconds (a process just
+# restarted after a kill is still starting up; its level is not a leak).
+#   bench/soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]
+# Prints one table row per process and metric; exits 1 naming every one that grew.
+set -euo pipefail
+tsv="${1:?usage: soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]}"; shift
+warmup="" settle=30 limit=10
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --warmup) warmup="$2"; shift 2 ;;
+    --settle) settle="$2"; shift 2 ;;
+    --limit) limit="$2"; shift 2 ;;
+    *) echo "soak_check: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+[ -s "$tsv" ] || { echo "soak_check: $tsv: missing or empty" >&2; exit 2; }
+# Default warm-up: the first sixth of the run (5 min of 30).
+end="$(awk -F'\t' 'NR > 1 { t = $1 } END { print t + 0 }' "$tsv")"
+[ -n "$warmup" ] || warmup=$((end / 6))
+awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" '
+  function median(key,   n, i, j, t, v) {
+    n = split(vals[key], v, " ")
+    for (i = 2; i <= n; i++) { t = v[i] + 0; for (j = i - 1; j >= 1 && v[j] + 0 > t; j--) v[j + 1] = v[j]; v[j + 1] = t }
+    return n ? (n % 2 ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2) : ""
+  }
+  NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+  {
+    t = $1 + 0
+    if (t < w) next
+    if ($2 != "run_dir" && $4 + 0 < settle) next
+    q = (end - w) / 4
+    part = t < w + q ? "start" : (t >= end - q ? "end" : "")
+    if (part == "") next
+    names[$2] = 1
+    split("rss_kb fds threads", ms, " ")
+    for (k = 1; k <= 3; k++) {
+      if ($col[ms[k]] == "-") continue
+      vals[$2 SUBSEP ms[k] SUBSEP part] = vals[$2 SUBSEP ms[k] SUBSEP part] " " $col[ms[k]]
+    }
+  }
+  END {
+    printf "| process | metric | start (median) | end (median) | change |\n| --- | --- | --- | --- | --- |\n"
+    split("rss_kb fds threads", ms, " ")
+    bad = 0
+    n = 0
+    for (p in names) { for (j = n; j >= 1 && sorted[j] > p; j--) sorted[j + 1] = sorted[j]; sorted[j + 1] = p; n++ }
+    for (i = 1; i <= n; i++) for (k = 1; k <= 3; k++) {
+      p = sorted[i]; m = ms[k]
+      a = median(p SUBSEP m SUBSEP "start"); b = median(p SUBSEP m SUBSEP "end")
+      if (a == "" && b == "") continue
+      if (a == "" || b == "") { printf "| %s | %s | %s | %s | (no settled samples in one window) |\n", p, (p == "run_dir" ? "size_kb" : m), a, b; continue }
+      c = a > 0 ? 100 * (b - a) / a : 0
+      printf "| %s | %s | %s | %s | %+.1f %% |\n", p, (p == "run_dir" ? "size_kb" : m), a, b, c
+      if (c > limit) { bad = 1; grew = grew " " p "/" m "(" sprintf("%+.1f", c) "%)" }
+    }
+    printf "(warm-up %d s; windows of %d s after it; samples of processes younger than %d s left out)\n", w, (end - w) / 4, settle
+    if (bad) { print "soak_check: grew by more than " limit " %:" grew > "/dev/stderr"; exit 1 }
+    print "soak_check: nothing grew by more than " limit " % after the warm-up"
+  }' "$tsv"
