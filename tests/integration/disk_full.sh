@@ -64,13 +64,13 @@ train)
   expect_in "$tmp/train.err" "^uavloc train: error: $disk/run/[^ ]+: $enospc\$" "one error line naming the file"
   [ "$(grep -c "error:" "$tmp/train.err")" -eq 1 ] || fail "more than one error line"
   expect_intact "$disk/run"
-  # AND a checkpoint cut in half is refused by name
-  cp "$disk/run/checkpoint.pb" "$tmp/whole.pb"
-  head -c $(($(stat -c %s "$tmp/whole.pb") / 2)) "$tmp/whole.pb" > "$tmp/half.pb"
-  "$bin" eval --policy "$tmp/half.pb" --maps test --drones 2 --limit 1 > /dev/null 2> "$tmp/half.err" &&
+  # AND a checkpoint cut in half is refused by name when resuming
+  mkdir -p "$tmp/half"
+  head -c $(($(stat -c %s "$disk/run/checkpoint.pb") / 2)) "$disk/run/checkpoint.pb" > "$tmp/half/checkpoint.pb"
+  "$bin" train "${run_cfg[@]}" --set topology.vendor=INPROC --resume "$tmp/half" > /dev/null 2> "$tmp/half.err" &&
     fail "a truncated checkpoint was accepted"
-  expect_in "$tmp/half.err" "$tmp/half.pb: not a valid .*truncated" "the truncated file named"
-  cat "$tmp/half.err"
+  expect_in "$tmp/half.err" "^uavloc train: error: $tmp/half/checkpoint.pb: not a valid .*truncated" "the truncated file named"
+  grep "error:" "$tmp/half.err"
   ;;
 dds)
   # GIVEN the DDS runtime (trainer, world, 2 agents) with its run dir and logs on the small disk
