@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reads a soak TSV (tests/integration/soak.sh: t_s, process, pid, age_s,
-# rss_kb, fds, threads; the run directory as process "run_dir" with its size
-# in rss_kb) and checks that nothing grew after the warm-up: for every process
+# rss_kb, fds, threads; the run directory as process "run_dir" — shown, not
+# judged — and "run_dir_but_record", sizes in rss_kb) and checks that nothing grew after the warm-up: for every process
 # name and metric, the median over the last quarter of the run after warm-up
 # ("end") is at most 10 % above the median over the first quarter ("start").
 # A process's samples count once it has run --settle seconds (a process just
@@ -33,7 +33,7 @@ awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" '
   {
     t = $1 + 0
     if (t < w) next
-    if ($2 != "run_dir" && $4 + 0 < settle) next
+    if ($2 !~ /^run_dir/ && $4 + 0 < settle) next
     q = (end - w) / 4
     part = t < w + q ? "start" : (t >= end - q ? "end" : "")
     if (part == "") next
@@ -54,10 +54,13 @@ awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" '
       p = sorted[i]; m = ms[k]
       a = median(p SUBSEP m SUBSEP "start"); b = median(p SUBSEP m SUBSEP "end")
       if (a == "" && b == "") continue
-      if (a == "" || b == "") { printf "| %s | %s | %s | %s | (no settled samples in one window) |\n", p, (p == "run_dir" ? "size_kb" : m), a, b; continue }
+      mname = p ~ /^run_dir/ ? "size_kb" : m
+      if (a == "" || b == "") { printf "| %s | %s | %s | %s | (no settled samples in one window) |\n", p, mname, a, b; continue }
       c = a > 0 ? 100 * (b - a) / a : 0
-      printf "| %s | %s | %s | %s | %+.1f %% |\n", p, (p == "run_dir" ? "size_kb" : m), a, b, c
-      if (c > limit) { bad = 1; grew = grew " " p "/" m "(" sprintf("%+.1f", c) "%)" }
+      # The whole run dir includes the training record, which grows by design: shown, not judged.
+      judged = p != "run_dir"
+      printf "| %s | %s | %s | %s | %+.1f %%%s |\n", p, mname, a, b, c, (judged ? "" : " (not judged)")
+      if (judged && c > limit) { bad = 1; grew = grew " " p "/" mname "(" sprintf("%+.1f", c) "%)" }
     }
     printf "(warm-up %d s; windows of %d s after it; samples of processes younger than %d s left out)\n", w, (end - w) / 4, settle
     if (bad) { print "soak_check: grew by more than " limit " %:" grew > "/dev/stderr"; exit 1 }

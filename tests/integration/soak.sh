@@ -2,11 +2,13 @@
 # Soak (docs/faults.md, "Soak"): two worlds x two drones + trainer on loopback
 # under `deploy/launch --restart on-failure`, a kill -9 of a random process
 # every ~KILL s, for at least MINUTES. Every SAMPLE s each process's RSS, open
-# file descriptors and threads and the run directory's size go into a TSV.
+# file descriptors and threads and the run directory's size go into a TSV —
+# in all ("run_dir") and without the training record that grows by one row per
+# update by design (metrics.csv, eval.csv, TensorBoard events: "run_dir_but_record").
 # After the warm-up none may grow by more than 10 % (bench/soak_check.sh), and
 # training must reach its budget with a final policy that loads.
 #   soak.sh VENDOR [--minutes M] [--steps N] [--kill S] [--sample S] [--out TSV]
-#           [--warmup S] [--settle S]   (passed to bench/soak_check.sh)
+#           [--warmup S] [--settle S] [--limit PCT]   (passed to bench/soak_check.sh)
 # By hand (defaults: 30 minutes, a kill every ~60 s, a sample every 10 s):
 #   nice -n 10 tests/integration/soak.sh fastdds --minutes 30 --steps 1500000
 # (--steps must last at least --minutes: the script fails if the budget is
@@ -25,7 +27,7 @@ while [ $# -gt 0 ]; do
     --kill) kill_every="$2"; shift 2 ;;
     --sample) sample="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    --warmup | --settle) check+=("$1" "$2"); shift 2 ;;
+    --warmup | --settle | --limit) check+=("$1" "$2"); shift 2 ;;
     *) fail "unknown option '$1' (see the header of $0)" ;;
   esac
 done
@@ -64,7 +66,11 @@ sample_all() {
     fds="$(ls "/proc/$pid/fd" 2>/dev/null | wc -l)"
     printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$1" "$(name_of_args "$args")" "$pid" "$age" "$rss" "$fds" "$threads"
   done
-  printf '%s\trun_dir\t-\t-\t%s\t-\t-\n' "$1" "$(($(du -sb "$run" 2>/dev/null | cut -f1) / 1024))"
+  local all record
+  all="$(du -sb "$run" 2>/dev/null | cut -f1)"
+  record="$(cat "$run"/metrics.csv "$run"/eval.csv "$run"/events.out.* 2>/dev/null | wc -c)"
+  printf '%s\trun_dir\t-\t-\t%s\t-\t-\n' "$1" "$((${all:-0} / 1024))"
+  printf '%s\trun_dir_but_record\t-\t-\t%s\t-\t-\n' "$1" "$(((${all:-0} - ${record:-0}) / 1024))"
 }
 
 # GIVEN the supervised runtime training
@@ -104,6 +110,11 @@ awk -v e="$elapsed" -v m="$minutes" 'BEGIN { exit !(e >= 60 * m) }' ||
 [ -s "$run/policy.pb" ] || fail "no final policy"
 "$bin" eval --policy "$run/policy.pb" --maps test --drones 2 --limit 1 > /dev/null 2>&1 ||
   fail "the final policy does not load"
-echo "soak: $kills kills, $elapsed s, $reached env steps, final policy loads"
+[ "$kills" -ge 1 ] || fail "no process was killed"
+[ "$(grep -c . "$out")" -gt 2 ] || fail "no samples in $out"
+updates="$(csv_rows "$run/metrics.csv")"
+record="$(cat "$run"/metrics.csv "$run"/eval.csv "$run"/events.out.* 2>/dev/null | wc -c)"
+echo "soak: $kills kills, $elapsed s, $reached env steps, final policy loads; the training record" \
+  "(metrics.csv, events) holds $record bytes for $updates updates ($((record / (updates > 0 ? updates : 1))) bytes per update)"
 # ... and nothing grew after the warm-up
 "$src/bench/soak_check.sh" "$out" "${check[@]}"
