@@ -30,7 +30,11 @@ bool WorldNode::WaitForAgents() {
       // An agent that is already running was stepping an earlier world with our id.
       rejoined_ |= ready && m->state == MemberState::kRunning;
     }
-    const bool matched = obs_w_->Matched() >= drones_ && act_r_->Matched() >= drones_;
+    // Each drone's own Action writer (its partition): another drone's extra
+    // writer must not stand in for it (docs/security.md, per-drone permissions).
+    bool matched = obs_w_->Matched() >= drones_;
+    for (int d = 0; d < drones_ && matched; ++d)
+      matched = act_r_->MatchedIn(bus::DronePartition(world_id_, d)) >= 1;
     if (missing.empty() && matched) {
       Log("all " + std::to_string(drones_) + " agents ready after " +
           std::to_string(int(Ms(now - t0))) + " ms; " + std::to_string(envs_) + " envs");

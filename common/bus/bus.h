@@ -131,6 +131,11 @@ class ReaderBase : public Endpoint {
   virtual bool HasData() const = 0;
   // Blocks until HasData(); false on timeout or Wake().
   bool WaitAny(Millis timeout);
+  // Matched writers that publish in `partition` (partition.h): what a node
+  // waits for per drone, since Matched() also counts writers of other
+  // partitions — a captured drone's writer must not stand in for another's.
+  // INPROC has no partitions: Matched().
+  virtual int MatchedIn(const std::string& partition) const { (void)partition; return Matched(); }
   // Samples this reader dropped as invalid.
   int64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 

@@ -35,6 +35,7 @@ using Key = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>>;
 using Store = std::unique_ptr<X509_STORE, Deleter<X509_STORE, X509_STORE_free>>;
 using StoreCtx = std::unique_ptr<X509_STORE_CTX, Deleter<X509_STORE_CTX, X509_STORE_CTX_free>>;
 using Pkcs7 = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
+using Crl = std::unique_ptr<X509_CRL, Deleter<X509_CRL, X509_CRL_free>>;
 
 [[noreturn]] void Fail(const std::string& file, const std::string& what) {
   ERR_clear_error();
@@ -158,6 +159,33 @@ void CheckPermissions(const std::string& path, const std::string& xml, X509* cer
   if (now > not_after) Fail(path, "permissions expired on " + na + " UTC");
 }
 
+// The swarm's revocation list (make_pki.sh --revoke): Cyclone DDS refuses the
+// certificates it lists. It must be the identity CA's and current (an
+// expired list would make the plugin refuse everyone), and a revoked process
+// stops here with its own certificate named rather than hang in handshakes.
+void CheckRevocation(const std::string& path, X509* identity_ca, const std::string& ca_path,
+                     X509* cert, const std::string& cert_path) {
+  Bio bio = OpenFile(path);
+  const Crl crl(PEM_read_bio_X509_CRL(bio.get(), nullptr, nullptr, nullptr));
+  if (!crl) Fail(path, "not a PEM revocation list" + OpenSslReason());
+  const Key ca_key(X509_get_pubkey(identity_ca));
+  if (!ca_key || X509_CRL_verify(crl.get(), ca_key.get()) != 1)
+    Fail(path, "not signed by " + ca_path + OpenSslReason());
+  const ASN1_TIME* next = X509_CRL_get0_nextUpdate(crl.get());
+  if (next != nullptr && X509_cmp_current_time(next) < 0)
+    Fail(path, "expired on " + Time(next) + ": renew it with make_pki.sh DIR --revoke NAME");
+  X509_REVOKED* entry = nullptr;
+  if (X509_CRL_get0_by_cert(crl.get(), &entry, cert) == 1)
+    Fail(cert_path, "revoked by " + path + " (make_pki.sh --revoke)");
+}
+
+// Unix seconds of an ASN1 time (0 if unreadable).
+int64_t UnixTime(const ASN1_TIME* t) {
+  std::tm tm{};
+  if (ASN1_TIME_to_tm(t, &tm) != 1) return 0;
+  return int64_t(timegm(&tm));
+}
+
 std::optional<SecurityFiles>& Setting() {
   static std::optional<SecurityFiles> setting;
   return setting;
@@ -203,6 +231,11 @@ SecurityFiles CheckSecurityFiles(const std::string& dir_in, const std::string& n
   if (CommonName(cert.get()) != name)
     Fail(f.certificate, "is the certificate of '" + CommonName(cert.get()) + "', not of '" + name +
                             "'");
+  f.certificate_not_after = UnixTime(X509_get0_notAfter(cert.get()));
+  if (fs::exists(dir / "identity_crl.pem", ec)) {
+    f.crl = (dir / "identity_crl.pem").string();
+    CheckRevocation(f.crl, identity_ca.get(), f.identity_ca, cert.get(), f.certificate);
+  }
 
   struct stat st{};
   if (stat(f.private_key.c_str(), &st) == 0 && (st.st_mode & 077) != 0) {

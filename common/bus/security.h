@@ -13,6 +13,7 @@
 // then be read from any thread.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -28,6 +29,8 @@ struct SecurityFiles {
   std::string certificate;     // DIR/NAME/identity.pem (issued by the identity CA)
   std::string private_key;     // DIR/NAME/identity.key (mode 0600, matches the certificate)
   std::string permissions;     // DIR/NAME/permissions.p7s (signed, for CN=NAME, in validity)
+  std::string crl;             // DIR/identity_crl.pem if present (make_pki.sh --revoke), checked
+  int64_t certificate_not_after = 0;  // the certificate's expiry, Unix seconds
   std::string governance_xml, permissions_xml;  // their verified contents
 };
 
@@ -38,7 +41,9 @@ struct SecurityFiles {
 // that does not match the certificate; a certificate of another identity; a
 // governance or permissions document whose signature does not verify against
 // permissions_ca.pem (tampered, or signed by another CA); permissions for
-// another subject or outside their validity.
+// another subject or outside their validity; a revocation list
+// (identity_crl.pem, optional) not signed by the identity CA or expired, or
+// one that revokes this very certificate.
 SecurityFiles CheckSecurityFiles(const std::string& dir, const std::string& name);
 
 // Throws (naming the file) unless both the governance and the permissions have

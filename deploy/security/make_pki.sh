@@ -3,6 +3,8 @@
 #   deploy/security/make_pki.sh DIR [--config F] [--set k=v]... [--worlds N --drones M]
 #                               [--days D] [--without NAME]... [--data-protection KIND]
 #                               [--uavloc PATH]
+#   deploy/security/make_pki.sh DIR --revoke NAME [--days D]
+#                                        revoke NAME without re-keying the swarm (below)
 # Writes, with openssl (EC P-256 keys, SHA-256 signatures):
 #   DIR/ca/identity_ca.key, DIR/ca/permissions_ca.key   the two CA keys (0600): keep them
 #                                        off the drones; re-running reuses them
@@ -22,6 +24,13 @@
 # an identity: revoking a drone is a new DIR (new CAs, so every old certificate
 # is worthless) made --without it, copied to the others (docs/security.md;
 # neither vendor's plugin here checks revocation lists in the same way).
+# --revoke NAME (Cyclone DDS; docs/security.md "Revoking a drone"): adds NAME's
+# certificate to DIR/identity_crl.pem, a revocation list signed by the identity
+# CA and valid --days, and deletes DIR/NAME. Nothing else changes: every other
+# certificate stays valid, so copying identity_crl.pem to the other hosts and
+# restarting their processes is enough (Cyclone's authentication refuses the
+# listed certificates: org.eclipse.cyclonedds.sec.auth.crl). A later run without
+# --revoke never re-issues a revoked name, and renews the list's validity.
 # --data-protection ENCRYPT (default) | SIGN | NONE: what is done to each sample
 # on top of RTPS protection, which encrypts every message anyway; NONE costs
 # Fast DDS less (docs/security.md, "Cost").
@@ -29,6 +38,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 uavloc="${UAVLOC_BIN:-$here/../../build/uavloc}"
 config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir="" without=" " data_protection=ENCRYPT
+revoke=""
 die() { echo "make_pki: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -38,6 +48,7 @@ while [ $# -gt 0 ]; do
     --drones) drones="$2"; shift 2 ;;
     --days) days="$2"; shift 2 ;;
     --without) without+="$2 "; shift 2 ;;
+    --revoke) revoke="$2"; shift 2 ;;
     --data-protection) data_protection="$2"; shift 2 ;;
     --uavloc) uavloc="$2"; shift 2 ;;
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -84,6 +95,40 @@ sign() {  # sign XML: XML -> XML.p7s (S/MIME clear-signed by the permissions CA)
     -signer "$dir/permissions_ca.pem" -inkey "$dir/ca/permissions_ca.key"
   public "$1" "${1%.xml}.p7s"
 }
+
+# ---- revocation (--revoke): the identity CA's list of revoked certificates.
+# ca/index.txt is openssl ca's database (one "R" line per revoked certificate).
+revoked_names() { [ ! -f "$dir/ca/index.txt" ] || sed -n 's|.*/CN=||p' "$dir/ca/index.txt"; }
+make_crl() {
+  touch "$dir/ca/index.txt"
+  [ -f "$dir/ca/crlnumber" ] || echo 01 > "$dir/ca/crlnumber"
+  cat > "$work/ca.cnf" <<CNF
+[ ca ]
+default_ca = swarm
+[ swarm ]
+database = $dir/ca/index.txt
+crlnumber = $dir/ca/crlnumber
+default_md = sha256
+default_crl_days = $days
+CNF
+  q openssl ca -batch -gencrl -config "$work/ca.cnf" -keyfile "$dir/ca/identity_ca.key" \
+    -cert "$dir/identity_ca.pem" -out "$dir/identity_crl.pem"
+  public "$dir/identity_crl.pem"
+}
+if [ -n "$revoke" ]; then
+  cert="$dir/$revoke/identity.pem"
+  [ -f "$cert" ] || die "--revoke $revoke: no identity '$revoke' in $dir (revoked already?: $(revoked_names | tr '\n' ' '))"
+  serial="$(openssl x509 -in "$cert" -noout -serial | cut -d= -f2)"
+  expires="$(date -u -d "$(openssl x509 -in "$cert" -noout -enddate | cut -d= -f2)" +%y%m%d%H%M%SZ)"
+  printf 'R\t%s\t%s\t%s\tunknown\t/CN=%s\n' "$expires" "$(date -u +%y%m%d%H%M%SZ)" "$serial" "$revoke" \
+    >> "$dir/ca/index.txt"
+  make_crl
+  rm -rf "${dir:?}/$revoke"
+  if [ -f "$dir/identities.txt" ]; then grep -vx -- "$revoke" "$dir/identities.txt" > "$work/ids" || true; cp "$work/ids" "$dir/identities.txt"; fi
+  echo "make_pki: $dir: revoked $revoke (serial $serial) in $dir/identity_crl.pem, valid $days days;" \
+    "no other identity changed: copy identity_crl.pem to every host and restart their processes"
+  exit 0
+fi
 
 # ---- governance: one rule for domains 0..230 (Cyclone DDS 0.10 rejects larger ids in
 # governance and permissions documents; a secure config must keep topology.domain_id <= 230)
@@ -216,11 +261,14 @@ for ((w = 0; w < worlds; w++)); do
   for ((k = 0; k < drones; k++)); do names+=("agent$w.$k"); done
 done
 kept=()
+revoked=" $(revoked_names | tr '\n' ' ') "
 for n in "${names[@]}"; do
-  if [[ "$without" == *" $n "* ]]; then rm -rf "${dir:?}/$n"; continue; fi  # revoked / not wanted
+  if [[ "$without" == *" $n "* ]]; then rm -rf "${dir:?}/$n"; continue; fi  # not wanted
+  if [[ "$revoked" == *" $n "* ]]; then echo "make_pki: $n is revoked (ca/index.txt): not re-issued" >&2; continue; fi
   identity "$n"; kept+=("$n")
 done
 names=("${kept[@]}")
+[ ! -s "$dir/ca/index.txt" ] || make_crl  # renew the list's validity
 printf '%s\n' "${names[@]}" > "$dir/identities.txt"
 public "$dir/identities.txt"
 echo "make_pki: $dir: identity CA, permissions CA, governance and ${#names[@]} identities" \

@@ -159,6 +159,13 @@ if(UAVLOC_WITH_DDS)
   uavloc_secure(secure_outsider_cyclonedds 204 secure.sh outsider cyclonedds)
   uavloc_secure(secure_agent_permissions_fastdds 205 secure.sh rogue fastdds)
   uavloc_secure(secure_agent_permissions_cyclonedds 206 secure.sh rogue cyclonedds)
+  # Per-drone permissions: agent0.1's identity writing drone 0's samples.
+  uavloc_secure(secure_impersonate_fastdds 205 secure.sh impersonate fastdds)
+  uavloc_secure(secure_impersonate_cyclonedds 206 secure.sh impersonate cyclonedds)
+  set_tests_properties(integration.secure_agent_permissions_fastdds integration.secure_impersonate_fastdds
+                       PROPERTIES RESOURCE_LOCK domain205)
+  set_tests_properties(integration.secure_agent_permissions_cyclonedds integration.secure_impersonate_cyclonedds
+                       PROPERTIES RESOURCE_LOCK domain206)
   uavloc_secure(secure_bad_files 207 secure_files.sh)
   uavloc_secure(secure_capture_fastdds 208 secure_capture.sh fastdds)
   uavloc_secure(secure_capture_cyclonedds 209 secure_capture.sh cyclonedds)

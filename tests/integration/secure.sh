@@ -16,7 +16,15 @@
 #            and trains once they come;
 #   rogue    a process with a valid identity but an agent's permissions
 #            (agent0.1, not in the run) cannot create writers of weights or
-#            control (refused by access control) and the run is unchanged.
+#            control (refused by access control) and the run is unchanged;
+#   impersonate  per-drone permissions (docs/security.md): three processes
+#            holding agent0.1's identity write drone 0's Action, MapDelta and
+#            Gradient during a 1-drone run (drone 0) — in drone 0's partition
+#            w0.d0 (refused by access control: no writer, no match), in their
+#            own w0.d1 (matched, every sample dropped by the receivers: its key
+#            is not its partition's) and in the pattern "*" (refused, or
+#            matched and dropped the same way). The run's weights equal the
+#            undisturbed run's bit for bit.
 source "$(dirname "$0")/common.sh"
 probe="${UAVLOC_SECURE_PROBE:?}"
 case="${1:-}" vendor="${2:-}"
@@ -103,9 +111,15 @@ operate)
   wait "$launch_pid" || fail "the secure run did not end cleanly after ctl stop"
   trap - EXIT
   ;;
-outsider | rogue)
+outsider | rogue | impersonate)
   updates=100  # ~4 s of training: the attackers are running all along
   one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
+  # The impostors' matched writers upset the solo agent's local step: in about
+  # 1 run of 5 its step to version 2 differs from the trainer's (no forged sample
+  # is taken: the receivers drop them all) and the weights leave the in-process
+  # ones (docs/security.md, "Per-drone permissions"). Here the agent waits for
+  # the trainer's weights each round, which the comparison needs.
+  [ "$case" != impersonate ] || one+=(--set topology.solo_local_step=false)
   "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
     > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
   params="$("$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/runs/inproc/policy.pb" |
@@ -113,6 +127,10 @@ outsider | rogue)
   [ -n "$params" ] || fail "cannot count the policy's parameters"
   if [ "$case" = outsider ]; then
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params")
+  elif [ "$case" = impersonate ]; then
+    attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
+            --pki "$pki" --identity agent0.1 --publish action,map_delta,gradient --subscribe weights,obs
+            --period-ms 100)
   else
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
             --pki "$pki" --identity agent0.1 --publish weights,control --subscribe weights,obs)
@@ -134,6 +152,35 @@ outsider | rogue)
     "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/$name/policy.pb" | tee "$tmp/$name.diff"
     grep -q "^identical" "$tmp/$name.diff" || fail "$name: weights differ from the undisturbed run"
   }
+  if [ "$case" = impersonate ]; then
+    # GIVEN agent0.1's identity writing drone 0's samples in three partitions at once
+    impostors() {
+      local part pids=()
+      for part in w0.d0 w0.d1 '*'; do
+        "$probe" "${attack[@]}" --partition "$part" > "$tmp/impostor.${part/\*/any}" 2>&1 &
+        pids+=($!)
+      done
+      trap 'kill -TERM "${pids[@]}" 2>/dev/null; wait "${pids[@]}"' TERM  # summaries first
+      wait "${pids[@]}"
+    }
+    # WHEN the secure 1-drone run trains next to them (THEN its weights are the undisturbed ones)
+    attacked run impostors
+    for part in w0.d0 w0.d1 any; do echo "impostor in partition $part:"; cat "$tmp/impostor.$part"; done
+    # THEN in w0.d0 its own access control refuses all three writers: nothing matches
+    # (its readers of obs and weights, which its role may read, match as usual)
+    probe_summary "$tmp/impostor.w0.d0" | grep -q "refused 3 endpoints: writer uavloc/agent/action, writer uavloc/agent/map_delta, writer uavloc/agent/gradient" ||
+      fail "agent0.1 could create writers in drone 0's partition w0.d0"
+    ! grep -q "^probe: uavloc/agent/" "$tmp/impostor.w0.d0" || fail "a writer in w0.d0 matched"
+    # AND in w0.d1 (its own) they match, and the receivers drop every sample keyed drone 0
+    probe_summary "$tmp/impostor.w0.d1" | grep -q "refused 0 endpoints" || fail "agent0.1 refused in its own partition"
+    expect_in "$tmp/run/world0.log" "dropped an invalid Action .*key world 0 drone 0 from a writer in partition 'w0.d1'" \
+      "the world drops drone 0's actions from partition w0.d1"
+    expect_in "$tmp/run/trainer.log" "dropped an invalid Gradient .*key world 0 drone 0 from a writer in partition 'w0.d1'" \
+      "the trainer drops drone 0's gradients from partition w0.d1"
+    expect_in "$tmp/run/agent0.0.log" "dropped an invalid MapDelta .*key world 0 drone 0 from a writer in partition" \
+      "the agent drops drone 0's map deltas from another partition"
+    grep -h "dropped an invalid" "$tmp/run/"*.log
+  else
   # GIVEN the attacker on the run's domain WHEN the secure run trains next to it
   attacked run "$probe" "${attack[@]}"
   cat "$tmp/run.attacker"
@@ -153,6 +200,7 @@ outsider | rogue)
     probe_summary "$tmp/run.attacker" |
       grep -q "refused 2 endpoints: writer uavloc/trainer/weights, writer uavloc/control" ||
       fail "agent0.1's permissions did not refuse weights and control writers"
+  fi
   fi
   if [ "$case" = outsider ]; then
     # CONTROL: the same forgeries against an insecure run are heard and change it.
@@ -177,6 +225,6 @@ outsider | rogue)
     echo "control: without security the same probe matched the run and disturbed it ($effect)"
   fi
   ;;
-*) fail "usage: secure.sh train|outsider|rogue fastdds|cyclonedds" ;;
+*) fail "usage: secure.sh train|operate|outsider|rogue|impersonate|rejoin fastdds|cyclonedds" ;;
 esac
 echo "PASS: secure $case $vendor"

@@ -1,16 +1,19 @@
 // uavloc_secure_probe: a participant for the DDS Security tests (secure*.sh).
 //   uavloc_secure_probe --vendor V --domain D [--pki DIR --identity NAME]
 //       [--seconds S] [--publish LIST] [--subscribe LIST] [--params N] [--envs B]
-//       [--until-matched M]
+//       [--until-matched M] [--partition P] [--period-ms T]
 // Without --pki it is an outsider (no credentials); with --pki it is a process
 // holding that identity's certificate and permissions. LIST is a comma list of
 // obs, action, map_delta, gradient, weights, episode_stats, member, control
 // (default: publish action,map_delta,weights,control; subscribe all). A topic
 // it publishes is not also subscribed: its own writer would match its reader.
-// For S seconds (default 8) it writes, every 20 ms, forgeries that an insecure
+// For S seconds (default 8) it writes, every T ms (default 20), forgeries that an insecure
 // run accepts: Control STOP (seq 2^40), PolicyWeights version 2^40 with N zero
 // parameters (N = the policy's size, --params), actions of world 0 drone 0 for
-// the latest tick it saw (or a sweep of ticks), map deltas of drone 0. A writer
+// the latest tick it saw (or a sweep of ticks), map deltas of drone 0, and
+// (every 10 T) a zero gradient of agent 0 for the latest weights it heard.
+// --partition P: its Action, MapDelta and Gradient writers publish in DDS
+// partition P (per-drone permissions, common/bus/partition.h). A writer
 // or reader that access control refuses is reported and skipped. At the end
 // it prints per topic what it matched and received, then
 //   probe: matched M endpoints, received R samples, refused K endpoints: ...
@@ -64,10 +67,11 @@ struct Probe {
   std::map<Topic, int> max_matched_w, max_matched_r, received;
   std::vector<std::string> refused;
 
+  std::string partition;  // of the per-drone writers
   template <class T>
   void AddWriter(Topic t) {
     try {
-      writers[t] = bus->Writer<T>(t);
+      writers[t] = bus->Writer<T>(t, PerDrone(t) ? partition : "");
     } catch (const std::exception& e) {
       refused.push_back(std::string("writer ") + Spec(t).name);
       std::fprintf(stderr, "probe: writer on %s refused: %s\n", Spec(t).name, e.what());
@@ -101,9 +105,9 @@ struct Probe {
 
 int main(int argc, char** argv) {
   proto::Vendor vendor = proto::FASTDDS;
-  int domain = -1, envs = 4, seconds = 8, until_matched = 0;
+  int domain = -1, envs = 4, seconds = 8, until_matched = 0, period_ms = 20;
   size_t params = 0;
-  std::string pki, identity, publish = "action,map_delta,weights,control",
+  std::string partition, pki, identity, publish = "action,map_delta,weights,control",
                              subscribe = "obs,action,map_delta,gradient,weights,episode_stats,"
                                          "member,control";
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -118,6 +122,8 @@ int main(int argc, char** argv) {
     else if (k == "--params") params = size_t(std::atoll(v.c_str()));
     else if (k == "--envs") envs = std::atoi(v.c_str());
     else if (k == "--until-matched") until_matched = std::atoi(v.c_str());
+    else if (k == "--partition") partition = v;
+    else if (k == "--period-ms") period_ms = std::max(1, std::atoi(v.c_str()));
   }
   if (domain < 0 || pki.empty() != identity.empty()) {
     std::fprintf(stderr, "usage: uavloc_secure_probe --vendor V --domain D [--pki DIR --identity "
@@ -125,6 +131,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   Probe p;
+  p.partition = partition;
   try {
     if (!pki.empty()) SetProcessSecurity(pki, identity);
     p.bus = MakeBus(vendor, domain, identity.empty() ? "outsider" : "probe-" + identity);
@@ -139,9 +146,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "probe: error: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "probe: %s on %s, domain %d: forging for %d s\n",
+  std::fprintf(stderr, "probe: %s on %s, domain %d%s: forging for %d s\n",
                identity.empty() ? "outsider" : identity.c_str(), VendorName(vendor), domain,
-               seconds);
+               partition.empty() ? "" : (", partition '" + partition + "'").c_str(), seconds);
 
   ControlMsg stop;
   stop.seq = int64_t(1) << 40;
@@ -154,6 +161,10 @@ int main(int argc, char** argv) {
   act.actions.assign(size_t(envs), 0);  // drone 0 of world 0: always north
   MapDeltaMsg delta;
   delta.env.resize(1);
+  GradientMsg grad;  // agent 0 = world 0 drone 0
+  grad.samples = 1;
+  grad.grad.assign(params > 0 ? params : 10, 0.f);
+  auto last_grad = std::chrono::steady_clock::now();
   std::vector<ObservationMsg> obs;
   int64_t tick = 0, sweep = 0;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
@@ -167,6 +178,10 @@ int main(int argc, char** argv) {
     std::vector<ControlMsg> c;
     p.Drain(Topic::kAction, &a), p.Drain(Topic::kMapDelta, &d), p.Drain(Topic::kGradient, &g);
     p.Drain(Topic::kWeights, &w), p.Drain(Topic::kEpisodeStats, &s), p.Drain(Topic::kMember, &m);
+    for (const PolicyWeightsMsg& x : w) {
+      grad.policy_version = x.version, grad.trainer_incarnation = x.incarnation;
+      grad.round = x.round;
+    }
     p.Drain(Topic::kControl, &c);
     if (auto* x = p.W<ControlMsg>(Topic::kControl)) x->Write(stop);
     if (auto* x = p.W<PolicyWeightsMsg>(Topic::kWeights)) x->Write(weights);
@@ -174,6 +189,10 @@ int main(int argc, char** argv) {
     if (auto* x = p.W<ActionMsg>(Topic::kAction)) x->Write(act);
     delta.tick = act.tick;
     if (auto* x = p.W<MapDeltaMsg>(Topic::kMapDelta)) x->Write(delta);
+    if (std::chrono::steady_clock::now() - last_grad > std::chrono::milliseconds(10 * period_ms)) {
+      if (auto* x = p.W<GradientMsg>(Topic::kGradient)) x->Write(grad);
+      last_grad = std::chrono::steady_clock::now();
+    }
     for (auto& [t, e] : p.writers) p.max_matched_w[t] = std::max(p.max_matched_w[t], e->Matched());
     int readers_matched = 0;
     for (auto& [t, e] : p.readers) {
@@ -181,7 +200,7 @@ int main(int argc, char** argv) {
       readers_matched += e->Matched();
     }
     if (until_matched > 0 && readers_matched >= until_matched) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
   }
   int matched = 0, received = 0;
   for (const TopicSpec& spec : kTopics) {

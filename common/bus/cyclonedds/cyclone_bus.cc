@@ -6,6 +6,7 @@
 // Notifier; HasData() asks a read condition. Vendor return codes become
 // BusError in FromVendor() only (cyclone_setup.cc); conversions live in
 // cyclone_convert.h only. Per-drone topics use partitions (partition.h).
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <map>
@@ -141,6 +142,18 @@ class CycloneReader final : public TopicReader<T> {
 
   bool HasData() const override { return dds_triggered(any_) > 0; }
   int Matched() const override { return state_->matched.load(); }
+  int MatchedIn(const std::string& partition) const override {
+    std::array<dds_instance_handle_t, 256> writers{};
+    const dds_return_t got = dds_get_matched_publications(reader_, writers.data(), writers.size());
+    if (FromVendor(got) != BusError::kOk) return 0;
+    std::lock_guard<std::mutex> lock(mu_);
+    int n = 0;
+    for (dds_return_t i = 0; i < std::min<dds_return_t>(got, dds_return_t(writers.size())); ++i) {
+      const std::vector<std::string>* names = PartitionsOf(writers[size_t(i)]);
+      if (names && std::find(names->begin(), names->end(), partition) != names->end()) ++n;
+    }
+    return n;
+  }
 
   int Take(std::vector<T>* out, int max) override {
     std::lock_guard<std::mutex> lock(mu_);
@@ -172,7 +185,7 @@ class CycloneReader final : public TopicReader<T> {
  private:
   // The partitions of the matched writer `h`, looked up once per writer
   // (KeyMatchesPartition, partition.h); null if Cyclone no longer knows it.
-  const std::vector<std::string>* PartitionsOf(dds_instance_handle_t h) {
+  const std::vector<std::string>* PartitionsOf(dds_instance_handle_t h) const {
     auto it = partitions_.find(h);
     if (it != partitions_.end()) return &it->second;
     dds_builtintopic_endpoint_t* pub = dds_get_matched_publication_data(reader_, h);
@@ -196,10 +209,10 @@ class CycloneReader final : public TopicReader<T> {
   std::shared_ptr<Core> core_;
   ListenerState* state_;
   std::string where_;
-  std::map<dds_instance_handle_t, std::vector<std::string>> partitions_;  // guarded by mu_
+  mutable std::map<dds_instance_handle_t, std::vector<std::string>> partitions_;  // guarded by mu_
   dds_entity_t reader_ = 0;
   dds_entity_t any_ = 0;  // read condition: any sample present
-  std::mutex mu_;         // guards the loan arrays
+  mutable std::mutex mu_;  // guards the loan arrays and partitions_
   std::array<void*, 64> loans_{};
   std::array<dds_sample_info_t, 64> infos_{};
 };

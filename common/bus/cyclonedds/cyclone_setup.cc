@@ -140,6 +140,9 @@ void AddSecurityProperties(const SecurityFiles& sec, dds_qos_t* qos) {
       {"dds.sec.access.permissions", "file:" + sec.permissions},
   };
   for (const auto& [k, v] : props) dds_qset_prop(qos, k, v.c_str());
+  // Revoked identities (make_pki.sh --revoke): refused at authentication.
+  if (!sec.crl.empty())
+    dds_qset_prop(qos, "org.eclipse.cyclonedds.sec.auth.crl", ("file:" + sec.crl).c_str());
 }
 
 }  // namespace uavloc::bus::cyclone_backend

@@ -80,12 +80,25 @@ class ReaderListener final : public dds::DataReaderListener {
   explicit ReaderListener(std::shared_ptr<Notifier> n) : notifier_(std::move(n)) {}
   void on_data_available(dds::DataReader*) override { notifier_->Notify(); }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (s.current_count_change > 0) writers_.push_back(s.last_publication_handle);
+      if (s.current_count_change < 0)
+        writers_.erase(std::remove(writers_.begin(), writers_.end(), s.last_publication_handle),
+                       writers_.end());
+    }
     matched.store(s.current_count);
     notifier_->Notify();
+  }
+  std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> MatchedWriters() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return writers_;
   }
   std::atomic<int> matched{0};
 
  private:
+  mutable std::mutex mu_;
+  std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> writers_;  // matched now
   std::shared_ptr<Notifier> notifier_;
 };
 
@@ -226,6 +239,15 @@ class FastReader final : public TopicReader<T> {
     return reader_->get_first_untaken_info(&info) == ReturnCode_t::RETCODE_OK;
   }
   int Matched() const override { return listener_->matched.load(); }
+  int MatchedIn(const std::string& partition) const override {
+    int n = 0;
+    std::vector<std::string> names;
+    for (const auto& h : listener_->MatchedWriters())
+      if (core_->discovery.PartitionsOf(h, &names) &&
+          std::find(names.begin(), names.end(), partition) != names.end())
+        ++n;
+    return n;
+  }
 
   int Take(std::vector<T>* out, int max) override {
     std::lock_guard<std::mutex> lock(mu_);
