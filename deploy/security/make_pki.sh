@@ -23,14 +23,16 @@
 # permissions are valid for --days (default 365) from now. --without NAME skips
 # an identity: revoking a drone is a new DIR (new CAs, so every old certificate
 # is worthless) made --without it, copied to the others (docs/security.md;
-# neither vendor's plugin here checks revocation lists in the same way).
-# --revoke NAME (Cyclone DDS; docs/security.md "Revoking a drone"): adds NAME's
-# certificate to DIR/identity_crl.pem, a revocation list signed by the identity
-# CA and valid --days, and deletes DIR/NAME. Nothing else changes: every other
-# certificate stays valid, so copying identity_crl.pem to the other hosts and
-# restarting their processes is enough (Cyclone's authentication refuses the
-# listed certificates: org.eclipse.cyclonedds.sec.auth.crl). A later run without
-# --revoke never re-issues a revoked name, and renews the list's validity.
+# or, without re-keying, --revoke below).
+# --revoke NAME (docs/security.md "Revoking a drone"): adds NAME's certificate
+# to DIR/identity_crl.pem, a revocation list signed by the identity CA and valid
+# --days, appends that list to DIR/identity_ca.pem (after the same CA
+# certificate) and deletes DIR/NAME. No certificate changes: copying the two
+# files to the other hosts and restarting their processes is enough. Cyclone
+# DDS reads the list (org.eclipse.cyclonedds.sec.auth.crl), Fast DDS 2.9 the
+# one in the CA file; both then refuse the revoked certificate at
+# authentication. A later run without --revoke never re-issues a revoked
+# name, and renews the list's validity.
 # --data-protection ENCRYPT (default) | SIGN | NONE: what is done to each sample
 # on top of RTPS protection, which encrypts every message anyway; NONE costs
 # Fast DDS less (docs/security.md, "Cost").
@@ -113,7 +115,11 @@ default_crl_days = $days
 CNF
   q openssl ca -batch -gencrl -config "$work/ca.cnf" -keyfile "$dir/ca/identity_ca.key" \
     -cert "$dir/identity_ca.pem" -out "$dir/identity_crl.pem"
-  public "$dir/identity_crl.pem"
+  # Fast DDS 2.9's PKI-DH reads revocation lists only from the identity CA file
+  # (and then checks every certificate against them): append it there too.
+  q openssl x509 -in "$dir/identity_ca.pem" -out "$work/ca_only.pem"
+  cat "$work/ca_only.pem" "$dir/identity_crl.pem" > "$dir/identity_ca.pem"
+  public "$dir/identity_crl.pem" "$dir/identity_ca.pem"
 }
 if [ -n "$revoke" ]; then
   cert="$dir/$revoke/identity.pem"
@@ -126,7 +132,8 @@ if [ -n "$revoke" ]; then
   rm -rf "${dir:?}/$revoke"
   if [ -f "$dir/identities.txt" ]; then grep -vx -- "$revoke" "$dir/identities.txt" > "$work/ids" || true; cp "$work/ids" "$dir/identities.txt"; fi
   echo "make_pki: $dir: revoked $revoke (serial $serial) in $dir/identity_crl.pem, valid $days days;" \
-    "no other identity changed: copy identity_crl.pem to every host and restart their processes"
+    "no certificate changed: copy identity_crl.pem and identity_ca.pem (the CA certificate and the list)" \
+    "to every host and restart their processes"
   exit 0
 fi
 

@@ -159,6 +159,11 @@ if(UAVLOC_WITH_DDS)
   uavloc_secure(secure_outsider_cyclonedds 204 secure.sh outsider cyclonedds)
   uavloc_secure(secure_agent_permissions_fastdds 205 secure.sh rogue fastdds)
   uavloc_secure(secure_agent_permissions_cyclonedds 206 secure.sh rogue cyclonedds)
+  # Revocation without re-keying (Cyclone DDS reads the CRL).
+  uavloc_secure(secure_revoke_cyclonedds 204 secure.sh revoke cyclonedds)
+  uavloc_secure(secure_revoke_fastdds 203 secure.sh revoke fastdds)
+  set_tests_properties(integration.secure_outsider_cyclonedds integration.secure_revoke_cyclonedds
+                       PROPERTIES RESOURCE_LOCK domain204)
   # Per-drone permissions: agent0.1's identity writing drone 0's samples.
   uavloc_secure(secure_impersonate_fastdds 205 secure.sh impersonate fastdds)
   uavloc_secure(secure_impersonate_cyclonedds 206 secure.sh impersonate cyclonedds)

@@ -17,6 +17,11 @@
 #   rogue    a process with a valid identity but an agent's permissions
 #            (agent0.1, not in the run) cannot create writers of weights or
 #            control (refused by access control) and the run is unchanged;
+#   revoke   make_pki.sh --revoke agent0.1: the other identities are unchanged
+#            (no re-keying); agent0.1's old files (a stolen drone's copy, without
+#            the new list) match nothing next to a secure run, whose weights are
+#            the undisturbed ones; a process with the revoked certificate and the
+#            swarm's list stops at start naming it;
 #   impersonate  per-drone permissions (docs/security.md): three processes
 #            holding agent0.1's identity write drone 0's Action, MapDelta and
 #            Gradient during a 1-drone run (drone 0) — in drone 0's partition
@@ -43,6 +48,57 @@ run_secure() {
 probe_summary() { expect_in "$1" "^probe: matched" "probe summary"; grep "^probe: matched" "$1"; }
 
 case "$case" in
+revoke)
+  updates=100
+  one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
+  "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
+    > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
+  # GIVEN a drone's files stolen before it was revoked
+  mkdir -p "$tmp/stolen" && cp -r "$pki/"*.pem "$pki/"governance.* "$pki/agent0.1" "$tmp/stolen/"
+  cp -r "$pki" "$tmp/before"
+  # (CONTROL: before the revocation they match a secure run's endpoints)
+  "$probe" --vendor "$vendor" --domain "$domain" --seconds 20 --pki "$tmp/stolen" --identity agent0.1 \
+    --publish member --subscribe weights,obs --until-matched 1 > "$tmp/control.out" 2>&1 &
+  spid=$!
+  run_secure control "${one[@]}" --set learner.total_env_steps=640
+  wait $spid
+  probe_summary "$tmp/control.out" | grep -Eq "matched [1-9]" || fail "control: the stolen identity matched nothing before its revocation"
+  echo "control: before the revocation, $(probe_summary "$tmp/control.out")"
+  # WHEN the operator revokes it
+  "$src/deploy/security/make_pki.sh" "$pki" --revoke agent0.1 | tee "$tmp/revoke.out" ||
+    fail "make_pki.sh --revoke"
+  # THEN nobody else was re-keyed
+  for n in trainer world0 agent0.0 monitor ctl; do
+    cmp -s "$pki/$n/identity.pem" "$tmp/before/$n/identity.pem" || fail "$n was re-keyed"
+  done
+  # (identity_ca.pem now ends with the list, for Fast DDS; the CA certificate is the same)
+  [ "$(openssl x509 -in "$pki/identity_ca.pem")" = "$(openssl x509 -in "$tmp/before/identity_ca.pem")" ] ||
+    fail "the identity CA changed"
+  [ ! -e "$pki/agent0.1" ] || fail "agent0.1's files are still in the PKI"
+  # AND the stolen identity, next to a secure run, is refused at authentication
+  "$probe" --vendor "$vendor" --domain "$domain" --seconds 40 --pki "$tmp/stolen" --identity agent0.1 \
+    --publish action,map_delta,gradient --subscribe weights,obs --partition w0.d1 > "$tmp/stolen.out" 2>&1 &
+  spid=$!
+  trap 'kill -TERM $spid 2>/dev/null' EXIT
+  sleep 2
+  run_secure run "${one[@]}" --set topology.solo_local_step=false; rc=$?
+  kill -TERM $spid 2>/dev/null; wait $spid 2>/dev/null
+  cat "$tmp/stolen.out" | grep "^probe"
+  [ "$rc" -eq 0 ] || { tail "$tmp/run.out"; fail "the secure run failed"; }
+  probe_summary "$tmp/stolen.out" | grep -q "matched 0 endpoints, received 0 samples" ||
+    fail "the revoked identity matched or received something"
+  "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/run/policy.pb" | tee "$tmp/run.diff"
+  grep -q "^identical" "$tmp/run.diff" || fail "weights differ from the undisturbed run"
+  # AND a process holding the revoked certificate with the swarm's list stops at start, naming it
+  cp -r "$tmp/stolen/agent0.1" "$pki/agent0.1"
+  "$bin" agent --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --set topology.vendor="$vendor" \
+    --set security.enabled=true --set "security.dir=$pki" --drone 1 > "$tmp/revoked_agent.out" 2>&1 &&
+    fail "the revoked agent started"
+  rm -rf "$pki/agent0.1"
+  expect_in "$tmp/revoked_agent.out" "error: security: $pki/agent0.1/identity.pem: revoked by $pki/identity_crl.pem" \
+    "the revoked agent names its certificate"
+  cat "$tmp/revoked_agent.out"
+  ;;
 rejoin)
   sec=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1 --set topology.vendor="$vendor" --set security.enabled=true
        --set "security.dir=$pki" --set learner.total_env_steps=128 --set logging.run_name=rejoin)
