@@ -57,6 +57,7 @@ RunLog::RunLog(const proto::Config& config, const std::string& resume_dir) : con
 void RunLog::Append(AppendFile& out, bool* has_header,
                     const std::vector<std::pair<std::string, double>>& row) {
   std::ostringstream o;
+  o.precision(10);  // env_steps past 10^6 stay whole numbers (the default 6 digits rounded them)
   if (!*has_header) {
     for (size_t i = 0; i < row.size(); ++i) o << (i ? "," : "") << row[i].first;
     o << "\n";

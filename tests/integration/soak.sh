@@ -104,7 +104,9 @@ grep -E "^\[launch\]" "$log" | grep -Ev ": /" | tail -n 8
 # THEN training reached its budget, no earlier than MINUTES, and the final policy loads
 [ "$rc" -eq 0 ] || { tail -n 40 "$log"; fail "deploy/launch exited $rc"; }
 reached="$(csv_last "$run/metrics.csv" env_steps)"
-[ "${reached:-0}" -ge "$steps" ] || fail "budget not reached ($reached of $steps env steps)"
+# (awk: a metrics.csv written before run_log.cc kept 10 digits says 2.2e+06)
+awk -v r="${reached:-0}" -v s="$steps" 'BEGIN { exit !(r + 0 >= s + 0) }' ||
+  fail "budget not reached ($reached of $steps env steps)"
 awk -v e="$elapsed" -v m="$minutes" 'BEGIN { exit !(e >= 60 * m) }' ||
   fail "the budget was reached after $elapsed s, before $minutes min: raise --steps"
 [ -s "$run/policy.pb" ] || fail "no final policy"
