@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <ctime>
 #include <sstream>
 
 #include "common/config.h"
@@ -76,6 +77,7 @@ proto::MemberStatus ToStatus(const bus::MemberMsg& m, bool alive, int64_t silent
   s.set_control_seq(m.control_seq);
   s.set_control_ok(m.control_ok);
   s.set_control_note(m.control_note);
+  s.set_cert_expiry(m.cert_expiry);
   return s;
 }
 
@@ -129,11 +131,25 @@ std::vector<proto::MemberStatus> MemberTable::Rows() const {
   return rows;
 }
 
+// "2027-12-24 (365 d)" for a secure member, "-" without security; the days
+// left make a certificate about to lapse stand out.
+static std::string CertExpiry(int64_t unix_seconds) {
+  if (unix_seconds <= 0) return "-";
+  const std::time_t t = std::time_t(unix_seconds);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char day[16];
+  std::strftime(day, sizeof day, "%Y-%m-%d", &tm);
+  const int64_t left = (unix_seconds - int64_t(std::time(nullptr)) + 43200) / 86400;  // rounded
+  return std::string(day) + (left < 0 ? " (expired)" : " (" + std::to_string(left) + " d)");
+}
+
 std::string FormatStatusTable(const proto::StatusReport& r) {
   std::ostringstream o;
   char line[256];
-  std::snprintf(line, sizeof line, "%-8s %6s %-16s %7s %-8s %7s %8s %9s %9s %11s\n", "ROLE", "ID",
-                "HOST", "PID", "STATE", "VERSION", "AGE", "RATE/s", "PROGRESS", "DROPPED");
+  std::snprintf(line, sizeof line, "%-8s %6s %-16s %7s %-8s %7s %8s %9s %9s %11s  %s\n", "ROLE",
+                "ID", "HOST", "PID", "STATE", "VERSION", "AGE", "RATE/s", "PROGRESS", "DROPPED",
+                "CERT EXPIRES");
   o << line;
   for (const proto::MemberStatus& m : r.members()) {
     std::string id = std::to_string(m.id());
@@ -143,10 +159,11 @@ std::string FormatStatusTable(const proto::StatusReport& r) {
                             std::to_string(m.heartbeat_age_ms() % 1000 / 100) + "s";
     const std::string dropped =
         std::to_string(m.dropped_invalid()) + "/" + std::to_string(m.dropped_other());
-    std::snprintf(line, sizeof line, "%-8s %6s %-16.16s %7d %-8s %7lld %8s %9.1f %9lld %11s\n",
+    std::snprintf(line, sizeof line, "%-8s %6s %-16.16s %7d %-8s %7lld %8s %9.1f %9lld %11s  %s\n",
                   m.role().c_str(), id.c_str(), m.host().c_str(), m.pid(), m.state().c_str(),
                   static_cast<long long>(m.policy_version()), age.c_str(), m.rate(),
-                  static_cast<long long>(m.progress()), dropped.c_str());
+                  static_cast<long long>(m.progress()), dropped.c_str(),
+                  CertExpiry(m.cert_expiry()).c_str());
     o << line;
   }
   int gone = 0;

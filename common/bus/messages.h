@@ -130,6 +130,7 @@ struct MemberMsg {
   int64_t control_seq = -1;  // last Control.seq carried out
   bool control_ok = false;
   std::string control_note;
+  int64_t cert_expiry = 0;  // its security certificate's expiry, Unix seconds; 0 = insecure
 };
 inline constexpr size_t kMaxHostName = 64, kMaxControlNote = 256, kMaxSuiteName = 128;
 

@@ -275,6 +275,7 @@ bool Validate(const MemberMsg& m, std::string* why) {
   if (m.dropped_invalid < 0) return Bad(why, "dropped_invalid", m.dropped_invalid, ">= 0");
   if (m.dropped_other < 0) return Bad(why, "dropped_other", m.dropped_other, ">= 0");
   if (m.control_seq < -1) return Bad(why, "control_seq", m.control_seq, ">= -1");
+  if (m.cert_expiry < 0) return Bad(why, "cert_expiry", m.cert_expiry, ">= 0");
   if (m.control_note.size() > kMaxControlNote)
     return Bad(why, "control_note length", m.control_note.size(), "<= 256");
   return true;

@@ -9,6 +9,8 @@
 
 #include <unistd.h>
 
+#include "common/bus/security.h"
+
 namespace uavloc::node {
 
 int64_t Incarnation() {
@@ -78,6 +80,7 @@ Heartbeat::Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::mil
   if (gethostname(host, sizeof host - 1) == 0) msg_.host = host;
   if (msg_.host.size() > bus::kMaxHostName) msg_.host.resize(bus::kMaxHostName);
   msg_.pid = int32_t(getpid());
+  if (const auto& sec = bus::ProcessSecurity()) msg_.cert_expiry = sec->certificate_not_after;
   rate_time_ = std::chrono::steady_clock::now();
   thread_ = std::thread([this] {
     std::unique_lock<std::mutex> lock(mu_);

@@ -157,6 +157,9 @@ operate)
   # THEN all four are listed, and the tool was a secure participant itself
   expect_in "$tmp/status.out" "DDS Security on: identity monitor" "status loads the monitor identity"
   expect_in "$tmp/status.out" "^4 members \(0 gone\)" "every member listed"
+  # (each with its certificate's expiry: make_pki.sh's default --days 365)
+  [ "$(grep -Ec "(trainer|world|agent) .* $(date -u -d '+365 days' +%Y-%m-%d) \(365 d\)$" "$tmp/status.out")" -eq 4 ] ||
+    fail "uavloc status does not show each member's certificate expiry"
   # AND a tool without credentials hears nobody (exit 3: nobody heard)
   "$bin" status --config "$config" "${TINY[@]}" --vendor "$vendor" --listen-ms 3000 > "$tmp/plain.out" 2>&1
   [ $? -eq 3 ] || { cat "$tmp/plain.out"; fail "an insecure status heard the secure run"; }

@@ -285,6 +285,7 @@ struct Traits<MemberMsg> {
     o->control_seq = m.control_seq;
     o->control_ok = m.control_ok;
     o->control_note = const_cast<char*>(m.control_note.c_str());
+    o->cert_expiry = m.cert_expiry;
   }
   static void FromWire(const Wire& i, MemberMsg* m) {
     m->role = static_cast<MemberRole>(int32_t(i.role));
@@ -305,6 +306,7 @@ struct Traits<MemberMsg> {
     m->control_seq = i.control_seq;
     m->control_ok = i.control_ok;
     m->control_note = i.control_note ? i.control_note : "";
+    m->cert_expiry = i.cert_expiry;
   }
 };
 

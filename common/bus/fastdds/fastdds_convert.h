@@ -260,6 +260,7 @@ struct Traits<MemberMsg> {
     o->control_seq(m.control_seq);
     o->control_ok(m.control_ok);
     o->control_note(m.control_note);
+    o->cert_expiry(m.cert_expiry);
   }
   static void FromWire(const Wire& i, MemberMsg* m) {
     // Out-of-range enum values survive the cast (fixed underlying type) and
@@ -282,6 +283,7 @@ struct Traits<MemberMsg> {
     m->control_seq = i.control_seq();
     m->control_ok = i.control_ok();
     m->control_note = i.control_note();
+    m->cert_expiry = i.cert_expiry();
   }
 };
 
