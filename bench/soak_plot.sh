@@ -24,7 +24,7 @@ awk -F'\t' -v title="$title" -v kill_times="$kill_times" '
     t = $1 + 0; if (t > tmax) tmax = t
     p = $2
     if (!(p in idx)) { idx[p] = ++np; pname[np] = p }
-    if (p == "run_dir") { add(4, p, t, $5 / 1024); next }
+    if (p ~ /^run_dir/) { add(4, p, t, $5 / 1024); next }
     add(1, p, t, $5 / 1024); add(2, p, t, $6 + 0); add(3, p, t, $7 + 0)
   }
   function add(m, p, t, v) {
