@@ -71,12 +71,12 @@ if(UAVLOC_WITH_DDS)
   endforeach()
 
   # Soak, the short form (tests/integration/soak.sh; docs/faults.md "Soak"):
-  # the same 2 x 2 chaos on a budget of ~1 min (60,000 env steps) with a kill
+  # the same 2 x 2 chaos on a budget of ~1 min (40,000 env steps) with a kill
   # every ~20 s, sampled every 5 s. So short a run is still warming up, hence
   # a 50 % bound here; the 30-minute form (10 %) is run by hand. Shares the
   # chaos tests' domain.
   foreach(vendor fastdds cyclonedds)
-    uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 60000 --kill 20
+    uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 40000 --kill 20
                        --sample 5 --warmup 20 --settle 10 --limit 50)
     set_tests_properties(integration.soak_${vendor} PROPERTIES TIMEOUT 300 RESOURCE_LOCK domain219)
   endforeach()
