@@ -60,9 +60,20 @@ bool AgentNode::ConfirmLocalStep() {
                                 sizeof(float) * latest_.params.size()) == 0;
   heartbeat_->SetVersion(latest_.version);
   if (same) return true;
+  // What differs, for whoever investigates (the parameters, or the counters).
+  std::string what;
+  auto note = [&](const char* field, int64_t theirs, int64_t ours) {
+    if (theirs != ours)
+      what += std::string(what.empty() ? "" : ", ") + field + " " + std::to_string(theirs) +
+              " vs our " + std::to_string(ours);
+  };
+  note("round", latest_.round, agent_->round());
+  note("env_steps", latest_.env_steps, agent_->weights_env_steps());
+  note("incarnation", latest_.incarnation, trainer_incarnation_);
+  if (what.empty()) what = "the parameters";
   Log("solo local step: the trainer's weights of version " + std::to_string(latest_.version) +
-      " differ from our step to version " + std::to_string(agent_->version()) +
-      " (another build, or a round the trainer closed otherwise); following the trainer's "
+      " differ from our step to version " + std::to_string(agent_->version()) + " (" + what +
+      "; another build, or a round the trainer closed otherwise); following the trainer's "
       "weights, waiting for them each round from now on");
   local_.reset();
   agent_->SetWeights(latest_.params, latest_.version, latest_.round, latest_.env_steps);
