@@ -9,6 +9,8 @@
 
 #include <unistd.h>
 
+#include "common/bus/security.h"
+
 namespace uavloc::node {
 
 int64_t Incarnation() {
@@ -78,6 +80,7 @@ Heartbeat::Heartbeat(bus::Bus& bus, const bus::MemberMsg& self, std::chrono::mil
   if (gethostname(host, sizeof host - 1) == 0) msg_.host = host;
   if (msg_.host.size() > bus::kMaxHostName) msg_.host.resize(bus::kMaxHostName);
   msg_.pid = int32_t(getpid());
+  if (const auto& sec = bus::ProcessSecurity()) msg_.cert_expiry = sec->certificate_not_after;
   rate_time_ = std::chrono::steady_clock::now();
   thread_ = std::thread([this] {
     std::unique_lock<std::mutex> lock(mu_);
@@ -239,6 +242,18 @@ static Clock::time_point StartTime() {
 
 int64_t MsSinceStart() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - StartTime()).count();
+}
+
+int RunNodeWork(const char* command, StopSignal* stop, const std::function<int()>& work) {
+  int code = 1;
+  try {
+    code = work();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uavloc %s: error: %s\n", command, e.what());
+    std::fflush(stderr);
+  }
+  if (stop) stop->Finished(code);  // the node's DDS entities are destroyed next
+  return code;
 }
 
 void Log(const std::string& message) {

@@ -3,6 +3,8 @@
 #   deploy/security/make_pki.sh DIR [--config F] [--set k=v]... [--worlds N --drones M]
 #                               [--days D] [--without NAME]... [--data-protection KIND]
 #                               [--uavloc PATH]
+#   deploy/security/make_pki.sh DIR --revoke NAME [--days D]
+#                                        revoke NAME without re-keying the swarm (below)
 # Writes, with openssl (EC P-256 keys, SHA-256 signatures):
 #   DIR/ca/identity_ca.key, DIR/ca/permissions_ca.key   the two CA keys (0600): keep them
 #                                        off the drones; re-running reuses them
@@ -21,7 +23,16 @@
 # permissions are valid for --days (default 365) from now. --without NAME skips
 # an identity: revoking a drone is a new DIR (new CAs, so every old certificate
 # is worthless) made --without it, copied to the others (docs/security.md;
-# neither vendor's plugin here checks revocation lists in the same way).
+# or, without re-keying, --revoke below).
+# --revoke NAME (docs/security.md "Revoking a drone"): adds NAME's certificate
+# to DIR/identity_crl.pem, a revocation list signed by the identity CA and valid
+# --days, appends that list to DIR/identity_ca.pem (after the same CA
+# certificate) and deletes DIR/NAME. No certificate changes: copying the two
+# files to the other hosts and restarting their processes is enough. Cyclone
+# DDS reads the list (org.eclipse.cyclonedds.sec.auth.crl), Fast DDS 2.9 the
+# one in the CA file; both then refuse the revoked certificate at
+# authentication. A later run without --revoke never re-issues a revoked
+# name, and renews the list's validity.
 # --data-protection ENCRYPT (default) | SIGN | NONE: what is done to each sample
 # on top of RTPS protection, which encrypts every message anyway; NONE costs
 # Fast DDS less (docs/security.md, "Cost").
@@ -29,6 +40,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 uavloc="${UAVLOC_BIN:-$here/../../build/uavloc}"
 config="$here/../configs/two_drones.textproto" sets=() worlds="" drones="" days=365 dir="" without=" " data_protection=ENCRYPT
+revoke=""
 die() { echo "make_pki: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -38,6 +50,7 @@ while [ $# -gt 0 ]; do
     --drones) drones="$2"; shift 2 ;;
     --days) days="$2"; shift 2 ;;
     --without) without+="$2 "; shift 2 ;;
+    --revoke) revoke="$2"; shift 2 ;;
     --data-protection) data_protection="$2"; shift 2 ;;
     --uavloc) uavloc="$2"; shift 2 ;;
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -85,6 +98,45 @@ sign() {  # sign XML: XML -> XML.p7s (S/MIME clear-signed by the permissions CA)
   public "$1" "${1%.xml}.p7s"
 }
 
+# ---- revocation (--revoke): the identity CA's list of revoked certificates.
+# ca/index.txt is openssl ca's database (one "R" line per revoked certificate).
+revoked_names() { [ ! -f "$dir/ca/index.txt" ] || sed -n 's|.*/CN=||p' "$dir/ca/index.txt"; }
+make_crl() {
+  touch "$dir/ca/index.txt"
+  [ -f "$dir/ca/crlnumber" ] || echo 01 > "$dir/ca/crlnumber"
+  cat > "$work/ca.cnf" <<CNF
+[ ca ]
+default_ca = swarm
+[ swarm ]
+database = $dir/ca/index.txt
+crlnumber = $dir/ca/crlnumber
+default_md = sha256
+default_crl_days = $days
+CNF
+  q openssl ca -batch -gencrl -config "$work/ca.cnf" -keyfile "$dir/ca/identity_ca.key" \
+    -cert "$dir/identity_ca.pem" -out "$dir/identity_crl.pem"
+  # Fast DDS 2.9's PKI-DH reads revocation lists only from the identity CA file
+  # (and then checks every certificate against them): append it there too.
+  q openssl x509 -in "$dir/identity_ca.pem" -out "$work/ca_only.pem"
+  cat "$work/ca_only.pem" "$dir/identity_crl.pem" > "$dir/identity_ca.pem"
+  public "$dir/identity_crl.pem" "$dir/identity_ca.pem"
+}
+if [ -n "$revoke" ]; then
+  cert="$dir/$revoke/identity.pem"
+  [ -f "$cert" ] || die "--revoke $revoke: no identity '$revoke' in $dir (revoked already?: $(revoked_names | tr '\n' ' '))"
+  serial="$(openssl x509 -in "$cert" -noout -serial | cut -d= -f2)"
+  expires="$(date -u -d "$(openssl x509 -in "$cert" -noout -enddate | cut -d= -f2)" +%y%m%d%H%M%SZ)"
+  printf 'R\t%s\t%s\t%s\tunknown\t/CN=%s\n' "$expires" "$(date -u +%y%m%d%H%M%SZ)" "$serial" "$revoke" \
+    >> "$dir/ca/index.txt"
+  make_crl
+  rm -rf "${dir:?}/$revoke"
+  if [ -f "$dir/identities.txt" ]; then grep -vx -- "$revoke" "$dir/identities.txt" > "$work/ids" || true; cp "$work/ids" "$dir/identities.txt"; fi
+  echo "make_pki: $dir: revoked $revoke (serial $serial) in $dir/identity_crl.pem, valid $days days;" \
+    "no certificate changed: copy identity_crl.pem and identity_ca.pem (the CA certificate and the list)" \
+    "to every host and restart their processes"
+  exit 0
+fi
+
 # ---- governance: one rule for domains 0..230 (Cyclone DDS 0.10 rejects larger ids in
 # governance and permissions documents; a secure config must keep topology.domain_id <= 230)
 cat > "$dir/governance.xml" <<XML
@@ -130,29 +182,48 @@ T_MEMBER=uavloc/member T_CTL=uavloc/control
 # its agents, so worlds may publish Control too.
 # Operator tools (DESIGN §7): `monitor` (uavloc status / watch) only reads;
 # `ctl` (uavloc ctl) publishes Control and reads the acknowledgements in Member.
+# Per-drone topics (common/bus/partition.h): agentW.D publishes its Action,
+# MapDelta and Gradient in partition wW.dD alone (TOPIC@PARTITION below), so a
+# captured drone cannot speak for another; their readers subscribe to every
+# partition ("*", which also covers the default one the tools' writers use).
 publish_of() {
   case "$1" in
     monitor) echo "" ;;
     ctl) echo "$T_CTL" ;;
     trainer) echo "$T_W $T_CTL $T_MEMBER" ;;
     world*) echo "$T_OBS $T_STATS $T_MEMBER $T_CTL" ;;
-    agent*) echo "$T_ACT $T_DELTA $T_GRAD $T_STATS $T_MEMBER" ;;
+    agent*)
+      local own="w${1#agent}"; own="${own/./.d}"
+      echo "$T_ACT@$own $T_DELTA@$own $T_GRAD@$own $T_STATS $T_MEMBER" ;;
   esac
 }
 subscribe_of() {
   case "$1" in
-    monitor) echo "$T_OBS $T_DELTA $T_STATS $T_MEMBER $T_CTL" ;;
+    monitor) echo "$T_OBS $T_DELTA@* $T_STATS $T_MEMBER $T_CTL" ;;
     ctl) echo "$T_MEMBER $T_CTL" ;;
-    trainer) echo "$T_GRAD $T_STATS $T_MEMBER $T_CTL" ;;
-    world*) echo "$T_ACT $T_MEMBER $T_CTL" ;;
-    agent*) echo "$T_OBS $T_DELTA $T_W $T_MEMBER $T_CTL" ;;
+    trainer) echo "$T_GRAD@* $T_STATS $T_MEMBER $T_CTL" ;;
+    world*) echo "$T_ACT@* $T_MEMBER $T_CTL" ;;
+    agent*) echo "$T_OBS $T_DELTA@* $T_W $T_MEMBER $T_CTL" ;;
   esac
 }
-topics_xml() { local t; for t in "$@"; do printf '          <topic>%s</topic>\n' "$t"; done; }
-rules() {  # rules publish|subscribe TOPIC...: the element, or nothing when no topic (monitor)
-  local kind="$1"; shift
+# rules publish|subscribe TOKEN...: one element per partition (TOPIC@PARTITION;
+# a bare TOPIC is the default partition), nothing when no token (monitor).
+rules() {
+  local kind="$1" part t; shift
   [ $# -gt 0 ] || return 0
-  printf '        <%s><topics>\n%s\n        </topics></%s>\n' "$kind" "$(topics_xml "$@")" "$kind"
+  for part in $(printf '%s\n' "$@" | sed -n 's/.*@//p' | sort -u) ""; do
+    local topics=()
+    for t in "$@"; do
+      if [ -z "$part" ] && [[ "$t" != *@* ]]; then topics+=("$t")
+      elif [ -n "$part" ] && [ "${t#*@}" = "$part" ] && [[ "$t" == *@* ]]; then topics+=("${t%@*}"); fi
+    done
+    [ "${#topics[@]}" -gt 0 ] || continue
+    printf '        <%s>\n          <topics>\n' "$kind"
+    printf '            <topic>%s</topic>\n' "${topics[@]}"
+    printf '          </topics>\n'
+    [ -z "$part" ] || printf '          <partitions><partition>%s</partition></partitions>\n' "$part"
+    printf '        </%s>\n' "$kind"
+  done
 }
 not_before="$(date -u +%Y-%m-%dT%H:%M:%S)"
 not_after="$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)"
@@ -180,10 +251,8 @@ identity() {  # identity NAME: key, certificate and signed permissions of one pr
       <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
-$(rules publish $(publish_of "$n"))
-        <subscribe><topics>
-$(topics_xml $(subscribe_of "$n"))
-        </topics></subscribe>
+$(set -f; rules publish $(publish_of "$n"))
+$(set -f; rules subscribe $(subscribe_of "$n"))
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -199,11 +268,14 @@ for ((w = 0; w < worlds; w++)); do
   for ((k = 0; k < drones; k++)); do names+=("agent$w.$k"); done
 done
 kept=()
+revoked=" $(revoked_names | tr '\n' ' ') "
 for n in "${names[@]}"; do
-  if [[ "$without" == *" $n "* ]]; then rm -rf "${dir:?}/$n"; continue; fi  # revoked / not wanted
+  if [[ "$without" == *" $n "* ]]; then rm -rf "${dir:?}/$n"; continue; fi  # not wanted
+  if [[ "$revoked" == *" $n "* ]]; then echo "make_pki: $n is revoked (ca/index.txt): not re-issued" >&2; continue; fi
   identity "$n"; kept+=("$n")
 done
 names=("${kept[@]}")
+[ ! -s "$dir/ca/index.txt" ] || make_crl  # renew the list's validity
 printf '%s\n' "${names[@]}" > "$dir/identities.txt"
 public "$dir/identities.txt"
 echo "make_pki: $dir: identity CA, permissions CA, governance and ${#names[@]} identities" \

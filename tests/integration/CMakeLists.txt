@@ -74,6 +74,30 @@ if(UAVLOC_WITH_DDS)
     set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 480 RESOURCE_LOCK domain219)
   endforeach()
 
+  # Soak, the short form (tests/integration/soak.sh; docs/faults.md "Soak"):
+  # the same 2 x 2 chaos on a budget of ~1 min (40,000 env steps) with a kill
+  # every ~20 s, sampled every 5 s. So short a run is still warming up, hence
+  # a 50 % bound here; the 30-minute form (10 %) is run by hand. Shares the
+  # chaos tests' domain.
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 40000 --kill 20
+                       --sample 5 --warmup 20 --settle 10 --limit 50)
+    set_tests_properties(integration.soak_${vendor} PROPERTIES TIMEOUT 300 RESOURCE_LOCK domain219)
+  endforeach()
+  # A full disk (tests/integration/disk_full.sh, docs/faults.md): a 48 MB tmpfs of
+  # the test's own (root; else skipped, exit 77). Shares agent_killed's domain.
+  uavloc_integration(disk_full_train 216 disk_full.sh train)
+  foreach(vendor fastdds cyclonedds)
+    uavloc_integration(disk_full_${vendor} 216 disk_full.sh dds ${vendor})
+  endforeach()
+  uavloc_integration(disk_full_eval 216 disk_full.sh eval cyclonedds)
+  set_tests_properties(integration.disk_full_train integration.disk_full_fastdds
+                       integration.disk_full_cyclonedds integration.disk_full_eval
+                       PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  set_tests_properties(integration.disk_full_train integration.disk_full_fastdds
+                       integration.disk_full_cyclonedds integration.disk_full_eval
+                       integration.agent_killed PROPERTIES RESOURCE_LOCK domain216)
+
   # --- multi-host (netns) tests ---
   # Each "host" is a network namespace on a Linux bridge (netns.sh): needs root,
   # iproute2 and nftables; where namespaces cannot be made the script says why
@@ -139,6 +163,18 @@ if(UAVLOC_WITH_DDS)
   uavloc_secure(secure_outsider_cyclonedds 204 secure.sh outsider cyclonedds)
   uavloc_secure(secure_agent_permissions_fastdds 205 secure.sh rogue fastdds)
   uavloc_secure(secure_agent_permissions_cyclonedds 206 secure.sh rogue cyclonedds)
+  # Revocation without re-keying (Cyclone DDS reads the CRL).
+  uavloc_secure(secure_revoke_cyclonedds 204 secure.sh revoke cyclonedds)
+  uavloc_secure(secure_revoke_fastdds 203 secure.sh revoke fastdds)
+  set_tests_properties(integration.secure_outsider_cyclonedds integration.secure_revoke_cyclonedds
+                       PROPERTIES RESOURCE_LOCK domain204)
+  # Per-drone permissions: agent0.1's identity writing drone 0's samples.
+  uavloc_secure(secure_impersonate_fastdds 205 secure.sh impersonate fastdds)
+  uavloc_secure(secure_impersonate_cyclonedds 206 secure.sh impersonate cyclonedds)
+  set_tests_properties(integration.secure_agent_permissions_fastdds integration.secure_impersonate_fastdds
+                       PROPERTIES RESOURCE_LOCK domain205)
+  set_tests_properties(integration.secure_agent_permissions_cyclonedds integration.secure_impersonate_cyclonedds
+                       PROPERTIES RESOURCE_LOCK domain206)
   uavloc_secure(secure_bad_files 207 secure_files.sh)
   uavloc_secure(secure_capture_fastdds 208 secure_capture.sh fastdds)
   uavloc_secure(secure_capture_cyclonedds 209 secure_capture.sh cyclonedds)

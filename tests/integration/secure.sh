@@ -16,7 +16,20 @@
 #            and trains once they come;
 #   rogue    a process with a valid identity but an agent's permissions
 #            (agent0.1, not in the run) cannot create writers of weights or
-#            control (refused by access control) and the run is unchanged.
+#            control (refused by access control) and the run is unchanged;
+#   revoke   make_pki.sh --revoke agent0.1: the other identities are unchanged
+#            (no re-keying); agent0.1's old files (a stolen drone's copy, without
+#            the new list) match nothing next to a secure run, whose weights are
+#            the undisturbed ones; a process with the revoked certificate and the
+#            swarm's list stops at start naming it;
+#   impersonate  per-drone permissions (docs/security.md): three processes
+#            holding agent0.1's identity write drone 0's Action, MapDelta and
+#            Gradient during a 1-drone run (drone 0) — in drone 0's partition
+#            w0.d0 (refused by access control: no writer, no match), in their
+#            own w0.d1 (matched, every sample dropped by the receivers: its key
+#            is not its partition's) and in the pattern "*" (refused, or
+#            matched and dropped the same way). The run's weights equal the
+#            undisturbed run's bit for bit.
 source "$(dirname "$0")/common.sh"
 probe="${UAVLOC_SECURE_PROBE:?}"
 case="${1:-}" vendor="${2:-}"
@@ -35,6 +48,57 @@ run_secure() {
 probe_summary() { expect_in "$1" "^probe: matched" "probe summary"; grep "^probe: matched" "$1"; }
 
 case "$case" in
+revoke)
+  updates=100
+  one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
+  "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
+    > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
+  # GIVEN a drone's files stolen before it was revoked
+  mkdir -p "$tmp/stolen" && cp -r "$pki/"*.pem "$pki/"governance.* "$pki/agent0.1" "$tmp/stolen/"
+  cp -r "$pki" "$tmp/before"
+  # (CONTROL: before the revocation they match a secure run's endpoints)
+  "$probe" --vendor "$vendor" --domain "$domain" --seconds 20 --pki "$tmp/stolen" --identity agent0.1 \
+    --publish member --subscribe weights,obs --until-matched 1 > "$tmp/control.out" 2>&1 &
+  spid=$!
+  run_secure control "${one[@]}" --set learner.total_env_steps=640
+  wait $spid
+  probe_summary "$tmp/control.out" | grep -Eq "matched [1-9]" || fail "control: the stolen identity matched nothing before its revocation"
+  echo "control: before the revocation, $(probe_summary "$tmp/control.out")"
+  # WHEN the operator revokes it
+  "$src/deploy/security/make_pki.sh" "$pki" --revoke agent0.1 | tee "$tmp/revoke.out" ||
+    fail "make_pki.sh --revoke"
+  # THEN nobody else was re-keyed
+  for n in trainer world0 agent0.0 monitor ctl; do
+    cmp -s "$pki/$n/identity.pem" "$tmp/before/$n/identity.pem" || fail "$n was re-keyed"
+  done
+  # (identity_ca.pem now ends with the list, for Fast DDS; the CA certificate is the same)
+  [ "$(openssl x509 -in "$pki/identity_ca.pem")" = "$(openssl x509 -in "$tmp/before/identity_ca.pem")" ] ||
+    fail "the identity CA changed"
+  [ ! -e "$pki/agent0.1" ] || fail "agent0.1's files are still in the PKI"
+  # AND the stolen identity, next to a secure run, is refused at authentication
+  "$probe" --vendor "$vendor" --domain "$domain" --seconds 40 --pki "$tmp/stolen" --identity agent0.1 \
+    --publish action,map_delta,gradient --subscribe weights,obs --partition w0.d1 > "$tmp/stolen.out" 2>&1 &
+  spid=$!
+  trap 'kill -TERM $spid 2>/dev/null' EXIT
+  sleep 2
+  run_secure run "${one[@]}" --set topology.solo_local_step=false; rc=$?
+  kill -TERM $spid 2>/dev/null; wait $spid 2>/dev/null
+  cat "$tmp/stolen.out" | grep "^probe"
+  [ "$rc" -eq 0 ] || { tail "$tmp/run.out"; fail "the secure run failed"; }
+  probe_summary "$tmp/stolen.out" | grep -q "matched 0 endpoints, received 0 samples" ||
+    fail "the revoked identity matched or received something"
+  "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/run/policy.pb" | tee "$tmp/run.diff"
+  grep -q "^identical" "$tmp/run.diff" || fail "weights differ from the undisturbed run"
+  # AND a process holding the revoked certificate with the swarm's list stops at start, naming it
+  cp -r "$tmp/stolen/agent0.1" "$pki/agent0.1"
+  "$bin" agent --config "$config" "${TINY[@]}" --set topology.drones_per_world=2 --set topology.vendor="$vendor" \
+    --set security.enabled=true --set "security.dir=$pki" --drone 1 > "$tmp/revoked_agent.out" 2>&1 &&
+    fail "the revoked agent started"
+  rm -rf "$pki/agent0.1"
+  expect_in "$tmp/revoked_agent.out" "error: security: $pki/agent0.1/identity.pem: revoked by $pki/identity_crl.pem" \
+    "the revoked agent names its certificate"
+  cat "$tmp/revoked_agent.out"
+  ;;
 rejoin)
   sec=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1 --set topology.vendor="$vendor" --set security.enabled=true
        --set "security.dir=$pki" --set learner.total_env_steps=128 --set logging.run_name=rejoin)
@@ -93,6 +157,9 @@ operate)
   # THEN all four are listed, and the tool was a secure participant itself
   expect_in "$tmp/status.out" "DDS Security on: identity monitor" "status loads the monitor identity"
   expect_in "$tmp/status.out" "^4 members \(0 gone\)" "every member listed"
+  # (each with its certificate's expiry: make_pki.sh's default --days 365)
+  [ "$(grep -Ec "(trainer|world|agent) .* $(date -u -d '+365 days' +%Y-%m-%d) \(365 d\)$" "$tmp/status.out")" -eq 4 ] ||
+    fail "uavloc status does not show each member's certificate expiry"
   # AND a tool without credentials hears nobody (exit 3: nobody heard)
   "$bin" status --config "$config" "${TINY[@]}" --vendor "$vendor" --listen-ms 3000 > "$tmp/plain.out" 2>&1
   [ $? -eq 3 ] || { cat "$tmp/plain.out"; fail "an insecure status heard the secure run"; }
@@ -103,9 +170,15 @@ operate)
   wait "$launch_pid" || fail "the secure run did not end cleanly after ctl stop"
   trap - EXIT
   ;;
-outsider | rogue)
+outsider | rogue | impersonate)
   updates=100  # ~4 s of training: the attackers are running all along
   one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
+  # The impostors' matched writers upset the solo agent's local step: in about
+  # 1 run of 5 its step to version 2 differs from the trainer's (no forged sample
+  # is taken: the receivers drop them all) and the weights leave the in-process
+  # ones (docs/security.md, "Per-drone permissions"). Here the agent waits for
+  # the trainer's weights each round, which the comparison needs.
+  [ "$case" != impersonate ] || one+=(--set topology.solo_local_step=false)
   "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
     > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
   params="$("$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/runs/inproc/policy.pb" |
@@ -113,6 +186,10 @@ outsider | rogue)
   [ -n "$params" ] || fail "cannot count the policy's parameters"
   if [ "$case" = outsider ]; then
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params")
+  elif [ "$case" = impersonate ]; then
+    attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
+            --pki "$pki" --identity agent0.1 --publish action,map_delta,gradient --subscribe weights,obs
+            --period-ms 100)
   else
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
             --pki "$pki" --identity agent0.1 --publish weights,control --subscribe weights,obs)
@@ -134,6 +211,35 @@ outsider | rogue)
     "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/$name/policy.pb" | tee "$tmp/$name.diff"
     grep -q "^identical" "$tmp/$name.diff" || fail "$name: weights differ from the undisturbed run"
   }
+  if [ "$case" = impersonate ]; then
+    # GIVEN agent0.1's identity writing drone 0's samples in three partitions at once
+    impostors() {
+      local part pids=()
+      for part in w0.d0 w0.d1 '*'; do
+        "$probe" "${attack[@]}" --partition "$part" > "$tmp/impostor.${part/\*/any}" 2>&1 &
+        pids+=($!)
+      done
+      trap 'kill -TERM "${pids[@]}" 2>/dev/null; wait "${pids[@]}"' TERM  # summaries first
+      wait "${pids[@]}"
+    }
+    # WHEN the secure 1-drone run trains next to them (THEN its weights are the undisturbed ones)
+    attacked run impostors
+    for part in w0.d0 w0.d1 any; do echo "impostor in partition $part:"; cat "$tmp/impostor.$part"; done
+    # THEN in w0.d0 its own access control refuses all three writers: nothing matches
+    # (its readers of obs and weights, which its role may read, match as usual)
+    probe_summary "$tmp/impostor.w0.d0" | grep -q "refused 3 endpoints: writer uavloc/agent/action, writer uavloc/agent/map_delta, writer uavloc/agent/gradient" ||
+      fail "agent0.1 could create writers in drone 0's partition w0.d0"
+    ! grep -q "^probe: uavloc/agent/" "$tmp/impostor.w0.d0" || fail "a writer in w0.d0 matched"
+    # AND in w0.d1 (its own) they match, and the receivers drop every sample keyed drone 0
+    probe_summary "$tmp/impostor.w0.d1" | grep -q "refused 0 endpoints" || fail "agent0.1 refused in its own partition"
+    expect_in "$tmp/run/world0.log" "dropped an invalid Action .*key world 0 drone 0 from a writer in partition 'w0.d1'" \
+      "the world drops drone 0's actions from partition w0.d1"
+    expect_in "$tmp/run/trainer.log" "dropped an invalid Gradient .*key world 0 drone 0 from a writer in partition 'w0.d1'" \
+      "the trainer drops drone 0's gradients from partition w0.d1"
+    expect_in "$tmp/run/agent0.0.log" "dropped an invalid MapDelta .*key world 0 drone 0 from a writer in partition" \
+      "the agent drops drone 0's map deltas from another partition"
+    grep -h "dropped an invalid" "$tmp/run/"*.log
+  else
   # GIVEN the attacker on the run's domain WHEN the secure run trains next to it
   attacked run "$probe" "${attack[@]}"
   cat "$tmp/run.attacker"
@@ -153,6 +259,7 @@ outsider | rogue)
     probe_summary "$tmp/run.attacker" |
       grep -q "refused 2 endpoints: writer uavloc/trainer/weights, writer uavloc/control" ||
       fail "agent0.1's permissions did not refuse weights and control writers"
+  fi
   fi
   if [ "$case" = outsider ]; then
     # CONTROL: the same forgeries against an insecure run are heard and change it.
@@ -177,6 +284,6 @@ outsider | rogue)
     echo "control: without security the same probe matched the run and disturbed it ($effect)"
   fi
   ;;
-*) fail "usage: secure.sh train|outsider|rogue fastdds|cyclonedds" ;;
+*) fail "usage: secure.sh train|operate|outsider|rogue|impersonate|rejoin fastdds|cyclonedds" ;;
 esac
 echo "PASS: secure $case $vendor"
