@@ -24,9 +24,8 @@ GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2 "$bin" --version > "$tmp/version_base.txt"
 expect_in "$tmp/version_base.txt" "^nn kernels x86-64 " "the baseline kernels when AVX2 is masked"
 # The CPU's own flags decide the level: v4 needs AVX-512 F/BW/CD/DQ/VL.
 flags="$(grep -m1 '^flags' /proc/cpuinfo)"
-want=x86-64-v3
-for f in avx512f avx512bw avx512cd avx512dq avx512vl; do [[ " $flags " == *" $f "* ]] || want=""; done
-[ -n "$want" ] || want=x86-64-v3
+want=x86-64-v4
+for f in avx512f avx512bw avx512cd avx512dq avx512vl; do [[ " $flags " == *" $f "* ]] || want=x86-64-v3; done
 [ "$level" = "$want" ] || fail "loaded $level, the CPU supports $want"
 
 # Two updates of the single-drone config: LSTM forward / backward, PPO gradient, Adam.
