@@ -286,6 +286,66 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
   EXPECT_GT(two_phase_ticks, 0);
 }
 
+TEST(DroneAgent, LimitedLinksAndRelaysMatchInProcessExchangeWithPeersInReverseOrder) {
+  // GIVEN four drones that hear each other within 5 cells (env.links), relaying,
+  // with shared readings, and envs that hit the time limit
+  proto::Config c = TinyConfig(4);
+  c.mutable_env()->set_share_readings(true);
+  c.mutable_env()->mutable_links()->set_enabled(true);
+  c.mutable_env()->mutable_links()->set_range_cells(5);
+  c.mutable_env()->mutable_links()->set_relay_bytes(30);  // one cell a tick: the order counts
+  ValidateConfig(c, "links");
+  const int B = c.topology().envs_per_world(), N = 4;
+  WorldHarness world(c, 2828);
+  ReferenceViews ref(c, B, N);
+  ref.Start(world.world());
+  std::vector<std::unique_ptr<DroneAgent>> agents;
+  for (int d = 0; d < N; ++d) {
+    agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
+    Learner l(c, ObsDim(InputGroups{.neighbour = true}));
+    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0, 0);
+  }
+  // Every agent's outgoing deltas to every other, the senders in reverse order.
+  auto deliver = [&] {
+    for (int from = N - 1; from >= 0; --from)
+      for (int to = 0; to < N; ++to)
+        if (to != from) agents[size_t(to)]->AddPeerDelta(agents[size_t(from)]->outgoing());
+  };
+  int truncations = 0, relayed = 0, unheard = 0;
+  for (int tick = 0; tick < 60; ++tick) {
+    // WHEN every peer's delta reaches every agent (the world's links decide
+    // which it merges), in another order than the in-process exchange's
+    for (int d = 0; d < N; ++d) ASSERT_EQ(agents[d]->BeginTick(world.Obs(d)), TickStatus::kOk);
+    deliver();
+    while (agents[0]->exchanging()) {
+      for (auto& a : agents) a->CompleteExchange();
+      if (agents[0]->exchanging()) deliver();
+    }
+    for (auto& a : agents)
+      for (const bus::EnvMapDelta& d : a->outgoing().env) relayed += !d.delta.relay.empty();
+    // THEN every replica equals the in-process one
+    for (int e = 0; e < B; ++e) {
+      for (int d = 0; d < N; ++d) {
+        ASSERT_TRUE(agents[d]->view(e).replica().SameContents(ref.View(e, d).replica()))
+            << "tick " << tick << " env " << e << " drone " << d;
+        for (int p = 0; p < N; ++p) unheard += p != d && !agents[d]->view(e).Hears(p);
+      }
+    }
+    for (auto& a : agents)
+      if (a->rollout_ready()) a->FinishUpdate();  // this test does not train
+    std::vector<bus::ActionMsg> acts;
+    for (auto& a : agents) acts.push_back(a->Act());
+    world.Step(acts);
+    for (const EpisodeSummary& s : world.world().finished())
+      truncations += world.world().Final(s.env, 0).truncated;
+    ref.Step(world.world());
+  }
+  // AND the run had what it is about: time limits, links down, relayed segments
+  EXPECT_GT(truncations, 0);
+  EXPECT_GT(unheard, 0);
+  EXPECT_GT(relayed, 0);
+}
+
 TEST(DroneAgent, RefusesWrongInputWithoutThrowing) {
   const proto::Config c = TinyConfig(2);
   DroneAgent agent(c, 3, 1, 2, 4, AgentMode::kExecute, 1, 1);
