@@ -8,18 +8,31 @@
 # restarted after a kill is still starting up; its level is not a leak).
 #   bench/soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]
 # Prints one table row per process and metric; exits 1 naming every one that grew.
+#   bench/soak_check.sh TSV --lives [--settle S]
+# Instead: each process (name and pid) that lived at least 600 s, its RSS over
+# the first quarter of its settled samples against the last (growth within a life).
 set -euo pipefail
 tsv="${1:?usage: soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]}"; shift
-warmup="" settle=30 limit=10
+warmup="" settle=30 limit=10 lives=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --warmup) warmup="$2"; shift 2 ;;
     --settle) settle="$2"; shift 2 ;;
     --limit) limit="$2"; shift 2 ;;
+    --lives) lives=1; shift ;;
     *) echo "soak_check: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
 [ -s "$tsv" ] || { echo "soak_check: $tsv: missing or empty" >&2; exit 2; }
+if [ "$lives" = 1 ]; then
+  awk -F'\t' -v settle="$settle" 'NR > 1 && $2 !~ /^run_dir/ && $4 + 0 >= settle {
+      k = $2 " (pid " $3 ")"; n[k]++; v[k, n[k]] = $5; if (!(k in t0)) t0[k] = $1; t1[k] = $1 }
+    END { for (k in n) if (t1[k] - t0[k] >= 600) {
+      m = int(n[k] / 4); a = 0; b = 0
+      for (i = 1; i <= m; i++) { a += v[k, i]; b += v[k, n[k] - m + i] }
+      printf "%s lived %d s: RSS %.0f -> %.0f kB (%+.1f %%)\n", k, t1[k] - t0[k], a / m, b / m, 100 * (b - a) / a } }' "$tsv" | sort
+  exit 0
+fi
 # Default warm-up: the first sixth of the run (5 min of 30).
 end="$(awk -F'\t' 'NR > 1 { t = $1 } END { print t + 0 }' "$tsv")"
 [ -n "$warmup" ] || warmup=$((end / 6))
