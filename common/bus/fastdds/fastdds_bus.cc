@@ -258,9 +258,14 @@ class FastReader final : public TopicReader<T> {
       if (!info.valid_data) continue;  // dispose / unregister notices carry no sample
       if (int(out->size()) <= n) out->resize(size_t(n) + 1);
       Traits<T>::FromWire(wire_, &(*out)[size_t(n)]);
-      const bool known = PerDrone(this->spec_.topic) &&
-                         core_->discovery.PartitionsOf(info.publication_handle, &partitions_);
-      if (this->AcceptFrom((*out)[size_t(n)], where_.c_str(), known ? &partitions_ : nullptr)) ++n;
+      // Looked up once per run of samples from one writer (a writer's GUID,
+      // hence its partitions, never changes): no copy per sample.
+      if (PerDrone(this->spec_.topic) && !(known_ && info.publication_handle == last_writer_)) {
+        known_ = core_->discovery.PartitionsOf(info.publication_handle, &partitions_);
+        last_writer_ = info.publication_handle;
+      }
+      const bool checked = PerDrone(this->spec_.topic) && known_;
+      if (this->AcceptFrom((*out)[size_t(n)], where_.c_str(), checked ? &partitions_ : nullptr)) ++n;
     }
     out->resize(size_t(n));
     return n;
@@ -273,7 +278,9 @@ class FastReader final : public TopicReader<T> {
   ReaderListener* listener_ = nullptr;
   dds::DataReader* reader_ = nullptr;
   std::mutex mu_;                  // guards wire_ and partitions_
-  std::vector<std::string> partitions_;  // of the writer of the sample at hand
+  std::vector<std::string> partitions_;  // of last_writer_, if known_
+  eprosima::fastrtps::rtps::InstanceHandle_t last_writer_;
+  bool known_ = false;
   typename Traits<T>::Wire wire_;  // reused: no allocation once warmed up
 };
 
