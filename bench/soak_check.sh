@@ -10,7 +10,8 @@
 # Prints one table row per process and metric; exits 1 naming every one that grew.
 #   bench/soak_check.sh TSV --lives [--settle S]
 # Instead: each process (name and pid) that lived at least 600 s, its RSS over
-# the first quarter of its settled samples against the last (growth within a life).
+# the first quarter of its settled samples against the last (growth within a
+# life), and per role the range of RSS over all its lives.
 set -euo pipefail
 tsv="${1:?usage: soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]}"; shift
 warmup="" settle=30 limit=10 lives=0
@@ -31,6 +32,10 @@ if [ "$lives" = 1 ]; then
       m = int(n[k] / 4); a = 0; b = 0
       for (i = 1; i <= m; i++) { a += v[k, i]; b += v[k, n[k] - m + i] }
       printf "%s lived %d s: RSS %.0f -> %.0f kB (%+.1f %%)\n", k, t1[k] - t0[k], a / m, b / m, 100 * (b - a) / a } }' "$tsv" | sort
+  # And per role, the range of every settled sample of all its lives.
+  awk -F'\t' -v settle="$settle" 'NR > 1 && $2 !~ /^run_dir/ && $4 + 0 >= settle {
+      r = $2; sub(/[0-9.]+$/, "", r); if (!(r in lo) || $5 + 0 < lo[r]) lo[r] = $5 + 0; if ($5 + 0 > hi[r]) hi[r] = $5 + 0 }
+    END { for (r in lo) printf "every %s life: RSS %d..%d kB\n", r, lo[r], hi[r] }' "$tsv" | sort
   exit 0
 fi
 # Default warm-up: the first sixth of the run (5 min of 30).
