@@ -75,15 +75,15 @@ if(UAVLOC_WITH_DDS)
   endforeach()
 
   # Soak, the short form (tests/integration/soak.sh; docs/faults.md "Soak"):
-  # the same 2 x 2 chaos on a budget of ~1 min (40,000 env steps) with a kill
-  # every ~20 s, sampled every 5 s. So short a run is still warming up, hence
+  # the same 2 x 2 chaos on a budget of ~30 s alone (120,000 env steps) with
+  # a kill every ~8 s, sampled every 3 s. So short a run is still warming up, hence
   # a 50 % bound here; the 30-minute form (10 %) is run by hand. Shares the
   # chaos tests' domain. Alone (RUN_SERIAL): five processes killed and
   # restarted load both cores, and next to them the timed multi-host tests
   # missed their deadlines.
   foreach(vendor fastdds cyclonedds)
-    uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 40000 --kill 20
-                       --sample 5 --warmup 20 --settle 10 --limit 50)
+    uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 120000 --kill 8
+                       --sample 3 --warmup 9 --settle 6 --limit 50)
     set_tests_properties(integration.soak_${vendor} PROPERTIES TIMEOUT 300 RESOURCE_LOCK domain219
                          RUN_SERIAL TRUE)
   endforeach()
