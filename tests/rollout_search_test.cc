@@ -98,6 +98,33 @@ TEST(RolloutSearch, BadOptionsNameTheField) {
     EXPECT_NE(std::string(e.what()).find("env.rollout.base: 'frontier'"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("belief or bayes"), std::string::npos);
   }
+  env = Env();
+  env.mutable_rollout()->set_wall_prior("rooms");
+  try {
+    MakeBaselinePolicy("rollout", env, 1);
+    FAIL() << "wall_prior 'rooms' accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("env.rollout.wall_prior: 'rooms'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cells or floor_plan"), std::string::npos);
+  }
+}
+
+// GIVEN the drawn-building options (floor plans, one set per episode), WHEN
+// the same rollout flies twice, THEN the paths repeat (the seed fixes them)
+// and every episode still succeeds without a crash.
+TEST(RolloutSearch, DrawnBuildingOptionsAreSeededAndSucceed) {
+  proto::EnvConfig env = Env();
+  env.mutable_rollout()->set_wall_prior("floor_plan");
+  env.mutable_rollout()->set_redraw_walls(false);
+  env.mutable_rollout()->set_wall_samples(2);
+  const auto maps = RoomsWithTargets();
+  auto first = MakeBaselinePolicy("rollout", env, 4);
+  auto second = MakeBaselinePolicy("rollout", env, 4);
+  const EvalReport a = Evaluate(*first, maps, 1, env, true);
+  const EvalReport b = Evaluate(*second, maps, 1, env, true);
+  for (size_t i = 0; i < maps.size(); ++i) EXPECT_EQ(a.episodes[i].paths, b.episodes[i].paths);
+  EXPECT_EQ(a.overall.success_rate, 1.0);
+  EXPECT_EQ(a.overall.crashes_per_episode, 0.0);
 }
 
 // GIVEN the same scenarios, WHEN rollout flies with and without the ground

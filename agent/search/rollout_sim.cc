@@ -223,9 +223,8 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   extra_.assign(size_t(n), 0.f);
   // Candidates on drawn walls stay in: dropping them (a target is never in a
   // wall) needed 64.5 steps on `val` against 60.1 (docs/rollout.md).
-  auto candidate = [&](int i) { return post.P(i) > 0; };
   int unheard = 0;  // candidate cells not heard yet: the simulation stops at 0
-  for (int i = 0; i < n; ++i) unheard += candidate(i);
+  for (int i = 0; i < n; ++i) unheard += post.P(i) > 0;
   const proto::DetectionConfig& det = env_->detection();
   const double weak = env_->signal().weak_radius();
   const int box = int(std::ceil(std::max<double>(weak, det.los_range())));
@@ -240,7 +239,7 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
       for (int r = std::max(0, p.row - box); r <= std::min(grid.rows() - 1, p.row + box); ++r) {
         for (int c = std::max(0, p.col - box); c <= std::min(grid.cols() - 1, p.col + box); ++c) {
           const int i = r * grid.cols() + c;
-          if (heard_[size_t(i)] >= 0 || !candidate(i)) continue;
+          if (heard_[size_t(i)] >= 0 || post.P(i) <= 0) continue;
           const double d = Distance(p, {r, c});
           const bool found = d <= det.los_range() && Localizes(grid, p, {r, c}, det);
           if (!found && d >= weak) continue;
@@ -263,8 +262,8 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   const proto::RolloutConfig& o = env_->rollout();
   double cost = 0, mass = 0;
   for (int i = 0; i < n; ++i) {
-    if (!candidate(i)) continue;
     const double p = post.P(i);
+    if (p <= 0) continue;
     mass += p;
     if (heard_[size_t(i)] >= 0) {
       cost += p * (heard_[size_t(i)] + extra_[size_t(i)]);
