@@ -214,6 +214,17 @@ class ReferenceViews {
   std::mt19937_64 rng_{1};
 };
 
+// N training agents of world 0 (seeds 100 + d), each on fresh weights.
+std::vector<std::unique_ptr<DroneAgent>> TrainingAgents(const proto::Config& c, int B, int N) {
+  std::vector<std::unique_ptr<DroneAgent>> agents;
+  for (int d = 0; d < N; ++d) {
+    agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
+    Learner l(c, ObsDim(InputGroups{.neighbour = true}));
+    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0, 0);
+  }
+  return agents;
+}
+
 TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
   // GIVEN two drones whose deltas reach each other early (before the peer's
   // own step of that tick) and envs that hit the time limit
@@ -222,12 +233,7 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
   WorldHarness world(c, 777);
   ReferenceViews ref(c, B, N);
   ref.Start(world.world());
-  std::vector<std::unique_ptr<DroneAgent>> agents;
-  for (int d = 0; d < N; ++d) {
-    agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
-    Learner l(c, ObsDim(InputGroups{.neighbour = true}));
-    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0, 0);
-  }
+  std::vector<std::unique_ptr<DroneAgent>> agents = TrainingAgents(c, B, N);
   const std::vector<uint8_t> wait = {1, 1};
   int truncations = 0, two_phase_ticks = 0;
   for (int tick = 0; tick < 60; ++tick) {
@@ -299,12 +305,7 @@ TEST(DroneAgent, LimitedLinksAndRelaysMatchInProcessExchangeWithPeersInReverseOr
   WorldHarness world(c, 2828);
   ReferenceViews ref(c, B, N);
   ref.Start(world.world());
-  std::vector<std::unique_ptr<DroneAgent>> agents;
-  for (int d = 0; d < N; ++d) {
-    agents.push_back(std::make_unique<DroneAgent>(c, 0, d, N, B, AgentMode::kTrain, 100 + d, d));
-    Learner l(c, ObsDim(InputGroups{.neighbour = true}));
-    agents[d]->SetWeights({l.network().params(), size_t(l.network().num_params())}, 0, 0, 0);
-  }
+  std::vector<std::unique_ptr<DroneAgent>> agents = TrainingAgents(c, B, N);
   // Every agent's outgoing deltas to every other, the senders in reverse order.
   auto deliver = [&] {
     for (int from = N - 1; from >= 0; --from)

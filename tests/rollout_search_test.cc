@@ -89,24 +89,23 @@ TEST(RolloutSearch, BadOptionsNameTheField) {
         }
       },
       std::invalid_argument);
+  // The error names the field and its value, and says what is allowed.
+  auto expect_refused = [](const proto::EnvConfig& bad, const std::string& field,
+                           const std::string& allowed) {
+    try {
+      MakeBaselinePolicy("rollout", bad, 1);
+      FAIL() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(allowed), std::string::npos) << e.what();
+    }
+  };
   env = Env();
   env.mutable_rollout()->set_base("frontier");
-  try {
-    MakeBaselinePolicy("rollout", env, 1);
-    FAIL() << "frontier accepted as a base";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("env.rollout.base: 'frontier'"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("belief or bayes"), std::string::npos);
-  }
+  expect_refused(env, "env.rollout.base: 'frontier'", "belief or bayes");
   env = Env();
   env.mutable_rollout()->set_wall_prior("rooms");
-  try {
-    MakeBaselinePolicy("rollout", env, 1);
-    FAIL() << "wall_prior 'rooms' accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("env.rollout.wall_prior: 'rooms'"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("cells or floor_plan"), std::string::npos);
-  }
+  expect_refused(env, "env.rollout.wall_prior: 'rooms'", "cells or floor_plan");
 }
 
 // GIVEN the drawn-building options (floor plans, one set per episode), WHEN
