@@ -97,6 +97,11 @@ TEST(Evaluate, ScriptedEpisodesGiveExactMetrics) {
   EXPECT_EQ(r.episodes[0].crashes, 0);
   EXPECT_DOUBLE_EQ(r.episodes[0].redundancy, 0.0);
   EXPECT_EQ(r.episodes[0].paths.at(0).size(), 9u);
+  // s > 0 first at column 6 (d = 5 < the weak radius 6): 6 steps, then 2.
+  EXPECT_EQ(r.episodes[0].first_heard, 6);
+  EXPECT_EQ(FormatPhases(r),
+            "phases scripted: drones 1, steps to the first hearing 6.00, after it 2.00 "
+            "(2 successful episodes heard; 0 needed over 20 steps after)");
   EXPECT_DOUBLE_EQ(r.overall.avg_steps, 8.0);
   EXPECT_DOUBLE_EQ(r.overall.steps_over_oracle, 1.0);
   ASSERT_EQ(r.per_layout.size(), 2u);

@@ -1,5 +1,6 @@
 // The `rollout` searcher (agent/search/baseline_rollout.cc, rollout_sim.h): its
-// option errors, that it never reads the ground truth, that threads change
+// option errors, that it never reads the ground truth (but for the true-walls
+// diagnostic, which refuses to fly without it), that threads change
 // nothing, that it flies without crashing with each base searcher, and that
 // it flies as its base where no move saves enough.
 #include <gtest/gtest.h>
@@ -135,6 +136,27 @@ TEST(RolloutSearch, NeverReadsTheGroundTruth) {
   const EvalReport a = Evaluate(*seeing, maps, 2, Env(), true);
   const EvalReport b = Evaluate(blind, maps, 2, Env(), true);
   for (size_t i = 0; i < maps.size(); ++i) EXPECT_EQ(a.episodes[i].paths, b.episodes[i].paths);
+}
+
+// GIVEN the true-walls diagnostic, WHEN it flies with the ground truth (uavloc
+// eval) THEN every episode succeeds without a crash, and WHEN it flies
+// without (a DDS agent) THEN it refuses, naming the option.
+TEST(RolloutSearch, TrueWallsDiagnosticNeedsTheGroundTruth) {
+  proto::EnvConfig env = Env();
+  env.mutable_rollout()->set_diagnostic_true_walls(true);
+  const auto maps = RoomsWithTargets();
+  auto seeing = MakeBaselinePolicy("rollout", env, 3);
+  const EvalReport a = Evaluate(*seeing, maps, 1, env);
+  EXPECT_EQ(a.overall.success_rate, 1.0);
+  EXPECT_EQ(a.overall.crashes_per_episode, 0.0);
+  Blindfold blind(MakeBaselinePolicy("rollout", env, 3));
+  try {
+    Evaluate(blind, maps, 1, env);
+    FAIL() << "diagnostic_true_walls flew without the ground truth";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("env.rollout.diagnostic_true_walls"), std::string::npos)
+        << e.what();
+  }
 }
 
 // GIVEN 1 and 3 worker threads, WHEN both evaluate (sampled placements: the

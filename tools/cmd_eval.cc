@@ -124,7 +124,7 @@ int RunEval(int argc, char** argv) {
   std::vector<std::string> policy_specs, maps, sets;
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
-  bool json = false, delta_stats = false, force_config = false, timing = false;
+  bool json = false, delta_stats = false, force_config = false, timing = false, phases = false;
   app.add_option("--policy", policy_specs,
                  std::string("baselines (") + kBaselineNames +
                      ") and/or checkpoint / policy files; one table row each; `best`: the "
@@ -143,6 +143,8 @@ int RunEval(int argc, char** argv) {
   app.add_flag("--json", json, "print one JSON object instead of the table");
   app.add_flag("--timing", timing,
                "also print the wall time per decision per drone inside the policy");
+  app.add_flag("--phases", phases,
+               "also print the steps before the first hearing (s > 0) and after it");
   app.add_flag("--delta-stats", delta_stats,
                "also print MapDelta bytes per drone and tick and drone-drone crashes");
   app.add_option("--config", config_path, "experiment config (text-format proto)");
@@ -210,6 +212,9 @@ int RunEval(int argc, char** argv) {
                 << 1e3 * r.decide_seconds / double(std::max<int64_t>(1, r.decisions))
                 << ", decisions " << r.decisions << "\n";
     }
+  }
+  if (phases) {
+    for (const EvalReport& r : reports) std::cout << FormatPhases(r) << "\n";
   }
   if (delta_stats) {
     // docs/swarm-scaling.md: what the exchange weighs and which crashes remain.

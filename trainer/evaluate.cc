@@ -142,6 +142,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
       EpisodeResult& res = report.episodes[size_t(e)];
       for (int d = 0; d < drones; ++d) {
         const SensorReading& r = w.readings()[d];
+        if (r.active && r.signal > 0 && res.first_heard < 0) res.first_heard = w.step();
         views[e * drones + d].OnStep(r);
         if (!r.active) continue;  // crashed now or earlier: no move made
         uint8_t& v = visited[e][g.Index(r.position)];

@@ -102,6 +102,13 @@ class RolloutPolicy final : public Policy {
       memory_.push_back(std::make_unique<EnvMemory>());
       memory_.back()->base = MakeBaselinePolicy(base_name_, env_, seed_);
     }
+    // Checked here, not in a worker thread, so that the error reaches the caller.
+    for (const DroneContext& c : ctx) {
+      if (env_.rollout().diagnostic_true_walls() && !c.privileged)
+        throw std::invalid_argument(
+            "env.rollout.diagnostic_true_walls: needs the true building, which only uavloc "
+            "eval gives a policy; set it false (the default)");
+    }
     deciding_.clear();
     ForEachDecidingEnv(envs, drones, ctx, actions,
                        [&](int e, auto, auto) { deciding_.push_back(e); });
@@ -197,7 +204,8 @@ int RolloutPolicy::BestMove(std::span<const DroneContext> env_ctx, std::span<int
   const int base_move = env_actions[d];
   if (count == 0) return base_move;  // boxed in: the base's fallback stands
   if (count == 1) return safe[0];
-  w.sim.SetBuilding(*env_ctx[d].replica);
+  w.sim.SetBuilding(*env_ctx[d].replica,
+                    env_.rollout().diagnostic_true_walls() ? &env_ctx[d].privileged->grid : nullptr);
   auto costs = [&](int move, std::vector<double>* out) {
     w.first.clear();
     for (int r : w.sim_to_real) w.first.push_back(r == d ? move : env_actions[r]);

@@ -30,7 +30,7 @@ void RolloutSim::Begin(const proto::EnvConfig& env, const Policy& base,
     sim.mutable_detection()->set_los_range(-1);
   }
   world_.emplace(sim);
-  walls_ = sweep && o.unknown_wall_rate() > 0;
+  walls_ = sweep && o.unknown_wall_rate() > 0 && !o.diagnostic_true_walls();
   if (sweep) {
     const int samples = walls_ ? o.wall_samples() : 1;
     placements_.assign(size_t(samples), {});
@@ -84,12 +84,17 @@ void RolloutSim::DrawPlacements(int targets, std::mt19937_64& rng) {
   }
 }
 
-void RolloutSim::SetBuilding(const MapReplica& replica) {
+void RolloutSim::SetBuilding(const MapReplica& replica, const Grid* truth) {
   replica_ = &replica;
+  true_walls_ = truth != nullptr;
   Grid& grid = free_grid_;
-  grid = Grid(replica.rows(), replica.cols());
-  for (int i = 0; i < grid.size(); ++i)
-    if (replica.StateAt(i) == kObstacle) grid.SetObstacle(grid.CellAt(i), true);
+  if (truth) {
+    grid = *truth;
+  } else {
+    grid = Grid(replica.rows(), replica.cols());
+    for (int i = 0; i < grid.size(); ++i)
+      if (replica.StateAt(i) == kObstacle) grid.SetObstacle(grid.CellAt(i), true);
+  }
   scenario_.grid = grid;
   dist_.clear();
   if (walls_) DrawWalls();
@@ -223,8 +228,10 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   extra_.assign(size_t(n), 0.f);
   // Candidates on drawn walls stay in: dropping them (a target is never in a
   // wall) needed 64.5 steps on `val` against 60.1 (docs/rollout.md).
+  // With the true walls (the diagnostic) a candidate inside one is no target.
+  auto candidate = [&](int i) { return post.P(i) > 0 && !(true_walls_ && grid.raw()[size_t(i)]); };
   int unheard = 0;  // candidate cells not heard yet: the simulation stops at 0
-  for (int i = 0; i < n; ++i) unheard += post.P(i) > 0;
+  for (int i = 0; i < n; ++i) unheard += candidate(i);
   const proto::DetectionConfig& det = env_->detection();
   const double weak = env_->signal().weak_radius();
   const int box = int(std::ceil(std::max<double>(weak, det.los_range())));
@@ -239,7 +246,7 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
       for (int r = std::max(0, p.row - box); r <= std::min(grid.rows() - 1, p.row + box); ++r) {
         for (int c = std::max(0, p.col - box); c <= std::min(grid.cols() - 1, p.col + box); ++c) {
           const int i = r * grid.cols() + c;
-          if (heard_[size_t(i)] >= 0 || post.P(i) <= 0) continue;
+          if (heard_[size_t(i)] >= 0 || !candidate(i)) continue;
           const double d = Distance(p, {r, c});
           const bool found = d <= det.los_range() && Localizes(grid, p, {r, c}, det);
           if (!found && d >= weak) continue;
@@ -262,8 +269,8 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   const proto::RolloutConfig& o = env_->rollout();
   double cost = 0, mass = 0;
   for (int i = 0; i < n; ++i) {
+    if (!candidate(i)) continue;
     const double p = post.P(i);
-    if (p <= 0) continue;
     mass += p;
     if (heard_[size_t(i)] >= 0) {
       cost += p * (heard_[size_t(i)] + extra_[size_t(i)]);

@@ -42,7 +42,8 @@ class RolloutSim {
              std::mt19937_64& rng, std::optional<uint64_t> building_seed);
   // The building of the drone deciding next (its replica, unknown = free),
   // with every placement's distance field for the cost-to-go.
-  void SetBuilding(const MapReplica& replica);
+  // `truth` (env.rollout.diagnostic_true_walls): the true building instead.
+  void SetBuilding(const MapReplica& replica, const Grid* truth = nullptr);
   // Per placement, the cost of the base after `first` (a move per simulated drone).
   void Costs(std::span<const int> first, std::vector<double>* cost);
   int placements() const { return int(placements_.size()); }
@@ -67,7 +68,7 @@ class RolloutSim {
   const Policy* base_ = nullptr;
   const TargetPosterior* post_ = nullptr;
   const MapReplica* replica_ = nullptr;
-  bool sweep_ = false, exact_ = false, walls_ = false;
+  bool sweep_ = false, exact_ = false, walls_ = false, true_walls_ = false;
   int drones_ = 0;
   uint64_t noise_seed_ = 0;
   uint64_t building_seed_ = 0;

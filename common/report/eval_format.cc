@@ -171,6 +171,24 @@ std::string EvalReportJson(const EvalReport& report, const std::string& maps, bo
   return ProtoJson(pb);
 }
 
+std::string FormatPhases(const EvalReport& report) {
+  double before = 0, after = 0;
+  int heard = 0, long_approach = 0;
+  for (const EpisodeResult& e : report.episodes) {
+    if (!e.success || e.first_heard < 0) continue;
+    ++heard;
+    before += e.first_heard;
+    after += e.steps - e.first_heard;
+    long_approach += e.steps - e.first_heard > 20;
+  }
+  std::ostringstream out;
+  out << "phases " << report.policy << ": drones " << report.drones
+      << ", steps to the first hearing " << Fixed(heard ? before / heard : 0, 2)
+      << ", after it " << Fixed(heard ? after / heard : 0, 2) << " (" << heard
+      << " successful episodes heard; " << long_approach << " needed over 20 steps after)";
+  return out.str();
+}
+
 std::string JsonQuote(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {

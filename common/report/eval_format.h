@@ -18,6 +18,12 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports);
 // The per-layout breakdown of one report, same columns with layout first.
 std::string FormatLayoutTable(const EvalReport& report);
 
+// `uavloc eval --phases`: where the steps of the successful episodes go —
+// mean steps before the first hearing (the sweep) and after it (the approach:
+// a ring of candidates, then walls in the way), and how many approaches took
+// over 20 steps. One line, no trailing newline.
+std::string FormatPhases(const EvalReport& report);
+
 // {"policy", "drones", "maps", "episodes", "successes", "success_rate",
 //  "avg_steps", "wilson_low", "wilson_high", "steps_over_oracle",
 //  "crashes_per_episode", "redundancy", "per_layout": {layout: {same summary

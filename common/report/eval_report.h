@@ -29,6 +29,9 @@ struct EpisodeResult {
   std::vector<uint32_t> final_heard;
   int targets = 1;               // env.targets
   std::vector<int> found_steps;  // the step of each find, ascending (success: all targets)
+  // In-process only (uavloc eval --phases): the first step at which some drone
+  // read s > 0, -1 if none did — the sweep ends there, the approach begins.
+  int first_heard = -1;
 };
 // Fills r->targets and r->found_steps from World-style per-target found steps (-1 = not found).
 void SetFinds(std::span<const int> found_step, EpisodeResult* r);
