@@ -106,25 +106,28 @@ TEST(RolloutSearch, BadOptionsNameTheField) {
   expect_refused(env, "env.rollout.base: 'frontier'", "belief or bayes");
   env = Env();
   env.mutable_rollout()->set_wall_prior("rooms");
-  expect_refused(env, "env.rollout.wall_prior: 'rooms'", "cells or floor_plan");
+  expect_refused(env, "env.rollout.wall_prior: 'rooms'", "cells, floor_plan or lines");
 }
 
-// GIVEN the drawn-building options (floor plans, one set per episode), WHEN
-// the same rollout flies twice, THEN the paths repeat (the seed fixes them)
-// and every episode still succeeds without a crash.
+// GIVEN the drawn-building options (floor plans, one set per episode; sensed
+// wall lines extended), WHEN the same rollout flies twice, THEN the paths
+// repeat (the seed fixes them) and every episode still succeeds without a crash.
 TEST(RolloutSearch, DrawnBuildingOptionsAreSeededAndSucceed) {
-  proto::EnvConfig env = Env();
-  env.mutable_rollout()->set_wall_prior("floor_plan");
-  env.mutable_rollout()->set_redraw_walls(false);
-  env.mutable_rollout()->set_wall_samples(2);
-  const auto maps = RoomsWithTargets();
-  auto first = MakeBaselinePolicy("rollout", env, 4);
-  auto second = MakeBaselinePolicy("rollout", env, 4);
-  const EvalReport a = Evaluate(*first, maps, 1, env, true);
-  const EvalReport b = Evaluate(*second, maps, 1, env, true);
-  for (size_t i = 0; i < maps.size(); ++i) EXPECT_EQ(a.episodes[i].paths, b.episodes[i].paths);
-  EXPECT_EQ(a.overall.success_rate, 1.0);
-  EXPECT_EQ(a.overall.crashes_per_episode, 0.0);
+  for (const char* prior : {"floor_plan", "lines"}) {
+    proto::EnvConfig env = Env();
+    env.mutable_rollout()->set_wall_prior(prior);
+    env.mutable_rollout()->set_redraw_walls(false);
+    env.mutable_rollout()->set_wall_samples(2);
+    const auto maps = RoomsWithTargets();
+    auto first = MakeBaselinePolicy("rollout", env, 4);
+    auto second = MakeBaselinePolicy("rollout", env, 4);
+    const EvalReport a = Evaluate(*first, maps, 1, env, true);
+    const EvalReport b = Evaluate(*second, maps, 1, env, true);
+    for (size_t i = 0; i < maps.size(); ++i)
+      EXPECT_EQ(a.episodes[i].paths, b.episodes[i].paths) << prior;
+    EXPECT_EQ(a.overall.success_rate, 1.0) << prior;
+    EXPECT_EQ(a.overall.crashes_per_episode, 0.0) << prior;
+  }
 }
 
 // GIVEN the same scenarios, WHEN rollout flies with and without the ground

@@ -78,9 +78,10 @@ void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
   range("min_gain", o.min_gain(), 0, 1e6);
   range("unknown_wall_rate", o.unknown_wall_rate(), 0, 0.9);
   range("wall_samples", o.wall_samples(), 1, 64);
-  if (o.wall_prior() != "cells" && o.wall_prior() != "floor_plan")
+  range("line_continue", o.line_continue(), 0, 0.99);
+  if (o.wall_prior() != "cells" && o.wall_prior() != "floor_plan" && o.wall_prior() != "lines")
     throw std::invalid_argument("env.rollout.wall_prior: '" + o.wall_prior() +
-                                "' unknown; expected cells or floor_plan");
+                                "' unknown; expected cells, floor_plan or lines");
 }
 
 class RolloutPolicy final : public Policy {

@@ -126,6 +126,7 @@ void RolloutSim::DrawWalls() {
   for (Cell c : scenario_.starts) known[size_t(grid.Index(c))] = 1;
   const double rate = env_->rollout().unknown_wall_rate();
   const bool plan = env_->rollout().wall_prior() == "floor_plan";
+  const bool lines = env_->rollout().wall_prior() == "lines";
   wall_grids_.assign(placements_.size(), grid);
   for (size_t k = 0; k < wall_grids_.size(); ++k) {
     const uint64_t seed = building_seed_ ^ (0x51ED27ULL * (k + 1));  // the same for every move
@@ -136,9 +137,34 @@ void RolloutSim::DrawWalls() {
       continue;
     }
     std::mt19937_64 rng(seed);
+    if (lines) ExtendWallLines(known, rng, &wall_grids_[k]);
     std::bernoulli_distribution wall(rate);
     for (int i = 0; i < grid.size(); ++i)
       if (!known[size_t(i)] && wall(rng)) wall_grids_[k].SetObstacle(grid.CellAt(i), true);
+  }
+}
+
+void RolloutSim::ExtendWallLines(const std::vector<uint8_t>& known, std::mt19937_64& rng,
+                                 Grid* drawn) const {
+  const Grid& grid = free_grid_;
+  const int rows = grid.rows(), cols = grid.cols();
+  std::bernoulli_distribution go_on(env_->rollout().line_continue());
+  const int dr[4] = {0, 1, 0, -1}, dc[4] = {1, 0, -1, 0};
+  auto wall = [&](int r, int c) { return grid.IsObstacle({r, c}); };  // out of the map: a wall
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (!wall(r, c) || r == 0 || c == 0 || r == rows - 1 || c == cols - 1) continue;
+      for (int d = 0; d < 4; ++d) {
+        // A sensed wall end: the cell behind it a wall, the cell ahead unknown.
+        if (!wall(r - dr[d], c - dc[d])) continue;
+        for (int q = r + dr[d], p = c + dc[d];
+             q > 0 && p > 0 && q < rows - 1 && p < cols - 1 && !known[size_t(q * cols + p)];
+             q += dr[d], p += dc[d]) {
+          if (!go_on(rng)) break;  // a door, or the wall's end
+          drawn->SetObstacle({q, p}, true);
+        }
+      }
+    }
   }
 }
 

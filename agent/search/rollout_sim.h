@@ -57,6 +57,10 @@ class RolloutSim {
   // unknown_wall_rate: one building per sample with walls where the
   // replica knows nothing (seeded by the decision, the same for every move).
   void DrawWalls();
+  // wall_prior "lines": each sensed wall whose end points into unknown space
+  // goes on, cell by cell, with probability line_continue.
+  void ExtendWallLines(const std::vector<uint8_t>& known, std::mt19937_64& rng,
+                       Grid* drawn) const;
   double Simulate(int sample, std::span<const int> first);
   double SweepCost(int sample, std::span<const int> first);
   // Steps the base clone until the world is done or stop() says so, calling
