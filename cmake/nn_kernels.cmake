@@ -48,6 +48,16 @@ endif()
 set(UAVLOC_NN_LEVELS "${uavloc_nn_levels_default}" CACHE STRING
     "x86-64 levels of the NN kernels built beside baseline (glibc-hwcaps)")
 
+# Adam's step, element by element, is the plain float formula on every level
+# and at every address: no fused multiply-add, which GCC would otherwise form
+# on v3 / v4 in Eigen's packet loop and in its scalar peel and tail alike,
+# but which nothing guarantees it forms in both the same way (its square root
+# is exact in both: adam.cc). A solo agent's local step must equal the
+# trainer's bit for bit although their buffers start at other addresses
+# (tests/local_step_test.cc).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/common/nn/adam.cc PROPERTIES
+                            COMPILE_OPTIONS -ffp-contract=off)
+
 # One copy of the kernels: `level` is what `uavloc --version` reports.
 function(uavloc_nn_kernels target level outdir)
   add_library(${target} SHARED ${UAVLOC_NN_KERNEL_SRCS})
