@@ -9,10 +9,6 @@ updates=150  # long enough (~5 s) for the injector to be matched and heard under
             # also with the native build (30 updates took under a second and were flaky)
 common=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1
         --set learner.total_env_steps=$((updates * 64)))
-# The agent waits for the trainer's weights each round: with the AVX-512
-# kernels the solo local step to version 2 differs from the trainer's (an
-# open defect, docs/security.md "Per-drone permissions"), and this test is
-# about garbage on the wire, not the local step (integration.equivalence_in_process).
 "$bin" train "${common[@]}" --set logging.run_name=inproc > "$tmp/inproc.out" 2>&1 ||
   { cat "$tmp/inproc.out"; fail "uavloc train"; }
 # GIVEN an injector publishing garbage on the domain
@@ -21,8 +17,8 @@ injector=$!
 trap 'kill -TERM $injector 2>/dev/null' EXIT
 sleep 1
 # WHEN the runtime trains next to it
-"$launch" --uavloc "$bin" "${common[@]}" --set topology.solo_local_step=false \
-  --vendor fastdds --run-dir "$tmp/dds" > "$tmp/launch.out" 2>&1
+"$launch" --uavloc "$bin" "${common[@]}" --vendor fastdds --run-dir "$tmp/dds" \
+  > "$tmp/launch.out" 2>&1
 rc=$?
 kill -TERM $injector 2>/dev/null
 tail -n 20 "$tmp/launch.out"

@@ -173,14 +173,12 @@ operate)
 outsider | rogue | impersonate)
   updates=100  # ~4 s of training: the attackers are running all along
   one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
-  # With the AVX-512 kernels (x86-64-v4) the solo agent's local step to
-  # version 2 differs from the trainer's, forged samples or not (an open
-  # defect: docs/security.md, "Per-drone permissions"; it passes with
-  # GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX512F), and the weights leave the
-  # in-process ones. These cases are about outsiders and impostors, so the
-  # agent waits for the trainer's weights each round; the local step's own
-  # equality is integration.equivalence_in_process.
-  one+=(--set topology.solo_local_step=false)
+  # The impostors' matched writers upset the solo agent's local step: in about
+  # 1 run of 5 its step to version 2 differs from the trainer's (no forged sample
+  # is taken: the receivers drop them all) and the weights leave the in-process
+  # ones (docs/security.md, "Per-drone permissions"). Here the agent waits for
+  # the trainer's weights each round, which the comparison needs.
+  [ "$case" != impersonate ] || one+=(--set topology.solo_local_step=false)
   "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
     > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
   params="$("$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/runs/inproc/policy.pb" |
