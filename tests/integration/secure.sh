@@ -81,7 +81,7 @@ revoke)
   spid=$!
   trap 'kill -TERM $spid 2>/dev/null' EXIT
   sleep 2
-  run_secure run "${one[@]}" --set topology.solo_local_step=false; rc=$?
+  run_secure run "${one[@]}"; rc=$?
   kill -TERM $spid 2>/dev/null; wait $spid 2>/dev/null
   cat "$tmp/stolen.out" | grep "^probe"
   [ "$rc" -eq 0 ] || { tail "$tmp/run.out"; fail "the secure run failed"; }
@@ -173,12 +173,8 @@ operate)
 outsider | rogue | impersonate)
   updates=100  # ~4 s of training: the attackers are running all along
   one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
-  # The impostors' matched writers upset the solo agent's local step: in about
-  # 1 run of 5 its step to version 2 differs from the trainer's (no forged sample
-  # is taken: the receivers drop them all) and the weights leave the in-process
-  # ones (docs/security.md, "Per-drone permissions"). Here the agent waits for
-  # the trainer's weights each round, which the comparison needs.
-  [ "$case" != impersonate ] || one+=(--set topology.solo_local_step=false)
+  # The agent takes the trainer's step itself (topology.solo_local_step): the
+  # comparison with the in-process run checks that step too, impostors or not.
   "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
     > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
   params="$("$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/runs/inproc/policy.pb" |
