@@ -81,7 +81,7 @@ revoke)
   spid=$!
   trap 'kill -TERM $spid 2>/dev/null' EXIT
   sleep 2
-  run_secure run "${one[@]}" --set topology.solo_local_step=false; rc=$?
+  run_secure run "${one[@]}"; rc=$?
   kill -TERM $spid 2>/dev/null; wait $spid 2>/dev/null
   cat "$tmp/stolen.out" | grep "^probe"
   [ "$rc" -eq 0 ] || { tail "$tmp/run.out"; fail "the secure run failed"; }
@@ -173,14 +173,8 @@ operate)
 outsider | rogue | impersonate)
   updates=100  # ~4 s of training: the attackers are running all along
   one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
-  # With the AVX-512 kernels (x86-64-v4) the solo agent's local step to
-  # version 2 differs from the trainer's, forged samples or not (an open
-  # defect: docs/security.md, "Per-drone permissions"; it passes with
-  # GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX512F), and the weights leave the
-  # in-process ones. These cases are about outsiders and impostors, so the
-  # agent waits for the trainer's weights each round; the local step's own
-  # equality is integration.equivalence_in_process.
-  one+=(--set topology.solo_local_step=false)
+  # The agent takes the trainer's step itself (topology.solo_local_step): the
+  # comparison with the in-process run checks that step too, impostors or not.
   "$bin" train --config "$config" "${TINY[@]}" "${one[@]}" --set logging.run_name=inproc \
     > "$tmp/inproc.out" 2>&1 || { cat "$tmp/inproc.out"; fail "uavloc train"; }
   params="$("$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/runs/inproc/policy.pb" |
