@@ -89,7 +89,12 @@ int main(int argc, char** argv) {
   for (;;) {
     while (obs_r->Take(&seen, 16) > 0)
       for (const ObservationMsg& o : seen)
-        if (o.tick < future.tick) tick = std::max(tick, o.tick);  // not our own
+        if (o.tick < future.tick) {  // not our own
+          tick = std::max(tick, o.tick);
+          // The running world's: an agent drops a delta of an older world
+          // silently (a restarted world's leftovers), and would never log it.
+          stray_delta.incarnation = std::max(stray_delta.incarnation, o.incarnation);
+        }
     while (weights_r->Take(&weights, 4) > 0)
       for (const PolicyWeightsMsg& w : weights)
         if (w.params.size() > 10)
