@@ -67,10 +67,11 @@ void EnableSecurity(const Common& c, const proto::Config& config, const std::str
 int RunNode(int (*run)(const node::NodeOptions&, node::StopSignal*), const node::NodeOptions& o) {
   // A fixed mmap threshold: glibc's dynamic one rises to the size of a freed
   // 1.3 MB gradient / weights buffer, after which such buffers come from the
-  // heap and its high-water mark only grows. 30-minute soaks (docs/faults.md,
-  // "Soak"): agents' RSS crept 3-15 % per life and the trainer's sat ~10 MB
-  // higher once resumed; with this setting every process stayed within 6 %
-  // and ~10 MB (agents) to ~25 MB (trainer) lower, at no loss of env steps/s.
+  // heap and its high-water mark only grows. 30-minute soaks (docs/soak.md):
+  // agents' RSS crept 3-15 % per life and the trainer's sat ~10 MB higher
+  // once resumed; with this setting every Cyclone process stayed within 6 %
+  // and ~10 MB (agents) to ~25 MB (trainer) lower, at no loss of env steps/s
+  // (Fast DDS agents still rise ~6 MB over a life's first 10 minutes).
   mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   node::MsSinceStart();  // the clock of the log lines and the recovery times starts here
   node::Incarnation();   // fixed once, before any heartbeat

@@ -74,7 +74,7 @@ if(UAVLOC_WITH_DDS)
     set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 480 RESOURCE_LOCK domain219)
   endforeach()
 
-  # Soak, the short form (tests/integration/soak.sh; docs/faults.md "Soak"):
+  # Soak, the short form (tests/integration/soak.sh; docs/soak.md):
   # the same 2 x 2 chaos on a budget of ~30 s alone (120,000 env steps) with
   # a kill every ~8 s, sampled every 3 s. So short a run is still warming up, hence
   # a 50 % bound here; the 30-minute form (10 %) is run by hand. Shares the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak (docs/faults.md, "Soak"): two worlds x two drones + trainer on loopback
+# Soak (docs/soak.md): two worlds x two drones + trainer on loopback
 # under `deploy/launch --restart on-failure`, a kill -9 of a random process
 # every ~KILL s, for at least MINUTES. Every SAMPLE s each process's RSS, open
 # file descriptors and threads and the run directory's size go into a TSV —
