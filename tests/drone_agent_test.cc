@@ -225,6 +225,22 @@ std::vector<std::unique_ptr<DroneAgent>> TrainingAgents(const proto::Config& c, 
   return agents;
 }
 
+// Ends a tick of the exchange tests, which do not train: every agent acts, the
+// world steps and the reference views follow. Returns the envs it truncated.
+int EndTick(std::vector<std::unique_ptr<DroneAgent>>& agents, WorldHarness& world,
+            ReferenceViews& ref) {
+  for (auto& a : agents)
+    if (a->rollout_ready()) a->FinishUpdate();
+  std::vector<bus::ActionMsg> acts;
+  for (auto& a : agents) acts.push_back(a->Act());
+  world.Step(acts);
+  int truncations = 0;
+  for (const EpisodeSummary& s : world.world().finished())
+    truncations += world.world().Final(s.env, 0).truncated;
+  ref.Step(world.world());
+  return truncations;
+}
+
 TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
   // GIVEN two drones whose deltas reach each other early (before the peer's
   // own step of that tick) and envs that hit the time limit
@@ -280,13 +296,7 @@ TEST(DroneAgent, ReplicasMatchInProcessExchangeWithPeersAheadOrBehind) {
         }
       }
     }
-    for (auto& a : agents)
-      if (a->rollout_ready()) a->FinishUpdate();  // this test does not train
-    std::vector<bus::ActionMsg> acts = {agents[0]->Act(), agents[1]->Act()};
-    world.Step(acts);
-    for (const EpisodeSummary& s : world.world().finished())
-      truncations += world.world().Final(s.env, 0).truncated;
-    ref.Step(world.world());
+    truncations += EndTick(agents, world, ref);
   }
   EXPECT_GT(truncations, 0);
   EXPECT_GT(two_phase_ticks, 0);
@@ -332,14 +342,7 @@ TEST(DroneAgent, LimitedLinksAndRelaysMatchInProcessExchangeWithPeersInReverseOr
         for (int p = 0; p < N; ++p) unheard += p != d && !agents[d]->view(e).Hears(p);
       }
     }
-    for (auto& a : agents)
-      if (a->rollout_ready()) a->FinishUpdate();  // this test does not train
-    std::vector<bus::ActionMsg> acts;
-    for (auto& a : agents) acts.push_back(a->Act());
-    world.Step(acts);
-    for (const EpisodeSummary& s : world.world().finished())
-      truncations += world.world().Final(s.env, 0).truncated;
-    ref.Step(world.world());
+    truncations += EndTick(agents, world, ref);
   }
   // AND the run had what it is about: time limits, links down, relayed segments
   EXPECT_GT(truncations, 0);

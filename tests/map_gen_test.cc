@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <set>
 #include <stdexcept>
 
+#include "common/proto/config.pb.h"
 #include "common/sensing/signal.h"
 #include "world/suites.h"
 
@@ -82,6 +84,37 @@ TEST(MapGen, PlansHaveRoomsNotOneHall) {
     walled_rows += best >= 4;
   }
   EXPECT_GE(walled_rows, 4);
+}
+
+// GIVEN 300 train buildings of the test suites' sizes WHEN their interior
+// walls are counted THEN a wall goes on past two collinear wall cells at the
+// rate the rollout's "lines" prior assumes (env.rollout.line_continue), far
+// above the rate of walls in general and behind two free cells.
+TEST(MapGen, WallLinesGoOnAtTheRolloutPriorsRate) {
+  int64_t cells = 0, walls = 0, after_walls = 0, go_on = 0, after_free = 0, free_wall = 0;
+  for (int k = 0; k < 300; ++k) {
+    const int rows = 22 + k % 19, cols = 32 + (k * 7) % 9;
+    const Grid g = GenerateFloorPlan(rows, cols, 1000 + k);
+    for (int r = 1; r < rows - 1; ++r) {
+      for (int c = 1; c < cols - 1; ++c) {
+        const bool wall = g.IsObstacle({r, c});
+        ++cells, walls += wall;
+        for (int a = 0; a < kNumActions; a += 2) {  // from N, E, S, W
+          const Cell one = Moved({r, c}, a), two = Moved(one, a);
+          if (two.row < 1 || two.col < 1 || two.row >= rows - 1 || two.col >= cols - 1) continue;
+          if (g.IsObstacle(one) && g.IsObstacle(two)) ++after_walls, go_on += wall;
+          if (g.IsFree(one) && g.IsFree(two)) ++after_free, free_wall += wall;
+        }
+      }
+    }
+  }
+  const double p_wall = double(walls) / cells, p_go_on = double(go_on) / after_walls;
+  const double p_after_free = double(free_wall) / after_free;
+  std::printf("interior walls %.3f, after two collinear walls %.3f, after two free cells %.3f\n",
+              p_wall, p_go_on, p_after_free);
+  EXPECT_NEAR(p_go_on, proto::RolloutConfig().line_continue(), 0.01);
+  EXPECT_GT(p_go_on, 3 * p_wall);
+  EXPECT_LT(p_after_free, p_wall);
 }
 
 TEST(MapGen, RejectsSizesOutOfRange) {

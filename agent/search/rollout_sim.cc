@@ -146,23 +146,20 @@ void RolloutSim::DrawWalls() {
 
 void RolloutSim::ExtendWallLines(const std::vector<uint8_t>& known, std::mt19937_64& rng,
                                  Grid* drawn) const {
-  const Grid& grid = free_grid_;
-  const int rows = grid.rows(), cols = grid.cols();
+  const Grid& grid = free_grid_;  // out of the map counts as a wall
   std::bernoulli_distribution go_on(env_->rollout().line_continue());
-  const int dr[4] = {0, 1, 0, -1}, dc[4] = {1, 0, -1, 0};
-  auto wall = [&](int r, int c) { return grid.IsObstacle({r, c}); };  // out of the map: a wall
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      if (!wall(r, c) || r == 0 || c == 0 || r == rows - 1 || c == cols - 1) continue;
-      for (int d = 0; d < 4; ++d) {
-        // A sensed wall end: the cell behind it a wall, the cell ahead unknown.
-        if (!wall(r - dr[d], c - dc[d])) continue;
-        for (int q = r + dr[d], p = c + dc[d];
-             q > 0 && p > 0 && q < rows - 1 && p < cols - 1 && !known[size_t(q * cols + p)];
-             q += dr[d], p += dc[d]) {
-          if (!go_on(rng)) break;  // a door, or the wall's end
-          drawn->SetObstacle({q, p}, true);
-        }
+  auto interior = [&](Cell c) {
+    return c.row > 0 && c.col > 0 && c.row < grid.rows() - 1 && c.col < grid.cols() - 1;
+  };
+  for (int i = 0; i < grid.size(); ++i) {
+    const Cell wall = grid.CellAt(i);
+    if (!grid.IsObstacle(wall) || !interior(wall)) continue;
+    for (int a : {2, 4, 6, 0}) {  // E, S, W, N (the draws' order)
+      // A sensed wall end: the cell behind it a wall, the cells ahead unknown.
+      if (!grid.IsObstacle(Moved(wall, (a + 4) % kNumActions))) continue;
+      for (Cell c = Moved(wall, a); interior(c) && !known[size_t(grid.Index(c))]; c = Moved(c, a)) {
+        if (!go_on(rng)) break;  // a door, or the wall's end
+        drawn->SetObstacle(c, true);
       }
     }
   }
