@@ -6,7 +6,13 @@
 # ("end") is at most 10 % above the median over the first quarter ("start").
 # A process's samples count once it has run --settle seconds (a process just
 # restarted after a kill is still starting up; its level is not a leak).
-#   bench/soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]
+#   bench/soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT] [--by-role]
+# --by-role pools the processes of one role (agent0.0 ... agent1.1 -> agent):
+# for runs so short that a window holds one life of each process. A Fast DDS
+# agent's level differs from life to life (31 to 44 MB settled at the start of
+# lives in one ctest run, with steps of 5-12 MB near peer restarts; docs/soak.md),
+# so one process's window median is one life's luck; the role's is a median
+# over several lives, and a leak in the role still shows.
 # Prints one table row per process and metric; exits 1 naming every one that grew.
 #   bench/soak_check.sh TSV --lives [--settle S]
 # Instead: each process (name and pid) that lived at least 600 s, its RSS over
@@ -14,13 +20,14 @@
 # life), and per role the range of RSS over all its lives.
 set -euo pipefail
 tsv="${1:?usage: soak_check.sh TSV [--warmup S] [--settle S] [--limit PCT]}"; shift
-warmup="" settle=30 limit=10 lives=0
+warmup="" settle=30 limit=10 lives=0 by_role=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --warmup) warmup="$2"; shift 2 ;;
     --settle) settle="$2"; shift 2 ;;
     --limit) limit="$2"; shift 2 ;;
     --lives) lives=1; shift ;;
+    --by-role) by_role=1; shift ;;
     *) echo "soak_check: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -41,7 +48,7 @@ fi
 # Default warm-up: the first sixth of the run (5 min of 30).
 end="$(awk -F'\t' 'NR > 1 { t = $1 } END { print t + 0 }' "$tsv")"
 [ -n "$warmup" ] || warmup=$((end / 6))
-awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" '
+awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" -v by_role="$by_role" '
   function median(key,   n, i, j, t, v) {
     n = split(vals[key], v, " ")
     for (i = 2; i <= n; i++) { t = v[i] + 0; for (j = i - 1; j >= 1 && v[j] + 0 > t; j--) v[j + 1] = v[j]; v[j + 1] = t }
@@ -55,11 +62,13 @@ awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" '
     q = (end - w) / 4
     part = t < w + q ? "start" : (t >= end - q ? "end" : "")
     if (part == "") next
-    names[$2] = 1
+    p = $2
+    if (by_role && p !~ /^run_dir/) sub(/[0-9.]+$/, "", p)
+    names[p] = 1
     split("rss_kb fds threads", ms, " ")
     for (k = 1; k <= 3; k++) {
       if ($col[ms[k]] == "-") continue
-      vals[$2 SUBSEP ms[k] SUBSEP part] = vals[$2 SUBSEP ms[k] SUBSEP part] " " $col[ms[k]]
+      vals[p SUBSEP ms[k] SUBSEP part] = vals[p SUBSEP ms[k] SUBSEP part] " " $col[ms[k]]
     }
   }
   END {
@@ -80,7 +89,7 @@ awk -F'\t' -v w="$warmup" -v settle="$settle" -v end="$end" -v limit="$limit" '
       printf "| %s | %s | %s | %s | %+.1f %%%s |\n", p, mname, a, b, c, (judged ? "" : " (not judged)")
       if (judged && c > limit) { bad = 1; grew = grew " " p "/" mname "(" sprintf("%+.1f", c) "%)" }
     }
-    printf "(warm-up %d s; windows of %d s after it; samples of processes younger than %d s left out)\n", w, (end - w) / 4, settle
+    printf "(warm-up %d s; windows of %d s after it; samples of processes younger than %d s left out%s)\n", w, (end - w) / 4, settle, (by_role ? "; the processes of each role pooled" : "")
     if (bad) { print "soak_check: grew by more than " limit " %:" grew > "/dev/stderr"; exit 1 }
     print "soak_check: nothing grew by more than " limit " % after the warm-up"
   }' "$tsv"

@@ -172,6 +172,10 @@ operate)
   ;;
 outsider | rogue | impersonate)
   updates=100  # ~4 s of training: the attackers are running all along
+  # impersonate: ~8 s, for a probe whose handshake with the trainer was lost
+  # starts over after 4 s (--rejoin-unmatched; a CI run had its Gradient
+  # writer in w0.d1 never matched within 100 updates)
+  [ "$case" = impersonate ] && updates=200
   one=(--set topology.drones_per_world=1 --set learner.total_env_steps=$((updates * 64)))
   # The agent takes the trainer's step itself (topology.solo_local_step): the
   # comparison with the in-process run checks that step too, impostors or not.
@@ -185,7 +189,7 @@ outsider | rogue | impersonate)
   elif [ "$case" = impersonate ]; then
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
             --pki "$pki" --identity agent0.1 --publish action,map_delta,gradient --subscribe weights,obs
-            --period-ms 100)
+            --period-ms 100 --rejoin-unmatched 4)
   else
     attack=(--vendor "$vendor" --domain "$domain" --seconds 40 --params "$params"
             --pki "$pki" --identity agent0.1 --publish weights,control --subscribe weights,obs)

@@ -1,7 +1,7 @@
 // uavloc_secure_probe: a participant for the DDS Security tests (secure*.sh).
 //   uavloc_secure_probe --vendor V --domain D [--pki DIR --identity NAME]
 //       [--seconds S] [--publish LIST] [--subscribe LIST] [--params N] [--envs B]
-//       [--until-matched M] [--partition P] [--period-ms T]
+//       [--until-matched M] [--partition P] [--period-ms T] [--rejoin-unmatched S]
 // Without --pki it is an outsider (no credentials); with --pki it is a process
 // holding that identity's certificate and permissions. LIST is a comma list of
 // obs, action, map_delta, gradient, weights, episode_stats, member, control
@@ -20,6 +20,10 @@
 // and exits 0 (2 on bad arguments, 1 if its own participant cannot start).
 // SIGINT / SIGTERM end the forging early (the summary is still printed), and so
 // does --until-matched M once its readers have M matches together (pairing bench).
+// --rejoin-unmatched S: while one of its writers has no match S s after it
+// joined, it starts over with a new participant, as a secure Fast DDS agent
+// does (docs/security.md, "A lost handshake at start": Fast DDS 2.9 may lose
+// a handshake at start and never retry it).
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -105,7 +109,7 @@ struct Probe {
 
 int main(int argc, char** argv) {
   proto::Vendor vendor = proto::FASTDDS;
-  int domain = -1, envs = 4, seconds = 8, until_matched = 0, period_ms = 20;
+  int domain = -1, envs = 4, seconds = 8, until_matched = 0, period_ms = 20, rejoin_s = 0;
   size_t params = 0;
   std::string partition, pki, identity, publish = "action,map_delta,weights,control",
                              subscribe = "obs,action,map_delta,gradient,weights,episode_stats,"
@@ -124,6 +128,7 @@ int main(int argc, char** argv) {
     else if (k == "--until-matched") until_matched = std::atoi(v.c_str());
     else if (k == "--partition") partition = v;
     else if (k == "--period-ms") period_ms = std::max(1, std::atoi(v.c_str()));
+    else if (k == "--rejoin-unmatched") rejoin_s = std::atoi(v.c_str());
   }
   if (domain < 0 || pki.empty() != identity.empty()) {
     std::fprintf(stderr, "usage: uavloc_secure_probe --vendor V --domain D [--pki DIR --identity "
@@ -132,8 +137,10 @@ int main(int argc, char** argv) {
   }
   Probe p;
   p.partition = partition;
-  try {
-    if (!pki.empty()) SetProcessSecurity(pki, identity);
+  // join(): a participant with the endpoints asked for (again, on a rejoin).
+  auto join = [&] {
+    p.writers.clear(), p.readers.clear(), p.refused.clear();
+    p.bus.reset();
     p.bus = MakeBus(vendor, domain, identity.empty() ? "outsider" : "probe-" + identity);
     for (Topic t : ParseList(publish)) {
       VisitKind(Spec(t).kind, [&]<class T>(Tag<T>) { p.AddWriter<T>(t); });
@@ -142,10 +149,16 @@ int main(int argc, char** argv) {
       if (p.writers.count(t)) continue;  // its own writer would match (and feed) it
       VisitKind(Spec(t).kind, [&]<class T>(Tag<T>) { p.AddReader<T>(t); });
     }
+  };
+  try {
+    if (!pki.empty()) SetProcessSecurity(pki, identity);
+    join();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "probe: error: %s\n", e.what());
     return 1;
   }
+  auto joined = std::chrono::steady_clock::now();
+  int attempt = 1;
   std::fprintf(stderr, "probe: %s on %s, domain %d%s: forging for %d s\n",
                identity.empty() ? "outsider" : identity.c_str(), VendorName(vendor), domain,
                partition.empty() ? "" : (", partition '" + partition + "'").c_str(), seconds);
@@ -200,6 +213,22 @@ int main(int argc, char** argv) {
       readers_matched += e->Matched();
     }
     if (until_matched > 0 && readers_matched >= until_matched) break;
+    if (rejoin_s > 0 && std::chrono::steady_clock::now() - joined > std::chrono::seconds(rejoin_s)) {
+      std::string unmatched;
+      for (auto& [t, e] : p.writers)
+        if (e->Matched() == 0) unmatched += std::string(unmatched.empty() ? "" : ", ") + Spec(t).name;
+      if (!unmatched.empty()) {
+        std::fprintf(stderr, "probe: writers %s not matched within %d s: starting over with a new "
+                     "participant (attempt %d)\n", unmatched.c_str(), rejoin_s, ++attempt);
+        try {
+          join();
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "probe: error: %s\n", e.what());
+          return 1;
+        }
+      }
+      joined = std::chrono::steady_clock::now();
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
   }
   int matched = 0, received = 0;

@@ -43,15 +43,18 @@ url="$serve_url"
 
 shot=""
 [ "${UAVLOC_SCREENSHOT:-0}" = 1 ] && shot="$src/docs/figures/serve.png"
-timeout 150 "$py" "$src/tests/integration/serve_browser.py" "$url" "$shot" -- "$bin" status "${tool[@]}"
-rc=$?
+timeout 150 "$py" "$src/tests/integration/serve_browser.py" "$url" "$shot" -- "$bin" status "${tool[@]}" \
+  2>&1 | tee "$tmp/browser.out"
+rc=${PIPESTATUS[0]}
 if [ "$rc" -ne 0 ]; then
   tail -n 20 "$tmp/serve.err" "$tmp/launch.out"
+  # the page's own verdict last, where a shortened CI log still shows it
+  why="$(grep -m1 '^FAIL' "$tmp/browser.out")"
   if ! kill -0 "$serve_pid" 2>/dev/null; then
     wait "$serve_pid"; rc=$?; serve_pid=""
     fail "uavloc serve died during the test (exit $rc; its stderr above)"
   fi
-  fail "the page against the live run (serve_browser.py exited $rc)"
+  fail "the page against the live run (serve_browser.py exited $rc: ${why:-no FAIL line; timed out?})"
 fi
 
 # serve ends cleanly on SIGINT, the run was never disturbed

@@ -187,11 +187,15 @@ def scenario(d, url, screenshot, status):
         raise Failed(f"pause without the token answered {answer!r}, not a 403 refusal")
     time.sleep(1)
     _, t4 = status.state_progress()
-    time.sleep(1.5)
-    state, t5 = status.state_progress()
+    # Progress, not a fixed pause: under load (CI, 2 cores, both vendors' runs
+    # side by side) a second and a half can fall inside one training update.
+    def runs_on():
+        state, t = status.state_progress()
+        if state != "running":
+            raise Failed(f"the world stopped after a refused pause: {state}, progress {t4} -> {t}")
+        return (state, t) if t > t4 else None
+    state, t5 = wait_for("world 0's progress growing after the refused pause", runs_on, 20, 0.5)
     log(f"after the refused pause: world state {state}, progress {t4} -> {t5}")
-    if state != "running" or t5 <= t4:
-        raise Failed(f"the world stopped after a refused pause: {state}, progress {t4} -> {t5}")
 
     errors = js_errors(d)
     if errors:

@@ -8,7 +8,7 @@
 # After the warm-up none may grow by more than 10 % (bench/soak_check.sh), and
 # training must reach its budget with a final policy that loads.
 #   soak.sh VENDOR [--minutes M] [--steps N] [--kill S] [--sample S] [--out TSV]
-#           [--warmup S] [--settle S] [--limit PCT]   (passed to bench/soak_check.sh)
+#           [--warmup S] [--settle S] [--limit PCT] [--by-role]   (passed to bench/soak_check.sh)
 # By hand (defaults: 30 minutes, a kill every ~60 s, a sample every 10 s):
 #   nice -n 10 tests/integration/soak.sh fastdds --minutes 30 --steps 1500000
 # (--steps must last at least --minutes: the script fails if the budget is
@@ -28,6 +28,7 @@ while [ $# -gt 0 ]; do
     --sample) sample="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --warmup | --settle | --limit) check+=("$1" "$2"); shift 2 ;;
+    --by-role) check+=("$1"); shift ;;
     *) fail "unknown option '$1' (see the header of $0)" ;;
   esac
 done
