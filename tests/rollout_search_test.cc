@@ -1,8 +1,9 @@
 // The `rollout` searcher (agent/search/baseline_rollout.cc, rollout_sim.h): its
 // option errors, that it never reads the ground truth (but for the true-walls
 // diagnostic, which refuses to fly without it), that threads change
-// nothing, that it flies without crashing with each base searcher, and that
-// it flies as its base where no move saves enough.
+// nothing, that it flies without crashing with each base searcher, that it
+// flies as its base where no move saves enough, and after the first hearing
+// with sweep_only.
 #include <gtest/gtest.h>
 
 #include "agent/search/baselines.h"
@@ -211,6 +212,33 @@ TEST(RolloutSearch, FliesAsItsBaseWhenNoMoveSavesEnough) {
     const EvalReport b = Evaluate(*belief, OpenRoom(), drones, env, true);
     for (size_t i = 0; i < r.episodes.size(); ++i)
       EXPECT_EQ(r.episodes[i].paths, b.episodes[i].paths) << drones << " drones, episode " << i;
+  }
+}
+
+// GIVEN targets heard from the start (within the weak radius of the first
+// drone), WHEN rollout flies with sweep_only, 1 and 2 drones, THEN every path
+// is its base's: no step of these episodes is a sweep. (Without sweep_only
+// the lookahead changes some of them: the option is what holds it back.)
+TEST(RolloutSearch, SweepOnlyLeavesTheApproachToItsBase) {
+  std::vector<Scenario> near = RoomsWithTargets();
+  const Cell targets[] = {{4, 5}, {5, 3}, {2, 6}, {1, 5}};
+  for (size_t i = 0; i < near.size(); ++i) near[i].target = targets[i], near[i].extra_targets.clear();
+  for (bool sweep_only : {true, false}) {
+    proto::EnvConfig env = Env();
+    env.mutable_rollout()->set_sweep_only(sweep_only);
+    env.mutable_rollout()->set_min_gain(0);
+    int differ = 0;
+    for (int drones : {1, 2}) {
+      auto rollout = MakeBaselinePolicy("rollout", env, 4);
+      auto belief = MakeBaselinePolicy("belief", env, 4);
+      const EvalReport r = Evaluate(*rollout, near, drones, env, true);
+      const EvalReport b = Evaluate(*belief, near, drones, env, true);
+      for (size_t i = 0; i < r.episodes.size(); ++i) {
+        differ += r.episodes[i].paths != b.episodes[i].paths;
+        if (sweep_only) EXPECT_EQ(r.episodes[i].paths, b.episodes[i].paths) << drones << " drones, " << i;
+      }
+    }
+    if (!sweep_only) EXPECT_GT(differ, 0) << "the lookahead never changed an approach";
   }
 }
 
