@@ -81,6 +81,26 @@ TEST(Evaluate, SummaryUsesSuccessfulEpisodesForSteps) {
   EXPECT_DOUBLE_EQ(s.wilson_high, hi);
 }
 
+// GIVEN heard episodes whose approach is 1 + 2 c steps (c: the hearing drone's
+// Chebyshev distance to the target) and a failure WHEN their phases are
+// printed THEN the fit finds a = 1, b = 2 over the successes only.
+TEST(Evaluate, PhasesFitTheApproachOnTheHearingDistance) {
+  EvalReport r;
+  r.policy = "fit", r.drones = 2;
+  for (int c : {2, 4, 6}) {
+    EpisodeResult e;
+    e.success = true, e.first_heard = 10, e.heard_chebyshev = c, e.steps = 10 + 1 + 2 * c;
+    r.episodes.push_back(e);
+  }
+  EpisodeResult lost;
+  lost.first_heard = 3, lost.heard_chebyshev = 1, lost.steps = 400;
+  r.episodes.push_back(lost);
+  EXPECT_EQ(FormatPhases(r),
+            "phases fit: drones 2, steps to the first hearing 10.00, after it 9.00 (3 successful "
+            "episodes heard; 0 needed over 20 steps after); after ~ 1.00 + 2.00 x the hearing "
+            "drone's Chebyshev distance to the target (mean 4.00)");
+}
+
 // GIVEN scripted policies on corridors WHEN evaluated THEN steps, success,
 // crashes and redundancy are what the script implies, and layouts are grouped.
 TEST(Evaluate, ScriptedEpisodesGiveExactMetrics) {
@@ -102,6 +122,7 @@ TEST(Evaluate, ScriptedEpisodesGiveExactMetrics) {
   EXPECT_EQ(FormatPhases(r),
             "phases scripted: drones 1, steps to the first hearing 6.00, after it 2.00 "
             "(2 successful episodes heard; 0 needed over 20 steps after)");
+  EXPECT_EQ(r.episodes[0].heard_chebyshev, 5);
   EXPECT_DOUBLE_EQ(r.overall.avg_steps, 8.0);
   EXPECT_DOUBLE_EQ(r.overall.steps_over_oracle, 1.0);
   ASSERT_EQ(r.per_layout.size(), 2u);

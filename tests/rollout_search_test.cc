@@ -235,10 +235,14 @@ TEST(RolloutSearch, SweepOnlyLeavesTheApproachToItsBase) {
       const EvalReport b = Evaluate(*belief, near, drones, env, true);
       for (size_t i = 0; i < r.episodes.size(); ++i) {
         differ += r.episodes[i].paths != b.episodes[i].paths;
-        if (sweep_only) EXPECT_EQ(r.episodes[i].paths, b.episodes[i].paths) << drones << " drones, " << i;
+        if (sweep_only) {
+          EXPECT_EQ(r.episodes[i].paths, b.episodes[i].paths) << drones << " drones, " << i;
+        }
       }
     }
-    if (!sweep_only) EXPECT_GT(differ, 0) << "the lookahead never changed an approach";
+    if (!sweep_only) {
+      EXPECT_GT(differ, 0) << "the lookahead never changed an approach";
+    }
   }
 }
 

@@ -142,7 +142,11 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
       EpisodeResult& res = report.episodes[size_t(e)];
       for (int d = 0; d < drones; ++d) {
         const SensorReading& r = w.readings()[d];
-        if (r.active && r.signal > 0 && res.first_heard < 0) res.first_heard = w.step();
+        if (r.active && r.signal > 0 && res.first_heard < 0) {
+          res.first_heard = w.step();
+          const Cell t = w.target_cells()[0];
+          res.heard_chebyshev = std::max(std::abs(r.position.row - t.row), std::abs(r.position.col - t.col));
+        }
         views[e * drones + d].OnStep(r);
         if (!r.active) continue;  // crashed now or earlier: no move made
         uint8_t& v = visited[e][g.Index(r.position)];

@@ -79,6 +79,8 @@ void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
   range("unknown_wall_rate", o.unknown_wall_rate(), 0, 0.9);
   range("wall_samples", o.wall_samples(), 1, 64);
   range("line_continue", o.line_continue(), 0, 0.99);
+  range("approach_scale", o.approach_scale(), 0, 100);
+  range("approach_offset", o.approach_offset(), -100, 100);
   if (o.wall_prior() != "cells" && o.wall_prior() != "floor_plan" && o.wall_prior() != "lines")
     throw std::invalid_argument("env.rollout.wall_prior: '" + o.wall_prior() +
                                 "' unknown; expected cells, floor_plan or lines");

@@ -256,6 +256,7 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   int unheard = 0;  // candidate cells not heard yet: the simulation stops at 0
   for (int i = 0; i < n; ++i) unheard += candidate(i);
   const proto::DetectionConfig& det = env_->detection();
+  const proto::RolloutConfig& o = env_->rollout();
   const double weak = env_->signal().weak_radius();
   const int box = int(std::ceil(std::max<double>(weak, det.los_range())));
   World& world = *world_;
@@ -276,7 +277,7 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
           heard_[size_t(i)] = world.step();
           if (!found) {
             const int chebyshev = std::max(std::abs(r - p.row), std::abs(c - p.col));
-            extra_[size_t(i)] = float(std::max(0, chebyshev - 1));
+            extra_[size_t(i)] = std::max(0.f, o.approach_offset() + o.approach_scale() * chebyshev);
           }
           --unheard;
         }
@@ -289,7 +290,6 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
   for (int k = 0; k < drones_; ++k)
     if (world.active()[size_t(k)]) sources_.push_back(world.positions()[size_t(k)]);
   BfsDistances(free_grid_, sources_, &bfs_);  // drawn walls may wall a cell off
-  const proto::RolloutConfig& o = env_->rollout();
   double cost = 0, mass = 0;
   for (int i = 0; i < n; ++i) {
     if (!candidate(i)) continue;

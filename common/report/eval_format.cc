@@ -174,18 +174,30 @@ std::string EvalReportJson(const EvalReport& report, const std::string& maps, bo
 std::string FormatPhases(const EvalReport& report) {
   double before = 0, after = 0;
   int heard = 0, long_approach = 0;
+  // Least squares of the steps after the hearing on the hearing drone's
+  // Chebyshev distance c to the target: after ~ a + b c.
+  double sc = 0, sa = 0, scc = 0, sca = 0;
   for (const EpisodeResult& e : report.episodes) {
     if (!e.success || e.first_heard < 0) continue;
     ++heard;
+    const double a = e.steps - e.first_heard, c = e.heard_chebyshev;
     before += e.first_heard;
-    after += e.steps - e.first_heard;
-    long_approach += e.steps - e.first_heard > 20;
+    after += a;
+    long_approach += a > 20;
+    sc += c, sa += a, scc += c * c, sca += c * a;
   }
   std::ostringstream out;
   out << "phases " << report.policy << ": drones " << report.drones
       << ", steps to the first hearing " << Fixed(heard ? before / heard : 0, 2)
       << ", after it " << Fixed(heard ? after / heard : 0, 2) << " (" << heard
       << " successful episodes heard; " << long_approach << " needed over 20 steps after)";
+  const double var = heard * scc - sc * sc;
+  if (heard >= 2 && var > 0) {
+    const double b = (heard * sca - sc * sa) / var, a = (sa - b * sc) / heard;
+    out << "; after ~ " << Fixed(a, 2) << " + " << Fixed(b, 2)
+        << " x the hearing drone's Chebyshev distance to the target (mean " << Fixed(sc / heard, 2)
+        << ")";
+  }
   return out.str();
 }
 

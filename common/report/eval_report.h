@@ -32,6 +32,9 @@ struct EpisodeResult {
   // In-process only (uavloc eval --phases): the first step at which some drone
   // read s > 0, -1 if none did — the sweep ends there, the approach begins.
   int first_heard = -1;
+  // ... and the Chebyshev distance from the first drone that heard to the
+  // target then (the rollout's sweep cost prices the approach by it).
+  int heard_chebyshev = -1;
 };
 // Fills r->targets and r->found_steps from World-style per-target found steps (-1 = not found).
 void SetFinds(std::span<const int> found_step, EpisodeResult* r);
