@@ -71,6 +71,28 @@ TEST(MapReplica, TakeDeltaReturnsChangedCellsWithAbsoluteValues) {
   EXPECT_EQ(d.obstacle, std::vector<int32_t>{6});
 }
 
+// GIVEN a floor plan with two walls WHEN a replica is seeded with it THEN both
+// walls read as obstacles and no delta, not even a full one, carries them
+// (every drone holds the same plan); a wrongly sized plan changes nothing.
+TEST(MapReplica, SeededWallsAreKnownButNotSent) {
+  Grid plan(3, 4);
+  plan.SetObstacle({0, 3}, true);
+  plan.SetObstacle({2, 1}, true);
+  MapReplica r;
+  r.Reset(3, 4, 2, 0, 1);
+  r.SeedWalls(Grid(4, 4));
+  EXPECT_EQ(r.StateAt(3), kUnknown);
+  r.SeedWalls(plan);
+  EXPECT_EQ(r.State({0, 3}), kObstacle);
+  EXPECT_EQ(r.State({2, 1}), kObstacle);
+  EXPECT_EQ(r.State({1, 1}), kUnknown);
+  MapDelta d;
+  r.TakeDelta(&d, false);
+  EXPECT_TRUE(d.obstacle.empty());
+  r.TakeDelta(&d, true);
+  EXPECT_TRUE(d.obstacle.empty());
+}
+
 TEST(MapReplica, MergeSumsVisitsOverDrones) {
   MapReplica a, b;
   a.Reset(3, 3, 2, 0, 0);

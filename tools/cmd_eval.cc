@@ -124,7 +124,8 @@ int RunEval(int argc, char** argv) {
   std::vector<std::string> policy_specs, maps, sets;
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
-  bool json = false, delta_stats = false, force_config = false, timing = false, phases = false;
+  bool json = false, delta_stats = false, force_config = false, timing = false, phases = false,
+       floor_plan = false;
   app.add_option("--policy", policy_specs,
                  std::string("baselines (") + kBaselineNames +
                      ") and/or checkpoint / policy files; one table row each; `best`: the "
@@ -145,6 +146,9 @@ int RunEval(int argc, char** argv) {
                "also print the wall time per decision per drone inside the policy");
   app.add_flag("--phases", phases,
                "also print the steps before the first hearing (s > 0) and after it");
+  app.add_flag("--floor-plan", floor_plan,
+               "every drone's map replica starts with the scenario's walls (what a floor plan "
+               "would give; in-process only)");
   app.add_flag("--delta-stats", delta_stats,
                "also print MapDelta bytes per drone and tick and drone-drone crashes");
   app.add_option("--config", config_path, "experiment config (text-format proto)");
@@ -192,7 +196,7 @@ int RunEval(int argc, char** argv) {
   std::vector<EvalReport> reports;
   for (auto& policy : policies) {
     reports.push_back(Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty(),
-                               ProgressLine("eval " + policy->name())));
+                               ProgressLine("eval " + policy->name()), floor_plan));
   }
   if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, reports[0], config.env());
 

@@ -97,6 +97,13 @@ void MapReplica::RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& o
   }
 }
 
+void MapReplica::SeedWalls(const Grid& walls) {
+  // The union only, not the owner's layer: what deltas carry is what was sensed.
+  if (walls.rows() != rows_ || walls.cols() != cols_) return;
+  for (int i = 0; i < walls.size(); ++i)
+    if (walls.raw()[size_t(i)]) any_obstacle_[size_t(i)] = 1;
+}
+
 void MapReplica::RecordPosition(Cell c, int32_t step) {
   if (c.row < 0 || c.row >= rows_ || c.col < 0 || c.col >= cols_ || step < 0) return;
   position_[size_t(self_)] = c.row * cols_ + c.col;

@@ -115,6 +115,10 @@ class MapReplica {
   // stays across Resets.
   void SetRelay(bool on, int budget_bytes) { relay_on_ = on, relay_budget_ = budget_bytes; }
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
+  // A floor plan (uavloc eval --floor-plan): every wall of `walls` known from
+  // the start. Not sent in deltas: every drone holds the same plan. Call
+  // after Reset; `walls` must have this replica's size.
+  void SeedWalls(const Grid& walls);
   // Records the owner's cell after episode step `step` (sent in every delta).
   void RecordPosition(Cell c, int32_t step);
   // Where `drone` was after episode step `step`, if a delta (or the owner)
