@@ -75,17 +75,18 @@ if(UAVLOC_WITH_DDS)
   endforeach()
 
   # Soak, the short form (tests/integration/soak.sh; docs/soak.md):
-  # the same 2 x 2 chaos on a budget of ~30 s alone (120,000 env steps) with
+  # the same 2 x 2 chaos on a budget of 120,000 env steps with
   # a kill every ~8 s, sampled every 3 s. So short a run is still warming up, hence
   # a 50 % bound here, judged per role (a window holds about one life of each
   # process; see bench/soak_check.sh); the 30-minute form (10 %) is run by hand. Shares the
   # chaos tests' domain. Alone (RUN_SERIAL): five processes killed and
   # restarted load both cores, and next to them the timed multi-host tests
-  # missed their deadlines.
+  # missed their deadlines. It took 105-252 s on 2026-12-24 (the kills are
+  # not the same from run to run), hence a timeout of 480 s.
   foreach(vendor fastdds cyclonedds)
     uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 120000 --kill 8
                        --sample 3 --warmup 9 --settle 6 --limit 50 --by-role)
-    set_tests_properties(integration.soak_${vendor} PROPERTIES TIMEOUT 300 RESOURCE_LOCK domain219
+    set_tests_properties(integration.soak_${vendor} PROPERTIES TIMEOUT 480 RESOURCE_LOCK domain219
                          RUN_SERIAL TRUE)
   endforeach()
   # A full disk (tests/integration/disk_full.sh, docs/faults.md): a 48 MB tmpfs of
