@@ -2,8 +2,10 @@
 // of uavloc shares. Plain data; no I/O here (see map_io.h).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,8 @@ inline constexpr std::array<const char*, kNumActions> kMoveName = {"N", "NE", "E
                                                                    "S", "SW", "W", "NW"};
 inline bool IsDiagonal(int action) { return action % 2 == 1; }
 inline Cell Moved(Cell c, int action) { return {c.row + kMoveRow[action], c.col + kMoveCol[action]}; }
+// Moves between two cells with nothing in the way (the 8 moves): Chebyshev.
+inline int Chebyshev(Cell a, Cell b) { return std::max(std::abs(a.row - b.row), std::abs(a.col - b.col)); }
 
 // Free/obstacle occupancy. Out of bounds counts as obstacle.
 class Grid {

@@ -119,7 +119,7 @@ TEST(WorldTargets, AMovingTargetWalksOnFreeCellsSeededByScenarioAndEpisode) {
   for (Cell p : a) {
     // THEN every position is free and at most one move from the last
     EXPECT_TRUE(s.grid.IsFree(p));
-    EXPECT_LE(std::max(std::abs(p.row - prev.row), std::abs(p.col - prev.col)), 1);
+    EXPECT_LE(Chebyshev(p, prev), 1);
     moved += !(p == prev);
     seen.insert({p.row, p.col});
     prev = p;

@@ -145,8 +145,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
         const SensorReading& r = w.readings()[d];
         if (r.active && r.signal > 0 && res.first_heard < 0) {
           res.first_heard = w.step();
-          const Cell t = w.target_cells()[0];
-          res.heard_chebyshev = std::max(std::abs(r.position.row - t.row), std::abs(r.position.col - t.col));
+          res.heard_chebyshev = Chebyshev(r.position, w.target_cells()[0]);
         }
         views[e * drones + d].OnStep(r);
         if (!r.active) continue;  // crashed now or earlier: no move made

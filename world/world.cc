@@ -93,7 +93,7 @@ void World::Step(std::span<const int> actions) {
       if (crash && e < d) {
         ++kinds_.entered;
         const Cell from = before_[size_t(e)], me = before_[size_t(d)];
-        kinds_.entered_unseen += std::max(std::abs(from.row - me.row), std::abs(from.col - me.col)) > 1;
+        kinds_.entered_unseen += Chebyshev(from, me) > 1;
       }
     }
     if (crash) {

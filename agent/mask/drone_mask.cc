@@ -11,8 +11,6 @@
 namespace uavloc {
 namespace {
 
-int Chebyshev(Cell a, Cell b) { return std::max(std::abs(a.row - b.row), std::abs(a.col - b.col)); }
-
 // A possible crash is scored by its chance in 1/kUnit: a lower-id drone is
 // taken to pick each of its least risky moves alike (its logits are private).
 constexpr int kUnit = 100;

@@ -226,7 +226,7 @@ double RolloutSim::Simulate(int sample, std::span<const int> first) {
       const Cell p = world.positions()[size_t(k)];
       // A moving target has left its placement: Chebyshev moves to where it is.
       const int moves = env_->target_speed() > 0
-                            ? std::max(std::abs(p.row - now.row), std::abs(p.col - now.col))
+                            ? Chebyshev(p, now)
                             : dist[size_t(scenario_.grid.Index(p))];
       if (moves >= 0 && (nearest < 0 || moves < nearest)) nearest = moves;
     }
@@ -276,8 +276,8 @@ double RolloutSim::SweepCost(int sample, std::span<const int> first) {
           if (!found && d >= weak) continue;
           heard_[size_t(i)] = world.step();
           if (!found) {
-            const int chebyshev = std::max(std::abs(r - p.row), std::abs(c - p.col));
-            extra_[size_t(i)] = std::max(0.f, o.approach_offset() + o.approach_scale() * chebyshev);
+            extra_[size_t(i)] =
+                std::max(0.f, o.approach_offset() + o.approach_scale() * Chebyshev(p, {r, c}));
           }
           --unheard;
         }
