@@ -9,6 +9,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 namespace uavloc {
 namespace {
@@ -73,14 +74,14 @@ TEST(MapReplica, TakeDeltaReturnsChangedCellsWithAbsoluteValues) {
 
 // GIVEN a floor plan with two walls WHEN a replica is seeded with it THEN both
 // walls read as obstacles and no delta, not even a full one, carries them
-// (every drone holds the same plan); a wrongly sized plan changes nothing.
+// (every drone holds the same plan); a wrongly sized plan is refused, changing nothing.
 TEST(MapReplica, SeededWallsAreKnownButNotSent) {
   Grid plan(3, 4);
   plan.SetObstacle({0, 3}, true);
   plan.SetObstacle({2, 1}, true);
   MapReplica r;
   r.Reset(3, 4, 2, 0, 1);
-  r.SeedWalls(Grid(4, 4));
+  EXPECT_THROW(r.SeedWalls(Grid(4, 4)), std::invalid_argument);
   EXPECT_EQ(r.StateAt(3), kUnknown);
   r.SeedWalls(plan);
   EXPECT_EQ(r.State({0, 3}), kObstacle);

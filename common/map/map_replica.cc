@@ -99,7 +99,10 @@ void MapReplica::RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& o
 
 void MapReplica::SeedWalls(const Grid& walls) {
   // The union only, not the owner's layer: what deltas carry is what was sensed.
-  if (walls.rows() != rows_ || walls.cols() != cols_) return;
+  if (walls.rows() != rows_ || walls.cols() != cols_)
+    throw std::invalid_argument("MapReplica::SeedWalls: a " + std::to_string(walls.rows()) + " x " +
+                                std::to_string(walls.cols()) + " plan for a " +
+                                std::to_string(rows_) + " x " + std::to_string(cols_) + " map");
   for (int i = 0; i < walls.size(); ++i)
     if (walls.raw()[size_t(i)]) any_obstacle_[size_t(i)] = 1;
 }

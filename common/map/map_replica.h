@@ -117,7 +117,7 @@ class MapReplica {
   void RecordSensing(Cell c, const std::array<uint8_t, kNumActions>& obstacle);
   // A floor plan (uavloc eval --floor-plan): every wall of `walls` known from
   // the start. Not sent in deltas: every drone holds the same plan. Call
-  // after Reset; `walls` must have this replica's size.
+  // after Reset; a plan of another size than the map throws, changing nothing.
   void SeedWalls(const Grid& walls);
   // Records the owner's cell after episode step `step` (sent in every delta).
   void RecordPosition(Cell c, int32_t step);
