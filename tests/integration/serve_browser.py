@@ -189,12 +189,17 @@ def scenario(d, url, screenshot, status):
     _, t4 = status.state_progress()
     # Progress, not a fixed pause: under load (CI, 2 cores, both vendors' runs
     # side by side) a second and a half can fall inside one training update.
+    # Every state seen on the way must be "running" (wait_for retries what
+    # its predicate raises, so the states are checked after it).
+    seen = []
     def runs_on():
         state, t = status.state_progress()
-        if state != "running":
-            raise Failed(f"the world stopped after a refused pause: {state}, progress {t4} -> {t}")
-        return (state, t) if t > t4 else None
+        seen.append((state, t))
+        return (state, t) if state == "running" and t > t4 else None
     state, t5 = wait_for("world 0's progress growing after the refused pause", runs_on, 20, 0.5)
+    stopped = [x for x in seen if x[0] != "running"]
+    if stopped:
+        raise Failed(f"the world stopped after a refused pause: {stopped[0][0]}, progress {t4} -> {stopped[0][1]}")
     log(f"after the refused pause: world state {state}, progress {t4} -> {t5}")
 
     errors = js_errors(d)
