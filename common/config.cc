@@ -263,6 +263,16 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "learner.imitation_coef") +
                                 ": field learner.imitation_coef > 0 needs env.belief_inputs: true "
                                 "(allowed: imitation_coef 0, or belief_inputs true)");
+  const std::string& teacher = c.learner().imitation_teacher();
+  if (!teacher.empty() && teacher != "rollout")
+    throw std::invalid_argument(Locate(source, text, "learner.imitation_teacher") +
+                                ": field learner.imitation_teacher = '" + teacher +
+                                "' unknown (allowed: \"\" for the belief inputs' move, or "
+                                "\"rollout\")");
+  if (!teacher.empty() && c.learner().imitation_coef() <= 0)
+    throw std::invalid_argument(Locate(source, text, "learner.imitation_teacher") +
+                                ": field learner.imitation_teacher needs learner.imitation_coef "
+                                "> 0 (allowed: imitation_teacher \"\", or imitation_coef > 0)");
   if (c.learner().imitation_coef() > 0 && c.learner().imitation_env_steps() <= 0)
     throw std::invalid_argument(Locate(source, text, "learner.imitation_coef") +
                                 ": field learner.imitation_coef > 0 needs "

@@ -177,6 +177,24 @@ TEST(DroneAgent, OneDroneWithImitationEqualsInProcessTrainerBitForBit) {
   ExpectOneDroneEqualsInProcessTrainer(c);
 }
 
+// With a teacher that is no input (learner.imitation_teacher: the `rollout`
+// searcher, kept small): each view computes the labels from its own replica,
+// in the agent as in process, so the gradients still agree bit for bit and
+// the term has labels (ExpectOneDroneEqualsInProcessTrainer checks both).
+TEST(DroneAgent, OneDroneWithTheRolloutTeacherEqualsInProcessTrainerBitForBit) {
+  proto::Config c = TinyConfig(1);
+  c.mutable_env()->set_coverage_inputs(true);
+  c.mutable_env()->set_belief_inputs(true);
+  c.mutable_learner()->set_imitation_coef(1.f);
+  c.mutable_learner()->set_imitation_env_steps(3 * 16 * 4);
+  c.mutable_learner()->set_imitation_teacher("rollout");
+  auto* r = c.mutable_env()->mutable_rollout();
+  r->set_samples(2), r->set_horizon(6), r->set_sweep_horizon(8), r->set_wall_samples(1);
+  ValidateConfig(c, "rollout teacher");
+  ASSERT_TRUE(UpdateHyper(c, 0).teacher_labels);
+  ExpectOneDroneEqualsInProcessTrainer(c);
+}
+
 // The replicas of the in-process DeltaExchange, fed the same world readings.
 class ReferenceViews {
  public:

@@ -169,5 +169,63 @@ TEST(Imitation, CoefficientDecaysLinearlyOverImitationEnvSteps) {
   EXPECT_EQ(UpdateHyper(off, 0).imitation_coef, 0.f);
 }
 
+// GIVEN teacher labels beside the observation (learner.imitation_teacher)
+// THEN TeacherMove reads them, not the columns, and refuses padding, missing
+// and blocked labels; and the loss of labels equal to the columns' one-hots
+// is the loss of the columns, bit for bit.
+TEST(Imitation, LabelsBesideTheObservationActAsTheTeacherColumns) {
+  Fixture f;
+  SequenceBatch& b = f.b;
+  const PpoHyper cols{.imitation_coef = 0.7f, .teacher_obs_col = kCol};
+  PpoHyper labels = cols;
+  labels.teacher_labels = true;
+  for (int i = 0; i < b.rows(); ++i) b.teacher(i) = TeacherAction(b, i, kCol);
+  for (int i = 0; i < b.rows(); ++i) EXPECT_EQ(TeacherMove(b, i, labels), b.teacher(i)) << i;
+  std::vector<float> g_cols, g_labels;
+  const LossStats a = f.Loss(cols, &g_cols), l = f.Loss(labels, &g_labels);
+  EXPECT_EQ(a.n_labelled, l.n_labelled);
+  EXPECT_EQ(a.imitation_loss, l.imitation_loss);
+  EXPECT_EQ(0, std::memcmp(g_cols.data(), g_labels.data(), g_cols.size() * sizeof(float)));
+  // The labels win over the columns, and only open moves of valid rows count.
+  b.obs.row(0).setZero();
+  b.obs(0, kCol + 2) = 1;  // the columns say E
+  b.teacher(0) = 6;        // the label says W
+  EXPECT_EQ(TeacherMove(b, 0, labels), 6);
+  EXPECT_EQ(TeacherMove(b, 0, cols), 2);
+  b.obs(0, 6) = 1;  // an obstacle at W
+  EXPECT_EQ(TeacherMove(b, 0, labels), -1);
+  b.teacher(0) = -1;
+  EXPECT_EQ(TeacherMove(b, 0, labels), -1);
+  b.teacher(1) = 0, b.mask(1) = 0;
+  EXPECT_EQ(TeacherMove(b, 1, labels), -1);
+}
+
+// learner.imitation_teacher: "" or "rollout", only with the term on; it
+// switches UpdateHyper to the labels.
+TEST(Imitation, TeacherOptionIsValidatedAndSelectsTheLabels) {
+  const std::vector<std::string> on = {"env.coverage_inputs=true", "env.belief_inputs=true",
+                                       "learner.imitation_coef=1",
+                                       "learner.imitation_env_steps=1000"};
+  auto with = [&](std::vector<std::string> extra, bool imitation = true) {
+    std::vector<std::string> all = imitation ? on : std::vector<std::string>{};
+    all.insert(all.end(), extra.begin(), extra.end());
+    return LoadConfig("", all);
+  };
+  EXPECT_FALSE(UpdateHyper(with({}), 0).teacher_labels);
+  const PpoHyper h = UpdateHyper(with({"learner.imitation_teacher=rollout"}), 0);
+  EXPECT_TRUE(h.teacher_labels);
+  EXPECT_FLOAT_EQ(h.imitation_coef, 1.f);
+  auto refused = [&](std::vector<std::string> extra, bool imitation, const std::string& want) {
+    try {
+      with(extra, imitation);
+      ADD_FAILURE() << "expected an error naming " << want;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  };
+  refused({"learner.imitation_teacher=oracle"}, true, "learner.imitation_teacher = 'oracle' unknown");
+  refused({"learner.imitation_teacher=rollout"}, false, "needs learner.imitation_coef > 0");
+}
+
 }  // namespace
 }  // namespace uavloc::nn

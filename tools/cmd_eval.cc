@@ -148,7 +148,7 @@ int RunEval(int argc, char** argv) {
                "also print the steps before the first hearing (s > 0) and after it");
   app.add_flag("--floor-plan", floor_plan,
                "every drone's map replica starts with the scenario's walls (what a floor plan "
-               "would give; in-process only)");
+               "would give; in-process only): the same as --set env.floor_plan=true");
   app.add_flag("--delta-stats", delta_stats,
                "also print MapDelta bytes per drone and tick and drone-drone crashes");
   app.add_option("--config", config_path, "experiment config (text-format proto)");
@@ -182,6 +182,7 @@ int RunEval(int argc, char** argv) {
     std::cerr << "--policy best (" << task << ", " << drones << " drones): " << spec
               << " with --config " << config_path << "\n";
   }
+  if (floor_plan) sets.push_back("env.floor_plan=true");
   const proto::Config config =
       ResolveEvalConfig(config_path, sets, PolicyFiles(policy_specs), force_config);
   if (drones == 0) drones = std::max(1, config.topology().drones_per_world());
@@ -196,7 +197,7 @@ int RunEval(int argc, char** argv) {
   std::vector<EvalReport> reports;
   for (auto& policy : policies) {
     reports.push_back(Evaluate(*policy, scenarios, drones, config.env(), !render_dir.empty(),
-                               ProgressLine("eval " + policy->name()), floor_plan));
+                               ProgressLine("eval " + policy->name())));
   }
   if (!render_dir.empty()) RenderEpisodes(render_dir, scenarios, reports[0], config.env());
 

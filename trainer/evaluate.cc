@@ -53,7 +53,7 @@ void CountLinks(const LinkModel& links, const World& w, std::span<const DroneVie
 
 EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int drones,
                     const proto::EnvConfig& env, bool record_paths,
-                    const EvalProgress& progress, bool floor_plan) {
+                    const EvalProgress& progress) {
   if (drones < 1) throw std::invalid_argument("Evaluate: drones must be >= 1");
   const int envs = int(scenarios.size());
   const int rows = envs * drones;
@@ -106,7 +106,7 @@ EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int 
     for (int d = 0; d < drones; ++d) {
       const SensorReading& r = worlds[e].readings()[d];
       views[e * drones + d].OnReset(r, drones, d);
-      if (floor_plan) views[e * drones + d].replica().SeedWalls(s.grid);
+      if (env.floor_plan()) views[e * drones + d].replica().SeedWalls(s.grid);
       visited[e][s.grid.Index(r.position)] = 1;
       if (record_paths) res.paths[d].push_back(r.position);
     }

@@ -19,11 +19,10 @@ namespace uavloc {
 using EvalProgress = std::function<void(int finished, int total)>;
 
 // All scenarios run as one batch (one env each), without auto-reset.
-// floor_plan: each drone's replica starts with the scenario's walls (a
-// what-if for users with a floor plan; in-process only, docs/rollout.md).
+// env.floor_plan: each drone's replica starts with the scenario's walls.
 EvalReport Evaluate(Policy& policy, const std::vector<Scenario>& scenarios, int drones,
                     const proto::EnvConfig& env, bool record_paths = false,
-                    const EvalProgress& progress = {}, bool floor_plan = false);
+                    const EvalProgress& progress = {});
 
 // The scenarios a training run evaluates on: `suite` (a name or path; empty =
 // the config's eval.suite) as `uavloc eval --drones N` loads it for the

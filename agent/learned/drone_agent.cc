@@ -71,7 +71,12 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
   Require(mode != AgentMode::kTrain || config.learner().minibatches() <= seqs,
           "learner.minibatches = " + std::to_string(config.learner().minibatches()) +
               " exceeds the " + std::to_string(seqs) + " sequences of one drone's rollout");
-  views_.assign(size_t(envs), DroneView(config.env(), NeighbourInputs(config)));
+  Require(!config.env().floor_plan(),
+          "env.floor_plan: the DDS runtime has no floor plan (the world sends none); use "
+          "`uavloc train` / `uavloc eval` in process (allowed: floor_plan false)");
+  DroneView view(config.env(), NeighbourInputs(config));
+  if (mode == AgentMode::kTrain) view.SetTeacher(config.learner().imitation_teacher());
+  views_.assign(size_t(envs), view);  // copies remake their searchers
   started_.assign(size_t(envs), 0);
   std::fill(drone_steps_.valid().begin(), drone_steps_.valid().end(), 0);  // until followed
   done_.assign(size_t(envs), 0);

@@ -31,6 +31,7 @@ DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_di
   terminal_.assign(size_t(rows), 0);
   truncated_.assign(size_t(rows), 0);
   actions_.assign(size_t(rows), 0);
+  teacher_.assign(size_t(rows), -1);
 }
 
 void DroneSteps::ResetState(const nn::NetConfig& net) {
@@ -87,7 +88,10 @@ void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* roll
     }
     actions_[size_t(r)] = a;
     if (mask_ != DroneMask::kOff && valid_[r]) actions_[size_t(r)] = ShieldMove(l, risk_[r], a);
-    if (record) rollout->StoreAction(t, r, a, logp, values_[r]);
+    if (record) {
+      rollout->StoreAction(t, r, a, logp, values_[r]);
+      rollout->StoreTeacher(t, r, valid_[r] ? teacher_[size_t(r)] : -1);
+    }
   }
 }
 
@@ -107,6 +111,7 @@ void DroneSteps::Reward(int r, DroneView& view, const SensorReading& f) {
 
 void DroneSteps::Continue(int r, DroneView& view, const SensorReading& f) {
   view.Observe(f, Row(obs_, r));
+  teacher_[size_t(r)] = view.teacher_move();
   if (mask_ != DroneMask::kOff) risk_[r] = MoveRisks(f, view.replica(), mask_);
   start_[r] = 0;
   valid_[r] = f.active;
@@ -118,6 +123,7 @@ void DroneSteps::Final(int r, DroneView& view, const SensorReading& f) {
 
 void DroneSteps::Start(int r, DroneView& view, const SensorReading& first) {
   view.Observe(first, Row(obs_, r));
+  teacher_[size_t(r)] = view.teacher_move();
   if (mask_ != DroneMask::kOff) risk_[r] = MoveRisks(first, view.replica(), mask_);
   start_[r] = 1;
   valid_[r] = 1;
@@ -179,6 +185,7 @@ nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps) {
   nn::PpoHyper h = nn::PpoHyperFromProto(l);
   if (l.imitation_coef() <= 0) return h;  // the option is off: no labels read
   h.teacher_obs_col = BeliefObsOffset(InputGroupsOf(config));
+  h.teacher_labels = !l.imitation_teacher().empty();  // the views' teacher, not the inputs
   if (l.imitate_joint_plan()) h.teacher_obs_col += kBeliefObsDim;  // the joint belief inputs
   if (l.imitation_env_steps() > 0 && env_steps < l.imitation_env_steps()) {
     const double left =

@@ -119,6 +119,7 @@ class DroneSteps {
   DroneMask mask_;
   std::vector<MoveRisk> risk_;  // [row]: MoveRisks of the row's last reading
   std::vector<int> actions_;
+  std::vector<int32_t> teacher_;  // [row]: the view's teacher move for obs_ (-1 = none)
   nn::MatX<float> logits_;
   nn::VecX<float> values_;
   // Act's parts: rows PartRange(rows, parts, p), each with its own buffers.
@@ -158,7 +159,8 @@ struct GradientScratch {
 // the imitation coefficient of that point of its linear schedule,
 //   learner.imitation_coef * max(0, 1 - env_steps / learner.imitation_env_steps)
 // (full at the first update, 0 from imitation_env_steps on; the statistics
-// go on after that). Without the option no label is read: no work added.
+// go on after that). With learner.imitation_teacher the teacher is the views'
+// (DroneView::SetTeacher), stored by Act as the rollout's labels. Without the option no label is read: no work added.
 nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps);
 
 // The PPO gradient of round k of an update over `rollout`: epoch k /

@@ -16,6 +16,7 @@ Rollout::Rollout(int steps, int rows, int seq_len, int obs_dim, const nn::NetCon
   adv_.assign(n, 0.f);
   ret_.assign(n, 0.f);
   action_.assign(n, 0);
+  teacher_.assign(n, -1);
   valid_.assign(n, 0);
   start_.assign(n, 0);
   terminal_.assign(n, 0);
@@ -113,6 +114,7 @@ void Rollout::Gather(const std::vector<int32_t>& order, int begin, int end,
       batch->mask[dst] = valid_[src] ? 1.f : 0.f;
       batch->episode_start[dst] = start_[src] ? 1.f : 0.f;
       batch->actions[dst] = action_[src];
+      batch->teacher[dst] = teacher_[src];
       batch->old_logp[dst] = logp_[src];
       batch->old_values[dst] = value_[src];
       batch->advantages[dst] = adv_[src];

@@ -55,6 +55,9 @@ class Rollout {
     const size_t i = size_t(t) * rows_ + r;
     action_[i] = action, logp_[i] = logp, value_[i] = value;
   }
+  // The imitation teacher's move for the observation of step t in row r, -1
+  // = none (learner.imitation_teacher: a label, never an input).
+  void StoreTeacher(int t, int r, int32_t move) { teacher_[size_t(t) * rows_ + r] = move; }
 
   // GAE(gamma, lambda); `last_value[r]` = V of the observation after the rollout.
   void ComputeAdvantages(const float* last_value, float gamma, float lambda);
@@ -73,7 +76,7 @@ class Rollout {
   int steps_, rows_, seq_len_, obs_dim_;
   nn::NetConfig net_;
   std::vector<float> obs_, logp_, value_, reward_, bootstrap_, adv_, ret_;
-  std::vector<int32_t> action_;
+  std::vector<int32_t> action_, teacher_;
   std::vector<uint8_t> valid_, start_, terminal_, truncated_;
   // [chunk][state component] matrices, rows x hidden.
   std::vector<nn::RecurrentState> chunk_state_;

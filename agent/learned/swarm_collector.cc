@@ -21,7 +21,9 @@ SwarmCollector::SwarmCollector(const proto::Config& config, int envs, uint64_t w
       obs_dim_(ObsDim(config)),
       world_(config.env(), envs, drones_, world_seed, MakeTrainSource(config.env(), world_seed)),
       steps_(config.learner(), rows_, obs_dim_, DroneMaskOf(config.env()), pool) {
-  views_.assign(size_t(rows_), DroneView(config.env(), NeighbourInputs(config)));
+  DroneView view(config.env(), NeighbourInputs(config));
+  view.SetTeacher(config.learner().imitation_teacher());
+  views_.assign(size_t(rows_), view);  // copies remake their searchers
   exchange_.reserve(size_t(envs));
   for (int e = 0; e < envs; ++e) {
     exchange_.emplace_back(config.env(), drones_);
@@ -35,7 +37,10 @@ void SwarmCollector::ResetState(const nn::NetConfig& net) { steps_.ResetState(ne
 
 void SwarmCollector::StartEpisode(int e) {
   auto views = std::span(views_).subspan(size_t(e) * drones_, drones_);
-  for (int d = 0; d < drones_; ++d) views[d].OnReset(world_.Current(e, d), drones_, d);
+  for (int d = 0; d < drones_; ++d) {
+    views[d].OnReset(world_.Current(e, d), drones_, d);
+    if (config_.env().floor_plan()) views[d].replica().SeedWalls(world_.world(e).scenario().grid);
+  }
   exchange_[e].Exchange(0, views, exchange_rng_[e]);
   for (int d = 0; d < drones_; ++d) steps_.Start(e * drones_ + d, views[d], world_.Current(e, d));
 }

@@ -113,6 +113,17 @@ class DroneView {
   int obs_dim() const { return ObsDim(inputs_); }
   bool coverage_inputs() const { return inputs_.coverage; }
   bool belief_inputs() const { return inputs_.belief; }
+  // The imitation teacher (learner.imitation_teacher; "" = none): a searcher
+  // made by MakeBaselinePolicy(name, env, env.rollout.seed) that decides, at
+  // every Observe with belief inputs, from this view's replica and readings
+  // exactly as the belief inputs' searcher does (for a swarm: this drone's
+  // move of its plan for all, JointMove). Its move is teacher_move(), a label
+  // beside the observation and never an input. Throws std::invalid_argument
+  // for an unknown name, or without belief inputs.
+  void SetTeacher(const std::string& name);
+  // The teacher's move for the last Observe's reading, -1 without a teacher
+  // or when the drone did not decide.
+  int teacher_move() const { return searcher_.teacher_move; }
   // Whether this drone hears `peer`'s MapDelta of the step of its last
   // reading (OnReset / OnStep): always with env.links off, else that
   // reading's SensorReading::heard bit — the one rule of the in-process
@@ -151,6 +162,10 @@ class DroneView {
     // The joint plan's searcher beside the solo one (env.joint_belief_inputs;
     // null otherwise): its own instance, as a searcher keeps per-episode state.
     std::unique_ptr<Policy> joint_policy;
+    // The imitation teacher (SetTeacher; null without one) and its last move.
+    std::string teacher_name;
+    std::unique_ptr<Policy> teacher;
+    mutable int teacher_move = -1;
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added
     std::vector<SensorReading> peers;      // their readings, handed to the searcher
@@ -158,6 +173,7 @@ class DroneView {
     std::vector<SensorReading> placed;
     std::vector<DroneContext> swarm;
     std::vector<int> moves;
+    std::unique_ptr<Policy> MakeTeacher() const;
     Searcher() = default;
     Searcher(const Searcher& o);
     Searcher& operator=(const Searcher& o);

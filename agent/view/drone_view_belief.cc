@@ -13,19 +13,42 @@ std::unique_ptr<Policy> DroneView::MakeSearcher(const proto::EnvConfig& env) {
   return env.input_searcher() == "bayes" ? MakeBayesPolicy(env, 0) : MakeBeliefPolicy(env, 0);
 }
 
+std::unique_ptr<Policy> DroneView::Searcher::MakeTeacher() const {
+  if (teacher_name.empty()) return nullptr;
+  std::unique_ptr<Policy> p = MakeBaselinePolicy(teacher_name, env, env.rollout().seed());
+  if (!p)
+    throw std::invalid_argument("DroneView: imitation teacher '" + teacher_name +
+                                "' unknown (allowed: a searcher name, e.g. rollout)");
+  return p;
+}
+
 DroneView::Searcher::Searcher(const Searcher& o)
     : env(o.env),
       policy(o.policy ? MakeSearcher(o.env) : nullptr),
-      joint_policy(o.joint_policy ? MakeSearcher(o.env) : nullptr) {}
+      joint_policy(o.joint_policy ? MakeSearcher(o.env) : nullptr),
+      teacher_name(o.teacher_name),
+      teacher(MakeTeacher()) {}
 
 DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
   if (this != &o) {
     env = o.env;
     policy = o.policy ? MakeSearcher(o.env) : nullptr;
     joint_policy = o.joint_policy ? MakeSearcher(o.env) : nullptr;
+    teacher_name = o.teacher_name;
+    teacher = MakeTeacher();
+    teacher_move = -1;
     episode_start = true;
   }
   return *this;
+}
+
+void DroneView::SetTeacher(const std::string& name) {
+  if (!name.empty() && !inputs_.belief)
+    throw std::invalid_argument("DroneView: the imitation teacher '" + name +
+                                "' needs belief inputs (env.belief_inputs: true)");
+  searcher_.teacher_name = name;
+  searcher_.teacher = searcher_.MakeTeacher();
+  searcher_.teacher_move = -1;
 }
 
 // Called once per reading (Observe's contract): the searcher adds the reading
@@ -34,6 +57,7 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
                             std::span<float> joint) const {
   std::fill(solo.begin(), solo.end(), 0.f);
   std::fill(joint.begin(), joint.end(), 0.f);
+  searcher_.teacher_move = -1;
   DroneContext ctx;
   ctx.reading = &r;
   ctx.replica = &replica_;
@@ -57,6 +81,13 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
     if (action >= 0 && size_t(action) < out.size()) out[size_t(action)] = 1.f;
   };
   const bool swarm = replica_.drones() > 1;
+  if (searcher_.teacher) {
+    if (swarm) {
+      searcher_.teacher_move = JointMove(ctx, *searcher_.teacher);
+    } else {
+      searcher_.teacher->Act(1, 1, std::span(&ctx, 1), std::span(&searcher_.teacher_move, 1));
+    }
+  }
   if (searcher_.env.input_searcher_joint() && swarm) {
     mark(solo, JointMove(ctx, *searcher_.policy));
     return;

@@ -47,7 +47,7 @@ void ValidateBatch(const NetConfig& config, const SequenceBatchT<S>& b) {
 constexpr int kTeacherMoves = 8;  // one belief input per move, in action order
 
 void RequireTeacherColumns(const PpoHyper& hp, Eigen::Index obs_dim, int actions) {
-  if (hp.teacher_obs_col < 0) return;
+  if (hp.teacher_obs_col < 0 || hp.teacher_labels) return;
   if (hp.teacher_obs_col + kTeacherMoves > obs_dim || actions != kTeacherMoves) {
     throw std::invalid_argument("PpoHyper.teacher_obs_col = " + std::to_string(hp.teacher_obs_col) +
                                 " with " + std::to_string(obs_dim) + " inputs and " +
@@ -124,13 +124,13 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const Min
 template <typename S>
 void ImitationTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const MinibatchNorm& norm,
                     PpoWorkspaceT<S>* ws, LossStats* st) {
-  if (hp.teacher_obs_col < 0 || norm.n_labelled == 0) return;
+  if ((hp.teacher_obs_col < 0 && !hp.teacher_labels) || norm.n_labelled == 0) return;
   const bool train = hp.imitation_coef > 0;
   const S g = S(hp.imitation_coef) / S(norm.n_labelled);
   const Eigen::Index num_actions = ws->logp.cols();
   double nll = 0, agree = 0;
   for (Eigen::Index i = 0; i < b.rows(); ++i) {
-    const int a = TeacherAction(b, i, hp.teacher_obs_col);
+    const int a = TeacherMove(b, i, hp);
     if (a < 0) continue;
     ++st->n_labelled;
     nll -= ws->logp(i, a);
@@ -162,6 +162,16 @@ int TeacherAction(const SequenceBatchT<S>& b, Eigen::Index i, int col) {
 }
 
 template <typename S>
+int TeacherMove(const SequenceBatchT<S>& b, Eigen::Index i, const PpoHyper& hp) {
+  if (!hp.teacher_labels) return TeacherAction(b, i, hp.teacher_obs_col);
+  if (b.mask(i) == S(0) || i >= b.teacher.size()) return -1;
+  const int a = b.teacher(i);
+  if (a < 0 || a >= kTeacherMoves) return -1;
+  const auto blocked = BlockedMoves([&](int k) { return double(b.obs(i, k)); });
+  return blocked[size_t(a)] ? -1 : a;
+}
+
+template <typename S>
 MinibatchNorm MinibatchNormOf(std::span<const SequenceBatchT<S>* const> parts, const PpoHyper& hp) {
   MinibatchNorm out;
   double adv_mean = 0, adv_m2 = 0;
@@ -171,7 +181,7 @@ MinibatchNorm MinibatchNormOf(std::span<const SequenceBatchT<S>* const> parts, c
       if (b->mask(i) == S(0)) continue;
       ++out.n_valid;
       adv_mean += b->advantages(i);
-      out.n_labelled += TeacherAction(*b, i, hp.teacher_obs_col) >= 0 ? 1 : 0;
+      out.n_labelled += TeacherMove(*b, i, hp) >= 0 ? 1 : 0;
     }
   }
   if (out.n_valid == 0) return out;
@@ -204,6 +214,7 @@ void SequenceBatchT<S>::Resize(const NetConfig& config, int n, int len) {
   critic_h0.setZero(n, critic);
   critic_c0.setZero(n, critic);
   actions.setZero(r);
+  teacher.setConstant(r, -1);
   old_logp.setZero(r);
   old_values.setZero(r);
   advantages.setZero(r);
@@ -295,7 +306,8 @@ LossStats ComputePpoGradient(const NetworkT<S>& net, const SequenceBatchT<S>& b,
                                            const MinibatchNorm*);                        \
   template MinibatchNorm MinibatchNormOf<S>(std::span<const SequenceBatchT<S>* const>,   \
                                             const PpoHyper&);                            \
-  template int TeacherAction<S>(const SequenceBatchT<S>&, Eigen::Index, int);
+  template int TeacherAction<S>(const SequenceBatchT<S>&, Eigen::Index, int);            \
+  template int TeacherMove<S>(const SequenceBatchT<S>&, Eigen::Index, const PpoHyper&);
 UAVLOC_INSTANTIATE(float)
 UAVLOC_INSTANTIATE(double)
 #undef UAVLOC_INSTANTIATE

@@ -17,9 +17,10 @@
 // labels the states it visits):
 //   + imitation_coef * mean over labelled samples of -log pi(teacher | obs)
 // with the teacher's move read from the sample's observation (the one-hot of
-// the belief inputs' searcher at teacher_obs_col, agent/view/drone_view.h). A
-// valid sample is labelled when that slice is not all 0 (the drone decided)
-// and its move is not one the obstacle flags block (masking would give it
+// the belief inputs' searcher at teacher_obs_col, agent/view/drone_view.h),
+// or with teacher_labels from the batch's `teacher` labels (a teacher that is
+// no input: learner.imitation_teacher). A valid sample is labelled when that
+// slice is not all 0 (the drone decided) or its label is >= 0, and its move is not one the obstacle flags block (masking would give it
 // log-probability -1e9; without masking it is a crash, never worth copying).
 // The value head and the PPO terms are unchanged.
 // Thread safety: reentrant; each thread needs its own workspace.
@@ -43,6 +44,7 @@ struct SequenceBatchT {
   MatX<S> h0, c0;                // n_seq x H: state before step 0 (recurrent only)
   MatX<S> critic_h0, critic_c0;  // n_seq x H, separate_critic_lstm only
   Eigen::VectorXi actions;       // in [0, actions) where mask != 0; any value elsewhere
+  Eigen::VectorXi teacher;       // the teacher's move, -1 = none (PpoHyper::teacher_labels)
   VecX<S> old_logp, old_values, advantages, returns;
   int rows() const { return n_seq * seq_len; }
   // Shapes every field for `config` (zero-filled); keeps buffers of equal size.
@@ -62,6 +64,9 @@ struct PpoHyper {
   // gradient is bit-identical to the one without a column.
   float imitation_coef = 0.0f;
   int teacher_obs_col = -1;
+  // The teacher's moves are the batch's `teacher` labels, not obs columns
+  // (teacher_obs_col is then ignored).
+  bool teacher_labels = false;
 };
 // The learner's fields; imitation_coef and teacher_obs_col stay 0 and -1:
 // they depend on the run's progress and inputs (agent/learned/drone_steps.h UpdateHyper).
@@ -105,6 +110,11 @@ struct LossStats {
 // teacher_obs_col < 0. The first maximum of the slice, as Eigen's maxCoeff.
 template <typename S>
 int TeacherAction(const SequenceBatchT<S>& batch, Eigen::Index i, int teacher_obs_col);
+// The teacher's move of row i as `hyper` says where it is: the batch's label
+// with hyper.teacher_labels (-1 for padding, no label or a blocked move),
+// else TeacherAction at hyper.teacher_obs_col.
+template <typename S>
+int TeacherMove(const SequenceBatchT<S>& batch, Eigen::Index i, const PpoHyper& hyper);
 
 // Buffers of one forward + backward pass, sized at the first call and reused.
 template <typename S>
