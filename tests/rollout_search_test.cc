@@ -246,5 +246,40 @@ TEST(RolloutSearch, SweepOnlyLeavesTheApproachToItsBase) {
   }
 }
 
+// GIVEN rooms known from a floor plan (env.floor_plan), WHEN rollout flies
+// without the sweep shortcut (every placement flown to its end), THEN every
+// episode still succeeds without a crash, and some path differs from the
+// shortcut's: the option really changes how sweeps are priced. And the plan
+// itself changes what belief does (it plans around walls it never sensed).
+TEST(RolloutSearch, WithoutTheSweepShortcutPlacementsAreFlownToTheEnd) {
+  proto::EnvConfig env = Env();
+  env.set_floor_plan(true);
+  env.mutable_rollout()->set_samples(4);
+  env.mutable_rollout()->set_horizon(60);
+  env.mutable_rollout()->set_min_gain(0);
+  env.mutable_rollout()->set_unknown_wall_rate(0);
+  std::vector<std::vector<std::vector<Cell>>> paths;
+  for (bool shortcut : {true, false}) {
+    env.mutable_rollout()->set_sweep_shortcut(shortcut);
+    auto rollout = MakeBaselinePolicy("rollout", env, 5);
+    const EvalReport r = Evaluate(*rollout, RoomsWithTargets(), 1, env, true);
+    EXPECT_EQ(r.overall.success_rate, 1.0) << "shortcut " << shortcut;
+    EXPECT_EQ(r.overall.crashes_per_episode, 0.0) << "shortcut " << shortcut;
+    for (const EpisodeResult& e : r.episodes) paths.push_back(e.paths);
+  }
+  int differ = 0;
+  for (size_t i = 0; i < paths.size() / 2; ++i) differ += paths[i] != paths[i + paths.size() / 2];
+  EXPECT_GT(differ, 0) << "the shortcut changed no path";
+  proto::EnvConfig no_plan = env;
+  no_plan.set_floor_plan(false);
+  auto belief = MakeBaselinePolicy("belief", env, 5);
+  const EvalReport with = Evaluate(*belief, RoomsWithTargets(), 1, env, true);
+  const EvalReport without = Evaluate(*belief, RoomsWithTargets(), 1, no_plan, true);
+  int plan_differ = 0;
+  for (size_t i = 0; i < with.episodes.size(); ++i)
+    plan_differ += with.episodes[i].paths != without.episodes[i].paths;
+  EXPECT_GT(plan_differ, 0) << "the floor plan changed no path of belief";
+}
+
 }  // namespace
 }  // namespace uavloc

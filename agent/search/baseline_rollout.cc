@@ -186,9 +186,10 @@ void RolloutPolicy::Decide(EnvMemory& m, std::span<const DroneContext> env_ctx,
     w.cells.push_back(env_ctx[d].reading->position);
     if (!env_ctx[d].plan_only) last_own = d;
   }
-  const bool sweep = !env_.radio().enabled() && env_.targets() == 1 &&
-                     env_.target_speed() == 0 && !m.posterior.HasRing();
-  if (!sweep && env_.rollout().sweep_only()) return;  // the base's moves stand
+  const bool sweeping = !env_.radio().enabled() && env_.targets() == 1 &&
+                        env_.target_speed() == 0 && !m.posterior.HasRing();
+  if (!sweeping && env_.rollout().sweep_only()) return;  // the base's moves stand
+  const bool sweep = sweeping && env_.rollout().sweep_shortcut();
   const int targets = std::max(1, env_.targets() - m.found);
   // The drawn buildings: new ones at every decision (env.rollout.redraw_walls),
   // or one set per episode.
