@@ -195,6 +195,19 @@ TEST(DroneAgent, OneDroneWithTheRolloutTeacherEqualsInProcessTrainerBitForBit) {
   ExpectOneDroneEqualsInProcessTrainer(c);
 }
 
+// env.floor_plan is in-process only: the world sends the agents no plan, so
+// an agent refuses it at construction, naming the field.
+TEST(DroneAgent, RefusesAFloorPlan) {
+  proto::Config c = TinyConfig(1);
+  c.mutable_env()->set_floor_plan(true);
+  try {
+    DroneAgent agent(c, 0, 0, 1, 4, AgentMode::kTrain, c.seed(), 99);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("env.floor_plan"), std::string::npos) << e.what();
+  }
+}
+
 // The replicas of the in-process DeltaExchange, fed the same world readings.
 class ReferenceViews {
  public:
