@@ -223,7 +223,8 @@ TEST(Imitation, TeacherOptionIsValidatedAndSelectsTheLabels) {
       EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
     }
   };
-  refused({"learner.imitation_teacher=oracle"}, true, "learner.imitation_teacher = 'oracle' unknown");
+  refused({"learner.imitation_teacher=oracle"}, true,
+          "learner.imitation_teacher = 'oracle' unknown");
   refused({"learner.imitation_teacher=rollout"}, false, "needs learner.imitation_coef > 0");
 }
 

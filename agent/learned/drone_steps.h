@@ -160,7 +160,8 @@ struct GradientScratch {
 //   learner.imitation_coef * max(0, 1 - env_steps / learner.imitation_env_steps)
 // (full at the first update, 0 from imitation_env_steps on; the statistics
 // go on after that). With learner.imitation_teacher the teacher is the views'
-// (DroneView::SetTeacher), stored by Act as the rollout's labels. Without the option no label is read: no work added.
+// (DroneView::SetTeacher), stored by Act as the rollout's labels. Without the
+// option no label is read: no work added.
 nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps);
 
 // The PPO gradient of round k of an update over `rollout`: epoch k /

@@ -20,8 +20,9 @@
 // the belief inputs' searcher at teacher_obs_col, agent/view/drone_view.h),
 // or with teacher_labels from the batch's `teacher` labels (a teacher that is
 // no input: learner.imitation_teacher). A valid sample is labelled when that
-// slice is not all 0 (the drone decided) or its label is >= 0, and its move is not one the obstacle flags block (masking would give it
-// log-probability -1e9; without masking it is a crash, never worth copying).
+// slice is not all 0 (the drone decided) or its label is >= 0, and its move
+// is not one the obstacle flags block (masking would give it log-probability
+// -1e9; without masking it is a crash, never worth copying).
 // The value head and the PPO terms are unchanged.
 // Thread safety: reentrant; each thread needs its own workspace.
 #pragma once
