@@ -125,7 +125,7 @@ int RunEval(int argc, char** argv) {
   int drones = 0, placements = 10, limit = 0;
   int64_t seed = -1;
   bool json = false, delta_stats = false, force_config = false, timing = false, phases = false,
-       floor_plan = false;
+       floor_plan = false, episodes = false;
   app.add_option("--policy", policy_specs,
                  std::string("baselines (") + kBaselineNames +
                      ") and/or checkpoint / policy files; one table row each; `best`: the "
@@ -142,6 +142,9 @@ int RunEval(int argc, char** argv) {
   app.add_option("--drones", drones, "drones per env (default: config topology.drones_per_world)")
       ->check(CLI::Range(1, kMaxDronesPerWorld));
   app.add_flag("--json", json, "print one JSON object instead of the table");
+  app.add_flag("--episodes", episodes,
+               "with --json: also every episode's result (\"episode_results\"), e.g. for "
+               "paired comparisons of two policies on the same scenarios");
   app.add_flag("--timing", timing,
                "also print the wall time per decision per drone inside the policy");
   app.add_flag("--phases", phases,
@@ -204,7 +207,8 @@ int RunEval(int argc, char** argv) {
   std::string maps_joined;
   for (const auto& m : maps) maps_joined += (maps_joined.empty() ? "" : ",") + m;
   if (json) {
-    for (const EvalReport& report : reports) std::cout << EvalReportJson(report, maps_joined) << "\n";
+    for (const EvalReport& report : reports)
+      std::cout << EvalReportJson(report, maps_joined, episodes) << "\n";
   } else {
     std::cout << "maps: " << maps_joined << "\n" << FormatEvalTable(reports);
     for (const EvalReport& report : reports)
