@@ -197,6 +197,12 @@ TEST(Evaluate, ReportTableAndJsonCarryTheMetrics) {
   }
   EXPECT_EQ(json.front(), '{');
   EXPECT_EQ(json.back(), '}');
+  // With episodes (`uavloc eval --json --episodes`): each one's result, for
+  // paired comparisons on the same scenarios.
+  EXPECT_EQ(json.find("episode_results\":[{"), std::string::npos) << json;
+  const std::string with = EvalReportJson(r, "corridor", true);
+  EXPECT_NE(with.find("\"episode_results\":[{\"scenario\":\"a_corridor\""), std::string::npos) << with;
+  EXPECT_NE(with.find("\"steps\":8"), std::string::npos) << with;
 }
 
 }  // namespace
