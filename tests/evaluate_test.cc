@@ -201,7 +201,8 @@ TEST(Evaluate, ReportTableAndJsonCarryTheMetrics) {
   // paired comparisons on the same scenarios.
   EXPECT_EQ(json.find("episode_results\":[{"), std::string::npos) << json;
   const std::string with = EvalReportJson(r, "corridor", true);
-  EXPECT_NE(with.find("\"episode_results\":[{\"scenario\":\"a_corridor\""), std::string::npos) << with;
+  EXPECT_NE(with.find("\"episode_results\":[{\"scenario\":\"a_corridor\""), std::string::npos)
+      << with;
   EXPECT_NE(with.find("\"steps\":8"), std::string::npos) << with;
 }
 
