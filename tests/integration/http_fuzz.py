@@ -36,6 +36,10 @@ MAX_STREAMS = 8  # WebServer::kMaxStreams
 READ_TIMEOUT_S = 5.0  # the server's read timeout (tools/web_server.cc)
 KEEP_ALIVE_S = 5.0  # and its keep-alive timeout
 SLACK_S = 2.0  # scheduling on a loaded 2-core machine
+# Connecting beside the fuzz's clients, streams and slowloris: a SYN the full
+# listen backlog drops is sent again after 1 s, so allow one resend and slack
+# (a full-suite run timed out once at 1 s, with chaos tests beside it).
+CONNECT_S = 1.0 + SLACK_S
 SAFE_ALPHABET = b"0123456789xyzXYZ{}[]:,\" \t\r\n_-#@!"  # spells no command name
 
 
@@ -466,7 +470,7 @@ class Fuzz:
         """The request line, one header byte a second for `seconds`, then silence."""
         data = b"GET /api/state HTTP/1.1\r\nHost: x\r\n"
         try:
-            s = self.connect(1)
+            s = self.connect(CONNECT_S)
             s.sendall(data)
         except OSError as e:
             return self.violate("slowloris: %r" % e)
@@ -486,7 +490,7 @@ class Fuzz:
     def left_open(self, tag, data):
         """Connects, sends data (a truncated request, or nothing) and waits."""
         try:
-            s = self.connect(1)
+            s = self.connect(CONNECT_S)
             if data:
                 s.sendall(data)
         except OSError as e:
