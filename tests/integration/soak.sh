@@ -87,6 +87,13 @@ next_kill=$((t0 + kill_every)) next_sample=$t0 kills=0
 while kill -0 "$launcher" 2>/dev/null; do
   now=$EPOCHSECONDS
   if [ "$now" -ge "$next_sample" ]; then sample_all $((now - t0)) >> "$out"; next_sample=$((next_sample + sample)); fi
+  # Kills stop once the budget is reached: the trainer then stops the
+  # runtime, and a process killed during that shutdown is not restarted
+  # (launch reports it as failed). The chaos is for the training.
+  done_steps="$(csv_last "$run/metrics.csv" env_steps 2>/dev/null)"
+  if awk -v r="${done_steps:-0}" -v s="$steps" 'BEGIN { exit !(r + 0 >= s + 0) }'; then
+    next_kill=$((now + 3600))
+  fi
   if [ "$now" -ge "$next_kill" ]; then
     mapfile -t pids < <(pgrep -f -- "$ours")
     if [ "${#pids[@]}" -gt 0 ]; then
