@@ -81,7 +81,7 @@ if(UAVLOC_WITH_DDS)
   # process; see bench/soak_check.sh); the 30-minute form (10 %) is run by hand. Shares the
   # chaos tests' domain. Alone (RUN_SERIAL): five processes killed and
   # restarted load both cores, and next to them the timed multi-host tests
-  # missed their deadlines. It took 105-252 s on 2026-12-24 (the kills are
+  # missed their deadlines. It took 70-252 s on 2026-12-24 (the kills are
   # not the same from run to run), hence a timeout of 480 s.
   foreach(vendor fastdds cyclonedds)
     uavloc_integration(soak_${vendor} 219 soak.sh ${vendor} --minutes 0 --steps 120000 --kill 8
