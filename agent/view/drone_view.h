@@ -165,7 +165,7 @@ class DroneView {
     // The imitation teacher (SetTeacher; null without one) and its last move.
     std::string teacher_name;
     std::unique_ptr<Policy> teacher;
-    mutable int teacher_move = -1;
+    int teacher_move = -1;
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added
     std::vector<SensorReading> peers;      // their readings, handed to the searcher

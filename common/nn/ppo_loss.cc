@@ -150,6 +150,17 @@ void ImitationTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const Miniba
 
 }  // namespace
 
+namespace {
+// A teacher's move `a` of valid row i, or -1 when it is none (a < 0) or one
+// the row's obstacle flags block: the one rule for both kinds of teacher.
+template <typename S>
+int OpenTeacherMove(const SequenceBatchT<S>& b, Eigen::Index i, int a) {
+  if (a < 0 || a >= kTeacherMoves) return -1;
+  const auto blocked = BlockedMoves([&](int k) { return double(b.obs(i, k)); });
+  return blocked[size_t(a)] ? -1 : a;
+}
+}  // namespace
+
 template <typename S>
 int TeacherAction(const SequenceBatchT<S>& b, Eigen::Index i, int col) {
   if (col < 0 || b.mask(i) == S(0)) return -1;
@@ -157,18 +168,14 @@ int TeacherAction(const SequenceBatchT<S>& b, Eigen::Index i, int col) {
   for (int k = 1; k < kTeacherMoves; ++k)
     if (b.obs(i, col + k) > b.obs(i, col + best)) best = k;
   if (!(b.obs(i, col + best) > S(0))) return -1;  // the drone did not decide
-  const auto blocked = BlockedMoves([&](int k) { return double(b.obs(i, k)); });
-  return blocked[size_t(best)] ? -1 : best;
+  return OpenTeacherMove(b, i, best);
 }
 
 template <typename S>
 int TeacherMove(const SequenceBatchT<S>& b, Eigen::Index i, const PpoHyper& hp) {
   if (!hp.teacher_labels) return TeacherAction(b, i, hp.teacher_obs_col);
   if (b.mask(i) == S(0) || i >= b.teacher.size()) return -1;
-  const int a = b.teacher(i);
-  if (a < 0 || a >= kTeacherMoves) return -1;
-  const auto blocked = BlockedMoves([&](int k) { return double(b.obs(i, k)); });
-  return blocked[size_t(a)] ? -1 : a;
+  return OpenTeacherMove(b, i, b.teacher(i));
 }
 
 template <typename S>
