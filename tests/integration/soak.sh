@@ -83,6 +83,13 @@ printf 't_s\tprocess\tpid\tage_s\trss_kb\tfds\tthreads\n' > "$out"
 echo "soak: $vendor, $steps env steps, at least $minutes min, a kill every ~$kill_every s, samples every $sample s into $out"
 # WHEN a random process is killed every ~KILL s (RANDOM seeded: the same schedule each run)
 RANDOM=11
+# Whether metrics.csv has reached the budget (awk: a metrics.csv written
+# before run_log.cc kept 10 digits says 2.2e+06).
+budget_reached() {
+  local done_steps
+  done_steps="$(csv_last "$run/metrics.csv" env_steps 2>/dev/null)"
+  awk -v r="${done_steps:-0}" -v s="$steps" 'BEGIN { exit !(r + 0 >= s + 0) }'
+}
 next_kill=$((t0 + kill_every)) next_sample=$t0 kills=0
 while kill -0 "$launcher" 2>/dev/null; do
   now=$EPOCHSECONDS
@@ -90,11 +97,7 @@ while kill -0 "$launcher" 2>/dev/null; do
   # Kills stop once the budget is reached: the trainer then stops the
   # runtime, and a process killed during that shutdown is not restarted
   # (launch reports it as failed). The chaos is for the training.
-  done_steps="$(csv_last "$run/metrics.csv" env_steps 2>/dev/null)"
-  if awk -v r="${done_steps:-0}" -v s="$steps" 'BEGIN { exit !(r + 0 >= s + 0) }'; then
-    next_kill=$((now + 3600))
-  fi
-  if [ "$now" -ge "$next_kill" ]; then
+  if [ "$now" -ge "$next_kill" ] && ! budget_reached; then
     mapfile -t pids < <(pgrep -f -- "$ours")
     if [ "${#pids[@]}" -gt 0 ]; then
       victim="${pids[$((RANDOM % ${#pids[@]}))]}"
@@ -112,9 +115,7 @@ grep -E "^\[launch\]" "$log" | grep -Ev ": /" | tail -n 8
 # THEN training reached its budget, no earlier than MINUTES, and the final policy loads
 [ "$rc" -eq 0 ] || { tail -n 40 "$log"; fail "deploy/launch exited $rc"; }
 reached="$(csv_last "$run/metrics.csv" env_steps)"
-# (awk: a metrics.csv written before run_log.cc kept 10 digits says 2.2e+06)
-awk -v r="${reached:-0}" -v s="$steps" 'BEGIN { exit !(r + 0 >= s + 0) }' ||
-  fail "budget not reached ($reached of $steps env steps)"
+budget_reached || fail "budget not reached ($reached of $steps env steps)"
 awk -v e="$elapsed" -v m="$minutes" 'BEGIN { exit !(e >= 60 * m) }' ||
   fail "the budget was reached after $elapsed s, before $minutes min: raise --steps"
 [ -s "$run/policy.pb" ] || fail "no final policy"
