@@ -7,8 +7,8 @@
 // target: no message names its cell — the title says when it was found.
 // Each frame is written to a temporary file and renamed, so an image viewer
 // that reloads on change (eog, feh --reload 1, a browser tab for .svg) never
-// shows half a picture. It ends on Ctrl-C or when world W has left (or
-// been silent for topology.member_timeout_ms);
+// shows half a picture. It ends on Ctrl-C or when world W and its agents
+// have left (or been silent for topology.member_timeout_ms);
 // --cells then writes the last episode's cell states (a test compares them
 // with `uavloc render --cells` of the same episode in-process).
 #include <CLI/CLI.hpp>
@@ -125,11 +125,17 @@ int RunWatch(int argc, char** argv) {
                 << config.topology().domain_id() << "\n" << std::flush;
     }
     // The world has left (LEAVING, or silent for member_timeout_ms: LEAVING is
-    // best-effort and may be lost). Its agents' last deltas may still be in
-    // flight: linger half a second for them.
-    const bool world_seen = members.membership().Seen(bus::MemberRole::kWorld, world_id);
-    if (!left && world_seen && w.tick() >= 0 &&
-        !members.membership().Alive(bus::MemberRole::kWorld, world_id, now))
+    // best-effort and may be lost), and so has every agent of it we heard: an
+    // agent sends its last delta (of the final readings) before it leaves, and
+    // under load that can be seconds after the world's end. Then linger half
+    // a second for deltas still in flight.
+    const Membership& m = members.membership();
+    const bool world_seen = m.Seen(bus::MemberRole::kWorld, world_id);
+    bool agents_left = true;
+    for (int d = 0; d < drones; ++d)
+      agents_left = agents_left && !m.Alive(bus::MemberRole::kAgent, AgentId(world_id, d), now);
+    if (!left && world_seen && w.tick() >= 0 && agents_left &&
+        !m.Alive(bus::MemberRole::kWorld, world_id, now))
       left = now;
     const bool end = bus->woken() || (left && now - *left > std::chrono::milliseconds(500));
     if (now >= next_frame || end) {
