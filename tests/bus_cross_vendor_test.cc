@@ -32,6 +32,11 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
   for (Endpoint* e : std::initializer_list<Endpoint*>{obs_w.get(), obs_r.get(), act_w.get(),
                                                       act_r.get(), map_w.get(), map_r.get()})
     ASSERT_TRUE(e->WaitForMatched(1, Millis(8000))) << e->spec().name;
+  constexpr int64_t kProbe = 1000;  // a probe per topic until each reader hears its writer
+  ASSERT_TRUE(testing::PrimeUntilHeard(obs_w.get(), obs_r.get(),
+                                       testing::Observation(2, 1, kProbe, 64)));
+  ASSERT_TRUE(testing::PrimeUntilHeard(act_w.get(), act_r.get(), testing::Action(2, 1, kProbe, 64)));
+  ASSERT_TRUE(testing::PrimeUntilHeard(map_w.get(), map_r.get(), testing::MapDeltas(2, 1, kProbe)));
   // WHEN observations go Fast -> Cyclone and actions, map deltas Cyclone -> Fast
   for (int t = 0; t < 3; ++t) {
     ASSERT_TRUE(obs_w->Write(testing::Observation(2, 1, t, 64)));
@@ -42,9 +47,14 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
   std::vector<ObservationMsg> obs;
   std::vector<ActionMsg> act;
   std::vector<MapDeltaMsg> map;
-  ASSERT_TRUE(testing::TakeAtLeast(obs_r.get(), 3, &obs));
-  ASSERT_TRUE(testing::TakeAtLeast(act_r.get(), 3, &act));
-  ASSERT_TRUE(testing::TakeAtLeast(map_r.get(), 1, &map));
+  auto take = [&](auto* r, size_t n, auto* all) {
+    while (all->size() < n && testing::TakeAtLeast(r, all->size() + 1, all))
+      testing::DropTick(all, kProbe);
+    return all->size() >= n;
+  };
+  ASSERT_TRUE(take(obs_r.get(), 3, &obs));
+  ASSERT_TRUE(take(act_r.get(), 3, &act));
+  ASSERT_TRUE(take(map_r.get(), 1, &map));
   for (int t = 0; t < 3; ++t) {
     const ObservationMsg want = testing::Observation(2, 1, t, 64);
     EXPECT_EQ(obs[size_t(t)].tick, t);

@@ -112,6 +112,30 @@ bool TakeAtLeast(TopicReader<T>* r, size_t n, std::vector<T>* all, Millis timeou
   return all->size() >= n;
 }
 
+// Across vendors a reader can match a writer before it has the writer's
+// first heartbeat, and a sample written in that gap may be lost (the runtime
+// re-sends; a test of exact delivery must not depend on it). So write
+// `probe` every 100 ms until the reader has one, then drop what came: the
+// samples written after this are delivered reliably, in order. A late probe
+// may still follow; callers drop samples with the probe's tick.
+template <class T>
+bool PrimeUntilHeard(TopicWriter<T>* w, TopicReader<T>* r, const T& probe,
+                     Millis timeout = Millis(8000)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::vector<T> got;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (!w->Write(probe)) return false;
+    if (r->WaitAny(Millis(100)) && r->Take(&got, 64) > 0) return true;
+  }
+  return false;
+}
+
+// Drops the samples of `tick` (a late probe of PrimeUntilHeard).
+template <class T>
+void DropTick(std::vector<T>* all, int64_t tick) {
+  std::erase_if(*all, [tick](const T& m) { return m.tick == tick; });
+}
+
 // Threads of this process now (entries of /proc/self/task).
 inline int ThreadCount() {
   int n = 0;
