@@ -83,6 +83,7 @@ void TrainerNode::TakeGradients() {
         Log("dropped a gradient of agent " + std::to_string(g.agent_id) + " with " +
             std::to_string(g.grad.size()) + " values (" +
             std::to_string(learner_.network().num_params()) + " parameters; further ones counted)");
+      if (r == OfferResult::kAccepted) gradient_at_[g.agent_id] = Clock::now();
       if (r == OfferResult::kAccepted && !round_open_) {
         round_open_ = true;
         round_first_ = Clock::now();
@@ -109,8 +110,19 @@ int TrainerNode::Required(Clock::time_point now) const {
   // An agent that gave the last round a gradient but whose heartbeats we have
   // never heard (on a lossy link discovery of its Member writer can lag its
   // Gradient writer's) is expected again; one we hear follows its heartbeat.
-  for (int32_t id : last_round_agents_)
-    if (!members_.Seen(MemberRole::kAgent, id)) members.insert(id);
+  // Likewise one whose last heartbeat we heard is older than that gradient:
+  // the gradient is the newer news (it was collecting), and heartbeats are
+  // best-effort, so the one saying Running may be lost. Its next heartbeat
+  // (Ready after its world restarted, say) settles it within heartbeat_ms.
+  for (int32_t id : last_round_agents_) {
+    const auto g = gradient_at_.find(id);
+    const int64_t silent = members_.SilentMs(MemberRole::kAgent, id, now);
+    const bool stale_heartbeat =
+        g != gradient_at_.end() && now - std::chrono::milliseconds(silent) < g->second;
+    if (!members_.Seen(MemberRole::kAgent, id) ||
+        (stale_heartbeat && members_.Alive(MemberRole::kAgent, id, now)))
+      members.insert(id);
+  }
   // The first round of a fresh run waits for every agent of the topology, as
   // its worlds wait for every drone's agent before tick 0: on a lossy link
   // discovery of an agent can finish after its first gradient was sent (it

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -111,6 +112,7 @@ class TrainerNode {
   bool round_open_ = false;  // a first gradient of the current round arrived
   bool quorum_seen_ = false;  // the round reached its quorum at quorum_at_
   std::vector<int32_t> last_round_agents_;  // whose gradients the last round averaged
+  std::map<int32_t, Clock::time_point> gradient_at_;  // each agent's last accepted gradient
   Clock::time_point round_first_, quorum_at_, update_start_, last_wait_log_;
   // Per-update accumulators.
   double loss_[6] = {}, grad_norm_ = 0, round_ms_ = 0;
