@@ -55,6 +55,9 @@ TEST_P(BusConformance, DeliversEverySampleInOrderPerWriter) {
     ASSERT_EQ(m.reset.size(), 1u);
     EXPECT_EQ(m.reset[0].env, 1);
     EXPECT_EQ(m.reset[0].reading.episode, 8);
+    ASSERT_EQ(m.plan.size(), 1u);  // env.floor_plan: the walls of env 1's next episode
+    EXPECT_EQ(m.plan[0].env, 1);
+    EXPECT_EQ(m.plan[0].walls, want.plan[0].walls);
   }
   EXPECT_EQ(r->dropped(), 0);
 }
@@ -226,6 +229,7 @@ TEST_P(BusConformance, DropsAndCountsInvalidSamples) {
       {"no readings", [](ObservationMsg* m) { m->reading.clear(); }},
       {"reset of an env that is not done", [](ObservationMsg* m) { m->reset[0].env = 0; }},
       {"missing reset", [](ObservationMsg* m) { m->reset.clear(); }},
+      {"plan of the wrong size", [](ObservationMsg* m) { m->plan[0].walls.resize(3); }},
       {"drone id out of range", [](ObservationMsg* m) { m->drone_id = 9999; }},
       {"position off the map", [](ObservationMsg* m) { m->reading[2].position.row = 25; }},
       {"obstacle flag 7", [](ObservationMsg* m) { m->reading[0].obstacle[3] = 7; }},

@@ -66,6 +66,9 @@ TEST_F(BusCrossVendor, LockStepTopicsBothWays) {
     EXPECT_TRUE(obs[size_t(t)].reading[1].success);
     ASSERT_EQ(obs[size_t(t)].reset.size(), 1u);
     EXPECT_EQ(obs[size_t(t)].reset[0].reading.episode, 8);
+    ASSERT_EQ(obs[size_t(t)].plan.size(), 1u);  // env.floor_plan
+    EXPECT_EQ(obs[size_t(t)].plan[0].env, 1);
+    EXPECT_EQ(obs[size_t(t)].plan[0].walls, want.plan[0].walls);
     EXPECT_EQ(act[size_t(t)].actions, testing::Action(2, 1, t, 64).actions);
   }
   const MapDeltaMsg want = testing::MapDeltas(2, 1, 0);

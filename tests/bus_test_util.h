@@ -51,6 +51,11 @@ inline ObservationMsg Observation(int world, int drone, int64_t tick, int envs) 
     EnvReset r{1, Reading(1, 8, 0.5f)};
     r.reading.step = 0;
     m.reset.push_back(r);
+    // env.floor_plan: the walls of its next episode, 20 x 30 cells in 75
+    // octets whose pattern follows the tick.
+    EnvPlan p{1, std::vector<uint8_t>(75)};
+    for (size_t k = 0; k < p.walls.size(); ++k) p.walls[k] = uint8_t(k * 7 + size_t(tick));
+    m.plan.push_back(p);
   }
   return m;
 }

@@ -65,7 +65,26 @@ TEST(BusValidate, ObservationRejectsEveryInconsistency) {
           {"hears itself", [](auto* m) { m->reading[1].heard |= 1u << 2; }, "reading[1].heard"},
           {"reset hears itself", [](auto* m) { m->reset[0].reading.heard = 1u << 2; },
            "reset[0].reading.heard"},
+          {"plan of an env not starting", [](auto* m) { m->plan[0].env = 2; }, "plan[0].env"},
+          {"plan env out of range", [](auto* m) { m->plan[0].env = 4; }, "plan[0].env"},
+          {"plan repeated", [](auto* m) { m->plan.push_back(m->plan[0]); }, "plan[1].env"},
+          {"plan walls short", [](auto* m) { m->plan[0].walls.pop_back(); }, "plan[0].walls"},
+          {"plan walls of another size", [](auto* m) { m->reset[0].reading.map_rows = 21; },
+           "plan[0].walls"},
       });
+}
+
+// At tick 0 every env starts an episode, so each may carry its plan; a
+// message without plans is valid (env.floor_plan off).
+TEST(BusValidate, PlansAtTickZeroForEveryEnv) {
+  ObservationMsg m = testing::Observation(0, 0, 0, 1);
+  EXPECT_TRUE(m.plan.empty());
+  m.plan.push_back({0, std::vector<uint8_t>(75)});
+  EXPECT_TRUE(Validate(m, nullptr));
+  m.tick = 1;
+  std::string why;
+  EXPECT_FALSE(Validate(m, &why));
+  EXPECT_NE(why.find("plan[0].env"), std::string::npos) << why;
 }
 
 TEST(BusValidate, CrashedDroneMayReportTheCellOffTheMap) {

@@ -12,6 +12,7 @@
 #include "agent/learned/delta_exchange.h"
 #include "agent/learned/swarm_collector.h"
 #include "common/config.h"
+#include "common/map/wall_bits.h"
 #include "common/thread_pool.h"
 #include "trainer/learner.h"
 #include "world/vec_world.h"
@@ -47,6 +48,7 @@ class WorldHarness {
   WorldHarness(const proto::Config& c, uint64_t seed)
       : envs_(c.topology().envs_per_world()),
         drones_(c.topology().drones_per_world()),
+        floor_plan_(c.env().floor_plan()),
         world_(c.env(), envs_, drones_, seed, MakeTrainSource(c.env(), seed)) {
     world_.ResetAll();
     actions_.assign(size_t(envs_) * drones_, 0);
@@ -58,6 +60,16 @@ class WorldHarness {
     for (int e = 0; e < envs_; ++e) m.reading.push_back(world_.Final(e, d));
     for (const EpisodeSummary& s : world_.finished())
       m.reset.push_back({s.env, world_.Current(s.env, d)});
+    // env.floor_plan: as WorldNode::FillObservations, the walls of each env
+    // starting an episode
+    auto plan = [&](int e) {
+      m.plan.push_back({e, {}});
+      PackWalls(world_.world(e).scenario().grid, &m.plan.back().walls);
+    };
+    if (floor_plan_ && tick_ == 0)
+      for (int e = 0; e < envs_; ++e) plan(e);
+    if (floor_plan_ && tick_ > 0)
+      for (const EpisodeSummary& s : world_.finished()) plan(s.env);
     return m;
   }
   void Step(const std::vector<bus::ActionMsg>& acts) {
@@ -70,6 +82,7 @@ class WorldHarness {
 
  private:
   int envs_, drones_;
+  bool floor_plan_;
   VecWorld world_;
   std::vector<int> actions_;
   int64_t tick_ = 0;
@@ -195,16 +208,39 @@ TEST(DroneAgent, OneDroneWithTheRolloutTeacherEqualsInProcessTrainerBitForBit) {
   ExpectOneDroneEqualsInProcessTrainer(c);
 }
 
-// env.floor_plan is in-process only: the world sends the agents no plan, so
-// an agent refuses it at construction, naming the field.
-TEST(DroneAgent, RefusesAFloorPlan) {
+// env.floor_plan over the wire: the world sends each env's walls with the
+// episode's first reading (Observation.plan), and the agent's gradients equal
+// the in-process trainer's, whose replicas start with the scenario's walls.
+TEST(DroneAgent, OneDroneWithAFloorPlanEqualsInProcessTrainerBitForBit) {
+  proto::Config c = TinyConfig(1);
+  c.mutable_env()->set_coverage_inputs(true);
+  c.mutable_env()->set_belief_inputs(true);  // belief's paths go round the known walls
+  c.mutable_env()->set_floor_plan(true);
+  ValidateConfig(c, "floor plan");
+  ExpectOneDroneEqualsInProcessTrainer(c);
+}
+
+// An agent with env.floor_plan refuses, and leaves untouched, a tick that
+// starts an episode without its walls (a world whose env.floor_plan is
+// false); with them its replica knows every wall before a step is taken.
+TEST(DroneAgent, WithAFloorPlanRefusesATickWithoutTheWalls) {
   proto::Config c = TinyConfig(1);
   c.mutable_env()->set_floor_plan(true);
-  try {
-    DroneAgent agent(c, 0, 0, 1, 4, AgentMode::kTrain, c.seed(), 99);
-    FAIL() << "expected an error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("env.floor_plan"), std::string::npos) << e.what();
+  DroneAgent agent(c, 0, 0, 1, 4, AgentMode::kExecute, c.seed(), 99);
+  WorldHarness world(c, 7);
+  bus::ObservationMsg bare = world.Obs(0);
+  ASSERT_EQ(bare.plan.size(), 4u);
+  bare.plan.erase(bare.plan.begin() + 2);
+  EXPECT_EQ(agent.BeginTick(bare), TickStatus::kNoPlan);
+  EXPECT_NE(std::string(TickStatusName(TickStatus::kNoPlan)).find("env.floor_plan"),
+            std::string::npos);
+  ASSERT_EQ(agent.BeginTick(world.Obs(0)), TickStatus::kOk);
+  while (agent.exchanging()) agent.CompleteExchange();
+  for (int e = 0; e < 4; ++e) {
+    const Grid& g = world.world().world(e).scenario().grid;
+    for (int i = 0; i < g.size(); ++i)
+      ASSERT_EQ(agent.view(e).replica().StateAt(i) == kObstacle, g.raw()[size_t(i)] != 0)
+          << "env " << e << " cell " << i;
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "common/bus/validate.h"
 #include "common/config.h"
+#include "common/map/wall_bits.h"
 
 namespace uavloc {
 namespace {
@@ -34,6 +35,9 @@ const char* TickStatusName(TickStatus s) {
       return "not the next tick";
     case TickStatus::kBadShape:
       return "reading count differs from topology.envs_per_world";
+    case TickStatus::kNoPlan:
+      return "env.floor_plan, but an env starting an episode came without its walls (is the "
+             "world's env.floor_plan false?)";
     case TickStatus::kBusy:
       return "previous tick not finished";
   }
@@ -71,9 +75,6 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
   Require(mode != AgentMode::kTrain || config.learner().minibatches() <= seqs,
           "learner.minibatches = " + std::to_string(config.learner().minibatches()) +
               " exceeds the " + std::to_string(seqs) + " sequences of one drone's rollout");
-  Require(!config.env().floor_plan(),
-          "env.floor_plan: the DDS runtime has no floor plan (the world sends none); use "
-          "`uavloc train` / `uavloc eval` in process (allowed: floor_plan false)");
   DroneView view(config.env(), NeighbourInputs(config));
   if (mode == AgentMode::kTrain) view.SetTeacher(config.learner().imitation_teacher());
   views_.assign(size_t(envs), view);  // copies remake their searchers
@@ -95,6 +96,7 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
   out_.drone_id = action_.drone_id = drone;
   action_.actions.assign(size_t(envs), 0);
   finished_.reserve(size_t(envs));
+  if (config.env().floor_plan()) plans_.resize(size_t(envs));
 }
 
 bool DroneAgent::SetWeights(std::span<const float> params, int64_t version, int64_t round,
@@ -123,6 +125,8 @@ TickStatus DroneAgent::BeginTick(const bus::ObservationMsg& obs, bool allow_gap)
   // The first observation, or a gap of lost ticks: (re)join, following each
   // env from its next reset (tick 0 starts every env).
   const bool join = acted_tick_ < 0 || obs.tick != acted_tick_ + 1;
+  if (config_.env().floor_plan() && !TakePlans(obs, join && obs.tick == 0))
+    return TickStatus::kNoPlan;
   if (join) {
     std::fill(started_.begin(), started_.end(), 0);
     std::fill(drone_steps_.valid().begin(), drone_steps_.valid().end(), 0);
@@ -198,8 +202,26 @@ void DroneAgent::TakeOwnDelta(int e, bool full, int sync_round) {
   std::swap(d.delta, pooled);
 }
 
+// env.floor_plan: every env starting an episode must come with its walls.
+// They wait in plans_ for StartEnv (which may run a phase later); a refused
+// tick starts no env, so walls it left there are replaced before they are read.
+bool DroneAgent::TakePlans(const bus::ObservationMsg& obs, bool every_env) {
+  size_t k = 0, reset = 0;
+  for (int e = 0; e < envs_; ++e) {
+    const bool resets = reset < obs.reset.size() && obs.reset[reset].env == e;
+    if (!every_env && !resets) continue;
+    const SensorReading& first = resets ? obs.reset[reset++].reading : obs.reading[size_t(e)];
+    while (k < obs.plan.size() && obs.plan[k].env < e) ++k;
+    if (k == obs.plan.size() || obs.plan[k].env != e ||
+        !UnpackWalls(first.map_rows, first.map_cols, obs.plan[k].walls, &plans_[size_t(e)]))
+      return false;
+  }
+  return true;
+}
+
 void DroneAgent::StartEnv(int e, const SensorReading& first) {
   views_[e].OnReset(first, drones_, drone_);
+  if (config_.env().floor_plan()) views_[e].replica().SeedWalls(plans_[size_t(e)]);
   TakeOwnDelta(e, /*full=*/true, /*sync_round=*/0);
 }
 

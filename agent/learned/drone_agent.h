@@ -78,6 +78,7 @@ enum class TickStatus {
   kWrongTick,  // a later tick than the next one (a gap) while rejoining is not allowed
   kBadShape,   // reading count differs from B
   kBusy,       // a tick is still being processed (exchange / update pending)
+  kNoPlan,     // env.floor_plan, but an env starting an episode came without its walls
 };
 const char* TickStatusName(TickStatus s);
 
@@ -181,7 +182,10 @@ class DroneAgent {
   };
   void RecycleOutgoing();
   void TakeOwnDelta(int env, bool full, int sync_round);
-  void StartEnv(int env, const SensorReading& first);  // OnReset + own delta
+  void StartEnv(int env, const SensorReading& first);  // OnReset (+ the plan) + own delta
+  // env.floor_plan: the walls of each env starting an episode into plans_;
+  // false if one is missing or of the wrong size.
+  bool TakePlans(const bus::ObservationMsg& obs, bool every_env);
   void FinishStart(int env, const SensorReading& first);
   void RecordFinished(int env, const SensorReading& last);
   void MergeDue();
@@ -198,6 +202,7 @@ class DroneAgent {
   std::vector<uint8_t> started_;  // env has an episode this agent follows
   std::vector<uint8_t> done_, starting_;
   std::vector<SensorReading> first_;  // first reading of envs starting this tick
+  std::vector<Grid> plans_;           // env.floor_plan: the walls of each env's episode
   std::vector<SensorReading> last_;   // readings of the tick being processed
 
   nn::Network net_;

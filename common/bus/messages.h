@@ -22,6 +22,13 @@ struct EnvReset {
   SensorReading reading;
 };
 
+// env.floor_plan: the walls of the building env `env` starts an episode in,
+// packed as common/map/wall_bits.h does.
+struct EnvPlan {
+  int32_t env = 0;
+  std::vector<uint8_t> walls;
+};
+
 // World -> agent: the readings of one drone in all B envs after world tick `tick`.
 struct ObservationMsg {
   int32_t world_id = 0;  // @key
@@ -30,6 +37,7 @@ struct ObservationMsg {
   int64_t incarnation = 0;  // the world's (MemberMsg::incarnation); larger = restarted world
   std::vector<SensorReading> reading;  // [env]
   std::vector<EnvReset> reset;         // exactly the envs with reading[env].done, ascending
+  std::vector<EnvPlan> plan;           // env.floor_plan: the envs starting an episode, ascending
 };
 
 // Agent -> world: one move index in [0, 8) per env, answering Observation `tick`.

@@ -106,6 +106,30 @@ bool Validate(const ObservationMsg& m, std::string* why) {
     }
     prev = r.env;
   }
+  // env.floor_plan: a plan per env starting an episode (every env at tick 0,
+  // else one in reset), sized by that episode's first reading.
+  prev = -1;
+  size_t next_reset = 0;
+  for (size_t i = 0; i < m.plan.size(); ++i) {
+    const EnvPlan& p = m.plan[i];
+    if (p.env <= prev || p.env >= int32_t(envs)) {
+      Bad(why, "env", p.env, "ascending in [0, B)");
+      return In(why, "plan", i);
+    }
+    while (next_reset < m.reset.size() && m.reset[next_reset].env < p.env) ++next_reset;
+    const bool resets = next_reset < m.reset.size() && m.reset[next_reset].env == p.env;
+    if (m.tick != 0 && !resets) {
+      Bad(why, "env", p.env, "an env starting an episode (tick 0, or one in reset)");
+      return In(why, "plan", i);
+    }
+    const SensorReading& first = resets ? m.reset[next_reset].reading : m.reading[size_t(p.env)];
+    const size_t want = (size_t(first.map_rows) * size_t(first.map_cols) + 7) / 8;
+    if (p.walls.size() != want) {
+      Bad(why, "walls", p.walls.size(), "(map_rows x map_cols + 7) / 8 octets of the first reading");
+      return In(why, "plan", i);
+    }
+    prev = p.env;
+  }
   return true;
 }
 

@@ -37,10 +37,15 @@ if(UAVLOC_WITH_DDS)
   # Links limited by range (env.links, issue 28), four drones relaying, on both vendors.
   uavloc_integration(decentralized_eval_links 214 eval.sh fastdds links)
   uavloc_integration(decentralized_eval_links_cyclonedds 214 eval.sh cyclonedds links)
+  # A floor plan (env.floor_plan, issue 27): the world sends each env's walls
+  # with the episode's first reading, on both vendors.
+  uavloc_integration(decentralized_eval_plan 214 eval.sh fastdds plan)
+  uavloc_integration(decentralized_eval_plan_cyclonedds 214 eval.sh cyclonedds plan)
   set_tests_properties(integration.decentralized_eval integration.decentralized_eval_shared_readings
                        integration.decentralized_eval_targets integration.decentralized_eval_joint
                        integration.decentralized_eval_both integration.decentralized_eval_links
                        integration.decentralized_eval_links_cyclonedds
+                       integration.decentralized_eval_plan integration.decentralized_eval_plan_cyclonedds
                        PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)

@@ -5,7 +5,8 @@
 #   env.mask_drone_cells on; joint: also env.input_searcher_joint, mask_peer_moves
 #   and mask_seal_corridors, as deploy/configs/swarm_joint_8.textproto; both:
 #   swarm_both.pb, its 45 inputs the solo and the joint plan side by side; links:
-#   four drones, env.links with a 10-cell range, relaying)
+#   four drones, env.links with a 10-cell range, relaying; plan: shared with
+#   env.floor_plan, the walls sent by the world)
 source "$(dirname "$0")/common.sh"
 # A generous member timeout: under a loaded ctest -j2 a slow agent must not be
 # taken for a dead one (its drone would crash and the report would differ).
@@ -24,6 +25,9 @@ suite=test
 links=(--set topology.drones_per_world=4 "${shared[@]}" --set env.links.enabled=true
        --set env.links.range_cells=10)
 [ "${2:-}" = links ] && two+=("${links[@]}")
+# A floor plan (issue 27): every replica starts each episode with the walls the
+# world sends (Observation.plan), as in process.
+[ "${2:-}" = plan ] && two+=("${shared[@]}" --set env.floor_plan=true)
 # Beyond the paper: two targets that walk, on their suite (the world alone knows them).
 [ "${2:-}" = targets ] && two+=(--set env.targets=2 --set env.target_speed=0.25) && suite=test-multi
 # GIVEN a checkpoint: the shipped two-drone policy (real, long episodes), or
@@ -69,6 +73,11 @@ if [ "${2:-}" = links ]; then  # the links took effect: the episodes differ with
   "$bin" eval "${two[@]}" --set env.links.relay=false --force-config --policy "$policy" \
     --maps test --limit $limit --json > "$tmp/direct.json" || fail "uavloc eval, no relaying"
   ! cmp -s "$tmp/direct.json" "$tmp/inproc.json" || fail "env.links.relay changed nothing"
+fi
+if [ "${2:-}" = plan ]; then  # the plan took effect: the episodes differ without it
+  "$bin" eval "${two[@]}" --set env.floor_plan=false --force-config --policy "$policy" \
+    --maps test --limit $limit --json > "$tmp/no_plan.json" || fail "uavloc eval without the plan"
+  ! cmp -s "$tmp/no_plan.json" "$tmp/inproc.json" || fail "env.floor_plan changed nothing"
 fi
 if [ "${2:-}" = targets ]; then
   expect_in "$tmp/inproc.json" '"targets":2' "the report counts two targets"

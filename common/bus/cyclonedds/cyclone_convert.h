@@ -80,6 +80,7 @@ struct Traits<ObservationMsg> {
   struct Scratch {
     std::vector<uavloc_wire_SensorReading> reading;
     std::vector<uavloc_wire_EnvReset> reset;
+    std::vector<uavloc_wire_EnvPlan> plan;
   };
   static void ToWire(const ObservationMsg& m, Scratch* s, Wire* o) {
     o->world_id = m.world_id;
@@ -94,8 +95,14 @@ struct Traits<ObservationMsg> {
       s->reset[k].env = m.reset[k].env;
       cyclone_backend::ToWire(m.reset[k].reading, &s->reset[k].reading);
     }
+    s->plan.resize(m.plan.size());
+    for (size_t k = 0; k < m.plan.size(); ++k) {
+      s->plan[k].env = m.plan[k].env;
+      Borrow(&s->plan[k].walls, m.plan[k].walls.data(), m.plan[k].walls.size());
+    }
     Borrow(&o->reading, s->reading.data(), s->reading.size());
     Borrow(&o->reset, s->reset.data(), s->reset.size());
+    Borrow(&o->plan, s->plan.data(), s->plan.size());
   }
   static void FromWire(const Wire& i, ObservationMsg* m) {
     m->world_id = i.world_id;
@@ -109,6 +116,11 @@ struct Traits<ObservationMsg> {
     for (size_t k = 0; k < m->reset.size(); ++k) {
       m->reset[k].env = i.reset._buffer[k].env;
       cyclone_backend::FromWire(i.reset._buffer[k].reading, &m->reset[k].reading);
+    }
+    m->plan.resize(i.plan._length);
+    for (size_t k = 0; k < m->plan.size(); ++k) {
+      m->plan[k].env = i.plan._buffer[k].env;
+      CopySeq(i.plan._buffer[k].walls, &m->plan[k].walls);
     }
   }
 };

@@ -72,6 +72,11 @@ struct Traits<ObservationMsg> {
       o->reset()[k].env(m.reset[k].env);
       fastdds_backend::ToWire(m.reset[k].reading, &o->reset()[k].reading());
     }
+    o->plan().resize(m.plan.size());
+    for (size_t k = 0; k < m.plan.size(); ++k) {
+      o->plan()[k].env(m.plan[k].env);
+      o->plan()[k].walls() = m.plan[k].walls;
+    }
   }
   static void FromWire(const Wire& i, ObservationMsg* m) {
     m->world_id = i.world_id();
@@ -85,6 +90,11 @@ struct Traits<ObservationMsg> {
     for (size_t k = 0; k < m->reset.size(); ++k) {
       m->reset[k].env = i.reset()[k].env();
       fastdds_backend::FromWire(i.reset()[k].reading(), &m->reset[k].reading);
+    }
+    m->plan.resize(i.plan().size());
+    for (size_t k = 0; k < m->plan.size(); ++k) {
+      m->plan[k].env = i.plan()[k].env();
+      m->plan[k].walls = i.plan()[k].walls();
     }
   }
 };
