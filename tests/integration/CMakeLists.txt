@@ -49,10 +49,14 @@ if(UAVLOC_WITH_DDS)
                        PROPERTIES RESOURCE_LOCK domain214)
   uavloc_integration(equivalence_in_process 215 equivalence.sh fastdds)
   uavloc_integration(equivalence_in_process_cyclonedds 215 equivalence.sh cyclonedds)
+  # Expert iteration with a floor plan through the DDS runtime (issue 27).
+  uavloc_integration(equivalence_distill_plan 215 equivalence.sh fastdds distill)
+  uavloc_integration(equivalence_distill_plan_cyclonedds 215 equivalence.sh cyclonedds distill)
   # The solo agent's local step belied by the trainer's weights: its rollout dropped.
   uavloc_integration(solo_mismatch_fastdds 215 solo_mismatch.sh fastdds)
   uavloc_integration(solo_mismatch_cyclonedds 215 solo_mismatch.sh cyclonedds)
   set_tests_properties(integration.equivalence_in_process integration.equivalence_in_process_cyclonedds
+                       integration.equivalence_distill_plan integration.equivalence_distill_plan_cyclonedds
                        integration.solo_mismatch_fastdds integration.solo_mismatch_cyclonedds
                        PROPERTIES RESOURCE_LOCK domain215)
   uavloc_integration(agent_killed 216 crash.sh)

@@ -8,6 +8,9 @@
 # the same code), a decaying learning rate and the imitation term decaying over
 # the run, so the agent must take the env steps its weights carry and the local
 # step must count them as the trainer does.
+#   equivalence.sh VENDOR [distill]   (distill: expert iteration with a floor
+#   plan, issue 27 — env.floor_plan, whose walls the world sends, and the
+#   rollout searcher as the imitation teacher, run inside the agent process)
 source "$(dirname "$0")/common.sh"
 vendor="${1:-fastdds}"
 updates=3
@@ -15,6 +18,8 @@ common=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=1
         --set env.coverage_inputs=true --set env.belief_inputs=true
         --set learner.lr_linear_decay=true --set learner.total_env_steps=$((updates * 64))
         --set learner.imitation_coef=1 --set learner.imitation_env_steps=$((updates * 64)))
+[ "${2:-}" = distill ] && common+=(--set env.floor_plan=true --set learner.imitation_teacher=rollout
+  --set env.rollout.unknown_wall_rate=0 --set env.rollout.sweep_horizon=40 --set env.rollout.min_gain=0)
 # GIVEN the in-process run
 "$bin" train "${common[@]}" --set logging.run_name=inproc > "$tmp/inproc.out" 2>&1 ||
   { cat "$tmp/inproc.out"; fail "uavloc train"; }
@@ -39,4 +44,10 @@ for local_step in true false; do
   fi
   echo "solo_local_step $local_step: bit-identical, local steps ${steps:-0}"
 done
-echo "PASS: bit-identical after $updates updates, with and without the solo local step ($vendor)"
+if [ "${2:-}" = distill ]; then  # the rollout's labels took effect: other weights without them
+  "$bin" train "${common[@]}" --set learner.imitation_teacher= --set logging.run_name=columns \
+    > "$tmp/columns.out" 2>&1 || { cat "$tmp/columns.out"; fail "uavloc train, belief's labels"; }
+  ! "$UAVLOC_POLICY_DIFF" "$tmp/runs/inproc/policy.pb" "$tmp/runs/columns/policy.pb" | grep -q "^identical" ||
+    fail "the rollout teacher changed nothing"
+fi
+echo "PASS: bit-identical after $updates updates, with and without the solo local step ($vendor${2:+, $2})"
