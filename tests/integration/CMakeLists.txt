@@ -52,11 +52,14 @@ if(UAVLOC_WITH_DDS)
   # Expert iteration with a floor plan through the DDS runtime (issue 27).
   uavloc_integration(equivalence_distill_plan 215 equivalence.sh fastdds distill)
   uavloc_integration(equivalence_distill_plan_cyclonedds 215 equivalence.sh cyclonedds distill)
+  # ... and with two drones, the same weights on either vendor.
+  uavloc_integration(distill_plan_two_drones 215 distill.sh)
   # The solo agent's local step belied by the trainer's weights: its rollout dropped.
   uavloc_integration(solo_mismatch_fastdds 215 solo_mismatch.sh fastdds)
   uavloc_integration(solo_mismatch_cyclonedds 215 solo_mismatch.sh cyclonedds)
   set_tests_properties(integration.equivalence_in_process integration.equivalence_in_process_cyclonedds
                        integration.equivalence_distill_plan integration.equivalence_distill_plan_cyclonedds
+                       integration.distill_plan_two_drones
                        integration.solo_mismatch_fastdds integration.solo_mismatch_cyclonedds
                        PROPERTIES RESOURCE_LOCK domain215)
   uavloc_integration(agent_killed 216 crash.sh)
