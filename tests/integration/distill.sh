@@ -9,9 +9,10 @@
 source "$(dirname "$0")/common.sh"
 updates=3
 # A generous member timeout (as eval.sh): an agent waits that long for a
-# peer's MapDelta before it proceeds without it, and a first sample lost in
-# discovery is repaired by the writer's next heartbeat (Fast DDS: 3 s) — the
-# replicas, and so the weights, then stay the same on both vendors.
+# peer's MapDelta before it proceeds without it. With TINY's 1.5 s, under
+# load, an agent twice went on at tick 0 without its peer's first delta, so
+# the replicas and the weights of the two vendors' runs differed (the cause
+# of the late delta is not pinned down).
 c=(--config "$config" "${TINY[@]}" --set topology.drones_per_world=2
    --set topology.member_timeout_ms=6000
    --set env.coverage_inputs=true --set env.belief_inputs=true --set env.share_readings=true
