@@ -117,12 +117,13 @@ bool TakeAtLeast(TopicReader<T>* r, size_t n, std::vector<T>* all, Millis timeou
   return all->size() >= n;
 }
 
-// Across vendors a reader can match a writer before it has the writer's
-// first heartbeat, and a sample written in that gap may be lost (the runtime
-// re-sends; a test of exact delivery must not depend on it). So write
-// `probe` every 100 ms until the reader has one, then drop what came: the
-// samples written after this are delivered reliably, in order. A late probe
-// may still follow; callers drop samples with the probe's tick.
+// Across vendors a sample written right after both ends report a match was
+// once never delivered (BusCrossVendor, a full run under load; the cause is
+// not pinned down, and the runtime re-sends what matters). A test of exact,
+// in-order delivery must not depend on that moment. So write `probe` every
+// 100 ms until the reader has one, then drop what came; the samples written
+// after it are what the test checks. A late probe may still follow; callers
+// drop samples with the probe's tick.
 template <class T>
 bool PrimeUntilHeard(TopicWriter<T>* w, TopicReader<T>* r, const T& probe,
                      Millis timeout = Millis(8000)) {
