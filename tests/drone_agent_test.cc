@@ -12,9 +12,9 @@
 #include "agent/learned/delta_exchange.h"
 #include "agent/learned/swarm_collector.h"
 #include "common/config.h"
-#include "common/map/wall_bits.h"
 #include "common/thread_pool.h"
 #include "trainer/learner.h"
+#include "world/starting_plans.h"
 #include "world/vec_world.h"
 
 namespace uavloc {
@@ -60,16 +60,7 @@ class WorldHarness {
     for (int e = 0; e < envs_; ++e) m.reading.push_back(world_.Final(e, d));
     for (const EpisodeSummary& s : world_.finished())
       m.reset.push_back({s.env, world_.Current(s.env, d)});
-    // env.floor_plan: as WorldNode::FillObservations, the walls of each env
-    // starting an episode
-    auto plan = [&](int e) {
-      m.plan.push_back({e, {}});
-      PackWalls(world_.world(e).scenario().grid, &m.plan.back().walls);
-    };
-    if (floor_plan_ && tick_ == 0)
-      for (int e = 0; e < envs_; ++e) plan(e);
-    if (floor_plan_ && tick_ > 0)
-      for (const EpisodeSummary& s : world_.finished()) plan(s.env);
+    if (floor_plan_) StartingPlans(world_, tick_ == 0, &m.plan);  // as the world node
     return m;
   }
   void Step(const std::vector<bus::ActionMsg>& acts) {

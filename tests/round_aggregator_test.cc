@@ -153,6 +153,10 @@ TEST(Membership, AliveWhileHeartbeatsChangeGoneAfterTimeoutOrLeaving) {
   m.Observe(hb, t0 + 150ms);
   EXPECT_TRUE(m.Alive(bus::MemberRole::kAgent, 4, t0 + 200ms)) << "back with a new heartbeat";
   EXPECT_EQ(m.SilentMs(bus::MemberRole::kAgent, 4, t0 + 200ms), 50);
+  // (the trainer's test of news newer than a gradient that came at t0 + 120 / 160 ms)
+  EXPECT_TRUE(m.HeardSince(bus::MemberRole::kAgent, 4, t0 + 120ms));
+  EXPECT_FALSE(m.HeardSince(bus::MemberRole::kAgent, 4, t0 + 160ms));
+  EXPECT_FALSE(m.HeardSince(bus::MemberRole::kAgent, 5, t0)) << "never seen";
   hb.state = bus::MemberState::kLeaving;
   m.Observe(hb, t0 + 210ms);
   EXPECT_FALSE(m.Alive(bus::MemberRole::kAgent, 4, t0 + 210ms)) << "leaving is gone at once";

@@ -116,9 +116,8 @@ int TrainerNode::Required(Clock::time_point now) const {
   // (Ready after its world restarted, say) settles it within heartbeat_ms.
   for (int32_t id : last_round_agents_) {
     const auto g = gradient_at_.find(id);
-    const int64_t silent = members_.SilentMs(MemberRole::kAgent, id, now);
     const bool stale_heartbeat =
-        g != gradient_at_.end() && now - std::chrono::milliseconds(silent) < g->second;
+        g != gradient_at_.end() && !members_.HeardSince(MemberRole::kAgent, id, g->second);
     if (!members_.Seen(MemberRole::kAgent, id) ||
         (stale_heartbeat && members_.Alive(MemberRole::kAgent, id, now)))
       members.insert(id);

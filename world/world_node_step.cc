@@ -3,7 +3,7 @@
 // world_node_internal.h).
 #include <algorithm>
 
-#include "common/map/wall_bits.h"
+#include "world/starting_plans.h"
 #include "world/world_node_internal.h"
 
 namespace uavloc::node {
@@ -21,21 +21,9 @@ void WorldNode::FillObservations() {
     }
   }
   if (!cfg_.env().floor_plan()) return;
-  // env.floor_plan: the walls of each env starting an episode (all at tick 0),
-  // packed once and sent to every drone.
-  bus::ObservationMsg& first = obs_[0];
-  first.plan.clear();
-  auto add = [&](int e) {
-    bus::EnvPlan& p = first.plan.emplace_back();
-    p.env = e;
-    PackWalls(world_->world(e).scenario().grid, &p.walls);
-  };
-  if (tick_ == 0) {
-    for (int e = 0; e < envs_; ++e) add(e);
-  } else {
-    for (const auto& f : finished) add(f.env);
-  }
-  for (int d = 1; d < drones_; ++d) obs_[size_t(d)].plan = first.plan;
+  // Packed once, sent to every drone.
+  StartingPlans(*world_, tick_ == 0, &obs_[0].plan);
+  for (int d = 1; d < drones_; ++d) obs_[size_t(d)].plan = obs_[0].plan;
 }
 
 void WorldNode::Publish(bool only_missing) {

@@ -12,6 +12,7 @@
 #include "common/map/map_io.h"
 #include "common/map/map_replica.h"
 #include "common/bus/validate_internal.h"
+#include "common/map/wall_bits.h"
 
 namespace uavloc::bus {
 
@@ -123,8 +124,7 @@ bool Validate(const ObservationMsg& m, std::string* why) {
       return In(why, "plan", i);
     }
     const SensorReading& first = resets ? m.reset[next_reset].reading : m.reading[size_t(p.env)];
-    const size_t want = (size_t(first.map_rows) * size_t(first.map_cols) + 7) / 8;
-    if (p.walls.size() != want) {
+    if (p.walls.size() != WallBytes(first.map_rows, first.map_cols)) {
       Bad(why, "walls", p.walls.size(), "(map_rows x map_cols + 7) / 8 octets of the first reading");
       return In(why, "plan", i);
     }

@@ -148,9 +148,6 @@ void ImitationTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const Miniba
   if (train) st->loss += hp.imitation_coef * st->imitation_loss;
 }
 
-}  // namespace
-
-namespace {
 // A teacher's move `a` of valid row i, or -1 when it is none (a < 0) or one
 // the row's obstacle flags block: the one rule for both kinds of teacher.
 template <typename S>

@@ -46,6 +46,11 @@ class Membership {
     const Entry* e = Find(role, id);
     return e ? &e->last : nullptr;
   }
+  // Whether the member's heartbeat (or state) changed at or after `t`.
+  bool HeardSince(bus::MemberRole role, int32_t id, Clock::time_point t) const {
+    const Entry* e = Find(role, id);
+    return e != nullptr && e->changed >= t;
+  }
   // Milliseconds since the member's heartbeat last changed (-1 if never seen).
   int64_t SilentMs(bus::MemberRole role, int32_t id, Clock::time_point now) const {
     const Entry* e = Find(role, id);
