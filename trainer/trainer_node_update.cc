@@ -185,15 +185,23 @@ void TrainerNode::Finish(bool interrupted) {
                  /*force=*/true);
   Log("trained " + std::to_string(env_steps_) + " env steps in " + std::to_string(updates_) +
       " updates; policy written to " + log_->dir() + "/policy.pb; stopping the runtime");
-  // Until every world and agent of this topology has left, at most 10 s.
+  // Until every world and agent of this topology has been heard and has left,
+  // at most 10 s. One never heard (on a lossy link discovery of its heartbeat
+  // writer can lag) may still be running: it gets the re-sent STOP too.
   StopAndLinger(
       *bus_, *control_w_, member_r_.get(), std::chrono::seconds(10), [&] { Drain(); },
       [&] {
-        int alive = 0;
         const auto now = Clock::now();
-        for (MemberRole role : {MemberRole::kAgent, MemberRole::kWorld})
-          members_.ForEachAlive(role, now, [&](const bus::MemberMsg& m) { alive += Known(m); });
-        return alive == 0;
+        auto gone = [&](MemberRole role, int32_t id) {
+          return members_.Seen(role, id) && !members_.Alive(role, id, now);
+        };
+        const auto& t = cfg_.topology();
+        for (int w = 0; w < t.worlds(); ++w) {
+          if (!gone(MemberRole::kWorld, w)) return false;
+          for (int d = 0; d < t.drones_per_world(); ++d)
+            if (!gone(MemberRole::kAgent, AgentId(w, d))) return false;
+        }
+        return true;
       });
 }
 
