@@ -232,6 +232,8 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
        [](const E& e) { return e.belief_inputs(); }},
       {"joint_belief_inputs", "belief_inputs", [](const E& e) { return e.joint_belief_inputs(); },
        [](const E& e) { return e.belief_inputs(); }},
+      {"score_inputs", "belief_inputs", [](const E& e) { return e.score_inputs(); },
+       [](const E& e) { return e.belief_inputs(); }},
       {"mask_seal_corridors", "mask_peer_moves", [](const E& e) { return e.mask_seal_corridors(); },
        [](const E& e) { return e.mask_peer_moves(); }},
       {"mask_peer_moves", "mask_drone_cells", [](const E& e) { return e.mask_peer_moves(); },
@@ -253,6 +255,15 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "env.joint_belief_inputs") +
                                 ": field env.joint_belief_inputs excludes "
                                 "env.input_searcher_joint (allowed: at most one of them true)");
+  if (c.env().score_inputs() && c.env().input_searcher_joint())
+    throw std::invalid_argument(Locate(source, text, "env.score_inputs") +
+                                ": field env.score_inputs excludes env.input_searcher_joint "
+                                "(allowed: at most one of them true)");
+  if (c.env().score_inputs() && c.env().input_searcher() != "belief")
+    throw std::invalid_argument(Locate(source, text, "env.score_inputs") +
+                                ": field env.score_inputs needs env.input_searcher \"belief\", not \"" +
+                                c.env().input_searcher() +
+                                "\" (allowed: score_inputs false, or input_searcher \"belief\")");
   if (c.learner().imitate_joint_plan() && !c.env().joint_belief_inputs())
     throw std::invalid_argument(Locate(source, text, "learner.imitate_joint_plan") +
                                 ": field learner.imitate_joint_plan needs env.joint_belief_inputs: "
@@ -329,6 +340,11 @@ std::string ResolvedConfigText(const proto::Config& config) {
 
 bool NeighbourInputs(const proto::Config& config) {
   return config.topology().drones_per_world() > 1 || config.env().neighbour_inputs();
+}
+
+bool PrivilegedTeacher(const proto::Config& config) {
+  return !config.learner().imitation_teacher().empty() &&
+         config.env().rollout().diagnostic_true_walls();
 }
 
 }  // namespace uavloc

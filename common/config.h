@@ -30,5 +30,8 @@ void ValidateConfigText(const proto::Config& config, const std::string& source,
 std::string ResolvedConfigText(const proto::Config& config);
 // Helpers for the derived values.
 bool NeighbourInputs(const proto::Config& config);  // drones > 1 or env.neighbour_inputs
+// An imitation teacher that plans in the true building (learner.imitation_teacher
+// with env.rollout.diagnostic_true_walls): in-process training only.
+bool PrivilegedTeacher(const proto::Config& config);
 
 }  // namespace uavloc

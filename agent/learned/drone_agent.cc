@@ -75,6 +75,10 @@ DroneAgent::DroneAgent(const proto::Config& config, int world_id, int drone, int
   Require(mode != AgentMode::kTrain || config.learner().minibatches() <= seqs,
           "learner.minibatches = " + std::to_string(config.learner().minibatches()) +
               " exceeds the " + std::to_string(seqs) + " sequences of one drone's rollout");
+  Require(mode != AgentMode::kTrain || !PrivilegedTeacher(config),
+          "learner.imitation_teacher with env.rollout.diagnostic_true_walls: the teacher needs "
+          "the true building, which a DDS agent never has (allowed: diagnostic_true_walls false, "
+          "or train in-process with uavloc train)");
   DroneView view(config.env(), NeighbourInputs(config));
   if (mode == AgentMode::kTrain) view.SetTeacher(config.learner().imitation_teacher());
   views_.assign(size_t(envs), view);  // copies remake their searchers

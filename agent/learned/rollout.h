@@ -58,6 +58,7 @@ class Rollout {
   // The imitation teacher's move for the observation of step t in row r, -1
   // = none (learner.imitation_teacher: a label, never an input).
   void StoreTeacher(int t, int r, int32_t move) { teacher_[size_t(t) * rows_ + r] = move; }
+  int32_t teacher(int t, int r) const { return teacher_[size_t(t) * rows_ + r]; }
 
   // GAE(gamma, lambda); `last_value[r]` = V of the observation after the rollout.
   void ComputeAdvantages(const float* last_value, float gamma, float lambda);

@@ -40,6 +40,7 @@ void SwarmCollector::StartEpisode(int e) {
   for (int d = 0; d < drones_; ++d) {
     views[d].OnReset(world_.Current(e, d), drones_, d);
     if (config_.env().floor_plan()) views[d].replica().SeedWalls(world_.world(e).scenario().grid);
+    if (PrivilegedTeacher(config_)) views[d].SetTeacherBuilding(world_.world(e).scenario().grid);
   }
   exchange_[e].Exchange(0, views, exchange_rng_[e]);
   for (int d = 0; d < drones_; ++d) steps_.Start(e * drones_ + d, views[d], world_.Current(e, d));

@@ -32,6 +32,7 @@ const std::set<std::string>& IgnoredFields() {
       "env.coverage_inputs",
       "env.belief_inputs",
       "env.joint_belief_inputs",
+      "env.score_inputs",
   };
   return fields;
 }

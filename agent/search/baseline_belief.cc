@@ -17,6 +17,7 @@
 
 #include "agent/search/baselines.h"
 #include "agent/search/goal_search.h"
+#include "agent/search/move_scores.h"
 
 namespace uavloc {
 
@@ -178,7 +179,18 @@ class BeliefPolicy final : public Policy {
       };
       planner_.Plan(env_ctx, sweep ? kSweepClaimRadius : kPinnedClaimRadius, search, rng_,
                     env_actions);
+      swept_ = sweep;
     });
+  }
+
+  bool MoveScores(const DroneContext& c, std::span<float> out) override {
+    if (belief_.empty() || out.size() < size_t(kScoreObsDim)) return false;
+    const SignalBelief& belief = belief_[0];
+    WriteMoveScores(
+        planner_.bfs(), *c.replica, *c.reading, swept_,
+        [&](int i) { return gain_.Sum(i, kGainRadius); },
+        [&](int i) { return belief.IsCandidate(i); }, out);
+    return true;
   }
 
  private:
@@ -187,6 +199,7 @@ class BeliefPolicy final : public Policy {
   SwarmPlanner planner_;
   std::vector<SignalBelief> belief_;
   BoxSums gain_;  // candidates per box (sweep only)
+  bool swept_ = false;  // the last decision swept (gain_ is its table)
   std::vector<StallWatch> stall_;
 };
 

@@ -110,7 +110,7 @@ class RolloutPolicy final : public Policy {
       if (env_.rollout().diagnostic_true_walls() && !c.privileged)
         throw std::invalid_argument(
             "env.rollout.diagnostic_true_walls: needs the true building, which only uavloc "
-            "eval gives a policy; set it false (the default)");
+            "eval and an in-process teacher give a policy; set it false (the default)");
     }
     deciding_.clear();
     ForEachDecidingEnv(envs, drones, ctx, actions,

@@ -48,6 +48,13 @@ class Policy {
   // here on exactly as this one would: what the `rollout` searcher simulates.
   // nullptr for a policy that cannot be copied.
   virtual std::unique_ptr<Policy> Clone() const { return nullptr; }
+  // After Act(1, 1, {c}): the score inputs of that decision (kScoreObsDim
+  // floats, agent/search/move_scores.h), from the state Act left. False (out
+  // untouched) for a policy that has none; `belief` has them.
+  virtual bool MoveScores(const DroneContext& c, std::span<float> out) {
+    (void)c, (void)out;
+    return false;
+  }
 };
 
 // "random", "frontier", "belief", "oracle", "bayes" or "rollout" (env.rollout

@@ -16,15 +16,16 @@ namespace uavloc {
 
 InputGroups InputGroupsOfWidth(int dim) {
   std::string allowed;
-  for (const bool joint : {false, true})
-    for (const bool belief : {false, true})
-      for (const bool coverage : {false, true})
-        for (const bool neighbour : {false, true}) {
-          const InputGroups g{neighbour, coverage, belief, joint};
-          if ((belief && !coverage) || (joint && !belief)) continue;
-          if (ObsDim(g) == dim) return g;
-          allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
-        }
+  for (const bool scores : {false, true})
+    for (const bool joint : {false, true})
+      for (const bool belief : {false, true})
+        for (const bool coverage : {false, true})
+          for (const bool neighbour : {false, true}) {
+            const InputGroups g{neighbour, coverage, belief, joint, scores};
+            if ((belief && !coverage) || (joint && !belief) || (scores && !belief)) continue;
+            if (ObsDim(g) == dim) return g;
+            allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
+          }
   throw std::invalid_argument("a policy with " + std::to_string(dim) +
                               " inputs: no observation has that width (allowed: " + allowed + ")");
 }
@@ -33,13 +34,14 @@ std::vector<int> InputColumnsIn(InputGroups from, InputGroups to) {
   const std::pair<bool, bool> groups[] = {{from.neighbour, to.neighbour},
                                           {from.coverage, to.coverage},
                                           {from.belief, to.belief},
-                                          {from.joint, to.joint}};
-  const char* names[] = {"neighbour", "coverage", "belief", "joint belief"};
-  for (size_t g = 0; g < 4; ++g)
+                                          {from.joint, to.joint},
+                                          {from.scores, to.scores}};
+  const char* names[] = {"neighbour", "coverage", "belief", "joint belief", "score"};
+  for (size_t g = 0; g < 5; ++g)
     if (groups[g].first && !groups[g].second)
       throw std::invalid_argument(std::string("a policy with the ") + names[g] +
                                   " inputs cannot be read by an observation without them");
-  // Observe's layout: base, coverage, belief, joint, quadrant flags.
+  // Observe's layout: base, coverage, belief, joint, scores, quadrant flags.
   std::vector<int> out;
   int at = 0;
   const auto group = [&](bool in_from, bool in_to, int width) {
@@ -50,13 +52,14 @@ std::vector<int> InputColumnsIn(InputGroups from, InputGroups to) {
   group(from.coverage, to.coverage, kCoverageObsDim);
   group(from.belief, to.belief, kBeliefObsDim);
   group(from.joint, to.joint, kJointObsDim);
+  group(from.scores, to.scores, kScoreObsDim);
   group(from.neighbour, to.neighbour, kNeighbourObsDim - kBaseObsDim);
   return out;
 }
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
     : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs(),
-                                 env.joint_belief_inputs()}) {}
+                                 env.joint_belief_inputs(), env.score_inputs()}) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()), inputs_(inputs) {
@@ -64,6 +67,8 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     throw std::invalid_argument("DroneView: belief inputs need coverage inputs");
   if (inputs_.joint && !inputs_.belief)
     throw std::invalid_argument("DroneView: joint belief inputs need belief inputs");
+  if (inputs_.scores && !inputs_.belief)
+    throw std::invalid_argument("DroneView: score inputs need belief inputs");
   if (inputs_.joint && env.input_searcher_joint())
     throw std::invalid_argument(
         "env.input_searcher_joint with joint belief inputs (a policy of 41 or 45 inputs): the "
@@ -163,8 +168,10 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
   }
   if (inputs_.belief) {
     const size_t joint = inputs_.joint ? kJointObsDim : 0;
-    WriteBelief(r, out.subspan(next, kBeliefObsDim), out.subspan(next + kBeliefObsDim, joint));
-    next += kBeliefObsDim + joint;
+    const size_t scores = inputs_.scores ? kScoreObsDim : 0;
+    WriteBelief(r, out.subspan(next, kBeliefObsDim), out.subspan(next + kBeliefObsDim, joint),
+                out.subspan(next + kBeliefObsDim + joint, scores));
+    next += kBeliefObsDim + joint + scores;
   }
   if (inputs_.neighbour) {
     for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);

@@ -8,10 +8,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "agent/search/baselines.h"
+#include "agent/search/move_scores.h"
 #include "common/config.h"
 #include "common/map/map_replica.h"
 #include "common/proto/config.pb.h"
@@ -24,6 +26,7 @@ inline constexpr int kNeighbourObsDim = 21;  // + 4 quadrant flags (NE, NW, SW, 
 inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per move direction
 inline constexpr int kBeliefObsDim = 8;      // env.belief_inputs: one per move direction
 inline constexpr int kJointObsDim = 8;       // env.joint_belief_inputs: one per move direction
+// env.score_inputs: kScoreObsDim (16) = 2 per move direction (agent/search/move_scores.h)
 
 // The optional input groups of an observation (DESIGN §2 has only the first).
 struct InputGroups {
@@ -31,11 +34,13 @@ struct InputGroups {
   bool coverage = false;   // env.coverage_inputs
   bool belief = false;     // env.belief_inputs (only together with coverage)
   bool joint = false;      // env.joint_belief_inputs (only together with belief)
+  bool scores = false;     // env.score_inputs (only together with belief)
   friend bool operator==(const InputGroups&, const InputGroups&) = default;
 };
 inline int ObsDim(InputGroups g) {
   return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
-         (g.belief ? kBeliefObsDim : 0) + (g.joint ? kJointObsDim : 0);
+         (g.belief ? kBeliefObsDim : 0) + (g.joint ? kJointObsDim : 0) +
+         (g.scores ? kScoreObsDim : 0);
 }
 // First column of the 8 belief inputs in an observation of groups `g` (see
 // DroneView::Observe's layout), -1 without them: what the imitation loss
@@ -46,11 +51,12 @@ inline int BeliefObsOffset(InputGroups g) {
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
   return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs(),
-          config.env().joint_belief_inputs()};
+          config.env().joint_belief_inputs(), config.env().score_inputs()};
 }
 inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
 // The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
-// (+ coverage), 33, 37 (+ belief), 41, 45 (+ joint). Throws
+// (+ coverage), 33, 37 (+ belief), 41, 45 (+ joint), then 16 more for each of
+// those with belief (+ scores: 49, 53, 57, 61). Throws
 // std::invalid_argument for any other width.
 InputGroups InputGroupsOfWidth(int dim);
 // Where each column of an observation of groups `from` sits in one of groups
@@ -106,6 +112,10 @@ class DroneView {
   // a second searcher's plan for the whole swarm (JointMove), beside the solo
   // move of the belief inputs; all 0 when the drone does not decide.
   //
+  // Score inputs (env.score_inputs, after the joint ones): the solo searcher's
+  // Policy::MoveScores for that decision (agent/search/move_scores.h); all 0
+  // when the drone does not decide.
+  //
   // Not thread-safe (the ruled-out grid is updated lazily here, also from
   // merged peer visits, and the searchers keep state).
   void Observe(const SensorReading& r, std::span<float> out) const;
@@ -124,6 +134,12 @@ class DroneView {
   // The teacher's move for the last Observe's reading, -1 without a teacher
   // or when the drone did not decide.
   int teacher_move() const { return searcher_.teacher_move; }
+  // The true building, for a teacher that plans on it (a privileged teacher,
+  // "learning by cheating": env.rollout.diagnostic_true_walls). Only the
+  // teacher's contexts get it, as DroneContext::privileged (walls only: the
+  // target stays unknown); the inputs never see it, so the student learns to
+  // act on what it can sense. Copied; call at each episode start.
+  void SetTeacherBuilding(const Grid& walls);
   // Whether this drone hears `peer`'s MapDelta of the step of its last
   // reading (OnReset / OnStep): always with env.links off, else that
   // reading's SensorReading::heard bit — the one rule of the in-process
@@ -137,7 +153,8 @@ class DroneView {
  private:
   void CatchUpRuledOut() const;
   void WriteCoverage(Cell at, std::span<float> out) const;
-  void WriteBelief(const SensorReading& r, std::span<float> solo, std::span<float> joint) const;
+  void WriteBelief(const SensorReading& r, std::span<float> solo, std::span<float> joint,
+                   std::span<float> scores) const;
   int JointMove(const DroneContext& own, Policy& searcher) const;
   static std::unique_ptr<Policy> MakeSearcher(const proto::EnvConfig& env);
   bool Open(int index) const;  // not ruled out and not a sensed obstacle
@@ -166,6 +183,7 @@ class DroneView {
     std::string teacher_name;
     std::unique_ptr<Policy> teacher;
     int teacher_move = -1;
+    std::optional<Scenario> teacher_building;  // SetTeacherBuilding's walls
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added
     std::vector<SensorReading> peers;      // their readings, handed to the searcher

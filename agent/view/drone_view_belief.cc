@@ -51,12 +51,18 @@ void DroneView::SetTeacher(const std::string& name) {
   searcher_.teacher_move = -1;
 }
 
+void DroneView::SetTeacherBuilding(const Grid& walls) {
+  searcher_.teacher_building.emplace();
+  searcher_.teacher_building->grid = walls;
+}
+
 // Called once per reading (Observe's contract): the searcher adds the reading
 // to its signal belief and plans on the replica as it is after the merge.
 void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
-                            std::span<float> joint) const {
+                            std::span<float> joint, std::span<float> scores) const {
   std::fill(solo.begin(), solo.end(), 0.f);
   std::fill(joint.begin(), joint.end(), 0.f);
+  std::fill(scores.begin(), scores.end(), 0.f);
   searcher_.teacher_move = -1;
   DroneContext ctx;
   ctx.reading = &r;
@@ -82,10 +88,12 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
   };
   const bool swarm = replica_.drones() > 1;
   if (searcher_.teacher) {
+    DroneContext taught = ctx;
+    if (searcher_.teacher_building) taught.privileged = &*searcher_.teacher_building;
     if (swarm) {
-      searcher_.teacher_move = JointMove(ctx, *searcher_.teacher);
+      searcher_.teacher_move = JointMove(taught, *searcher_.teacher);
     } else {
-      searcher_.teacher->Act(1, 1, std::span(&ctx, 1), std::span(&searcher_.teacher_move, 1));
+      searcher_.teacher->Act(1, 1, std::span(&taught, 1), std::span(&searcher_.teacher_move, 1));
     }
   }
   if (searcher_.env.input_searcher_joint() && swarm) {
@@ -95,6 +103,7 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
   int action = 0;
   searcher_.policy->Act(1, 1, std::span(&ctx, 1), std::span(&action, 1));
   mark(solo, action);
+  if (!scores.empty()) searcher_.policy->MoveScores(ctx, scores);
   // Alone, the joint plan is the solo one: no second search. (The joint
   // searcher, left out of such an episode, resets at the next one's start.)
   if (searcher_.joint_policy) mark(joint, swarm ? JointMove(ctx, *searcher_.joint_policy) : action);
@@ -129,6 +138,7 @@ int DroneView::JointMove(const DroneContext& own, Policy& searcher) const {
     c.reading = &p;
     c.replica = &replica_;
     c.episode_start = own.episode_start;
+    c.privileged = own.privileged;  // the teacher's building, if it has one
     c.plan_only = true;
   }
   searcher.Act(1, n, s.swarm, s.moves);

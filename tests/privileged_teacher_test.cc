@@ -1,0 +1,125 @@
+// A privileged imitation teacher (learner.imitation_teacher with
+// env.rollout.diagnostic_true_walls): the `rollout` searcher planning in the
+// true building labels the states, while the student's inputs stay what the
+// drone senses. Checked: the view hands the walls to the teacher only, the
+// in-process collection labels with it, and a DDS agent refuses it.
+#include <gtest/gtest.h>
+
+#include "agent/learned/drone_agent.h"
+#include "agent/learned/swarm_collector.h"
+#include "agent/view/drone_view.h"
+#include "common/config.h"
+#include "common/thread_pool.h"
+#include "trainer/learner.h"
+#include "world/vec_world.h"
+
+namespace uavloc {
+namespace {
+
+proto::Config TeacherConfig() {
+  proto::Config c;
+  c.set_seed(5);
+  c.mutable_topology()->set_drones_per_world(1);
+  c.mutable_topology()->set_envs_per_world(3);
+  auto* l = c.mutable_learner();
+  l->set_rollout_steps(16), l->set_seq_len(8), l->set_minibatches(2);
+  l->set_lstm_hidden(16), l->set_head_hidden(8);
+  l->set_imitation_coef(1.f), l->set_imitation_env_steps(1000);
+  l->set_imitation_teacher("rollout");
+  auto* e = c.mutable_env();
+  e->set_max_steps(40);
+  e->set_train_min_rows(14), e->set_train_max_rows(18);
+  e->set_train_min_cols(14), e->set_train_max_cols(18);
+  e->set_train_layout_pool(3);
+  e->set_coverage_inputs(true), e->set_belief_inputs(true);
+  auto* r = e->mutable_rollout();
+  r->set_sweep_horizon(20), r->set_horizon(8), r->set_samples(2);
+  r->set_diagnostic_true_walls(true);
+  ValidateConfig(c, "TeacherConfig");
+  return c;
+}
+
+// GIVEN a view whose teacher plans in the true building, WHEN it observes the
+// first reading of an episode THEN without the building it refuses, naming
+// the option; with it the teacher's move is the rollout's given that building
+// as ground truth, and the inputs are those of a view without the building.
+TEST(PrivilegedTeacher, ViewGivesTheTrueBuildingToTheTeacherOnly) {
+  const proto::Config c = TeacherConfig();
+  ASSERT_TRUE(PrivilegedTeacher(c));
+  VecWorld world(c.env(), 1, 1, 77, MakeTrainSource(c.env(), 77));
+  world.ResetAll();
+  const SensorReading& first = world.Current(0, 0);
+  const Scenario& truth = world.world(0).scenario();
+  std::vector<float> obs(size_t(ObsDim(c))), plain_obs(obs.size());
+
+  DroneView blind(c.env(), false);
+  blind.SetTeacher("rollout");
+  blind.OnReset(first, 1, 0);
+  try {
+    blind.Observe(first, obs);
+    FAIL() << "the true-walls teacher labelled without the building";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("env.rollout.diagnostic_true_walls"), std::string::npos)
+        << e.what();
+  }
+
+  DroneView taught(c.env(), false);
+  taught.SetTeacher("rollout");
+  taught.OnReset(first, 1, 0);
+  taught.SetTeacherBuilding(truth.grid);
+  taught.Observe(first, obs);
+  DroneView plain(c.env(), false);
+  plain.OnReset(first, 1, 0);
+  plain.Observe(first, plain_obs);
+  EXPECT_EQ(obs, plain_obs);
+
+  auto rollout = MakeBaselinePolicy("rollout", c.env(), c.env().rollout().seed());
+  DroneContext ctx;
+  ctx.reading = &first;
+  ctx.replica = &taught.replica();
+  ctx.episode_start = true;
+  ctx.privileged = &truth;
+  int move = -1;
+  rollout->Act(1, 1, std::span(&ctx, 1), std::span(&move, 1));
+  EXPECT_GE(taught.teacher_move(), 0);
+  EXPECT_EQ(taught.teacher_move(), move);
+}
+
+// GIVEN the privileged teacher in process, WHEN a rollout is collected THEN
+// every step of every env has the teacher's label (the collector hands each
+// episode's building to the views; without it the teacher would refuse).
+TEST(PrivilegedTeacher, InProcessCollectionLabelsEveryStep) {
+  const proto::Config c = TeacherConfig();
+  const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
+  ThreadPool pool(2);
+  SwarmCollector collector(c, B, 4321, &pool);
+  Learner learner(c, ObsDim(c));
+  collector.ResetState(learner.network().config());
+  Rollout rollout(T, B, c.learner().seq_len(), ObsDim(c), learner.network().config());
+  std::mt19937_64 rng(c.seed());
+  CollectStats stats;
+  collector.Collect(learner.network(), rng, &rollout, &stats);
+  int labelled = 0;
+  for (int t = 0; t < T; ++t)
+    for (int r = 0; r < B; ++r) labelled += rollout.teacher(t, r) >= 0;
+  EXPECT_EQ(labelled, T * B);
+}
+
+// GIVEN the privileged teacher, WHEN a DDS agent is made to train with it THEN
+// it refuses, naming the option and what is allowed: an agent has no ground
+// truth. Evaluating with that config is fine (the teacher only trains).
+TEST(PrivilegedTeacher, DdsAgentRefusesIt) {
+  const proto::Config c = TeacherConfig();
+  try {
+    DroneAgent agent(c, 0, 0, 1, 3, AgentMode::kTrain, c.seed(), 1);
+    FAIL() << "a DDS agent accepted the true-walls teacher";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("env.rollout.diagnostic_true_walls"), std::string::npos) << what;
+    EXPECT_NE(what.find("allowed"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(DroneAgent(c, 0, 0, 1, 3, AgentMode::kExecute, c.seed(), 1));
+}
+
+}  // namespace
+}  // namespace uavloc
