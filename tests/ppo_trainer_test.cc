@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -159,6 +160,32 @@ TEST(PpoTrainer, ImitationRaisesAgreementWithTheSearcher) {
   std::getline(csv, header);
   EXPECT_NE(header.find("charts/teacher_agreement"), std::string::npos) << header;
   EXPECT_NE(header.find("losses/imitation_loss"), std::string::npos) << header;
+}
+
+// GIVEN a run with the imitation term, WHEN it evaluates THEN its directory
+// gets the agreement curve beside the evaluation curves, titled by the eval
+// suite; a run without the term gets no agreement curve.
+TEST(PpoTrainer, ImitationRunsDrawTheAgreementCurve) {
+  auto dir_after = [](const std::string& name, std::vector<std::string> more) {
+    more.insert(more.end(), {"env.coverage_inputs=true", "env.belief_inputs=true",
+                             "eval.suite=VAL", "logging.checkpoint_every_env_steps=0"});
+    PpoTrainer t(Tiny(name, 0, more), "");
+    for (int u = 0; u < 3; ++u) t.Update();
+    t.FinalEvaluation();
+    return t.run_dir();
+  };
+  auto read = [](const std::string& path) {
+    std::ifstream f(path);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string on = dir_after(
+      "curve_on", {"learner.imitation_coef=1", "learner.imitation_env_steps=1000"});
+  const std::string svg = read(on + "/teacher_agreement.svg");
+  EXPECT_NE(svg.find("belief inputs"), std::string::npos) << svg.substr(0, 300);
+  EXPECT_NE(read(on + "/avg_steps.svg").find("on val"), std::string::npos);
+  const std::string off = dir_after("curve_off", {});
+  EXPECT_TRUE(read(off + "/teacher_agreement.svg").empty());
+  EXPECT_FALSE(read(off + "/avg_steps.svg").empty());
 }
 
 TEST(PpoTrainer, ResumeFromMissingDirIsAClearError) {

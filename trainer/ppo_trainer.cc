@@ -1,5 +1,6 @@
 #include "trainer/ppo_trainer.h"
 
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -138,16 +139,34 @@ EvalSummary PpoTrainer::FinalEvaluation() {
   return EvaluateNow();
 }
 
+// The curves of the run directory: the evaluations (on eval.suite) and, with
+// the imitation term, the share of the policy's greedy moves that are its
+// teacher's (metrics.csv, one point per update).
 void PpoTrainer::WriteLearningCurve() const {
   const auto cols = ReadCsvColumns(log_->dir() + "/eval.csv");
   if (!cols.count("env_steps") || cols.at("env_steps").empty()) return;
+  std::string suite = proto::MapSuite_Name(config_.eval().suite());
+  for (char& c : suite) c = c == '_' ? '-' : char(std::tolower(static_cast<unsigned char>(c)));
   const auto& x = cols.at("env_steps");
   std::vector<double> success;
   for (double v : cols.at("success_rate")) success.push_back(100 * v);
-  WriteLineChartSvg(log_->dir() + "/success_rate.svg", "Success rate on the test suite (%)",
+  WriteLineChartSvg(log_->dir() + "/success_rate.svg", "Success rate on " + suite + " (%)",
                     "environment steps", {{"success %", x, success}}, "%");
-  WriteLineChartSvg(log_->dir() + "/avg_steps.svg", "Average steps of successful episodes",
-                    "environment steps", {{"avg steps", x, cols.at("avg_steps")}}, "steps");
+  WriteLineChartSvg(log_->dir() + "/avg_steps.svg",
+                    "Average steps of successful episodes on " + suite, "environment steps",
+                    {{"avg steps", x, cols.at("avg_steps")}}, "steps");
+  if (config_.learner().imitation_coef() <= 0) return;
+  const auto metrics = ReadCsvColumns(log_->dir() + "/metrics.csv");
+  const auto agreement = metrics.find("charts/teacher_agreement");
+  if (agreement == metrics.end() || !metrics.count("env_steps")) return;
+  std::vector<double> percent;
+  for (double v : agreement->second) percent.push_back(100 * v);
+  const std::string teacher = config_.learner().imitation_teacher().empty()
+                                  ? "the belief inputs' move"
+                                  : "the " + config_.learner().imitation_teacher() + " teacher";
+  WriteLineChartSvg(log_->dir() + "/teacher_agreement.svg",
+                    "Greedy moves equal to " + teacher + " (%)", "environment steps",
+                    {{"agreement %", metrics.at("env_steps"), percent}}, "%");
 }
 
 void PpoTrainer::SaveCheckpoint(const std::string& path) const {

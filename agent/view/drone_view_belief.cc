@@ -27,7 +27,8 @@ DroneView::Searcher::Searcher(const Searcher& o)
       policy(o.policy ? MakeSearcher(o.env) : nullptr),
       joint_policy(o.joint_policy ? MakeSearcher(o.env) : nullptr),
       teacher_name(o.teacher_name),
-      teacher(MakeTeacher()) {}
+      teacher(MakeTeacher()),
+      teacher_building(o.teacher_building) {}
 
 DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
   if (this != &o) {
@@ -37,6 +38,7 @@ DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
     teacher_name = o.teacher_name;
     teacher = MakeTeacher();
     teacher_move = -1;
+    teacher_building = o.teacher_building;
     episode_start = true;
   }
   return *this;
