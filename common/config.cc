@@ -260,10 +260,10 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
                                 ": field env.score_inputs excludes env.input_searcher_joint "
                                 "(allowed: at most one of them true)");
   if (c.env().score_inputs() && c.env().input_searcher() != "belief")
-    throw std::invalid_argument(Locate(source, text, "env.score_inputs") +
-                                ": field env.score_inputs needs env.input_searcher \"belief\", not \"" +
-                                c.env().input_searcher() +
-                                "\" (allowed: score_inputs false, or input_searcher \"belief\")");
+    throw std::invalid_argument(
+        Locate(source, text, "env.score_inputs") +
+        ": field env.score_inputs needs env.input_searcher \"belief\", not \"" +
+        c.env().input_searcher() + "\" (allowed: score_inputs false, or input_searcher \"belief\")");
   if (c.learner().imitate_joint_plan() && !c.env().joint_belief_inputs())
     throw std::invalid_argument(Locate(source, text, "learner.imitate_joint_plan") +
                                 ": field learner.imitate_joint_plan needs env.joint_belief_inputs: "
