@@ -90,6 +90,13 @@ TEST(Suites, NamesAliasesAndListsResolve) {
   EXPECT_EQ(two[1].name, "train_map31");
   EXPECT_EQ(LoadSuite(proto::TEST).size(), 100u);
   EXPECT_THROW(LoadSuite(proto::TRAIN), std::invalid_argument);
+  // AND every enum's name is the one --maps takes: each fixed suite loads by
+  // it as by the enum
+  EXPECT_EQ(SuiteName(proto::TEST_LARGE), "test-large");
+  EXPECT_EQ(SuiteName(proto::PAPER_TRAIN), "paper-train");
+  EXPECT_EQ(SuiteName(proto::TRAIN), "train");
+  for (proto::MapSuite s : {proto::TEST_RADIO, proto::TEST_MULTI, proto::TEST_MOVING, proto::VAL})
+    EXPECT_EQ(LoadSuite(s)[3].name, LoadSuite(SuiteName(s))[3].name) << SuiteName(s);
 }
 
 TEST(Suites, PaperTrainHasTheAuthors72MapsInNaturalOrder) {

@@ -1,6 +1,5 @@
 #include "trainer/ppo_trainer.h"
 
-#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include "common/nn/ppo_loss.h"
 #include "common/proto_io.h"
 #include "common/report/render.h"
+#include "world/suites.h"
 
 namespace uavloc {
 namespace {
@@ -145,8 +145,7 @@ EvalSummary PpoTrainer::FinalEvaluation() {
 void PpoTrainer::WriteLearningCurve() const {
   const auto cols = ReadCsvColumns(log_->dir() + "/eval.csv");
   if (!cols.count("env_steps") || cols.at("env_steps").empty()) return;
-  std::string suite = proto::MapSuite_Name(config_.eval().suite());
-  for (char& c : suite) c = c == '_' ? '-' : char(std::tolower(static_cast<unsigned char>(c)));
+  const std::string suite = SuiteName(config_.eval().suite());
   const auto& x = cols.at("env_steps");
   std::vector<double> success;
   for (double v : cols.at("success_rate")) success.push_back(100 * v);

@@ -8,20 +8,12 @@
 #include <stdexcept>
 
 #include "common/config.h"
+#include "world/suites.h"
 
 namespace uavloc {
 namespace fs = std::filesystem;
 
 namespace {
-const char* SuiteName(proto::MapSuite s) {
-  switch (s) {
-    case proto::PAPER_TRAIN: return "paper-train";
-    case proto::TEST: return "test";
-    case proto::TEST_LARGE: return "test-large";
-    default: return "train";
-  }
-}
-
 std::string Duration(double seconds) {
   if (!(seconds >= 0) || seconds > 1e7) return "--:--";
   char buf[32];
@@ -38,7 +30,7 @@ RunLog::RunLog(const proto::Config& config, const std::string& resume_dir) : con
   } else {
     std::string name = config.logging().run_name();
     if (name.empty())
-      name = std::string(SuiteName(config.env().train_suite())) + "__" + config.experiment() +
+      name = SuiteName(config.env().train_suite()) + "__" + config.experiment() +
              "__" + std::to_string(config.seed()) + "__" + std::to_string(std::time(nullptr));
     dir_ = (fs::path(config.logging().run_dir()) / name).string();
     fs::create_directories(dir_);

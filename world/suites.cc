@@ -203,22 +203,22 @@ std::vector<Scenario> LoadSuite(const std::vector<std::string>& names_or_paths,
   return out;
 }
 
+std::string SuiteName(proto::MapSuite suite) {
+  std::string name = proto::MapSuite_Name(suite);
+  for (char& c : name) c = c == '_' ? '-' : char(std::tolower(static_cast<unsigned char>(c)));
+  return name;
+}
+
 std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& options) {
   switch (suite) {
     case proto::TEST:
-      return LoadSuite("test", options);
     case proto::TEST_LARGE:
-      return LoadSuite("test-large", options);
     case proto::PAPER_TRAIN:
-      return LoadSuite("paper-train", options);
     case proto::TEST_RADIO:
-      return LoadSuite("test-radio", options);
     case proto::TEST_MULTI:
-      return LoadSuite("test-multi", options);
     case proto::TEST_MOVING:
-      return LoadSuite("test-moving", options);
     case proto::VAL:
-      return LoadSuite("val", options);
+      return LoadSuite(SuiteName(suite), options);
     default:
       throw std::invalid_argument("suite " + proto::MapSuite_Name(suite) +
                                   " is not a fixed list; expected TEST, TEST_LARGE, TEST_RADIO, "

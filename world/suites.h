@@ -66,7 +66,11 @@ std::string SuitesDir();
 std::vector<Scenario> LoadSuite(const std::string& name_or_path, const SuiteOptions& options = {});
 std::vector<Scenario> LoadSuite(const std::vector<std::string>& names_or_paths,
                                 const SuiteOptions& options = {});
-// TEST, TEST_LARGE or PAPER_TRAIN (others throw std::invalid_argument).
+// The name of `suite` as --maps takes it: the enum's, lower case, `-` for `_`
+// ("test-large", "paper-train", "val"; "train" for the generated train maps).
+std::string SuiteName(proto::MapSuite suite);
+// A fixed suite by its enum (TEST, TEST_LARGE, TEST_RADIO, TEST_MULTI,
+// TEST_MOVING, VAL, PAPER_TRAIN); others throw std::invalid_argument.
 std::vector<Scenario> LoadSuite(proto::MapSuite suite, const SuiteOptions& options = {});
 
 // The options behind `uavloc eval --drones N --seed S`: every scenario gets at
