@@ -39,10 +39,10 @@ proto::Config TeacherConfig() {
   return c;
 }
 
-// GIVEN a view whose teacher plans in the true building, WHEN it observes the
-// first reading of an episode THEN without the building it refuses, naming
-// the option; with it the teacher's move is the rollout's given that building
-// as ground truth, and the inputs are those of a view without the building.
+// GIVEN a view whose teacher plans in the true building, WHEN it observes
+// THEN without the building it refuses, naming the option; with it, along an
+// episode flown by the teacher, each label is the rollout's move given that
+// building as ground truth, and the inputs are those of a view without it.
 TEST(PrivilegedTeacher, ViewGivesTheTrueBuildingToTheTeacherOnly) {
   const proto::Config c = TeacherConfig();
   ASSERT_TRUE(PrivilegedTeacher(c));
@@ -63,26 +63,36 @@ TEST(PrivilegedTeacher, ViewGivesTheTrueBuildingToTheTeacherOnly) {
         << e.what();
   }
 
-  DroneView taught(c.env(), false);
+  // Fly the teacher's moves: at every step the label is the move of a
+  // rollout of its own, given the same replica, reading and true building,
+  // and the inputs stay those of a view that has no building.
+  DroneView taught(c.env(), false), plain(c.env(), false);
   taught.SetTeacher("rollout");
   taught.OnReset(first, 1, 0);
   taught.SetTeacherBuilding(truth.grid);
-  taught.Observe(first, obs);
-  DroneView plain(c.env(), false);
   plain.OnReset(first, 1, 0);
-  plain.Observe(first, plain_obs);
-  EXPECT_EQ(obs, plain_obs);
-
   auto rollout = MakeBaselinePolicy("rollout", c.env(), c.env().rollout().seed());
-  DroneContext ctx;
-  ctx.reading = &first;
-  ctx.replica = &taught.replica();
-  ctx.episode_start = true;
-  ctx.privileged = &truth;
-  int move = -1;
-  rollout->Act(1, 1, std::span(&ctx, 1), std::span(&move, 1));
-  EXPECT_GE(taught.teacher_move(), 0);
-  EXPECT_EQ(taught.teacher_move(), move);
+  SensorReading r = first;
+  int steps = 0;
+  for (; steps < 25 && !r.done; ++steps) {
+    taught.Observe(r, obs);
+    plain.Observe(r, plain_obs);
+    ASSERT_EQ(obs, plain_obs) << "step " << steps;
+    DroneContext ctx;
+    ctx.reading = &r;
+    ctx.replica = &taught.replica();
+    ctx.episode_start = steps == 0;
+    ctx.privileged = &truth;
+    int move = -1;
+    rollout->Act(1, 1, std::span(&ctx, 1), std::span(&move, 1));
+    ASSERT_GE(taught.teacher_move(), 0) << "step " << steps;
+    ASSERT_EQ(taught.teacher_move(), move) << "step " << steps;
+    world.Step(std::vector<int>{move});
+    r = world.Final(0, 0);
+    taught.OnStep(r);
+    plain.OnStep(r);
+  }
+  EXPECT_GE(steps, 10);
 }
 
 // GIVEN the privileged teacher in process, WHEN a rollout is collected THEN
