@@ -5,6 +5,7 @@
 // and where the rest of the candidates lie.
 #pragma once
 
+#include <algorithm>
 #include <span>
 
 #include "agent/search/baselines.h"

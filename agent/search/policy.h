@@ -51,10 +51,7 @@ class Policy {
   // After Act(1, 1, {c}): the score inputs of that decision (kScoreObsDim
   // floats, agent/search/move_scores.h), from the state Act left. False (out
   // untouched) for a policy that has none; `belief` has them.
-  virtual bool MoveScores(const DroneContext& c, std::span<float> out) {
-    (void)c, (void)out;
-    return false;
-  }
+  virtual bool MoveScores(const DroneContext&, std::span<float>) { return false; }
 };
 
 // "random", "frontier", "belief", "oracle", "bayes" or "rollout" (env.rollout
