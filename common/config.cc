@@ -234,6 +234,8 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
        [](const E& e) { return e.belief_inputs(); }},
       {"score_inputs", "belief_inputs", [](const E& e) { return e.score_inputs(); },
        [](const E& e) { return e.belief_inputs(); }},
+      {"crop_inputs", "coverage_inputs", [](const E& e) { return e.crop_inputs(); },
+       [](const E& e) { return e.coverage_inputs(); }},
       {"mask_seal_corridors", "mask_peer_moves", [](const E& e) { return e.mask_seal_corridors(); },
        [](const E& e) { return e.mask_peer_moves(); }},
       {"mask_peer_moves", "mask_drone_cells", [](const E& e) { return e.mask_peer_moves(); },

@@ -446,7 +446,8 @@ TEST(DroneView, InputGroupsOfWidth) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(),
                  "a policy with 18 inputs: no observation has that width (allowed: 17, 21, 25, "
-                 "29, 33, 37, 41, 45, 49, 53, 57, 61)");
+                 "29, 33, 37, 41, 45, 49, 53, 57, 61, 700, 704, 708, 712, 716, 720, 724, 728, 732, "
+                 "736)");
   }
 }
 

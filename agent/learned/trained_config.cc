@@ -33,6 +33,7 @@ const std::set<std::string>& IgnoredFields() {
       "env.belief_inputs",
       "env.joint_belief_inputs",
       "env.score_inputs",
+      "env.crop_inputs",
   };
   return fields;
 }

@@ -22,6 +22,7 @@ void AgentNode::LoadCheckpoint() {
   cfg_.mutable_env()->set_coverage_inputs(inputs.coverage);
   cfg_.mutable_env()->set_belief_inputs(inputs.belief);
   cfg_.mutable_env()->set_score_inputs(inputs.scores);
+  cfg_.mutable_env()->set_crop_inputs(inputs.crop);
   if (inputs.neighbour) cfg_.mutable_env()->set_neighbour_inputs(true);
   const int observed = ObsDim(cfg_);
   if (observed != dim)

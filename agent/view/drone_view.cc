@@ -16,16 +16,19 @@ namespace uavloc {
 
 InputGroups InputGroupsOfWidth(int dim) {
   std::string allowed;
-  for (const bool scores : {false, true})
-    for (const bool joint : {false, true})
-      for (const bool belief : {false, true})
-        for (const bool coverage : {false, true})
-          for (const bool neighbour : {false, true}) {
-            const InputGroups g{neighbour, coverage, belief, joint, scores};
-            if ((belief && !coverage) || (joint && !belief) || (scores && !belief)) continue;
-            if (ObsDim(g) == dim) return g;
-            allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
-          }
+  for (const bool crop : {false, true})
+    for (const bool scores : {false, true})
+      for (const bool joint : {false, true})
+        for (const bool belief : {false, true})
+          for (const bool coverage : {false, true})
+            for (const bool neighbour : {false, true}) {
+              const InputGroups g{neighbour, coverage, belief, joint, scores, crop};
+              if ((belief && !coverage) || (joint && !belief) || (scores && !belief) ||
+                  (crop && !coverage))
+                continue;
+              if (ObsDim(g) == dim) return g;
+              allowed += (allowed.empty() ? "" : ", ") + std::to_string(ObsDim(g));
+            }
   throw std::invalid_argument("a policy with " + std::to_string(dim) +
                               " inputs: no observation has that width (allowed: " + allowed + ")");
 }
@@ -35,13 +38,14 @@ std::vector<int> InputColumnsIn(InputGroups from, InputGroups to) {
                                           {from.coverage, to.coverage},
                                           {from.belief, to.belief},
                                           {from.joint, to.joint},
-                                          {from.scores, to.scores}};
-  const char* names[] = {"neighbour", "coverage", "belief", "joint belief", "score"};
-  for (size_t g = 0; g < 5; ++g)
+                                          {from.scores, to.scores},
+                                          {from.crop, to.crop}};
+  const char* names[] = {"neighbour", "coverage", "belief", "joint belief", "score", "crop"};
+  for (size_t g = 0; g < std::size(groups); ++g)
     if (groups[g].first && !groups[g].second)
       throw std::invalid_argument(std::string("a policy with the ") + names[g] +
                                   " inputs cannot be read by an observation without them");
-  // Observe's layout: base, coverage, belief, joint, scores, quadrant flags.
+  // Observe's layout: base, coverage, belief, joint, scores, crop, quadrant flags.
   std::vector<int> out;
   int at = 0;
   const auto group = [&](bool in_from, bool in_to, int width) {
@@ -53,13 +57,15 @@ std::vector<int> InputColumnsIn(InputGroups from, InputGroups to) {
   group(from.belief, to.belief, kBeliefObsDim);
   group(from.joint, to.joint, kJointObsDim);
   group(from.scores, to.scores, kScoreObsDim);
+  group(from.crop, to.crop, kCropObsDim);
   group(from.neighbour, to.neighbour, kNeighbourObsDim - kBaseObsDim);
   return out;
 }
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
     : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs(),
-                                 env.joint_belief_inputs(), env.score_inputs()}) {}
+                                 env.joint_belief_inputs(), env.score_inputs(),
+                                 env.crop_inputs()}) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()), inputs_(inputs) {
@@ -69,6 +75,8 @@ DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     throw std::invalid_argument("DroneView: joint belief inputs need belief inputs");
   if (inputs_.scores && !inputs_.belief)
     throw std::invalid_argument("DroneView: score inputs need belief inputs");
+  if (inputs_.crop && !inputs_.coverage)
+    throw std::invalid_argument("DroneView: crop inputs need coverage inputs");
   if (inputs_.joint && env.input_searcher_joint())
     throw std::invalid_argument(
         "env.input_searcher_joint with joint belief inputs (a policy of 41 or 45 inputs): the "
@@ -173,6 +181,10 @@ void DroneView::Observe(const SensorReading& r, std::span<float> out) const {
                 out.subspan(next + kBeliefObsDim + joint, scores));
     next += kBeliefObsDim + joint + scores;
   }
+  if (inputs_.crop) {
+    WriteCrop(r.position, out.subspan(next, kCropObsDim));
+    next += kCropObsDim;
+  }
   if (inputs_.neighbour) {
     for (int q = 0; q < kNumQuadrants; ++q) out[next + size_t(q)] = float(r.neighbour[size_t(q)]);
   }
@@ -235,6 +247,32 @@ void DroneView::WriteCoverage(Cell at, std::span<float> out) const {
   }
   for (int k = 0; k < kNumActions; ++k)
     out[size_t(k)] = all[size_t(k)] > 0.f ? open[size_t(k)] / all[size_t(k)] : 0.f;
+}
+
+void DroneView::WriteCrop(Cell at, std::span<float> out) const {
+  std::fill(out.begin(), out.end(), 0.f);
+  const int rows = replica_.rows(), cols = replica_.cols();
+  const auto slot = [&](int dr, int dc, int channel) -> float& {
+    const int cell = (dr + kCropRadius) * kCropSide + (dc + kCropRadius);
+    return out[size_t(cell * kCropChannels + channel)];
+  };
+  for (int dr = -kCropRadius; dr <= kCropRadius; ++dr)
+    for (int dc = -kCropRadius; dc <= kCropRadius; ++dc) {
+      const int r = at.row + dr, c = at.col + dc;
+      if (r < 0 || r >= rows || c < 0 || c >= cols) {
+        slot(dr, dc, 0) = 1.f;  // off the map reads as a wall, as the base inputs do
+        continue;
+      }
+      const int i = r * cols + c;
+      if (replica_.StateAt(i) == kObstacle) slot(dr, dc, 0) = 1.f;
+      else if (!ruled_out_[size_t(i)]) slot(dr, dc, 1) = 1.f;
+    }
+  for (int d = 0; d < replica_.drones(); ++d) {
+    Cell p;
+    if (d == replica_.self() || !replica_.PositionAt(d, replica_.PositionStep(d), &p)) continue;
+    const int dr = p.row - at.row, dc = p.col - at.col;
+    if (std::abs(dr) <= kCropRadius && std::abs(dc) <= kCropRadius) slot(dr, dc, 2) = 1.f;
+  }
 }
 
 }  // namespace uavloc

@@ -27,6 +27,12 @@ inline constexpr int kCoverageObsDim = 8;    // env.coverage_inputs: one per mov
 inline constexpr int kBeliefObsDim = 8;      // env.belief_inputs: one per move direction
 inline constexpr int kJointObsDim = 8;       // env.joint_belief_inputs: one per move direction
 // env.score_inputs: kScoreObsDim (16) = 2 per move direction (agent/search/move_scores.h)
+// env.crop_inputs: the replica in a window of (2 kCropRadius + 1)^2 cells
+// centred on the drone, north up, kCropChannels numbers per cell.
+inline constexpr int kCropRadius = 7;
+inline constexpr int kCropSide = 2 * kCropRadius + 1;
+inline constexpr int kCropChannels = 3;  // known obstacle, candidate, another drone
+inline constexpr int kCropObsDim = kCropChannels * kCropSide * kCropSide;  // 675
 
 // The optional input groups of an observation (DESIGN §2 has only the first).
 struct InputGroups {
@@ -35,12 +41,13 @@ struct InputGroups {
   bool belief = false;     // env.belief_inputs (only together with coverage)
   bool joint = false;      // env.joint_belief_inputs (only together with belief)
   bool scores = false;     // env.score_inputs (only together with belief)
+  bool crop = false;       // env.crop_inputs (only together with coverage)
   friend bool operator==(const InputGroups&, const InputGroups&) = default;
 };
 inline int ObsDim(InputGroups g) {
   return (g.neighbour ? kNeighbourObsDim : kBaseObsDim) + (g.coverage ? kCoverageObsDim : 0) +
          (g.belief ? kBeliefObsDim : 0) + (g.joint ? kJointObsDim : 0) +
-         (g.scores ? kScoreObsDim : 0);
+         (g.scores ? kScoreObsDim : 0) + (g.crop ? kCropObsDim : 0);
 }
 // First column of the 8 belief inputs in an observation of groups `g` (see
 // DroneView::Observe's layout), -1 without them: what the imitation loss
@@ -51,13 +58,15 @@ inline int BeliefObsOffset(InputGroups g) {
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
   return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs(),
-          config.env().joint_belief_inputs(), config.env().score_inputs()};
+          config.env().joint_belief_inputs(), config.env().score_inputs(),
+          config.env().crop_inputs()};
 }
 inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
 // The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
 // (+ coverage), 33, 37 (+ belief), 41, 45 (+ joint), then 16 more for each of
-// those with belief (+ scores: 49, 53, 57, 61). Throws
-// std::invalid_argument for any other width.
+// those with belief (+ scores: 49, 53, 57, 61), then 675 more for each of
+// those with coverage (+ crop: 700 ... 736). Throws std::invalid_argument
+// for any other width.
 InputGroups InputGroupsOfWidth(int dim);
 // Where each column of an observation of groups `from` sits in one of groups
 // `to` (a policy trained with fewer groups, widened by learner.init_policy:
@@ -116,6 +125,14 @@ class DroneView {
   // Policy::MoveScores for that decision (agent/search/move_scores.h); all 0
   // when the drone does not decide.
   //
+  // Crop inputs (env.crop_inputs, after the score ones): the replica in the
+  // kCropSide x kCropSide window centred on the drone, row by row from the
+  // north-west corner, kCropChannels per cell: 1 for a known obstacle (a
+  // sensed wall, or off the map); 1 for a candidate (the coverage inputs'
+  // open cell: not ruled out, not an obstacle); 1 where this replica's newest
+  // position of another drone is. What the `rollout` teacher decides on near
+  // the drone, which the per-direction summaries leave out.
+  //
   // Not thread-safe (the ruled-out grid is updated lazily here, also from
   // merged peer visits, and the searchers keep state).
   void Observe(const SensorReading& r, std::span<float> out) const;
@@ -153,6 +170,7 @@ class DroneView {
  private:
   void CatchUpRuledOut() const;
   void WriteCoverage(Cell at, std::span<float> out) const;
+  void WriteCrop(Cell at, std::span<float> out) const;
   void WriteBelief(const SensorReading& r, std::span<float> solo, std::span<float> joint,
                    std::span<float> scores) const;
   int JointMove(const DroneContext& own, Policy& searcher) const;
