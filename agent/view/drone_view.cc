@@ -63,9 +63,7 @@ std::vector<int> InputColumnsIn(InputGroups from, InputGroups to) {
 }
 
 DroneView::DroneView(const proto::EnvConfig& env, bool neighbour_inputs)
-    : DroneView(env, InputGroups{neighbour_inputs, env.coverage_inputs(), env.belief_inputs(),
-                                 env.joint_belief_inputs(), env.score_inputs(),
-                                 env.crop_inputs()}) {}
+    : DroneView(env, InputGroupsOf(env, neighbour_inputs)) {}
 
 DroneView::DroneView(const proto::EnvConfig& env, InputGroups inputs)
     : reward_(env.reward()), inputs_(inputs) {

@@ -55,11 +55,15 @@ inline int ObsDim(InputGroups g) {
 inline int BeliefObsOffset(InputGroups g) {
   return g.belief ? kBaseObsDim + (g.coverage ? kCoverageObsDim : 0) : -1;
 }
+// The input groups an env config's fields ask for, with the neighbour flags
+// as given (they also follow the swarm size).
+inline InputGroups InputGroupsOf(const proto::EnvConfig& env, bool neighbour) {
+  return {neighbour, env.coverage_inputs(), env.belief_inputs(),
+          env.joint_belief_inputs(), env.score_inputs(), env.crop_inputs()};
+}
 // The input groups a training config implies, and their width.
 inline InputGroups InputGroupsOf(const proto::Config& config) {
-  return {NeighbourInputs(config), config.env().coverage_inputs(), config.env().belief_inputs(),
-          config.env().joint_belief_inputs(), config.env().score_inputs(),
-          config.env().crop_inputs()};
+  return InputGroupsOf(config.env(), NeighbourInputs(config));
 }
 inline int ObsDim(const proto::Config& config) { return ObsDim(InputGroupsOf(config)); }
 // The input groups of a policy taking `dim` inputs: 17, 21 (neighbour), 25, 29
