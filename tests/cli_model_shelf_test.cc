@@ -239,5 +239,38 @@ TEST(CliModelShelf, ModelsTrainedWithOtherEnvsAreNotRunTogether) {
   EXPECT_NE(r.err.find("env.input_searcher"), std::string::npos) << r.err;
 }
 
+// The number after `"key":` in a JSON line (-1 when absent).
+double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\":");
+  return at == std::string::npos ? -1 : std::stod(json.substr(at + key.size() + 3));
+}
+
+// GIVEN `compare --rollout 1=1` WHEN it runs THEN its row has the rollout's
+// cells, equal to `eval --policy rollout` (and its base `belief`) on the
+// suite's first scenario in the index's config; a bad N=K names the flag.
+TEST(CliModelShelf, CompareRunsTheRolloutOnKScenarios) {
+  SKIP_WITHOUT_BINARY();
+  const CmdResult table = Uavloc("compare --maps test --drones 1 --rollout 1=1");
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("| `rollout` | ÷ its base | ms |"), std::string::npos) << table.out;
+  const std::string run = "eval --config deploy/configs/swarm_imitation.textproto --maps test "
+                          "--drones 1 --limit 1 --json --policy ";
+  const CmdResult rollout = Uavloc(run + "rollout"), belief = Uavloc(run + "belief");
+  ASSERT_EQ(rollout.code, 0) << rollout.err;
+  ASSERT_EQ(belief.code, 0) << belief.err;
+  const double r = JsonNumber(rollout.out, "avg_steps"), b = JsonNumber(belief.out, "avg_steps");
+  ASSERT_GT(r, 0) << rollout.out;
+  ASSERT_GT(b, 0) << belief.out;
+  char cells[128];
+  std::snprintf(cells, sizeof cells, "| 100 / %.2f / 0.00 (1 eps) | %.3f (`belief` %.2f) |", r,
+                r / b, b);
+  EXPECT_NE(table.out.find(cells), std::string::npos) << cells << " in " << table.out;
+  for (const char* bad : {"1=0", "1=x", "x=2", "2"}) {
+    const CmdResult r = Uavloc(std::string("compare --maps test --drones 1 --rollout ") + bad);
+    EXPECT_NE(r.code, 0) << bad;
+    EXPECT_NE(r.err.find("--rollout"), std::string::npos) << bad << ": " << r.err;
+  }
+}
+
 }  // namespace
 }  // namespace uavloc

@@ -6,8 +6,13 @@
 // best searcher's. With --dds N=FILE the learned row of N drones is the DDS
 // runtime's decentralized evaluation (a world and one agent process per
 // drone, deploy/launch --eval-suite S --json) on the suite S it names,
-// checked byte for byte against the in-process one.
+// checked byte for byte against the in-process one. With --rollout N=K the
+// `rollout` searcher (a lookahead that costs 30 ms to seconds per decision)
+// flies K scenarios of each suite at N drones (every (size / K)-th, so that
+// they spread over its layouts), beside its base searcher on the same K, and the table gives both policies' milliseconds per
+// decision per drone (wall time inside Policy::Act on this machine).
 //   uavloc compare [--task T] [--maps M...] [--drones N...] [--dds N=FILE]...
+//                  [--rollout N=K]...
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
@@ -16,6 +21,7 @@
 #include <sstream>
 
 #include "common/config.h"
+#include "agent/search/baselines.h"
 #include "common/report/eval_format.h"
 #include "tools/commands.h"
 #include "tools/model_shelf.h"
@@ -29,6 +35,7 @@ std::unique_ptr<Policy> MakeCliPolicy(const std::string& spec, const proto::EnvC
 std::vector<Scenario> LoadCliMaps(const std::vector<std::string>& maps, int drones, int placements,
                                   uint64_t seed);
 std::string ShortPath(const std::string& path);
+EvalProgress ProgressLine(const std::string& what);
 
 namespace {
 
@@ -54,8 +61,13 @@ std::string ReadFile(const std::string& path) {
   return s;
 }
 
-// --dds N=FILE, by swarm size.
-std::map<int, std::string> ParseDds(const std::vector<std::string>& specs) {
+double MsPerDecision(const EvalReport& r) {
+  return 1e3 * r.decide_seconds / double(std::max<int64_t>(1, r.decisions));
+}
+
+// --dds N=FILE and --rollout N=K, by swarm size: `what` names the right side.
+std::map<int, std::string> ParseSizeSpecs(const std::string& flag, const std::string& what,
+                                          const std::vector<std::string>& specs) {
   std::map<int, std::string> out;
   for (const std::string& s : specs) {
     const size_t eq = s.find('=');
@@ -64,10 +76,51 @@ std::map<int, std::string> ParseDds(const std::vector<std::string>& specs) {
       n = eq == std::string::npos ? 0 : std::stoi(s.substr(0, eq));
     } catch (const std::exception&) {
     }
-    if (n < 1) throw std::invalid_argument("--dds '" + s + "': expected N=FILE (N drones)");
+    if (n < 1 || eq + 1 >= s.size())
+      throw std::invalid_argument(flag + " '" + s + "': expected N=" + what + " (N drones)");
     out[n] = s.substr(eq + 1);
   }
   return out;
+}
+
+// --rollout N=K: K >= 1 scenarios per suite.
+std::map<int, int> ParseRollout(const std::vector<std::string>& specs) {
+  std::map<int, int> out;
+  for (const auto& [n, k] : ParseSizeSpecs("--rollout", "K", specs)) {
+    int count = 0;
+    try {
+      count = std::stoi(k);
+    } catch (const std::exception&) {
+    }
+    if (count < 1)
+      throw std::invalid_argument("--rollout " + std::to_string(n) + "=" + k +
+                                  ": K must be a number of scenarios >= 1");
+    out[n] = count;
+  }
+  return out;
+}
+
+// The rollout's cells: success / steps / crashes on K scenarios spread evenly
+// over the suite, its steps over its base's on the same K, and its ms per
+// decision.
+std::string RolloutCells(const std::vector<Scenario>& scenarios, int k, int drones,
+                         const proto::Config& config) {
+  if (k == 0) return "– | – | –";
+  std::vector<Scenario> first;
+  const size_t count = std::min<size_t>(size_t(k), scenarios.size());
+  for (size_t i = 0; i < count; ++i) first.push_back(scenarios[i * scenarios.size() / count]);
+  const std::string base_name = RolloutBaseName(config.env());
+  auto rollout = MakeCliPolicy("rollout", config.env(), config.seed());
+  auto base = MakeCliPolicy(base_name, config.env(), config.seed());
+  const EvalReport r = Evaluate(*rollout, first, drones, config.env(), false,
+                                ProgressLine("compare rollout"));
+  const EvalSummary b = Evaluate(*base, first, drones, config.env(), false).overall;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s (%zu eps) | %.3f (`%s` %.2f) | %.1f",
+                Cell(r.overall).c_str(), first.size(),
+                b.successes > 0 ? r.overall.avg_steps / b.avg_steps : 0.0, base_name.c_str(),
+                b.avg_steps, MsPerDecision(r));
+  return buf;
 }
 
 }  // namespace
@@ -76,7 +129,7 @@ int RunCompare(int argc, char** argv) {
   CLI::App app("The best shipped model per swarm size against the searchers (markdown table).",
                "uavloc compare");
   std::string task = "paper";
-  std::vector<std::string> maps = {"test", "test-large"}, dds_specs;
+  std::vector<std::string> maps = {"test", "test-large"}, dds_specs, rollout_specs;
   std::vector<int> sizes = {1, 2, 4, 8};
   app.add_option("--task", task, "the index's task (paper, radio, multi, moving)");
   app.add_option("--maps", maps, "suites, one row each (" + SuiteNames() + ")");
@@ -85,11 +138,16 @@ int RunCompare(int argc, char** argv) {
   app.add_option("--dds", dds_specs,
                  "N=FILE: a DDS evaluation's --json file of N drones (deploy/launch ... "
                  "--eval-suite S --json); the learned row of N drones on S must equal it");
+  app.add_option("--rollout", rollout_specs,
+                 "N=K: the `rollout` searcher at N drones on K scenarios spread over each "
+                 "suite, beside its base on the same K (it costs 30 ms to seconds a decision)");
   CLI11_PARSE(app, argc, argv);
-  const std::map<int, std::string> dds = ParseDds(dds_specs);
+  const std::map<int, std::string> dds = ParseSizeSpecs("--dds", "FILE", dds_specs);
+  const std::map<int, int> rollout_sizes = ParseRollout(rollout_specs);
 
-  std::cout << "| drones | suite | learned | `belief` | `bayes` | `frontier` | oracle | "
-               "learned ÷ best searcher |\n|---|---|---|---|---|---|---|---|\n";
+  std::cout << "| drones | suite | learned | ms | `rollout` | ÷ its base | ms | `belief` | `bayes` "
+               "| `frontier` | oracle | learned ÷ best searcher |\n"
+               "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::string models, mismatches;
   for (int n : sizes) {
     const IndexRow row = FindBestModel(task, n);
@@ -103,6 +161,9 @@ int RunCompare(int argc, char** argv) {
                 << kSearchers.size() << " searchers on " << scenarios.size() << " scenarios\n";
       auto learned = MakeCliPolicy(model, config.env(), config.seed());
       const EvalReport l = Evaluate(*learned, scenarios, n, config.env(), false);
+      const auto k = rollout_sizes.find(n);
+      const std::string rollout =
+          RolloutCells(scenarios, k == rollout_sizes.end() ? 0 : k->second, n, config);
       std::string dds_note;
       const auto it = dds.find(n);
       const std::string dds_json = it == dds.end() ? "" : ReadFile(it->second);
@@ -119,16 +180,19 @@ int RunCompare(int argc, char** argv) {
         if (s != "oracle" && base.back().successes > 0)
           best = std::min(best, base.back().avg_steps);
       }
-      char ratio[32];
+      char ratio[32], ms[32];
       std::snprintf(ratio, sizeof ratio, "%.3f", l.overall.avg_steps / best);
-      std::cout << "| " << n << " | `" << m << "` | " << Cell(l.overall) << dds_note << " | "
-                << Cell(base[0]) << " | " << Cell(base[1]) << " | " << Cell(base[2]) << " | "
+      std::snprintf(ms, sizeof ms, "%.3f", MsPerDecision(l));
+      std::cout << "| " << n << " | `" << m << "` | " << Cell(l.overall) << dds_note << " | " << ms
+                << " | " << rollout << " | " << Cell(base[0]) << " | " << Cell(base[1]) << " | " << Cell(base[2]) << " | "
                 << Cell(base[3], false) << " | " << ratio << " |\n";
     }
   }
   std::cout << "\nSuccess % / average steps of the successful episodes / crashes per episode, "
-               "100 scenarios per suite, deterministic, the searchers in the model's config. "
-               "Models (deploy/models/index.tsv, task "
+               "100 scenarios per suite, deterministic, the searchers in the model's config; "
+               "ms: per decision per drone, wall time inside the policy on this machine; "
+               "`rollout` on K scenarios spread over the suite (--rollout N=K; – not run), "
+               "its steps over its base's on the same K. Models (deploy/models/index.tsv, task "
             << task << "):" << models << "\n";
   if (!mismatches.empty())
     throw std::runtime_error("the DDS evaluation in" + mismatches +

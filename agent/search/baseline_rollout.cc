@@ -89,11 +89,7 @@ void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
 class RolloutPolicy final : public Policy {
  public:
   RolloutPolicy(const proto::EnvConfig& env, uint64_t seed) : env_(env), seed_(seed) {
-    base_name_ = env.rollout().base();
-    if (base_name_.empty()) {
-      const bool bayes = env.radio().enabled() || env.targets() > 1 || env.target_speed() > 0;
-      base_name_ = bayes ? "bayes" : "belief";
-    }
+    base_name_ = RolloutBaseName(env);
     CheckOptions(env.rollout(), base_name_);
     workers_.resize(size_t(env.rollout().threads()));
   }
@@ -241,6 +237,12 @@ int RolloutPolicy::BestMove(std::span<const DroneContext> env_ctx, std::span<int
 }
 
 }  // namespace
+
+std::string RolloutBaseName(const proto::EnvConfig& env) {
+  if (!env.rollout().base().empty()) return env.rollout().base();
+  const bool bayes = env.radio().enabled() || env.targets() > 1 || env.target_speed() > 0;
+  return bayes ? "bayes" : "belief";
+}
 
 std::unique_ptr<Policy> MakeRolloutPolicy(const proto::EnvConfig& env, uint64_t seed) {
   return std::make_unique<RolloutPolicy>(env, seed);

@@ -204,6 +204,9 @@ std::unique_ptr<Policy> MakeBayesPolicy(const proto::EnvConfig& env, uint64_t se
 // agent/search/baseline_rollout.cc). Throws std::invalid_argument naming the
 // env.rollout field that is out of range.
 std::unique_ptr<Policy> MakeRolloutPolicy(const proto::EnvConfig& env, uint64_t seed);
+// The searcher `rollout` looks ahead on: env.rollout.base, or when empty
+// `bayes` under env.radio, several or moving targets and `belief` otherwise.
+std::string RolloutBaseName(const proto::EnvConfig& env);
 
 // ------------------------------------------------------------ template bodies
 
