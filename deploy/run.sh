@@ -9,9 +9,12 @@
 #  3. the README's results table (uavloc compare): the best learned policy per
 #     swarm size against `belief`, `bayes`, `frontier` and the oracle on `test`
 #     and `test-large`, the DDS rows checked byte for byte against in-process,
-#     then the paper's published numbers.
+#     with the `rollout` lookahead on a few scenarios per size (it costs 30 ms
+#     to seconds a decision: ~40 min on 2 cores; UAVLOC_ROLLOUT=0 leaves it
+#     out), then the paper's published numbers.
 #   UAVLOC_TRAIN_STEPS=N   training budget in env steps (default 1000000, ~2 min; 0 = skip)
 #   UAVLOC_VENDOR=V        fastdds (default) or cyclonedds for step 1
+#   UAVLOC_ROLLOUT=0       step 3 without the rollout columns
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh
@@ -47,7 +50,11 @@ fi
 
 echo
 echo "== the best shipped model per swarm size against the searchers (uavloc compare)"
-$U compare --maps test test-large --drones 1 2 4 8 "${dds[@]}"
+# The README's rollout columns: K scenarios per swarm size (--rollout N=K).
+rollout_test=(--rollout 1=100 2=30 4=8 8=2) rollout_large=(--rollout 1=3 2=1)
+[ "${UAVLOC_ROLLOUT:-1}" = 0 ] && rollout_test=() rollout_large=()
+$U compare --maps test --drones 1 2 4 8 "${dds[@]}" "${rollout_test[@]}"
+$U compare --maps test-large --drones 1 2 4 8 "${rollout_large[@]}"
 cat <<'EOT'
 
 Paper (its own maps, not ours): 1 drone 93 % success / 183.82 steps;
