@@ -10,7 +10,7 @@
 #     swarm size against `belief`, `bayes`, `frontier` and the oracle on `test`
 #     and `test-large`, the DDS rows checked byte for byte against in-process,
 #     with the `rollout` lookahead on a few scenarios per size (it costs 30 ms
-#     to seconds a decision: ~40 min on 2 cores; UAVLOC_ROLLOUT=0 leaves it
+#     to seconds a decision: ~24 min on 2 cores; UAVLOC_ROLLOUT=0 leaves it
 #     out), then the paper's published numbers.
 #   UAVLOC_TRAIN_STEPS=N   training budget in env steps (default 1000000, ~2 min; 0 = skip)
 #   UAVLOC_VENDOR=V        fastdds (default) or cyclonedds for step 1
