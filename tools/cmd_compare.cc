@@ -9,8 +9,9 @@
 // checked byte for byte against the in-process one. With --rollout N=K the
 // `rollout` searcher (a lookahead that costs 30 ms to seconds per decision)
 // flies K scenarios of each suite at N drones (every (size / K)-th, so that
-// they spread over its layouts), beside its base searcher on the same K, and the table gives both policies' milliseconds per
-// decision per drone (wall time inside Policy::Act on this machine).
+// they spread over its layouts), beside its base searcher on the same K. Each
+// policy's milliseconds per decision per drone (wall time inside
+// Policy::Act on this machine) are in the table too.
 //   uavloc compare [--task T] [--maps M...] [--drones N...] [--dds N=FILE]...
 //                  [--rollout N=K]...
 #include <CLI/CLI.hpp>
@@ -20,8 +21,8 @@
 #include <map>
 #include <sstream>
 
-#include "common/config.h"
 #include "agent/search/baselines.h"
+#include "common/config.h"
 #include "common/report/eval_format.h"
 #include "tools/commands.h"
 #include "tools/model_shelf.h"
@@ -106,20 +107,20 @@ std::map<int, int> ParseRollout(const std::vector<std::string>& specs) {
 std::string RolloutCells(const std::vector<Scenario>& scenarios, int k, int drones,
                          const proto::Config& config) {
   if (k == 0) return "– | – | –";
-  std::vector<Scenario> first;
+  std::vector<Scenario> spread;
   const size_t count = std::min<size_t>(size_t(k), scenarios.size());
-  for (size_t i = 0; i < count; ++i) first.push_back(scenarios[i * scenarios.size() / count]);
+  for (size_t i = 0; i < count; ++i) spread.push_back(scenarios[i * scenarios.size() / count]);
   const std::string base_name = RolloutBaseName(config.env());
   auto rollout = MakeCliPolicy("rollout", config.env(), config.seed());
   auto base = MakeCliPolicy(base_name, config.env(), config.seed());
-  const EvalReport r = Evaluate(*rollout, first, drones, config.env(), false,
+  const EvalReport r = Evaluate(*rollout, spread, drones, config.env(), false,
                                 ProgressLine("compare rollout"));
-  const EvalSummary b = Evaluate(*base, first, drones, config.env(), false).overall;
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%s (%zu eps) | %.3f (`%s` %.2f) | %.1f",
-                Cell(r.overall).c_str(), first.size(),
-                b.successes > 0 ? r.overall.avg_steps / b.avg_steps : 0.0, base_name.c_str(),
-                b.avg_steps, MsPerDecision(r));
+  const EvalSummary b = Evaluate(*base, spread, drones, config.env(), false).overall;
+  char ratio[32] = "–", buf[192];
+  if (b.successes > 0 && r.overall.successes > 0)
+    std::snprintf(ratio, sizeof ratio, "%.3f", r.overall.avg_steps / b.avg_steps);
+  std::snprintf(buf, sizeof buf, "%s (%zu eps) | %s (`%s` %.2f) | %.1f", Cell(r.overall).c_str(),
+                spread.size(), ratio, base_name.c_str(), b.avg_steps, MsPerDecision(r));
   return buf;
 }
 
@@ -184,8 +185,8 @@ int RunCompare(int argc, char** argv) {
       std::snprintf(ratio, sizeof ratio, "%.3f", l.overall.avg_steps / best);
       std::snprintf(ms, sizeof ms, "%.3f", MsPerDecision(l));
       std::cout << "| " << n << " | `" << m << "` | " << Cell(l.overall) << dds_note << " | " << ms
-                << " | " << rollout << " | " << Cell(base[0]) << " | " << Cell(base[1]) << " | " << Cell(base[2]) << " | "
-                << Cell(base[3], false) << " | " << ratio << " |\n";
+                << " | " << rollout << " | " << Cell(base[0]) << " | " << Cell(base[1]) << " | "
+                << Cell(base[2]) << " | " << Cell(base[3], false) << " | " << ratio << " |\n";
     }
   }
   std::cout << "\nSuccess % / average steps of the successful episodes / crashes per episode, "
