@@ -10,7 +10,7 @@
 #     swarm size against `belief`, `bayes`, `frontier` and the oracle on `test`
 #     and `test-large`, the DDS rows checked byte for byte against in-process,
 #     with the `rollout` lookahead on a few scenarios per size (it costs 30 ms
-#     to seconds a decision: ~24 min on 2 cores; UAVLOC_ROLLOUT=0 leaves it
+#     to seconds a decision: about 45 min on 2 cores; UAVLOC_ROLLOUT=0 leaves it
 #     out), then the paper's published numbers.
 #   UAVLOC_TRAIN_STEPS=N   training budget in env steps (default 1000000, ~2 min; 0 = skip)
 #   UAVLOC_VENDOR=V        fastdds (default) or cyclonedds for step 1
@@ -51,7 +51,7 @@ fi
 echo
 echo "== the best shipped model per swarm size against the searchers (uavloc compare)"
 # The README's rollout columns: K scenarios per swarm size (--rollout N=K).
-rollout_test=(--rollout 1=100 2=30 4=8 8=2) rollout_large=(--rollout 1=3 2=1)
+rollout_test=(--rollout 1=100 2=30 4=8 8=2) rollout_large=(--rollout 1=3 2=1 4=1 8=1)
 [ "${UAVLOC_ROLLOUT:-1}" = 0 ] && rollout_test=() rollout_large=()
 $U compare --maps test --drones 1 2 4 8 "${dds[@]}" "${rollout_test[@]}"
 $U compare --maps test-large --drones 1 2 4 8 "${rollout_large[@]}"
