@@ -15,6 +15,7 @@
 //   uavloc compare [--task T] [--maps M...] [--drones N...] [--dds N=FILE]...
 //                  [--rollout N=K]...
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -102,20 +103,27 @@ std::map<int, int> ParseRollout(const std::vector<std::string>& specs) {
 }
 
 // The rollout's cells: success / steps / crashes on K scenarios spread evenly
-// over the suite, its steps over its base's on the same K, and its ms per
-// decision.
+// over the suite, its steps over its base's on the same K (taken from the
+// base's run on the whole suite: an episode does not depend on the others of
+// its batch), and its ms per decision. `searchers`: kSearchers' reports.
 std::string RolloutCells(const std::vector<Scenario>& scenarios, int k, int drones,
-                         const proto::Config& config) {
+                         const proto::Config& config, const std::vector<EvalReport>& searchers) {
   if (k == 0) return "– | – | –";
   std::vector<Scenario> spread;
-  const size_t count = std::min<size_t>(size_t(k), scenarios.size());
-  for (size_t i = 0; i < count; ++i) spread.push_back(scenarios[i * scenarios.size() / count]);
   const std::string base_name = RolloutBaseName(config.env());
+  const EvalReport& base_report =
+      searchers[size_t(std::find(kSearchers.begin(), kSearchers.end(), base_name) -
+                       kSearchers.begin())];
+  std::vector<EpisodeResult> base_episodes;
+  const size_t count = std::min<size_t>(size_t(k), scenarios.size());
+  for (size_t i = 0; i < count; ++i) {
+    spread.push_back(scenarios[i * scenarios.size() / count]);
+    base_episodes.push_back(base_report.episodes[i * scenarios.size() / count]);
+  }
   auto rollout = MakeCliPolicy("rollout", config.env(), config.seed());
-  auto base = MakeCliPolicy(base_name, config.env(), config.seed());
   const EvalReport r = Evaluate(*rollout, spread, drones, config.env(), false,
                                 ProgressLine("compare rollout"));
-  const EvalSummary b = Evaluate(*base, spread, drones, config.env(), false).overall;
+  const EvalSummary b = Summarize(base_episodes);
   char ratio[32] = "–", buf[192];
   if (b.successes > 0 && r.overall.successes > 0)
     std::snprintf(ratio, sizeof ratio, "%.3f", r.overall.avg_steps / b.avg_steps);
@@ -162,9 +170,6 @@ int RunCompare(int argc, char** argv) {
                 << kSearchers.size() << " searchers on " << scenarios.size() << " scenarios\n";
       auto learned = MakeCliPolicy(model, config.env(), config.seed());
       const EvalReport l = Evaluate(*learned, scenarios, n, config.env(), false);
-      const auto k = rollout_sizes.find(n);
-      const std::string rollout =
-          RolloutCells(scenarios, k == rollout_sizes.end() ? 0 : k->second, n, config);
       std::string dds_note;
       const auto it = dds.find(n);
       const std::string dds_json = it == dds.end() ? "" : ReadFile(it->second);
@@ -173,14 +178,19 @@ int RunCompare(int argc, char** argv) {
         dds_note = same ? " (DDS)" : " (DDS differs!)";
         if (!same) mismatches += " " + it->second;
       }
+      std::vector<EvalReport> searchers;
       std::vector<EvalSummary> base;
       double best = 1e300;
       for (const std::string& s : kSearchers) {
         auto p = MakeCliPolicy(s, config.env(), config.seed());
-        base.push_back(Evaluate(*p, scenarios, n, config.env(), false).overall);
+        searchers.push_back(Evaluate(*p, scenarios, n, config.env(), false));
+        base.push_back(searchers.back().overall);
         if (s != "oracle" && base.back().successes > 0)
           best = std::min(best, base.back().avg_steps);
       }
+      const auto k = rollout_sizes.find(n);
+      const std::string rollout = RolloutCells(
+          scenarios, k == rollout_sizes.end() ? 0 : k->second, n, config, searchers);
       char ratio[32], ms[32];
       std::snprintf(ratio, sizeof ratio, "%.3f", l.overall.avg_steps / best);
       std::snprintf(ms, sizeof ms, "%.3f", MsPerDecision(l));
