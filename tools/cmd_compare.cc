@@ -63,10 +63,6 @@ std::string ReadFile(const std::string& path) {
   return s;
 }
 
-double MsPerDecision(const EvalReport& r) {
-  return 1e3 * r.decide_seconds / double(std::max<int64_t>(1, r.decisions));
-}
-
 // --dds N=FILE and --rollout N=K, by swarm size: `what` names the right side.
 std::map<int, std::string> ParseSizeSpecs(const std::string& flag, const std::string& what,
                                           const std::vector<std::string>& specs) {

@@ -218,8 +218,7 @@ int RunEval(int argc, char** argv) {
     // docs/rollout.md: what a decision costs (wall time inside Policy::Act).
     for (const EvalReport& r : reports) {
       std::cout << "timing " << r.policy << ": drones " << r.drones << ", ms per decision per drone "
-                << 1e3 * r.decide_seconds / double(std::max<int64_t>(1, r.decisions))
-                << ", decisions " << r.decisions << "\n";
+                << MsPerDecision(r) << ", decisions " << r.decisions << "\n";
     }
   }
   if (phases) {

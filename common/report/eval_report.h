@@ -79,6 +79,11 @@ struct EvalReport {
   int64_t decisions = 0;
 };
 
+// Milliseconds per decision per drone inside the policy (0 without decisions).
+inline double MsPerDecision(const EvalReport& r) {
+  return r.decisions > 0 ? 1e3 * r.decide_seconds / double(r.decisions) : 0.0;
+}
+
 EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);
 // Fills report->overall and report->per_layout (sorted by layout) from report->episodes.
 void SummarizeReport(EvalReport* report);
