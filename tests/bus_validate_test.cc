@@ -155,6 +155,11 @@ TEST(BusValidate, GradientAndWeights) {
              {"agent id", [](auto* m) { m->agent_id = -1; }, "agent_id"},
              {"inf loss", [](auto* m) { m->stats.value_loss = kInf; }, "stats"},
              {"clip fraction", [](auto* m) { m->stats.clip_fraction = 2.f; }, "clip_fraction"},
+             {"nan imitation loss", [](auto* m) { m->stats.imitation_loss = kNan; }, "stats"},
+             {"agreement", [](auto* m) { m->stats.teacher_agreement = 1.5f; },
+              "teacher_agreement"},
+             {"negative labelled", [](auto* m) { m->stats.labelled = -1; }, "labelled"},
+             {"more labels than samples", [](auto* m) { m->stats.labelled = 65; }, "labelled"},
              {"trainer incarnation", [](auto* m) { m->trainer_incarnation = -1; },
               "trainer_incarnation"},
          });

@@ -134,6 +134,20 @@ TEST(RoundAggregator, MeanStatsWeightBySamplesAndSumEpisodes) {
   EXPECT_EQ(s.episodes, 7);
 }
 
+TEST(RoundAggregator, MeanStatsWeightTheImitationTermsByLabels) {
+  RoundAggregator agg(1);
+  agg.Begin(5, 2);
+  // c has many samples but no label: it must not pull the means to 0.
+  bus::GradientMsg a = Grad(1, 10, {0}), b = Grad(2, 10, {0}), c = Grad(3, 80, {0});
+  a.stats.labelled = 1, a.stats.teacher_agreement = 1.f, a.stats.imitation_loss = 2.f;
+  b.stats.labelled = 3, b.stats.teacher_agreement = 0.5f, b.stats.imitation_loss = 6.f;
+  for (const auto& g : {a, b, c}) ASSERT_EQ(agg.Offer(g), OfferResult::kAccepted);
+  const bus::RolloutStats s = agg.MeanStats();
+  EXPECT_EQ(s.labelled, 4);
+  EXPECT_FLOAT_EQ(s.teacher_agreement, (1 * 1.f + 3 * 0.5f) / 4);
+  EXPECT_FLOAT_EQ(s.imitation_loss, (1 * 2.f + 3 * 6.f) / 4);
+}
+
 TEST(Membership, AliveWhileHeartbeatsChangeGoneAfterTimeoutOrLeaving) {
   using namespace std::chrono_literals;
   Membership m(100ms);

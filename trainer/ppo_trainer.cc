@@ -98,15 +98,8 @@ UpdateStats PpoTrainer::Update() {
   auto row = MetricsColumns({env_steps_, updates_, episodes_,
                              cs.episodes ? cs.length_sum / cs.episodes : 0.0,
                              learner_.LearningRate(env_steps_), out.loss, out.explained_variance,
-                             out.grad_norm},
+                             out.grad_norm, L.imitation_coef() > 0 ? out.imitation_coef : -1},
                             recent_);
-  // Only in runs with the option (a fixed header per run; runs resumed from
-  // before it keep theirs).
-  if (L.imitation_coef() > 0) {
-    row.insert(row.end(), {{"losses/imitation_loss", out.loss.imitation_loss},
-                           {"charts/imitation_coef", out.imitation_coef},
-                           {"charts/teacher_agreement", out.loss.teacher_agreement}});
-  }
   row.insert(row.end(),
              {{"perf/collect_s", out.seconds_collect},
               {"perf/optimise_s", out.seconds_optimise},
@@ -154,18 +147,7 @@ void PpoTrainer::WriteLearningCurve() const {
   WriteLineChartSvg(log_->dir() + "/avg_steps.svg",
                     "Average steps of successful episodes on " + suite, "environment steps",
                     {{"avg steps", x, cols.at("avg_steps")}}, "steps");
-  if (config_.learner().imitation_coef() <= 0) return;
-  const auto metrics = ReadCsvColumns(log_->dir() + "/metrics.csv");
-  const auto agreement = metrics.find("charts/teacher_agreement");
-  if (agreement == metrics.end() || !metrics.count("env_steps")) return;
-  std::vector<double> percent;
-  for (double v : agreement->second) percent.push_back(100 * v);
-  const std::string teacher = config_.learner().imitation_teacher().empty()
-                                  ? "the belief inputs' move"
-                                  : "the " + config_.learner().imitation_teacher() + " teacher";
-  WriteLineChartSvg(log_->dir() + "/teacher_agreement.svg",
-                    "Greedy moves equal to " + teacher + " (%)", "environment steps",
-                    {{"agreement %", metrics.at("env_steps"), percent}}, "%");
+  WriteTeacherAgreementCurve(log_->dir(), config_.learner());
 }
 
 void PpoTrainer::SaveCheckpoint(const std::string& path) const {

@@ -129,7 +129,7 @@ bus::RolloutStats RoundAggregator::MeanStats() const {
   bus::RolloutStats m;
   const double total = double(total_samples());
   if (total <= 0) return m;
-  double pl = 0, vl = 0, en = 0, kl = 0, cf = 0, ev = 0, gn = 0, mr = 0;
+  double pl = 0, vl = 0, en = 0, kl = 0, cf = 0, ev = 0, gn = 0, mr = 0, il = 0, ta = 0;
   for (size_t i : accepted_) {
     const Slot& s = pool_[i];
     const double w = double(s.samples) / total;
@@ -138,10 +138,19 @@ bus::RolloutStats RoundAggregator::MeanStats() const {
     ev += w * s.stats.explained_variance, gn += w * s.stats.grad_norm;
     mr += w * s.stats.mean_reward;
     m.episodes += s.stats.episodes;
+    // The imitation terms by labels, as the in-process trainer's: an agent
+    // with none must not pull the mean to 0.
+    il += double(s.stats.labelled) * s.stats.imitation_loss;
+    ta += double(s.stats.labelled) * s.stats.teacher_agreement;
+    m.labelled += s.stats.labelled;
   }
   m.policy_loss = float(pl), m.value_loss = float(vl), m.entropy = float(en);
   m.approx_kl = float(kl), m.clip_fraction = float(cf), m.explained_variance = float(ev);
   m.grad_norm = float(gn), m.mean_reward = float(mr);
+  if (m.labelled > 0) {
+    m.imitation_loss = float(il / m.labelled);
+    m.teacher_agreement = float(ta / m.labelled);
+  }
   return m;
 }
 

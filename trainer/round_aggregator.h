@@ -51,7 +51,8 @@ class RoundAggregator {
   // Writes the weighted average into out (num_params floats). Returns the
   // total sample count; 0 (out untouched) when nothing was accepted.
   int64_t Average(std::span<float> out) const;
-  // Sample-weighted means of the accepted agents' RolloutStats (episodes: sum).
+  // Sample-weighted means of the accepted agents' RolloutStats (episodes and
+  // labelled: sums; the imitation loss and teacher agreement: label-weighted).
   bus::RolloutStats MeanStats() const;
 
   // Refusals since construction, by kind.

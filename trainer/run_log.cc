@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/config.h"
+#include "common/report/render.h"
 #include "world/suites.h"
 
 namespace uavloc {
@@ -134,7 +135,8 @@ std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& pat
 
 std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
                                                            const RecentEpisodes& recent) {
-  return {{"env_steps", double(u.env_steps)},
+  std::vector<std::pair<std::string, double>> row = {
+          {"env_steps", double(u.env_steps)},
           {"updates", double(u.updates)},
           {"episodes", double(u.episodes)},
           {"charts/success_rate", recent.success()},
@@ -149,6 +151,27 @@ std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
           {"losses/clip_fraction", u.loss.clip_fraction},
           {"losses/explained_variance", u.explained_variance},
           {"losses/grad_norm", u.grad_norm}};
+  if (u.imitation_coef >= 0) {
+    row.insert(row.end(), {{"losses/imitation_loss", u.loss.imitation_loss},
+                           {"charts/imitation_coef", u.imitation_coef},
+                           {"charts/teacher_agreement", u.loss.teacher_agreement}});
+  }
+  return row;
+}
+
+void WriteTeacherAgreementCurve(const std::string& run_dir, const proto::LearnerConfig& learner) {
+  if (learner.imitation_coef() <= 0) return;
+  const auto metrics = ReadCsvColumns(run_dir + "/metrics.csv");
+  const auto agreement = metrics.find("charts/teacher_agreement");
+  if (agreement == metrics.end() || !metrics.count("env_steps")) return;
+  std::vector<double> percent;
+  for (double v : agreement->second) percent.push_back(100 * v);
+  const std::string teacher = learner.imitation_teacher().empty()
+                                  ? "the belief inputs' move"
+                                  : "the " + learner.imitation_teacher() + " teacher";
+  WriteLineChartSvg(run_dir + "/teacher_agreement.svg",
+                    "Greedy moves equal to " + teacher + " (%)", "environment steps",
+                    {{"agreement %", metrics.at("env_steps"), percent}}, "%");
 }
 
 }  // namespace uavloc

@@ -47,11 +47,19 @@ class RecentEpisodes {
 struct UpdateRow {
   int64_t env_steps = 0, updates = 0, episodes = 0;
   double episode_length = 0, learning_rate = 0;
-  nn::LossStats loss;  // means over the update's minibatches
+  nn::LossStats loss;  // means over the update's minibatches (the imitation terms: per label)
   double explained_variance = 0, grad_norm = 0;
+  // The update's imitation coefficient; < 0: the run has no imitation term
+  // (learner.imitation_coef 0), and the row no imitation columns — a fixed
+  // header per run.
+  double imitation_coef = -1;
 };
 std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
                                                            const RecentEpisodes& recent);
+
+// With the imitation term: <run_dir>/teacher_agreement.svg, the share of the
+// policy's greedy moves that are its teacher's, one point per metrics.csv row.
+void WriteTeacherAgreementCurve(const std::string& run_dir, const proto::LearnerConfig& learner);
 
 class RunLog {
  public:

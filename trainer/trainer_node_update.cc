@@ -3,6 +3,7 @@
 // trainer_node_internal.h).
 #include <sstream>
 
+#include "agent/learned/drone_steps.h"
 #include "agent/learned/learned_policy.h"
 #include "trainer/trainer_node_internal.h"
 
@@ -19,9 +20,16 @@ void TrainerNode::CloseRound(bool timed_out) {
   const bus::RolloutStats s = agg_.MeanStats();
   grad_norm_ += learner_.Apply(grad_.data(), env_steps_);
   const auto& L = cfg_.learner();
-  loss_[0] += s.policy_loss + L.value_coef() * s.value_loss - L.entropy_coef() * s.entropy;
+  // The agents' loss, the imitation term with the coefficient they used
+  // (that of the env steps before this update).
+  const double imitation_coef = UpdateHyper(cfg_, steps_at_update_).imitation_coef;
+  loss_[0] += s.policy_loss + L.value_coef() * s.value_loss - L.entropy_coef() * s.entropy +
+              imitation_coef * s.imitation_loss;
   loss_[1] += s.policy_loss, loss_[2] += s.value_loss, loss_[3] += s.entropy;
   loss_[4] += s.approx_kl, loss_[5] += s.clip_fraction;
+  imitation_loss_sum_ += double(s.labelled) * s.imitation_loss;
+  agreement_sum_ += double(s.labelled) * s.teacher_agreement;
+  labelled_ += s.labelled;
   round_ms_ += 1000 * Seconds(Clock::now() - round_first_);
   timeouts_ += timed_out;
   ++rounds_;
@@ -55,10 +63,16 @@ void TrainerNode::EndUpdate() {
   mean_loss.loss = loss_[0] * k, mean_loss.policy_loss = loss_[1] * k;
   mean_loss.value_loss = loss_[2] * k, mean_loss.entropy = loss_[3] * k;
   mean_loss.approx_kl = loss_[4] * k, mean_loss.clip_fraction = loss_[5] * k;
-  auto row = MetricsColumns({env_steps_, updates_, episodes_, ep_ ? ep_length_ / ep_ : 0.0,
-                             learner_.LearningRate(env_steps_), mean_loss, explained_variance_,
-                             grad_norm_ * k},
-                            recent_);
+  // By labels, as in-process: the agents' imitation terms of every round.
+  const double per_label = 1.0 / std::max<int64_t>(1, labelled_);
+  mean_loss.imitation_loss = imitation_loss_sum_ * per_label;
+  mean_loss.teacher_agreement = agreement_sum_ * per_label;
+  const bool imitation = cfg_.learner().imitation_coef() > 0;
+  auto row = MetricsColumns(
+      {env_steps_, updates_, episodes_, ep_ ? ep_length_ / ep_ : 0.0,
+       learner_.LearningRate(env_steps_), mean_loss, explained_variance_, grad_norm_ * k,
+       imitation ? UpdateHyper(cfg_, steps_at_update_).imitation_coef : -1},
+      recent_);
   row.insert(row.end(),
              {{"perf/update_s", seconds},
               {"perf/round_ms", round_ms_ * k},
@@ -68,10 +82,12 @@ void TrainerNode::EndUpdate() {
               {"runtime/round_timeouts", double(timeouts_)},
               {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
   log_->Metrics(row);
+  WriteTeacherAgreementCurve(log_->dir(), cfg_.learner());
   stale_at_update_ = agg_.stale();
   steps_at_update_ = env_steps_;
   for (double& l : loss_) l = 0;
-  grad_norm_ = round_ms_ = 0;
+  grad_norm_ = round_ms_ = imitation_loss_sum_ = agreement_sum_ = 0;
+  labelled_ = 0;
   rounds_ = timeouts_ = agents_sum_ = 0;
   ep_ = ep_success_ = ret_n_ = 0;
   ep_length_ = ret_sum_ = 0;

@@ -62,9 +62,7 @@ void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
   const auto& L = config_.learner();
   out->grad.resize(size_t(net_.num_params()));
   // The imitation coefficient from the env steps before this update, the
-  // same in every round and equal to the in-process trainer's. Its
-  // statistics do not fit RolloutStats on the wire: the DDS trainer's
-  // metrics lack them.
+  // same in every round and equal to the in-process trainer's.
   const nn::PpoHyper hyper = UpdateHyper(config_, update_env_steps_);
   // No pool: the parts run in turn, the floats are those of in-process training.
   const nn::LossStats s =
@@ -82,6 +80,9 @@ void DroneAgent::ComputeGradient(int k, bus::GradientMsg* out) {
   out->stats.mean_reward =
       rollout_reward_n_ > 0 ? float(rollout_reward_sum_ / rollout_reward_n_) : 0.f;
   out->stats.episodes = rollout_episodes_;
+  out->stats.imitation_loss = float(s.imitation_loss);
+  out->stats.teacher_agreement = float(s.teacher_agreement);
+  out->stats.labelled = s.n_labelled;
 }
 
 }  // namespace uavloc

@@ -74,6 +74,9 @@ struct RolloutStats {
   float grad_norm = 0.f;
   float mean_reward = 0.f;
   int32_t episodes = 0;
+  float imitation_loss = 0.f;     // over the labelled samples (learner.imitation_coef)
+  float teacher_agreement = 0.f;  // [0, 1]
+  int32_t labelled = 0;           // samples with a teacher label
 };
 
 // Agent -> trainer: one local PPO gradient.

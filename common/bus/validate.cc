@@ -153,11 +153,16 @@ bool Validate(const GradientMsg& m, std::string* why) {
   if (!CheckParams(m.grad, "grad", why)) return false;
   const RolloutStats& s = m.stats;
   for (float x : {s.policy_loss, s.value_loss, s.entropy, s.approx_kl, s.clip_fraction,
-                  s.explained_variance, s.grad_norm, s.mean_reward})
+                  s.explained_variance, s.grad_norm, s.mean_reward, s.imitation_loss,
+                  s.teacher_agreement})
     if (!Finite(x)) return Bad(why, "stats", x, "finite values");
   if (s.clip_fraction < 0.f || s.clip_fraction > 1.f)
     return Bad(why, "stats.clip_fraction", s.clip_fraction, "[0, 1]");
+  if (s.teacher_agreement < 0.f || s.teacher_agreement > 1.f)
+    return Bad(why, "stats.teacher_agreement", s.teacher_agreement, "[0, 1]");
   if (s.episodes < 0) return Bad(why, "stats.episodes", s.episodes, ">= 0");
+  if (s.labelled < 0 || s.labelled > m.samples)
+    return Bad(why, "stats.labelled", s.labelled, "[0, samples]");
   return true;
 }
 

@@ -23,6 +23,8 @@ expect_in() { grep -Eq -- "$2" "$1" || { tail -n 40 "$1" >&2; fail "$3 (no /$2/ 
 csv_rows() { [ -f "$1" ] && echo $(( $(wc -l < "$1") - 1 )) || echo 0; }
 # Last value of column NAME in a RunLog CSV.
 csv_last() { awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next } { v = $k } END { print v }' "$1"; }
+# Every value of column $2 of CSV $1, one per line (nothing when there is no such column).
+csv_col() { awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next } k { print $k }' "$1"; }
 
 # Starts `uavloc serve ARGS... --control` in the background on a free loopback
 # port and reads its first line: sets serve_pid, serve_port, serve_url

@@ -31,6 +31,14 @@ for vendor in fastdds cyclonedds; do
   [ "$(csv_last "$m" runtime/agents_per_round)" = 2 ] || fail "$vendor: both agents in every round"
   grep -h "proceeding without" "$tmp/$vendor"/agent*.log | sed "s/^/$vendor: /"
 done
+# AND the trainer's metrics carry the agents' teacher agreement, in [0, 1], the
+# same on both vendors
+agreement="$(csv_col "$tmp/fastdds/metrics.csv" charts/teacher_agreement)"
+[ "$(echo "$agreement" | awk '$1 >= 0 && $1 <= 1' | wc -l)" = $updates ] ||
+  fail "teacher agreement per update, in [0, 1], expected $updates rows: '$agreement'"
+[ "$agreement" = "$(csv_col "$tmp/cyclonedds/metrics.csv" charts/teacher_agreement)" ] ||
+  fail "the two vendors' teacher agreement differs"
+echo "teacher agreement per update: $(echo $agreement)"
 # AND both vendors end with the same weights
 "$UAVLOC_POLICY_DIFF" "$tmp/fastdds/policy.pb" "$tmp/cyclonedds/policy.pb" | tee "$tmp/diff.out"
 grep -q "^identical" "$tmp/diff.out" || fail "the two vendors' weights differ"

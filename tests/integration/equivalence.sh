@@ -42,7 +42,18 @@ for local_step in true false; do
   else
     [ -z "$steps" ] || fail "solo_local_step false, yet $steps local steps"
   fi
-  echo "solo_local_step $local_step: bit-identical, local steps ${steps:-0}"
+  # AND the trainer's metrics show the agents' imitation terms and whole loss,
+  # as in-process (through the wire's floats: to 1e-5)
+  for col in charts/teacher_agreement losses/imitation_loss charts/imitation_coef losses/loss; do
+    paste -d' ' <(csv_col "$tmp/runs/inproc/metrics.csv" "$col") <(csv_col "$run/metrics.csv" "$col") \
+      > "$tmp/col.txt"
+    awk -v rows="$updates" 'NF != 2 { bad = 1 }
+      NF == 2 { d = $1 - $2; a = $1; if (d < 0) d = -d; if (a < 0) a = -a; if (d > 1e-5 * (1 + a)) bad = 1; n++ }
+      END { exit (bad || n != rows) }' "$tmp/col.txt" ||
+      { cat "$tmp/col.txt"; fail "DDS metrics.csv's $col differs from in-process (in-process | DDS above)"; }
+  done
+  [ -s "$run/teacher_agreement.svg" ] || fail "no teacher_agreement.svg in the DDS run directory"
+  echo "solo_local_step $local_step: bit-identical, local steps ${steps:-0}, teacher agreement $(csv_last "$run/metrics.csv" charts/teacher_agreement)"
 done
 if [ "${2:-}" = distill ]; then  # the rollout's labels took effect: other weights without them
   "$bin" train "${common[@]}" --set learner.imitation_teacher= --set logging.run_name=columns \

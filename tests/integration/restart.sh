@@ -71,9 +71,11 @@ sleep 3
 [ "$victim" = trainer ] && [ -s "$run/checkpoint.pb" ] || [ "$victim" != trainer ] ||
   fail "the trainer wrote no checkpoint before it was killed"
 start_role "$victim" "--resume $run"
-# THEN training reaches its budget and everyone exits cleanly
+# THEN training reaches its budget and everyone exits cleanly (the tiny
+# budget's two-agent run takes 60 s alone on 2 cores, twice that beside
+# another run: up to 180 s)
 for n in trainer world "${agents[@]}"; do
-  for _ in $(seq $((kill_after ? 6000 : 600))); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
+  for _ in $(seq $((kill_after ? 6000 : 1800))); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
   kill -0 "${pid[$n]}" 2>/dev/null && { tail -n 30 "$tmp"/*.log; fail "$n still running long after the restart"; }
   wait "${pid[$n]}"; rc=$?
   [ "$rc" -eq 0 ] || { tail -n 30 "$tmp/$n.log"; fail "$n exited $rc"; }

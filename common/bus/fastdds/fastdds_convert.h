@@ -199,6 +199,9 @@ struct Traits<GradientMsg> {
     s.grad_norm(m.stats.grad_norm);
     s.mean_reward(m.stats.mean_reward);
     s.episodes(m.stats.episodes);
+    s.imitation_loss(m.stats.imitation_loss);
+    s.teacher_agreement(m.stats.teacher_agreement);
+    s.labelled(m.stats.labelled);
   }
   // The gradient is swapped out of the (reused) wire sample, not copied: the
   // message's old buffer becomes the next sample's (1.3 MB a round saved).
@@ -214,7 +217,8 @@ struct Traits<GradientMsg> {
     const w::RolloutStats& s = i.stats();
     m->stats = {s.policy_loss(), s.value_loss(),    s.entropy(),
                 s.approx_kl(),   s.clip_fraction(), s.explained_variance(),
-                s.grad_norm(),   s.mean_reward(),   s.episodes()};
+                s.grad_norm(),   s.mean_reward(),   s.episodes(),
+                s.imitation_loss(), s.teacher_agreement(), s.labelled()};
   }
 };
 
