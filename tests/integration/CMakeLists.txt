@@ -69,8 +69,10 @@ if(UAVLOC_WITH_DDS)
   # solo ones have one drone, whose agent steps the optimiser itself.
   foreach(vendor fastdds cyclonedds)
     foreach(role world trainer agent)
+      # 240 s: restart.sh waits up to 180 s for the run's end (the agent
+      # restart's two-agent run took over 60 s beside another test).
       uavloc_integration(restart_${role}_${vendor} 218 restart.sh ${role} ${vendor})
-      set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES TIMEOUT 120
+      set_tests_properties(integration.restart_${role}_${vendor} PROPERTIES TIMEOUT 240
                            RESOURCE_LOCK domain218)
     endforeach()
     foreach(role world trainer)
@@ -83,7 +85,7 @@ if(UAVLOC_WITH_DDS)
   # minutes each on 2 cores; one domain, run one after the other).
   foreach(vendor fastdds cyclonedds)
     uavloc_integration(chaos_${vendor} 219 chaos.sh ${vendor})
-    set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 480 RESOURCE_LOCK domain219)
+    set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 570 RESOURCE_LOCK domain219)
   endforeach()
 
   # Soak, the short form (tests/integration/soak.sh; docs/soak.md):

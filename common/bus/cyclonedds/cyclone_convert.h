@@ -217,9 +217,9 @@ struct Traits<GradientMsg> {
     o->round = m.round;
     o->samples = m.samples;
     Borrow(&o->grad, m.grad.data(), m.grad.size());
-    o->stats = {m.stats.policy_loss, m.stats.value_loss,    m.stats.entropy,
-                m.stats.approx_kl,   m.stats.clip_fraction, m.stats.explained_variance,
-                m.stats.grad_norm,   m.stats.mean_reward,   m.stats.episodes,
+    o->stats = {m.stats.policy_loss,    m.stats.value_loss,        m.stats.entropy,
+                m.stats.approx_kl,      m.stats.clip_fraction,     m.stats.explained_variance,
+                m.stats.grad_norm,      m.stats.mean_reward,       m.stats.episodes,
                 m.stats.imitation_loss, m.stats.teacher_agreement, m.stats.labelled};
   }
   static void FromWire(const Wire& i, GradientMsg* m) {
@@ -232,9 +232,9 @@ struct Traits<GradientMsg> {
     m->samples = i.samples;
     CopySeq(i.grad, &m->grad);
     const uavloc_wire_RolloutStats& s = i.stats;
-    m->stats = {s.policy_loss,        s.value_loss, s.entropy,     s.approx_kl, s.clip_fraction,
-                s.explained_variance, s.grad_norm,  s.mean_reward, s.episodes,
-                s.imitation_loss,     s.teacher_agreement, s.labelled};
+    m->stats = {s.policy_loss,   s.value_loss,         s.entropy,           s.approx_kl,
+                s.clip_fraction, s.explained_variance, s.grad_norm,         s.mean_reward,
+                s.episodes,      s.imitation_loss,     s.teacher_agreement, s.labelled};
   }
 };
 

@@ -215,10 +215,9 @@ struct Traits<GradientMsg> {
     m->samples = i.samples();
     m->grad.swap(i.grad());
     const w::RolloutStats& s = i.stats();
-    m->stats = {s.policy_loss(), s.value_loss(),    s.entropy(),
-                s.approx_kl(),   s.clip_fraction(), s.explained_variance(),
-                s.grad_norm(),   s.mean_reward(),   s.episodes(),
-                s.imitation_loss(), s.teacher_agreement(), s.labelled()};
+    m->stats = {s.policy_loss(),   s.value_loss(),         s.entropy(),           s.approx_kl(),
+                s.clip_fraction(), s.explained_variance(), s.grad_norm(),         s.mean_reward(),
+                s.episodes(),      s.imitation_loss(),     s.teacher_agreement(), s.labelled()};
   }
 };
 
