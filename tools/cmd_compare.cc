@@ -174,15 +174,13 @@ int RunCompare(int argc, char** argv) {
         dds_note = same ? " (DDS)" : " (DDS differs!)";
         if (!same) mismatches += " " + it->second;
       }
-      std::vector<EvalReport> searchers;
-      std::vector<EvalSummary> base;
+      std::vector<EvalReport> searchers;  // kSearchers' order
       double best = 1e300;
       for (const std::string& s : kSearchers) {
         auto p = MakeCliPolicy(s, config.env(), config.seed());
         searchers.push_back(Evaluate(*p, scenarios, n, config.env(), false));
-        base.push_back(searchers.back().overall);
-        if (s != "oracle" && base.back().successes > 0)
-          best = std::min(best, base.back().avg_steps);
+        const EvalSummary& o = searchers.back().overall;
+        if (s != "oracle" && o.successes > 0) best = std::min(best, o.avg_steps);
       }
       const auto k = rollout_sizes.find(n);
       const std::string rollout = RolloutCells(
@@ -191,8 +189,9 @@ int RunCompare(int argc, char** argv) {
       std::snprintf(ratio, sizeof ratio, "%.3f", l.overall.avg_steps / best);
       std::snprintf(ms, sizeof ms, "%.3f", MsPerDecision(l));
       std::cout << "| " << n << " | `" << m << "` | " << Cell(l.overall) << dds_note << " | " << ms
-                << " | " << rollout << " | " << Cell(base[0]) << " | " << Cell(base[1]) << " | "
-                << Cell(base[2]) << " | " << Cell(base[3], false) << " | " << ratio << " |\n";
+                << " | " << rollout << " | " << Cell(searchers[0].overall) << " | "
+                << Cell(searchers[1].overall) << " | " << Cell(searchers[2].overall) << " | "
+                << Cell(searchers[3].overall, false) << " | " << ratio << " |\n";
     }
   }
   std::cout << "\nSuccess % / average steps of the successful episodes / crashes per episode, "

@@ -98,7 +98,9 @@ UpdateStats PpoTrainer::Update() {
   auto row = MetricsColumns({env_steps_, updates_, episodes_,
                              cs.episodes ? cs.length_sum / cs.episodes : 0.0,
                              learner_.LearningRate(env_steps_), out.loss, out.explained_variance,
-                             out.grad_norm, L.imitation_coef() > 0 ? out.imitation_coef : -1},
+                             out.grad_norm,
+                             L.imitation_coef() > 0 ? std::optional<double>(out.imitation_coef)
+                                                    : std::nullopt},
                             recent_);
   row.insert(row.end(),
              {{"perf/collect_s", out.seconds_collect},

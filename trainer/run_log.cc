@@ -151,9 +151,9 @@ std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
       {"losses/clip_fraction", u.loss.clip_fraction},
       {"losses/explained_variance", u.explained_variance},
       {"losses/grad_norm", u.grad_norm}};
-  if (u.imitation_coef >= 0) {
+  if (u.imitation_coef) {
     row.insert(row.end(), {{"losses/imitation_loss", u.loss.imitation_loss},
-                           {"charts/imitation_coef", u.imitation_coef},
+                           {"charts/imitation_coef", *u.imitation_coef},
                            {"charts/teacher_agreement", u.loss.teacher_agreement}});
   }
   return row;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,10 +50,10 @@ struct UpdateRow {
   double episode_length = 0, learning_rate = 0;
   nn::LossStats loss;  // means over the update's minibatches (the imitation terms: per label)
   double explained_variance = 0, grad_norm = 0;
-  // The update's imitation coefficient; < 0: the run has no imitation term
+  // The update's imitation coefficient; none: the run has no imitation term
   // (learner.imitation_coef 0), and the row no imitation columns — a fixed
   // header per run.
-  double imitation_coef = -1;
+  std::optional<double> imitation_coef;
 };
 std::vector<std::pair<std::string, double>> MetricsColumns(const UpdateRow& u,
                                                            const RecentEpisodes& recent);

@@ -115,7 +115,7 @@ class TrainerNode {
   std::map<int32_t, Clock::time_point> gradient_at_;  // each agent's last accepted gradient
   Clock::time_point round_first_, quorum_at_, update_start_, last_wait_log_;
   // Per-update accumulators.
-  double loss_[6] = {}, grad_norm_ = 0, round_ms_ = 0;
+  double loss_[7] = {}, grad_norm_ = 0, round_ms_ = 0;
   double imitation_loss_sum_ = 0, agreement_sum_ = 0;  // label-weighted, over the rounds
   int64_t labelled_ = 0;
   int rounds_ = 0, timeouts_ = 0, agents_sum_ = 0;

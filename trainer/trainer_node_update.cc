@@ -20,13 +20,10 @@ void TrainerNode::CloseRound(bool timed_out) {
   const bus::RolloutStats s = agg_.MeanStats();
   grad_norm_ += learner_.Apply(grad_.data(), env_steps_);
   const auto& L = cfg_.learner();
-  // The agents' loss, the imitation term with the coefficient they used
-  // (that of the env steps before this update).
-  const double imitation_coef = UpdateHyper(cfg_, steps_at_update_).imitation_coef;
-  loss_[0] += s.policy_loss + L.value_coef() * s.value_loss - L.entropy_coef() * s.entropy +
-              imitation_coef * s.imitation_loss;
+  loss_[0] += s.policy_loss + L.value_coef() * s.value_loss - L.entropy_coef() * s.entropy;
   loss_[1] += s.policy_loss, loss_[2] += s.value_loss, loss_[3] += s.entropy;
   loss_[4] += s.approx_kl, loss_[5] += s.clip_fraction;
+  loss_[6] += s.imitation_loss;  // per round, for losses/loss (label-weighted below for its column)
   imitation_loss_sum_ += double(s.labelled) * s.imitation_loss;
   agreement_sum_ += double(s.labelled) * s.teacher_agreement;
   labelled_ += s.labelled;
@@ -60,18 +57,22 @@ void TrainerNode::EndUpdate() {
   const auto now = Clock::now();
   const double seconds = Seconds(now - update_start_);
   nn::LossStats mean_loss;
-  mean_loss.loss = loss_[0] * k, mean_loss.policy_loss = loss_[1] * k;
+  // The agents' loss has the imitation term with the coefficient they used,
+  // that of the env steps before this update (the same in all its rounds).
+  const bool imitation = cfg_.learner().imitation_coef() > 0;
+  const double imitation_coef = UpdateHyper(cfg_, steps_at_update_).imitation_coef;
+  mean_loss.loss = (loss_[0] + imitation_coef * loss_[6]) * k;
+  mean_loss.policy_loss = loss_[1] * k;
   mean_loss.value_loss = loss_[2] * k, mean_loss.entropy = loss_[3] * k;
   mean_loss.approx_kl = loss_[4] * k, mean_loss.clip_fraction = loss_[5] * k;
   // By labels, as in-process: the agents' imitation terms of every round.
   const double per_label = 1.0 / std::max<int64_t>(1, labelled_);
   mean_loss.imitation_loss = imitation_loss_sum_ * per_label;
   mean_loss.teacher_agreement = agreement_sum_ * per_label;
-  const bool imitation = cfg_.learner().imitation_coef() > 0;
   auto row = MetricsColumns(
       {env_steps_, updates_, episodes_, ep_ ? ep_length_ / ep_ : 0.0,
        learner_.LearningRate(env_steps_), mean_loss, explained_variance_, grad_norm_ * k,
-       imitation ? UpdateHyper(cfg_, steps_at_update_).imitation_coef : -1},
+       imitation ? std::optional<double>(imitation_coef) : std::nullopt},
       recent_);
   row.insert(row.end(),
              {{"perf/update_s", seconds},
@@ -82,7 +83,6 @@ void TrainerNode::EndUpdate() {
               {"runtime/round_timeouts", double(timeouts_)},
               {"runtime/stale_gradients", double(agg_.stale() - stale_at_update_)}});
   log_->Metrics(row);
-  WriteTeacherAgreementCurve(log_->dir(), cfg_.learner());
   stale_at_update_ = agg_.stale();
   steps_at_update_ = env_steps_;
   for (double& l : loss_) l = 0;
@@ -114,6 +114,7 @@ void TrainerNode::Evaluate() {
       uavloc::Evaluate(*policy, eval_scenarios_, cfg_.topology().drones_per_world(), cfg_.env());
   const EvalSummary& s = r.overall;
   log_->Eval(env_steps_, s);
+  WriteTeacherAgreementCurve(log_->dir(), cfg_.learner());
   std::ostringstream o;
   o << "eval @ " << env_steps_ << " steps: success " << 100 * s.success_rate << "%  avg steps "
     << s.avg_steps << "  steps/oracle " << s.steps_over_oracle;
@@ -180,6 +181,7 @@ bool TrainerNode::EvaluateSuite(const std::string& suite, std::string* note) {
 
 void TrainerNode::Finish(bool interrupted) {
   SaveCheckpoint(log_->dir() + "/checkpoint.pb");
+  WriteTeacherAgreementCurve(log_->dir(), cfg_.learner());
   const int64_t stop = control_->stop_seq();
   if (interrupted && stop > 1) {
     // `uavloc ctl stop`: a clean end — the policy too — acknowledged in the

@@ -72,8 +72,8 @@ sleep 3
   fail "the trainer wrote no checkpoint before it was killed"
 start_role "$victim" "--resume $run"
 # THEN training reaches its budget and everyone exits cleanly (the tiny
-# budget's two-agent run takes 60 s alone on 2 cores, twice that beside
-# another run: up to 180 s)
+# budget's two-agent run on Cyclone DDS took 57 s alone on a 2-core machine,
+# 73-76 s beside another test: up to 180 s)
 for n in trainer world "${agents[@]}"; do
   for _ in $(seq $((kill_after ? 6000 : 1800))); do kill -0 "${pid[$n]}" 2>/dev/null || break; sleep 0.1; done
   kill -0 "${pid[$n]}" 2>/dev/null && { tail -n 30 "$tmp"/*.log; fail "$n still running long after the restart"; }
