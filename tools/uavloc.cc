@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string>
 
+#include "agent/learned/viewing_policy.h"
 #include "tools/commands.h"
 #include "tools/version.h"
 
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   if (!std::strcmp(argv[1], "--version")) return uavloc::cli::PrintVersion();
+  uavloc::EnableLearnedRolloutBase();  // env.rollout.base_policy, in every subcommand
   for (const auto& c : kCommands) {
     if (std::string(argv[1]) != c.name) continue;
     try {

@@ -58,6 +58,9 @@ struct Worker {
   std::vector<double> base_cost, cost;
 };
 
+// env.rollout.base_policy's maker (SetRolloutBaseLoader); set once by main().
+RolloutBaseLoader g_base_loader = nullptr;
+
 void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
   auto range = [](const char* field, double v, double lo, double hi) {
     if (v >= lo && v <= hi) return;
@@ -65,7 +68,7 @@ void CheckOptions(const proto::RolloutConfig& o, const std::string& base) {
     msg << "env.rollout." << field << ": " << v << " out of range " << lo << ".." << hi;
     throw std::invalid_argument(msg.str());
   };
-  if (base != "belief" && base != "bayes")
+  if (o.base_policy().empty() && base != "belief" && base != "bayes")
     throw std::invalid_argument("env.rollout.base: '" + base +
                                 "' cannot be simulated; expected belief or bayes (or empty)");
   range("samples", o.samples(), 1, 256);
@@ -91,6 +94,14 @@ class RolloutPolicy final : public Policy {
   RolloutPolicy(const proto::EnvConfig& env, uint64_t seed) : env_(env), seed_(seed) {
     base_name_ = RolloutBaseName(env);
     CheckOptions(env.rollout(), base_name_);
+    if (!env.rollout().base_policy().empty()) {
+      if (!g_base_loader)
+        throw std::invalid_argument("env.rollout.base_policy: '" + env.rollout().base_policy() +
+                                    "': this program cannot fly a learned base (only uavloc "
+                                    "can); leave it empty to fly env.rollout.base");
+      make_learned_base_ = g_base_loader(env);  // the file is read once
+      base_name_ = env.rollout().base_policy();
+    }
     workers_.resize(size_t(env.rollout().threads()));
   }
   std::string name() const override { return "rollout"; }
@@ -99,8 +110,14 @@ class RolloutPolicy final : public Policy {
            std::span<int> actions) override {
     while (int(memory_.size()) < envs) {
       memory_.push_back(std::make_unique<EnvMemory>());
-      memory_.back()->base = MakeBaselinePolicy(base_name_, env_, seed_);
+      memory_.back()->base =
+          make_learned_base_ ? make_learned_base_() : MakeBaselinePolicy(base_name_, env_, seed_);
     }
+    if (make_learned_base_ && drones != 1)
+      throw std::invalid_argument(
+          "env.rollout.base_policy: a learned base flies one drone only (a peer's recurrent "
+          "state is private to it, so no drone can simulate its network); got " +
+          std::to_string(drones) + " drones");
     // Checked here, not in a worker thread, so that the error reaches the caller.
     for (const DroneContext& c : ctx) {
       if (env_.rollout().diagnostic_true_walls() && !c.privileged)
@@ -138,6 +155,7 @@ class RolloutPolicy final : public Policy {
   proto::EnvConfig env_;
   uint64_t seed_;
   std::string base_name_;
+  RolloutBaseMaker make_learned_base_;  // env.rollout.base_policy's; empty: base_name_
   std::vector<std::unique_ptr<EnvMemory>> memory_;
   std::vector<Worker> workers_;
   std::vector<int> deciding_;
@@ -243,6 +261,8 @@ std::string RolloutBaseName(const proto::EnvConfig& env) {
   const bool bayes = env.radio().enabled() || env.targets() > 1 || env.target_speed() > 0;
   return bayes ? "bayes" : "belief";
 }
+
+void SetRolloutBaseLoader(RolloutBaseLoader loader) { g_base_loader = loader; }
 
 std::unique_ptr<Policy> MakeRolloutPolicy(const proto::EnvConfig& env, uint64_t seed) {
   return std::make_unique<RolloutPolicy>(env, seed);

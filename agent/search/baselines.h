@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <random>
 #include <span>
@@ -203,7 +204,16 @@ std::unique_ptr<Policy> MakeBayesPolicy(const proto::EnvConfig& env, uint64_t se
 // `rollout`: one step of lookahead on belief or bayes (env.rollout;
 // agent/search/baseline_rollout.cc). Throws std::invalid_argument naming the
 // env.rollout field that is out of range.
+// With env.rollout.base_policy set, the base is made by the loader below.
 std::unique_ptr<Policy> MakeRolloutPolicy(const proto::EnvConfig& env, uint64_t seed);
+// Loads env.rollout.base_policy once and returns what makes a fresh learned
+// base from it (one per env): a Policy that computes its own observation and
+// can be cloned. The searchers know no network, so the learner's library
+// registers it (agent/learned/viewing_policy.h: EnableLearnedRolloutBase)
+// from main(); until then such a config is refused.
+using RolloutBaseMaker = std::function<std::unique_ptr<Policy>()>;
+using RolloutBaseLoader = RolloutBaseMaker (*)(const proto::EnvConfig& env);
+void SetRolloutBaseLoader(RolloutBaseLoader loader);
 // The searcher `rollout` looks ahead on: env.rollout.base, or when empty
 // `bayes` under env.radio, several or moving targets and `belief` otherwise.
 std::string RolloutBaseName(const proto::EnvConfig& env);

@@ -170,6 +170,11 @@ class DroneView {
   }
   MapReplica& replica() { return replica_; }
   const MapReplica& replica() const { return replica_; }
+  // A copy that keeps its searchers' memory (Policy::Clone), so that from
+  // here on it observes exactly as this view would — a plain copy forgets the
+  // episode's readings. Without the teacher. For a learned policy flown in
+  // the `rollout` searcher's simulations (agent/learned/viewing_policy.h).
+  DroneView Fork() const;
 
  private:
   void CatchUpRuledOut() const;
@@ -217,6 +222,9 @@ class DroneView {
     Searcher() = default;
     Searcher(const Searcher& o);
     Searcher& operator=(const Searcher& o);
+    // A move keeps the memory (a view moved from a Fork stays the fork).
+    Searcher(Searcher&&) = default;
+    Searcher& operator=(Searcher&&) = default;
   };
   mutable Searcher searcher_;
 };

@@ -2,6 +2,7 @@
 // searcher that plans for this drone alone, and with env.input_searcher_joint
 // or env.joint_belief_inputs its plan for the whole swarm.
 #include <algorithm>
+#include <stdexcept>
 
 #include "agent/view/drone_view.h"
 
@@ -42,6 +43,23 @@ DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
     episode_start = true;
   }
   return *this;
+}
+
+DroneView DroneView::Fork() const {
+  DroneView copy(*this);
+  Searcher& s = copy.searcher_;
+  s.teacher_name.clear();
+  s.teacher.reset();
+  s.teacher_move = -1;
+  s.policy = searcher_.policy ? searcher_.policy->Clone() : nullptr;
+  s.joint_policy = searcher_.joint_policy ? searcher_.joint_policy->Clone() : nullptr;
+  if (bool(s.policy) != bool(searcher_.policy) ||
+      bool(s.joint_policy) != bool(searcher_.joint_policy))
+    throw std::logic_error("DroneView::Fork: the belief inputs' searcher cannot be copied");
+  s.episode_start = searcher_.episode_start;
+  s.peers_taken = searcher_.peers_taken;
+  s.peers = searcher_.peers;
+  return copy;
 }
 
 void DroneView::SetTeacher(const std::string& name) {
