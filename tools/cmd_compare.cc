@@ -105,6 +105,10 @@ std::map<int, int> ParseRollout(const std::vector<std::string>& specs) {
 std::string RolloutCells(const std::vector<Scenario>& scenarios, int k, int drones,
                          const proto::Config& config, const std::vector<EvalReport>& searchers) {
   if (k == 0) return "– | – | –";
+  if (!config.env().rollout().base_policy().empty())
+    throw std::invalid_argument(
+        "env.rollout.base_policy: compare sets the rollout beside a searcher base; run the "
+        "rollout over a learned base with uavloc eval, or leave it empty");
   std::vector<Scenario> spread;
   const std::string base_name = RolloutBaseName(config.env());
   const EvalReport& base_report =

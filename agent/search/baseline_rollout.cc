@@ -19,6 +19,8 @@
 // walls not yet seen (docs/rollout.md). On `test` rollout still needs 1.03x
 // its base's steps with one drone: the cost improvement property does not
 // hold for this model yet. The simulations: RolloutSim (agent/search/rollout_sim.h).
+// env.rollout.base_policy: a learned policy as the base (policy rollout, one
+// drone), made by the loader the learner's library registers.
 // Swarms: multiagent rollout (Bertsekas 2020, IEEE/CAA JAS 8(2)) — drones
 // improve one at a time in id order, each fixing the moves already chosen for
 // lower ids and the base moves of higher ids, so the work grows linearly with
@@ -108,16 +110,16 @@ class RolloutPolicy final : public Policy {
 
   void Act(int envs, int drones, std::span<const DroneContext> ctx,
            std::span<int> actions) override {
-    while (int(memory_.size()) < envs) {
-      memory_.push_back(std::make_unique<EnvMemory>());
-      memory_.back()->base =
-          make_learned_base_ ? make_learned_base_() : MakeBaselinePolicy(base_name_, env_, seed_);
-    }
     if (make_learned_base_ && drones != 1)
       throw std::invalid_argument(
           "env.rollout.base_policy: a learned base flies one drone only (a peer's recurrent "
           "state is private to it, so no drone can simulate its network); got " +
           std::to_string(drones) + " drones");
+    while (int(memory_.size()) < envs) {
+      memory_.push_back(std::make_unique<EnvMemory>());
+      memory_.back()->base =
+          make_learned_base_ ? make_learned_base_() : MakeBaselinePolicy(base_name_, env_, seed_);
+    }
     // Checked here, not in a worker thread, so that the error reaches the caller.
     for (const DroneContext& c : ctx) {
       if (env_.rollout().diagnostic_true_walls() && !c.privileged)
