@@ -36,8 +36,9 @@ std::vector<Scenario> Rooms() {
 }
 
 // The env of the shipped one-drone model (swarm_imitation.pb: coverage,
-// belief and neighbour inputs, 37 wide), which flies as `belief`: its
-// episodes are long and real, where a random network soon crashes.
+// belief and neighbour inputs, 37 wide), which flies as `belief`: it finds
+// the targets (27 moves over the three rooms), where a random network soon
+// crashes.
 proto::EnvConfig Env() {
   proto::EnvConfig env;
   env.set_max_steps(120);
