@@ -161,7 +161,8 @@ TEST(RolloutLearnedBase, ErrorsNameTheField) {
       "one drone only");
   // A program that registered no loader refuses the config, naming the field.
   SetRolloutBaseLoader(nullptr);
-  expect_error([&] { MakeRolloutPolicy(env, 1); }, "env.rollout.base_policy");
+  expect_error([&] { MakeRolloutPolicy(env, 1); },
+               "env.rollout.base_policy: '" + kModel + "': this program cannot fly a learned base");
   EnableLearnedRolloutBase();
 }
 

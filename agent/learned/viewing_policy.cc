@@ -53,8 +53,7 @@ class ViewingPolicy final : public Policy {
   }
 
   std::unique_ptr<Policy> Clone() const override {
-    auto copy = std::make_unique<ViewingPolicy>(*this);
-    copy->view_ = view_.Fork();
+    auto copy = std::make_unique<ViewingPolicy>(*this);  // the view keeps its searcher's memory
     copy->simulated_ = true;
     return copy;
   }
@@ -76,7 +75,7 @@ RolloutBaseMaker LoadRolloutBase(const proto::EnvConfig& env) {
   std::shared_ptr<const nn::Network> net;
   try {
     net = std::make_shared<const nn::Network>(LoadPolicyNetwork(path));
-    MakeViewingPolicy(net, env, path);  // a width no observation has throws here
+    MakeViewingPolicy(net, env, path);  // the view's checks of its inputs against env, once
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("env.rollout.base_policy: ") + e.what());
   }

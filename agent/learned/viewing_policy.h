@@ -3,8 +3,8 @@
 // network was trained with from it. What the `rollout` searcher flies as its
 // base with env.rollout.base_policy (policy rollout, expert iteration's next
 // step): its simulations pass a reading and a replica only. Clone() copies the
-// recurrent state and the view with its searcher's memory (DroneView::Fork),
-// so a clone decides from there on exactly as the original would.
+// recurrent state and the view, whose copy keeps its searcher's memory, so a
+// clone decides from there on exactly as the original would.
 //
 // On the real steps the view takes the context's replica (so a floor plan and
 // merged deltas count as they do for the drone); a clone, flown in a

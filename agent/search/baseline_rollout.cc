@@ -102,7 +102,6 @@ class RolloutPolicy final : public Policy {
                                     "': this program cannot fly a learned base (only uavloc "
                                     "can); leave it empty to fly env.rollout.base");
       make_learned_base_ = g_base_loader(env);  // the file is read once
-      base_name_ = env.rollout().base_policy();
     }
     workers_.resize(size_t(env.rollout().threads()));
   }

@@ -170,11 +170,6 @@ class DroneView {
   }
   MapReplica& replica() { return replica_; }
   const MapReplica& replica() const { return replica_; }
-  // A copy that keeps its searchers' memory (Policy::Clone), so that from
-  // here on it observes exactly as this view would — a plain copy forgets the
-  // episode's readings. Without the teacher. For a learned policy flown in
-  // the `rollout` searcher's simulations (agent/learned/viewing_policy.h).
-  DroneView Fork() const;
 
  private:
   void CatchUpRuledOut() const;
@@ -196,10 +191,12 @@ class DroneView {
   // with visits the replica already holds).
   mutable std::vector<uint8_t> ruled_out_;  // [cell]
   mutable size_t stamped_ = 0;              // replica().first_visits() already in ruled_out_
-  // The belief inputs' searcher: one env, one drone. A copy starts a fresh
-  // searcher that resets on the next reading (views are copied before their
-  // first episode; a copy made mid-episode forgets the readings so far), so
-  // views stay copyable.
+  // The belief inputs' searcher: one env, one drone. A copy keeps its memory
+  // (Policy::Clone), so a view copied mid-episode observes from there as the
+  // original would (the `rollout` searcher's learned base copies its view into
+  // every simulation, agent/learned/viewing_policy.h). The teacher cannot be
+  // cloned: a copy makes a fresh one (views with a teacher are copied before
+  // their first episode).
   struct Searcher {
     proto::EnvConfig env;
     std::unique_ptr<Policy> policy;  // null without belief inputs
@@ -221,8 +218,7 @@ class DroneView {
     std::unique_ptr<Policy> MakeTeacher() const;
     Searcher() = default;
     Searcher(const Searcher& o);
-    Searcher& operator=(const Searcher& o);
-    // A move keeps the memory (a view moved from a Fork stays the fork).
+    Searcher& operator=(const Searcher& o) { return *this = Searcher(o); }
     Searcher(Searcher&&) = default;
     Searcher& operator=(Searcher&&) = default;
   };

@@ -23,44 +23,27 @@ std::unique_ptr<Policy> DroneView::Searcher::MakeTeacher() const {
   return p;
 }
 
-DroneView::Searcher::Searcher(const Searcher& o)
-    : env(o.env),
-      policy(o.policy ? MakeSearcher(o.env) : nullptr),
-      joint_policy(o.joint_policy ? MakeSearcher(o.env) : nullptr),
-      teacher_name(o.teacher_name),
-      teacher(MakeTeacher()),
-      teacher_building(o.teacher_building) {}
-
-DroneView::Searcher& DroneView::Searcher::operator=(const Searcher& o) {
-  if (this != &o) {
-    env = o.env;
-    policy = o.policy ? MakeSearcher(o.env) : nullptr;
-    joint_policy = o.joint_policy ? MakeSearcher(o.env) : nullptr;
-    teacher_name = o.teacher_name;
-    teacher = MakeTeacher();
-    teacher_move = -1;
-    teacher_building = o.teacher_building;
-    episode_start = true;
-  }
-  return *this;
-}
-
-DroneView DroneView::Fork() const {
-  DroneView copy(*this);
-  Searcher& s = copy.searcher_;
-  s.teacher_name.clear();
-  s.teacher.reset();
-  s.teacher_move = -1;
-  s.policy = searcher_.policy ? searcher_.policy->Clone() : nullptr;
-  s.joint_policy = searcher_.joint_policy ? searcher_.joint_policy->Clone() : nullptr;
-  if (bool(s.policy) != bool(searcher_.policy) ||
-      bool(s.joint_policy) != bool(searcher_.joint_policy))
-    throw std::logic_error("DroneView::Fork: the belief inputs' searcher cannot be copied");
-  s.episode_start = searcher_.episode_start;
-  s.peers_taken = searcher_.peers_taken;
-  s.peers = searcher_.peers;
+namespace {
+// A searcher with the same memory (belief and bayes, the input searchers, can
+// be cloned).
+std::unique_ptr<Policy> CloneSearcher(const std::unique_ptr<Policy>& p) {
+  if (!p) return nullptr;
+  std::unique_ptr<Policy> copy = p->Clone();
+  if (!copy) throw std::logic_error("DroneView: the input searcher " + p->name() + " cannot be copied");
   return copy;
 }
+}  // namespace
+
+DroneView::Searcher::Searcher(const Searcher& o)
+    : env(o.env),
+      policy(CloneSearcher(o.policy)),
+      joint_policy(CloneSearcher(o.joint_policy)),
+      teacher_name(o.teacher_name),
+      teacher(MakeTeacher()),
+      teacher_building(o.teacher_building),
+      episode_start(o.episode_start),
+      peers_taken(o.peers_taken),
+      peers(o.peers) {}
 
 void DroneView::SetTeacher(const std::string& name) {
   if (!name.empty() && !inputs_.belief)

@@ -85,7 +85,7 @@ if(UAVLOC_WITH_DDS)
   # minutes each on 2 cores; one domain, run one after the other).
   foreach(vendor fastdds cyclonedds)
     uavloc_integration(chaos_${vendor} 219 chaos.sh ${vendor})
-    set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 570 RESOURCE_LOCK domain219)
+    set_tests_properties(integration.chaos_${vendor} PROPERTIES TIMEOUT 660 RESOURCE_LOCK domain219)
   endforeach()
 
   # Soak, the short form (tests/integration/soak.sh; docs/soak.md):

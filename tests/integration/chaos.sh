@@ -50,9 +50,9 @@ while kill -0 "$launcher" 2>/dev/null; do
   echo "chaos: +$(($(date +%s) - t0)) s kill -9 $role (pid $victim) at $(csv_last "$run/metrics.csv" env_steps) env steps"
   kill -KILL "$victim" 2>/dev/null && kills=$((kills + 1))
   # A bound, not a speed target: on one 2-core machine 176-256 s away from
-  # the suite's heavy tests, 337-345 s inside the suite (another trained the
+  # the suite's heavy tests, 337-425 s inside the suite (another trained the
   # budget in ~30 s).
-  [ $(($(date +%s) - t0)) -lt 450 ] || { tail -n 40 "$out"; fail "still training after 450 s"; }
+  [ $(($(date +%s) - t0)) -lt 540 ] || { tail -n 40 "$out"; fail "still training after 540 s"; }
 done
 wait "$launcher"; rc=$?; launcher=""
 elapsed=$(($(date +%s) - t0))
