@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -286,6 +287,17 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
     throw std::invalid_argument(Locate(source, text, "learner.imitation_teacher") +
                                 ": field learner.imitation_teacher needs learner.imitation_coef "
                                 "> 0 (allowed: imitation_teacher \"\", or imitation_coef > 0)");
+  const float temperature = c.learner().imitation_temperature();
+  if (!(temperature >= 0) || !std::isfinite(temperature))
+    throw std::invalid_argument(Locate(source, text, "learner.imitation_temperature") +
+                                ": field learner.imitation_temperature = " +
+                                std::to_string(temperature) +
+                                " (allowed: 0 for the teacher's move alone, or > 0 steps)");
+  if (temperature > 0 && teacher != "rollout")
+    throw std::invalid_argument(Locate(source, text, "learner.imitation_temperature") +
+                                ": field learner.imitation_temperature > 0 needs "
+                                "learner.imitation_teacher: \"rollout\", the teacher that prices "
+                                "its moves (allowed: imitation_temperature 0, or the rollout teacher)");
   if (c.learner().imitation_coef() > 0 && c.learner().imitation_env_steps() <= 0)
     throw std::invalid_argument(Locate(source, text, "learner.imitation_coef") +
                                 ": field learner.imitation_coef > 0 needs "

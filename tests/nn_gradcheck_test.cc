@@ -188,6 +188,9 @@ struct PpoCase {
   bool normalize;
   bool masked = false;  // invalid-action masking on (needs the 8 obstacle-flag inputs)
   bool imitation = false;  // the imitation term, teacher one-hots in inputs 9..16
+  // ... as labels with soft targets (learner.imitation_temperature), some of
+  // whose mass is on masked moves (left out and renormalised)
+  bool soft = false;
 };
 
 void PrintTo(const PpoCase& c, std::ostream* os) { *os << c.name; }
@@ -249,6 +252,13 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
       want_labelled += !blocked && b.mask(i) != 0;
     }
   }
+  if (pc.soft) {
+    for (int i = 0; i < rows; ++i) {
+      b.teacher(i) = TeacherAction(b, i, 9);
+      for (int k = 0; k < 8; ++k) b.teacher_target(i, k) = (i + 3 * k) % 4 == 0 ? 0.0 : 0.1 + k;
+      b.teacher_target.row(i) /= b.teacher_target.row(i).sum();
+    }
+  }
   b.advantages = Uniform(rows, 1, &rng, 2.0);
   b.returns = Uniform(rows, 1, &rng, 2.0);
   // Old log-probs and values offset from the current ones, away from the clip
@@ -274,7 +284,9 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
                        .normalize_advantage = pc.normalize,
                        .clip_value = pc.clip_value,
                        .imitation_coef = pc.imitation ? 0.7f : 0.0f,
-                       .teacher_obs_col = pc.imitation ? 9 : -1};
+                       .teacher_obs_col = pc.imitation ? 9 : -1,
+                       .teacher_labels = pc.soft,
+                       .soft_teacher_targets = pc.soft};
   VectorXd analytic(net.num_params()), scratch_grad(net.num_params());
   // WHEN the loss is differentiated analytically and numerically
   const LossStats stats = ComputePpoGradient(net, b, hyper, &ws, analytic.data());
@@ -302,7 +314,8 @@ INSTANTIATE_TEST_SUITE_P(
                       PpoCase{"feed_forward", false, false, 0.1f, false},
                       PpoCase{"masked_actions", true, false, 0.0f, true, true},
                       PpoCase{"imitation_masked", true, false, 0.1f, true, true, true},
-                      PpoCase{"imitation_unmasked", true, true, 0.0f, true, false, true}),
+                      PpoCase{"imitation_unmasked", true, true, 0.0f, true, false, true},
+                      PpoCase{"imitation_soft_masked", true, false, 0.1f, true, true, true, true}),
     [](const auto& info) { return info.param.name; });
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "agent/learned/drone_steps.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "agent/learned/sample_action.h"
 
@@ -32,6 +33,36 @@ DroneSteps::DroneSteps(const proto::LearnerConfig& learner, int rows, int obs_di
   truncated_.assign(size_t(rows), 0);
   actions_.assign(size_t(rows), 0);
   teacher_.assign(size_t(rows), -1);
+  temperature_ = learner.imitation_temperature();
+  if (temperature_ > 0) teacher_target_.assign(size_t(rows) * kNumActions, 0.f);
+}
+
+void SoftTeacherTarget(std::span<const float> costs, float temperature, std::span<float> out) {
+  std::fill(out.begin(), out.end(), 0.f);
+  if (costs.size() < size_t(kNumActions) || out.size() < size_t(kNumActions) || !(temperature > 0))
+    return;
+  const float low = *std::min_element(costs.begin(), costs.begin() + kNumActions);
+  if (!std::isfinite(low)) return;
+  double sum = 0;
+  double w[kNumActions];
+  for (int k = 0; k < kNumActions; ++k) {
+    w[k] = std::isfinite(costs[size_t(k)])
+               ? std::exp(-double(costs[size_t(k)] - low) / double(temperature))
+               : 0.0;
+    sum += w[k];
+  }
+  for (int k = 0; k < kNumActions; ++k) out[size_t(k)] = float(w[k] / sum);
+}
+
+void DroneSteps::StoreTeacherLabel(int r, const DroneView& view) {
+  teacher_[size_t(r)] = view.teacher_move();
+  if (temperature_ <= 0) return;
+  const auto row = std::span(teacher_target_).subspan(size_t(r) * kNumActions, kNumActions);
+  if (view.teacher_move() < 0) {
+    std::fill(row.begin(), row.end(), 0.f);
+    return;
+  }
+  SoftTeacherTarget(view.teacher_costs(), temperature_, row);
 }
 
 void DroneSteps::ResetState(const nn::NetConfig& net) {
@@ -91,6 +122,9 @@ void DroneSteps::Act(const nn::Network& net, std::mt19937_64* rng, Rollout* roll
     if (record) {
       rollout->StoreAction(t, r, a, logp, values_[r]);
       rollout->StoreTeacher(t, r, valid_[r] ? teacher_[size_t(r)] : -1);
+      if (temperature_ > 0 && valid_[r])
+        rollout->StoreTeacherTarget(
+            t, r, std::span(teacher_target_).subspan(size_t(r) * kNumActions, kNumActions));
     }
   }
 }
@@ -111,7 +145,7 @@ void DroneSteps::Reward(int r, DroneView& view, const SensorReading& f) {
 
 void DroneSteps::Continue(int r, DroneView& view, const SensorReading& f) {
   view.Observe(f, Row(obs_, r));
-  teacher_[size_t(r)] = view.teacher_move();
+  StoreTeacherLabel(r, view);
   if (mask_ != DroneMask::kOff) risk_[r] = MoveRisks(f, view.replica(), mask_);
   start_[r] = 0;
   valid_[r] = f.active;
@@ -123,7 +157,7 @@ void DroneSteps::Final(int r, DroneView& view, const SensorReading& f) {
 
 void DroneSteps::Start(int r, DroneView& view, const SensorReading& first) {
   view.Observe(first, Row(obs_, r));
-  teacher_[size_t(r)] = view.teacher_move();
+  StoreTeacherLabel(r, view);
   if (mask_ != DroneMask::kOff) risk_[r] = MoveRisks(first, view.replica(), mask_);
   start_[r] = 1;
   valid_[r] = 1;
@@ -186,6 +220,7 @@ nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps) {
   if (l.imitation_coef() <= 0) return h;  // the option is off: no labels read
   h.teacher_obs_col = BeliefObsOffset(InputGroupsOf(config));
   h.teacher_labels = !l.imitation_teacher().empty();  // the views' teacher, not the inputs
+  h.soft_teacher_targets = h.teacher_labels && l.imitation_temperature() > 0;
   if (l.imitate_joint_plan()) h.teacher_obs_col += kBeliefObsDim;  // the joint belief inputs
   if (l.imitation_env_steps() > 0 && env_steps < l.imitation_env_steps()) {
     const double left =

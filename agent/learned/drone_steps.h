@@ -120,6 +120,11 @@ class DroneSteps {
   std::vector<MoveRisk> risk_;  // [row]: MoveRisks of the row's last reading
   std::vector<int> actions_;
   std::vector<int32_t> teacher_;  // [row]: the view's teacher move for obs_ (-1 = none)
+  // learner.imitation_temperature (0: no soft labels) and, when > 0, the
+  // view's teacher distribution for obs_ ([row][move], all 0 = none).
+  float temperature_ = 0;
+  std::vector<float> teacher_target_;
+  void StoreTeacherLabel(int r, const DroneView& view);
   nn::MatX<float> logits_;
   nn::VecX<float> values_;
   // Act's parts: rows PartRange(rows, parts, p), each with its own buffers.
@@ -163,6 +168,12 @@ struct GradientScratch {
 // (DroneView::SetTeacher), stored by Act as the rollout's labels. Without the
 // option no label is read: no work added.
 nn::PpoHyper UpdateHyper(const proto::Config& config, int64_t env_steps);
+
+// The soft label of learner.imitation_temperature T > 0: out[k] =
+// exp(-(costs[k] - min costs) / T), normalised, 0 where costs[k] is +inf
+// (a move not priced); all 0 when `costs` is empty or none is finite (the
+// teacher's move alone then). kNumActions floats each.
+void SoftTeacherTarget(std::span<const float> costs, float temperature, std::span<float> out);
 
 // The PPO gradient of round k of an update over `rollout`: epoch k /
 // learner.minibatches, minibatch k % minibatches, the sequences shuffled by

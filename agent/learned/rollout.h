@@ -59,6 +59,10 @@ class Rollout {
   // = none (learner.imitation_teacher: a label, never an input).
   void StoreTeacher(int t, int r, int32_t move) { teacher_[size_t(t) * rows_ + r] = move; }
   int32_t teacher(int t, int r) const { return teacher_[size_t(t) * rows_ + r]; }
+  // Its distribution over the moves (learner.imitation_temperature; 8
+  // floats): copied into the batches' teacher_target. Rows never stored keep
+  // zeros, the one-hot of their move.
+  void StoreTeacherTarget(int t, int r, std::span<const float> p);
 
   // GAE(gamma, lambda); `last_value[r]` = V of the observation after the rollout.
   void ComputeAdvantages(const float* last_value, float gamma, float lambda);
@@ -78,6 +82,7 @@ class Rollout {
   nn::NetConfig net_;
   std::vector<float> obs_, logp_, value_, reward_, bootstrap_, adv_, ret_;
   std::vector<int32_t> action_, teacher_;
+  std::vector<float> teacher_target_;  // [step * rows + row][move]; empty until stored
   std::vector<uint8_t> valid_, start_, terminal_, truncated_;
   // [chunk][state component] matrices, rows x hidden.
   std::vector<nn::RecurrentState> chunk_state_;

@@ -28,7 +28,9 @@
 // readings in it, so a drone planning alone (DroneView, plan_only peers)
 // recomputes the lower ids' choices and reaches the same joint move.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -50,6 +52,9 @@ struct EnvMemory {
   std::mt19937_64 rng;
   uint64_t episode_seed = 0;  // seeds the drawn buildings unless redrawn each step
   int found = 0;
+  // The last decision's costs per drone (Policy::MoveCosts): expected steps
+  // over the chosen move's, +inf where a move was not priced.
+  std::vector<std::array<float, kNumActions>> move_costs;
 };
 
 // Buffers of one worker thread.
@@ -106,6 +111,13 @@ class RolloutPolicy final : public Policy {
     workers_.resize(size_t(env.rollout().threads()));
   }
   std::string name() const override { return "rollout"; }
+  bool MoveCosts(int env, int drone, std::span<float> out) const override {
+    if (env < 0 || size_t(env) >= memory_.size() || out.size() < size_t(kNumActions)) return false;
+    const auto& costs = memory_[size_t(env)]->move_costs;
+    if (drone < 0 || size_t(drone) >= costs.size()) return false;
+    std::copy(costs[size_t(drone)].begin(), costs[size_t(drone)].end(), out.begin());
+    return true;
+  }
 
   void Act(int envs, int drones, std::span<const DroneContext> ctx,
            std::span<int> actions) override {
@@ -149,9 +161,10 @@ class RolloutPolicy final : public Policy {
   void Observe(EnvMemory& m, std::span<const DroneContext> env_ctx) const;
   void Decide(EnvMemory& m, std::span<const DroneContext> env_ctx, std::span<int> env_actions,
               Worker& w) const;
-  // The move of least expected cost for drone d (lower ids' moves fixed).
+  // The move of least expected cost for drone d (lower ids' moves fixed);
+  // `costs` gets each safe move's cost over it (MoveCosts).
   int BestMove(std::span<const DroneContext> env_ctx, std::span<int> env_actions, int d,
-               Worker& w) const;
+               Worker& w, std::array<float, kNumActions>* costs) const;
 
   proto::EnvConfig env_;
   uint64_t seed_;
@@ -188,6 +201,14 @@ void RolloutPolicy::Decide(EnvMemory& m, std::span<const DroneContext> env_ctx,
   w.base_actions.assign(size_t(n), 0);
   m.base->Act(1, n, env_ctx, w.base_actions);
   std::copy(w.base_actions.begin(), w.base_actions.end(), env_actions.begin());
+  // Until a drone's moves are priced, its move is the only one with a cost.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  m.move_costs.assign(size_t(n), {});
+  for (int d = 0; d < n; ++d) {
+    m.move_costs[size_t(d)].fill(kInf);
+    if (env_actions[d] >= 0 && env_actions[d] < kNumActions)
+      m.move_costs[size_t(d)][size_t(env_actions[d])] = 0.f;
+  }
   const int left = env_.max_steps() - env_ctx[0].reading->step;
   if (left <= 0) return;
   // Simulated: every deciding drone (a plan_only peer too: it moves in the
@@ -212,18 +233,24 @@ void RolloutPolicy::Decide(EnvMemory& m, std::span<const DroneContext> env_ctx,
       env_.rollout().redraw_walls() ? std::nullopt : std::optional(SplitMix64(m.episode_seed));
   w.sim.Begin(env_, *m.base, m.posterior, w.cells, left, targets, sweep, m.rng, buildings);
   for (int d = 0; d <= last_own; ++d) {
-    if (Decides(env_ctx[d])) env_actions[d] = BestMove(env_ctx, env_actions, d, w);
+    if (Decides(env_ctx[d]))
+      env_actions[d] = BestMove(env_ctx, env_actions, d, w, &m.move_costs[size_t(d)]);
   }
 }
 
 int RolloutPolicy::BestMove(std::span<const DroneContext> env_ctx, std::span<int> env_actions,
-                            int d, Worker& w) const {
+                            int d, Worker& w, std::array<float, kNumActions>* costs_out) const {
   int safe[kNumActions], count = 0;
   for (int a = 0; a < kNumActions; ++a)
     if (MoveSafe(env_ctx, env_actions, d, a)) safe[count++] = a;
   const int base_move = env_actions[d];
-  if (count == 0) return base_move;  // boxed in: the base's fallback stands
-  if (count == 1) return safe[0];
+  auto only = [&](int move) {
+    costs_out->fill(std::numeric_limits<float>::infinity());
+    (*costs_out)[size_t(move)] = 0.f;
+    return move;
+  };
+  if (count == 0) return only(base_move);  // boxed in: the base's fallback stands
+  if (count == 1) return only(safe[0]);
   w.sim.SetBuilding(*env_ctx[d].replica,
                     env_.rollout().diagnostic_true_walls() ? &env_ctx[d].privileged->grid : nullptr);
   auto costs = [&](int move, std::vector<double>* out) {
@@ -236,6 +263,10 @@ int RolloutPolicy::BestMove(std::span<const DroneContext> env_ctx, std::span<int
   const proto::RolloutConfig& o = env_.rollout();
   int best = base_move;
   double best_gain = 0;
+  // Each move's cost over the base move's, its gate included (-gain).
+  double over_base[kNumActions];
+  std::fill(over_base, over_base + kNumActions, std::numeric_limits<double>::infinity());
+  over_base[base_move] = 0;
   for (int j = 0; j < count; ++j) {
     const int a = safe[j];
     if (a == base_move) continue;
@@ -250,8 +281,12 @@ int RolloutPolicy::BestMove(std::span<const DroneContext> env_ctx, std::span<int
     const double se =
         w.sim.exact() ? 0 : std::sqrt(std::max(0.0, sq - mean * mean) / std::max(1, k_count - 1));
     const double gain = -(mean + o.switch_z() * se) - o.min_gain();
+    over_base[a] = -gain;
     if (gain > best_gain + 1e-9) best = a, best_gain = gain;
   }
+  for (int a = 0; a < kNumActions; ++a)
+    (*costs_out)[size_t(a)] = float(std::max(0.0, over_base[a] - over_base[best]));
+  (*costs_out)[size_t(best)] = 0.f;
   return best;
 }
 

@@ -52,6 +52,14 @@ class Policy {
   // floats, agent/search/move_scores.h), from the state Act left. False (out
   // untouched) for a policy that has none; `belief` has them.
   virtual bool MoveScores(const DroneContext&, std::span<float>) { return false; }
+  // After Act: what each move of drone `drone` in env `env` costs, in the
+  // expected steps it adds over the cheapest (kNumActions floats, +inf for a
+  // move not priced, 0 at the move Act chose): the soft labels of the
+  // imitation term (learner.imitation_temperature). False (out untouched)
+  // for a policy that does not price its moves; `rollout` does.
+  virtual bool MoveCosts(int /*env*/, int /*drone*/, std::span<float> /*out*/) const {
+    return false;
+  }
 };
 
 // "random", "frontier", "belief", "oracle", "bayes" or "rollout" (env.rollout

@@ -7,6 +7,7 @@
 //   3. Observe(reading)    the next observation.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <span>
@@ -155,6 +156,13 @@ class DroneView {
   // The teacher's move for the last Observe's reading, -1 without a teacher
   // or when the drone did not decide.
   int teacher_move() const { return searcher_.teacher_move; }
+  // What the teacher's moves cost for that reading (Policy::MoveCosts,
+  // kNumActions floats), empty when there is no move or the teacher does not
+  // price them.
+  std::span<const float> teacher_costs() const {
+    return searcher_.teacher_priced ? std::span<const float>(searcher_.teacher_costs)
+                                    : std::span<const float>();
+  }
   // The true building, for a teacher that plans on it (a privileged teacher,
   // "learning by cheating": env.rollout.diagnostic_true_walls). Only the
   // teacher's contexts get it, as DroneContext::privileged (walls only: the
@@ -207,6 +215,8 @@ class DroneView {
     std::string teacher_name;
     std::unique_ptr<Policy> teacher;
     int teacher_move = -1;
+    std::array<float, kNumActions> teacher_costs{};
+    bool teacher_priced = false;  // teacher_costs holds the last move's
     std::optional<Scenario> teacher_building;  // SetTeacherBuilding's walls
     bool episode_start = true;       // the next Observe resets the searcher (OnReset sets it)
     size_t peers_taken = 0;                // replica().peer_readings() already added

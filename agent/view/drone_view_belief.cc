@@ -52,6 +52,7 @@ void DroneView::SetTeacher(const std::string& name) {
   searcher_.teacher_name = name;
   searcher_.teacher = searcher_.MakeTeacher();
   searcher_.teacher_move = -1;
+  searcher_.teacher_priced = false;
 }
 
 void DroneView::SetTeacherBuilding(const Grid& walls) {
@@ -67,6 +68,7 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
   std::fill(joint.begin(), joint.end(), 0.f);
   std::fill(scores.begin(), scores.end(), 0.f);
   searcher_.teacher_move = -1;
+  searcher_.teacher_priced = false;
   DroneContext ctx;
   ctx.reading = &r;
   ctx.replica = &replica_;
@@ -98,6 +100,8 @@ void DroneView::WriteBelief(const SensorReading& r, std::span<float> solo,
     } else {
       searcher_.teacher->Act(1, 1, std::span(&taught, 1), std::span(&searcher_.teacher_move, 1));
     }
+    searcher_.teacher_priced =
+        searcher_.teacher->MoveCosts(0, swarm ? replica_.self() : 0, searcher_.teacher_costs);
   }
   if (searcher_.env.input_searcher_joint() && swarm) {
     mark(solo, JointMove(ctx, *searcher_.policy));

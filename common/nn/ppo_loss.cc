@@ -117,10 +117,32 @@ LossStats PpoLossTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const Min
   return st;
 }
 
+// The soft target of row i (PpoHyper::soft_teacher_targets) over the moves
+// its logits do not mask, renormalised, into q; false (q untouched) where the
+// row has none, or none of its mass is on an open move: the one-hot then.
+template <typename S>
+bool SoftTarget(const SequenceBatchT<S>& b, Eigen::Index i, const PpoHyper& hp,
+                const PpoWorkspaceT<S>& ws, S* q) {
+  if (!hp.soft_teacher_targets || i >= b.teacher_target.rows() ||
+      b.teacher_target.cols() != kTeacherMoves || ws.logp.cols() != kTeacherMoves)
+    return false;
+  S sum = 0;
+  for (int k = 0; k < kTeacherMoves; ++k) {
+    const S p = b.teacher_target(i, k);
+    const bool masked = double(ws.logits()(i, k)) <= 0.5 * kMaskedLogit;
+    q[k] = p > S(0) && !masked ? p : S(0);
+    sum += q[k];
+  }
+  if (!(sum > S(0))) return false;
+  for (int k = 0; k < kTeacherMoves; ++k) q[k] /= sum;
+  return true;
+}
+
 // The imitation term (header comment), after CategoricalBackward: its share
 // of the statistics and, with a coefficient, its gradient added to
-// ws->dlogits: d(-log p_a)/dlogit_k = p_k - [k == a], where p_k = 0 at a
-// masked logit (the teacher's move is never masked: TeacherAction).
+// ws->dlogits: d(-sum_j q_j log p_j)/dlogit_k = p_k - q_k, q the one-hot of
+// the teacher's move (never masked: TeacherAction) or its soft target, and
+// p_k = 0 at a masked logit.
 template <typename S>
 void ImitationTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const MinibatchNorm& norm,
                     PpoWorkspaceT<S>* ws, LossStats* st) {
@@ -133,14 +155,25 @@ void ImitationTerms(const SequenceBatchT<S>& b, const PpoHyper& hp, const Miniba
     const int a = TeacherMove(b, i, hp);
     if (a < 0) continue;
     ++st->n_labelled;
-    nll -= ws->logp(i, a);
+    S q[kTeacherMoves];
+    const bool soft = SoftTarget(b, i, hp, *ws, q);
+    if (soft) {
+      for (int k = 0; k < kTeacherMoves; ++k)
+        if (q[k] > S(0)) nll -= double(q[k]) * ws->logp(i, k);
+    } else {
+      nll -= ws->logp(i, a);
+    }
     Eigen::Index best = 0;
     ws->logits().row(i).maxCoeff(&best);  // the first maximum, as the greedy policy
     agree += best == a ? 1 : 0;
     if (!train) continue;
     for (Eigen::Index k = 0; k < num_actions; ++k)
       ws->dlogits(i, k) += g * std::exp(ws->logp(i, k));
-    ws->dlogits(i, a) -= g;
+    if (soft) {
+      for (int k = 0; k < kTeacherMoves; ++k) ws->dlogits(i, k) -= g * q[k];
+    } else {
+      ws->dlogits(i, a) -= g;
+    }
   }
   const double inv = 1.0 / norm.n_labelled;
   st->imitation_loss = nll * inv;
@@ -219,6 +252,7 @@ void SequenceBatchT<S>::Resize(const NetConfig& config, int n, int len) {
   critic_c0.setZero(n, critic);
   actions.setZero(r);
   teacher.setConstant(r, -1);
+  teacher_target.setZero(r, kTeacherMoves);
   old_logp.setZero(r);
   old_values.setZero(r);
   advantages.setZero(r);

@@ -46,6 +46,9 @@ struct SequenceBatchT {
   MatX<S> critic_h0, critic_c0;  // n_seq x H, separate_critic_lstm only
   Eigen::VectorXi actions;       // in [0, actions) where mask != 0; any value elsewhere
   Eigen::VectorXi teacher;       // the teacher's move, -1 = none (PpoHyper::teacher_labels)
+  // rows x 8 (one per move): the teacher's distribution over the moves
+  // (PpoHyper::soft_teacher_targets); a row of zeros = its move alone.
+  MatX<S> teacher_target;
   VecX<S> old_logp, old_values, advantages, returns;
   int rows() const { return n_seq * seq_len; }
   // Shapes every field for `config` (zero-filled); keeps buffers of equal size.
@@ -68,6 +71,10 @@ struct PpoHyper {
   // The teacher's moves are the batch's `teacher` labels, not obs columns
   // (teacher_obs_col is then ignored).
   bool teacher_labels = false;
+  // With teacher_labels: a row's teacher_target, where it has one, replaces
+  // the one-hot of its move: -sum_k p_k log pi_k (learner.imitation_temperature
+  // > 0). Moves the row masks are left out of p, which is renormalised.
+  bool soft_teacher_targets = false;
 };
 // The learner's fields; imitation_coef and teacher_obs_col stay 0 and -1:
 // they depend on the run's progress and inputs (agent/learned/drone_steps.h UpdateHyper).
