@@ -197,6 +197,12 @@ TEST(DroneAgent, OneDroneWithTheRolloutTeacherEqualsInProcessTrainerBitForBit) {
   ValidateConfig(c, "rollout teacher");
   ASSERT_TRUE(UpdateHyper(c, 0).teacher_labels);
   ExpectOneDroneEqualsInProcessTrainer(c);
+  // Soft labels (learner.imitation_temperature): the agent's view prices the
+  // moves as the in-process one does, so the gradients still agree.
+  c.mutable_learner()->set_imitation_temperature(1.f);
+  ValidateConfig(c, "soft rollout teacher");
+  ASSERT_TRUE(UpdateHyper(c, 0).soft_teacher_targets);
+  ExpectOneDroneEqualsInProcessTrainer(c);
 }
 
 // env.floor_plan over the wire: the world sends each env's walls with the
