@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <numeric>
 
+#include "common/grid.h"
+
 namespace uavloc {
-namespace {
-constexpr int kMoves = 8;  // a teacher_target row: one probability per move
-}  // namespace
 
 Rollout::Rollout(int steps, int rows, int seq_len, int obs_dim, const nn::NetConfig& net)
     : steps_(steps), rows_(rows), seq_len_(seq_len), obs_dim_(obs_dim), net_(net) {
@@ -29,9 +28,10 @@ Rollout::Rollout(int steps, int rows, int seq_len, int obs_dim, const nn::NetCon
 }
 
 void Rollout::StoreTeacherTarget(int t, int r, std::span<const float> p) {
-  if (teacher_target_.empty()) teacher_target_.assign(size_t(steps_) * rows_ * kMoves, 0.f);
-  const size_t i = (size_t(t) * rows_ + r) * kMoves;
-  for (int m = 0; m < kMoves && size_t(m) < p.size(); ++m) teacher_target_[i + size_t(m)] = p[size_t(m)];
+  if (teacher_target_.empty()) teacher_target_.assign(size_t(steps_) * rows_ * kNumActions, 0.f);
+  const size_t i = (size_t(t) * rows_ + r) * kNumActions;
+  for (int m = 0; m < kNumActions && size_t(m) < p.size(); ++m)
+    teacher_target_[i + size_t(m)] = p[size_t(m)];
 }
 
 int64_t Rollout::valid_samples() const {
@@ -125,8 +125,8 @@ void Rollout::Gather(const std::vector<int32_t>& order, int begin, int end,
       batch->actions[dst] = action_[src];
       batch->teacher[dst] = teacher_[src];
       if (!teacher_target_.empty())
-        for (int m = 0; m < kMoves; ++m)
-          batch->teacher_target(dst, m) = teacher_target_[src * kMoves + size_t(m)];
+        for (int m = 0; m < kNumActions; ++m)
+          batch->teacher_target(dst, m) = teacher_target_[src * kNumActions + size_t(m)];
       batch->old_logp[dst] = logp_[src];
       batch->old_values[dst] = value_[src];
       batch->advantages[dst] = adv_[src];
