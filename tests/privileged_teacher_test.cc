@@ -10,6 +10,7 @@
 #include "agent/view/drone_view.h"
 #include "common/config.h"
 #include "common/thread_pool.h"
+#include "tests/teacher_fixtures.h"
 #include "trainer/learner.h"
 #include "world/vec_world.h"
 
@@ -101,14 +102,8 @@ TEST(PrivilegedTeacher, ViewGivesTheTrueBuildingToTheTeacherOnly) {
 TEST(PrivilegedTeacher, InProcessCollectionLabelsEveryStep) {
   const proto::Config c = TeacherConfig();
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
-  ThreadPool pool(2);
-  SwarmCollector collector(c, B, 4321, &pool);
-  Learner learner(c, ObsDim(c));
-  collector.ResetState(learner.network().config());
-  Rollout rollout(T, B, c.learner().seq_len(), ObsDim(c), learner.network().config());
-  std::mt19937_64 rng(c.seed());
-  CollectStats stats;
-  collector.Collect(learner.network(), rng, &rollout, &stats);
+  const CollectedRollout collected(c, 4321);
+  const Rollout& rollout = collected.rollout;
   int labelled = 0;
   for (int t = 0; t < T; ++t)
     for (int r = 0; r < B; ++r) labelled += rollout.teacher(t, r) >= 0;

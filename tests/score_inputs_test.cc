@@ -11,6 +11,7 @@
 #include "agent/view/drone_view.h"
 #include "common/config.h"
 #include "tests/drone_view_fixtures.h"
+#include "tests/teacher_fixtures.h"
 #include "world/world.h"
 
 namespace uavloc {
@@ -92,14 +93,7 @@ TEST(ScoreInputs, WidthsWideningAndConfig) {
   for (int i = 33; i < 37; ++i) EXPECT_EQ(cols[size_t(i)], i + 16);
   EXPECT_THROW(InputColumnsIn(InputGroupsOfWidth(53), InputGroupsOfWidth(45)),
                std::invalid_argument);
-  auto refused = [](std::vector<std::string> sets, const std::string& want) {
-    try {
-      LoadConfig("", sets);
-      ADD_FAILURE() << "expected an error naming " << want;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = ExpectConfigRefused;
   refused({"env.coverage_inputs=true", "env.score_inputs=true"}, "score_inputs");
   refused({"env.coverage_inputs=true", "env.belief_inputs=true", "env.score_inputs=true",
            "env.input_searcher_joint=true"},

@@ -13,11 +13,9 @@
 #include <stdexcept>
 
 #include "agent/learned/drone_steps.h"
-#include "agent/learned/swarm_collector.h"
 #include "agent/view/drone_view.h"
 #include "common/config.h"
-#include "common/thread_pool.h"
-#include "trainer/learner.h"
+#include "tests/teacher_fixtures.h"
 #include "world/vec_world.h"
 
 namespace uavloc {
@@ -125,14 +123,9 @@ TEST(SoftTeacher, ViewHandsOnTheRolloutsPricesBesideItsMove) {
 TEST(SoftTeacher, CollectionStoresTheDistributionAndTheLossUsesIt) {
   const proto::Config c = SoftConfig();
   const int B = c.topology().envs_per_world(), T = c.learner().rollout_steps();
-  ThreadPool pool(2);
-  SwarmCollector collector(c, B, 4321, &pool);
-  Learner learner(c, ObsDim(c));
-  collector.ResetState(learner.network().config());
-  Rollout rollout(T, B, c.learner().seq_len(), ObsDim(c), learner.network().config());
-  std::mt19937_64 rng(c.seed());
-  CollectStats stats;
-  collector.Collect(learner.network(), rng, &rollout, &stats);
+  CollectedRollout collected(c, 4321);
+  const Rollout& rollout = collected.rollout;
+  const Learner& learner = collected.learner;
   std::vector<int32_t> order(size_t(rollout.sequences()));
   for (size_t i = 0; i < order.size(); ++i) order[i] = int32_t(i);
   nn::SequenceBatch batch;
@@ -172,14 +165,7 @@ TEST(SoftTeacher, CollectionStoresTheDistributionAndTheLossUsesIt) {
 
 // learner.imitation_temperature: >= 0, and > 0 only with the rollout teacher.
 TEST(SoftTeacher, TemperatureIsValidated) {
-  auto refused = [](std::vector<std::string> sets, const std::string& want) {
-    try {
-      LoadConfig("", sets);
-      ADD_FAILURE() << "expected an error naming " << want;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = ExpectConfigRefused;
   const std::vector<std::string> on = {"env.coverage_inputs=true", "env.belief_inputs=true",
                                        "learner.imitation_coef=1",
                                        "learner.imitation_env_steps=1000"};
