@@ -18,6 +18,29 @@
 
 namespace uavloc {
 
+// One drone in 3 small envs, a small network, the `rollout` teacher on a
+// short lookahead: the tests check what the labels are, not how good.
+inline proto::Config SmallTeacherConfig() {
+  proto::Config c;
+  c.set_seed(5);
+  c.mutable_topology()->set_drones_per_world(1);
+  c.mutable_topology()->set_envs_per_world(3);
+  auto* l = c.mutable_learner();
+  l->set_rollout_steps(16), l->set_seq_len(8), l->set_minibatches(2);
+  l->set_lstm_hidden(16), l->set_head_hidden(8);
+  l->set_imitation_coef(1.f), l->set_imitation_env_steps(1000);
+  l->set_imitation_teacher("rollout");
+  auto* e = c.mutable_env();
+  e->set_max_steps(40);
+  e->set_train_min_rows(14), e->set_train_max_rows(18);
+  e->set_train_min_cols(14), e->set_train_max_cols(18);
+  e->set_train_layout_pool(3);
+  e->set_coverage_inputs(true), e->set_belief_inputs(true);
+  auto* r = e->mutable_rollout();
+  r->set_sweep_horizon(20), r->set_horizon(8), r->set_samples(2);
+  return c;
+}
+
 // One rollout of `c` collected in process by a fresh learner's network, over
 // topology.envs_per_world envs x drones_per_world rows, as training collects.
 struct CollectedRollout {
