@@ -50,11 +50,13 @@ Options Parse(int argc, char** argv) {
     else if (k == "--envs") o.envs = std::stoi(v);
     else if (k == "--rollouts") o.rollouts = std::stoi(v);
     else if (k == "--temperature") o.temperature = std::stof(v);
-    else throw std::invalid_argument("unknown option " + k +
-                                     " (allowed: --config, --envs, --rollouts, --temperature, --set)");
+    else
+      throw std::invalid_argument("unknown option " + k +
+                                  " (allowed: --config, --envs, --rollouts, --temperature, --set)");
   }
   if (o.path.empty()) throw std::invalid_argument("--config is required");
-  if (o.envs < 1 || o.rollouts < 1) throw std::invalid_argument("--envs and --rollouts must be >= 1");
+  if (o.envs < 1 || o.rollouts < 1)
+    throw std::invalid_argument("--envs and --rollouts must be >= 1");
   if (!(o.temperature > 0)) throw std::invalid_argument("--temperature must be > 0 (steps)");
   return o;
 }

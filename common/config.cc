@@ -296,8 +296,9 @@ void ValidateConfigText(const proto::Config& c, const std::string& source, const
   if (temperature > 0 && teacher != "rollout")
     throw std::invalid_argument(Locate(source, text, "learner.imitation_temperature") +
                                 ": field learner.imitation_temperature > 0 needs "
-                                "learner.imitation_teacher: \"rollout\", the teacher that prices "
-                                "its moves (allowed: imitation_temperature 0, or the rollout teacher)");
+                                "learner.imitation_teacher: \"rollout\", the teacher that "
+                                "prices its moves (allowed: imitation_temperature 0, or the "
+                                "rollout teacher)");
   if (c.learner().imitation_coef() > 0 && c.learner().imitation_env_steps() <= 0)
     throw std::invalid_argument(Locate(source, text, "learner.imitation_coef") +
                                 ": field learner.imitation_coef > 0 needs "

@@ -161,7 +161,8 @@ TEST(SoftTeacher, TemperatureIsValidated) {
   };
   refused(with({"learner.imitation_teacher=rollout", "learner.imitation_temperature=-1"}),
           "learner.imitation_temperature = -1");
-  refused(with({"learner.imitation_temperature=1"}), "needs learner.imitation_teacher: \"rollout\"");
+  refused(with({"learner.imitation_temperature=1"}),
+          "needs learner.imitation_teacher: \"rollout\"");
   EXPECT_FALSE(UpdateHyper(LoadConfig("", with({"learner.imitation_teacher=rollout"})), 0)
                    .soft_teacher_targets);
 }
