@@ -253,6 +253,7 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
     }
   }
   if (pc.soft) {
+    b.teacher_target.setZero(rows, 8);
     for (int i = 0; i < rows; ++i) {
       b.teacher(i) = TeacherAction(b, i, 9);
       for (int k = 0; k < 8; ++k) b.teacher_target(i, k) = (i + 3 * k) % 4 == 0 ? 0.0 : 0.1 + k;
@@ -303,6 +304,12 @@ TEST_P(PpoGradcheck, FullLossMatchesFiniteDifferences) {
       EXPECT_GT(blocked_teachers, 0);
     }
     EXPECT_GT(stats.imitation_loss, 0.0);
+  }
+  if (pc.soft) {  // the soft targets are what was differentiated, not the one-hots
+    PpoHyper hard = hyper;
+    hard.soft_teacher_targets = false;
+    EXPECT_NE(ComputePpoGradient(net, b, hard, &ws, scratch_grad.data()).imitation_loss,
+              stats.imitation_loss);
   }
   EXPECT_LT(MaxRelativeError(analytic, numeric), kTolerance) << pc.name;
 }

@@ -103,6 +103,7 @@ void Rollout::Gather(const std::vector<int32_t>& order, int begin, int end,
                      nn::SequenceBatch* batch) const {
   const int n = end - begin;
   batch->Resize(net_, n, seq_len_);
+  if (!teacher_target_.empty()) batch->teacher_target.setZero(batch->rows(), kNumActions);
   for (int i = 0; i < n; ++i) {
     const int seq = order[begin + i];
     const int chunk = seq / rows_, row = seq % rows_;
@@ -124,7 +125,7 @@ void Rollout::Gather(const std::vector<int32_t>& order, int begin, int end,
       batch->episode_start[dst] = start_[src] ? 1.f : 0.f;
       batch->actions[dst] = action_[src];
       batch->teacher[dst] = teacher_[src];
-      if (!teacher_target_.empty())
+      if (!teacher_target_.empty())  // sized below, before the first sequence
         for (int m = 0; m < kNumActions; ++m)
           batch->teacher_target(dst, m) = teacher_target_[src * kNumActions + size_t(m)];
       batch->old_logp[dst] = logp_[src];

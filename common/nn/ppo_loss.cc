@@ -252,7 +252,7 @@ void SequenceBatchT<S>::Resize(const NetConfig& config, int n, int len) {
   critic_c0.setZero(n, critic);
   actions.setZero(r);
   teacher.setConstant(r, -1);
-  teacher_target.setZero(r, kTeacherMoves);
+  teacher_target.resize(0, kTeacherMoves);  // no soft labels unless a gatherer sizes it
   old_logp.setZero(r);
   old_values.setZero(r);
   advantages.setZero(r);

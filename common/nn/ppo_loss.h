@@ -47,7 +47,8 @@ struct SequenceBatchT {
   Eigen::VectorXi actions;       // in [0, actions) where mask != 0; any value elsewhere
   Eigen::VectorXi teacher;       // the teacher's move, -1 = none (PpoHyper::teacher_labels)
   // rows x 8 (one per move): the teacher's distribution over the moves
-  // (PpoHyper::soft_teacher_targets); a row of zeros = its move alone.
+  // (PpoHyper::soft_teacher_targets); a row of zeros = its move alone. Resize
+  // leaves it 0 rows (no soft labels), so batches without them add no work.
   MatX<S> teacher_target;
   VecX<S> old_logp, old_values, advantages, returns;
   int rows() const { return n_seq * seq_len; }
